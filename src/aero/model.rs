@@ -1,0 +1,124 @@
+//! The aerodynamic state model: QSTC forces + slow angle of attack + RM states. It takes
+//! wind and section motion and returns forces; it knows nothing of the structure, so the
+//! same model drives the section FMU and the force-element FMU.
+
+use super::{Motion, Qstc};
+use crate::rheology::{RmBank, RmInputs};
+use crate::wind::WindSample;
+use nalgebra::Matrix3;
+
+/// Below this mean speed [m/s] the slow-angle filter is frozen and the RMs are inactive
+/// (reduced time and the RM inputs ψ = −ẋ/V are undefined at V = 0).
+pub const MIN_SPEED_FOR_RM: f64 = 0.1;
+
+/// Inputs at one instant.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct AeroInputs {
+    pub wind: WindSample,
+    pub motion: Motion,
+}
+
+/// Outputs at one instant.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct AeroOutputs {
+    /// Total aerodynamic force [F_y N, F_z N, F_θ N m] on length L, without the RM
+    /// acceleration feed-through (see [`AeroModel::added_mass`]).
+    pub force: [f64; 3],
+    /// Kinematic angle of attack α = θ + atan2(w − ż, V + u − ẏ) [rad].
+    pub alpha: f64,
+    /// Slow angle of attack α_s [rad] (low-pass filtered α).
+    pub slow_angle: f64,
+    /// Some angle was outside the static table.
+    pub outside: bool,
+}
+
+/// Aerodynamic model with auxiliary states `[slow_angle, rm states…]`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct AeroModel {
+    pub qstc: Qstc,
+    pub rm: RmBank,
+    /// V*_LF [-]: cut-off of the slow-angle filter f_c = V/(B V*_LF).
+    pub slow_angle_vstar: f64,
+    /// Schedule B1 and RMs on α_s; otherwise on `static_angle`.
+    pub schedule_on_slow_angle: bool,
+    /// Static angle θ0 [rad] used when scheduling is frozen.
+    pub static_angle: f64,
+}
+
+impl AeroModel {
+    /// Number of auxiliary states.
+    pub fn n_states(&self) -> usize {
+        1 + self.rm.n_states()
+    }
+
+    /// Index of the slow angle in the auxiliary states.
+    pub const SLOW_ANGLE: usize = 0;
+
+    /// Kinematic angle of attack [rad].
+    #[inline]
+    pub fn kinematic_angle(inp: &AeroInputs) -> f64 {
+        let m = &inp.motion;
+        m.disp[2] + (inp.wind.w - m.vel[1]).atan2(inp.wind.mean_speed + inp.wind.u - m.vel[0])
+    }
+
+    #[inline]
+    fn schedule_angle(&self, slow_angle: f64) -> f64 {
+        if self.schedule_on_slow_angle {
+            slow_angle
+        } else {
+            self.static_angle
+        }
+    }
+
+    #[inline]
+    fn rm_inputs(inp: &AeroInputs) -> RmInputs {
+        let v = inp.wind.mean_speed;
+        let m = &inp.motion;
+        RmInputs {
+            psi: [-m.vel[0] / v, -m.vel[1] / v, m.disp[2], inp.wind.u / v, inp.wind.w / v],
+            psi_rate: [0.0, 0.0, m.vel[2], 0.0, 0.0],
+        }
+    }
+
+    /// Forces and auxiliary-state rates.
+    #[inline]
+    pub fn evaluate(&self, inp: &AeroInputs, aux: &[f64], rates: &mut [f64]) -> AeroOutputs {
+        let slow_angle = aux[Self::SLOW_ANGLE];
+        let alpha = Self::kinematic_angle(inp);
+        let v = inp.wind.mean_speed;
+        let sched = self.schedule_angle(slow_angle);
+        let q = self.qstc.forces(&inp.motion, &inp.wind, sched);
+        let mut force = q.force;
+        if v > MIN_SPEED_FOR_RM {
+            let cutoff = std::f64::consts::TAU * v / (self.qstc.chord * self.slow_angle_vstar);
+            rates[Self::SLOW_ANGLE] = cutoff * (alpha - slow_angle);
+            let rm = self.rm.forces(v, sched, &Self::rm_inputs(inp), &aux[1..], &mut rates[1..]);
+            for i in 0..3 {
+                force[i] += rm[i];
+            }
+        } else {
+            rates.iter_mut().for_each(|r| *r = 0.0);
+        }
+        AeroOutputs { force, alpha, slow_angle, outside: q.outside }
+    }
+
+    /// Force per unit acceleration of (y, z, θ) from the RM feed-through.
+    pub fn added_mass(&self, v: f64, aux: &[f64]) -> Matrix3<f64> {
+        if v > MIN_SPEED_FOR_RM {
+            self.rm.added_mass(v, self.schedule_angle(aux[Self::SLOW_ANGLE]))
+        } else {
+            Matrix3::zeros()
+        }
+    }
+
+    /// Auxiliary states in steady state at rest at angle `theta0` in mean wind `v`.
+    pub fn steady_states(&self, inp: &AeroInputs, aux: &mut [f64]) {
+        aux[Self::SLOW_ANGLE] = Self::kinematic_angle(inp);
+        if inp.wind.mean_speed > MIN_SPEED_FOR_RM {
+            let sched = self.schedule_angle(aux[Self::SLOW_ANGLE]);
+            self.rm.steady_states(inp.wind.mean_speed, sched, &Self::rm_inputs(inp), &mut aux[1..]);
+        } else {
+            aux[1..].iter_mut().for_each(|a| *a = 0.0);
+        }
+    }
+}

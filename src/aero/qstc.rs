@@ -1,0 +1,108 @@
+//! Nonlinear corrected quasi-steady forces (QSTC), model-spec §2 (thesis eq. 1-13..1-15
+//! with a B1 length per component), and their closed-form linearisation (eq. 1-43..1-45).
+
+use super::{B1Lengths, StaticCoefficients};
+use crate::wind::WindSample;
+use nalgebra::{Matrix3, Matrix3x2};
+
+/// Motion of the section: displacements [m, m, rad] and velocities [m/s, m/s, rad/s].
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Motion {
+    pub disp: [f64; 3],
+    pub vel: [f64; 3],
+}
+
+/// QSTC forces on the section length L and the per-component angles of attack.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct QstcForces {
+    /// [F_y, F_z] [N] and F_θ [N m].
+    pub force: [f64; 3],
+    /// Angle of attack α_i = θ + ψ_i [rad] of each component.
+    pub alpha: [f64; 3],
+    /// Some α_i was outside the static-coefficient table.
+    pub outside: bool,
+}
+
+/// Linearised QSTC about a static equilibrium: F ≈ F0 − K_aQ x̄ − R_aQ ẋ + A_mQ b.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct QstcMatrices {
+    /// Aerodynamic stiffness K_aQ [N/m, N/rad …], eq. 1-44.
+    pub stiffness: Matrix3<f64>,
+    /// Aerodynamic damping R_aQ [N s/m …], eq. 1-43.
+    pub damping: Matrix3<f64>,
+    /// Admittance A_mQ [N] per unit b = (u/V, w/V), eq. 1-45.
+    pub admittance: Matrix3x2<f64>,
+}
+
+/// The QSTC force model of one section.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Qstc {
+    pub coefficients: StaticCoefficients,
+    pub b1: B1Lengths,
+    /// Air density ρ [kg/m³].
+    pub air_density: f64,
+    /// Chord B [m].
+    pub chord: f64,
+    /// Section length L [m].
+    pub length: f64,
+    /// Include the B1 θ̇ terms (`aero.qstc.b1_correction`).
+    pub b1_correction: bool,
+}
+
+impl Qstc {
+    /// B1 lengths [m] used at slow angle `slow_angle` [rad] (zero when the correction is off).
+    #[inline]
+    pub fn b1_at(&self, slow_angle: f64) -> [f64; 3] {
+        if self.b1_correction {
+            self.b1.at(slow_angle)
+        } else {
+            [0.0; 3]
+        }
+    }
+
+    /// Nonlinear QSTC forces (no small-angle shortcuts).
+    #[inline]
+    pub fn forces(&self, m: &Motion, wind: &WindSample, slow_angle: f64) -> QstcForces {
+        let b1 = self.b1_at(slow_angle);
+        let horizontal = wind.mean_speed + wind.u - m.vel[0];
+        let q = 0.5 * self.air_density * self.chord * self.length;
+        let mut out = QstcForces::default();
+        for (i, b1_i) in b1.iter().enumerate() {
+            let vertical = wind.w - m.vel[1] - b1_i * m.vel[2];
+            let vr2 = horizontal * horizontal + vertical * vertical;
+            let psi = vertical.atan2(horizontal);
+            let alpha = m.disp[2] + psi;
+            let c = self.coefficients.at(alpha);
+            out.alpha[i] = alpha;
+            out.outside |= c.outside;
+            out.force[i] = match i {
+                0 => q * vr2 * (c.drag * psi.cos() - c.lift * psi.sin()),
+                1 => q * vr2 * (c.drag * psi.sin() + c.lift * psi.cos()),
+                _ => q * self.chord * vr2 * c.moment,
+            };
+        }
+        out
+    }
+
+    /// Closed-form linearisation at rest at angle `theta0` [rad] in mean wind `v` [m/s],
+    /// eq. 1-43..1-45 with the B1 lengths at `theta0` (and the moment row of A_m carrying B,
+    /// which eq. 1-45 drops by a typo).
+    pub fn linearization(&self, theta0: f64, v: f64) -> QstcMatrices {
+        let c = self.coefficients.at(theta0);
+        let [b1y, b1z, b1t] = self.b1_at(theta0);
+        let b = self.chord;
+        let q = 0.5 * self.air_density * b * self.length;
+        let (kd_cl, kl_cd) = (c.drag_slope - c.lift, c.lift_slope + c.drag);
+        let damping = q * v
+            * Matrix3::new(
+                2.0 * c.drag, kd_cl, kd_cl * b1y,
+                2.0 * c.lift, kl_cd, kl_cd * b1z,
+                2.0 * b * c.moment, b * c.moment_slope, b * c.moment_slope * b1t,
+            );
+        let stiffness = -q * v * v
+            * Matrix3::new(0.0, 0.0, c.drag_slope, 0.0, 0.0, c.lift_slope, 0.0, 0.0, b * c.moment_slope);
+        let admittance = q * v * v
+            * Matrix3x2::new(2.0 * c.drag, kd_cl, 2.0 * c.lift, kl_cd, 2.0 * b * c.moment, b * c.moment_slope);
+        QstcMatrices { stiffness, damping, admittance }
+    }
+}

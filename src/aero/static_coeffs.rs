@@ -1,0 +1,86 @@
+//! Static coefficients C_D, C_L, C_M(α) [-] and their slopes K_D, K_L, K_M [1/rad], from a
+//! dataset table by PCHIP; optionally linearised about one angle (`aero.static.linearized`).
+
+use super::pchip::Pchip;
+use crate::dataset::StaticTable;
+
+/// Coefficients and slopes at one angle.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Coefficients {
+    pub drag: f64,
+    pub lift: f64,
+    pub moment: f64,
+    /// dC_D/dα [1/rad]
+    pub drag_slope: f64,
+    /// dC_L/dα [1/rad]
+    pub lift_slope: f64,
+    /// dC_M/dα [1/rad]
+    pub moment_slope: f64,
+    /// The angle was outside the table (end slope held).
+    pub outside: bool,
+}
+
+/// Static coefficient curves against the angle of attack [rad].
+#[derive(Debug, Clone, PartialEq)]
+pub struct StaticCoefficients {
+    drag: Pchip,
+    lift: Pchip,
+    moment: Pchip,
+    /// When set, the curves are replaced by their tangents at this angle [rad].
+    linear_about: Option<(f64, Coefficients)>,
+    range: (f64, f64),
+}
+
+impl StaticCoefficients {
+    pub fn from_table(t: &StaticTable) -> Self {
+        let x: Vec<f64> = t.angle_deg.iter().map(|a| a.to_radians()).collect();
+        let range = (x[0], x[x.len() - 1]);
+        Self {
+            drag: Pchip::new(x.clone(), t.drag.clone()),
+            lift: Pchip::new(x.clone(), t.lift.clone()),
+            moment: Pchip::new(x, t.moment.clone()),
+            linear_about: None,
+            range,
+        }
+    }
+
+    /// Table range [rad].
+    pub fn range(&self) -> (f64, f64) {
+        self.range
+    }
+
+    /// Replace the curves by their tangents at `angle` [rad].
+    pub fn linearize_about(&mut self, angle: f64) {
+        self.linear_about = None;
+        self.linear_about = Some((angle, self.at(angle)));
+    }
+
+    pub fn is_linearized(&self) -> bool {
+        self.linear_about.is_some()
+    }
+
+    /// Coefficients at angle of attack `alpha` [rad].
+    #[inline]
+    pub fn at(&self, alpha: f64) -> Coefficients {
+        if let Some((a0, c0)) = self.linear_about {
+            let d = alpha - a0;
+            return Coefficients {
+                drag: c0.drag + c0.drag_slope * d,
+                lift: c0.lift + c0.lift_slope * d,
+                moment: c0.moment + c0.moment_slope * d,
+                outside: alpha < self.range.0 || alpha > self.range.1,
+                ..c0
+            };
+        }
+        let (d, l, m) = (self.drag.sample(alpha), self.lift.sample(alpha), self.moment.sample(alpha));
+        Coefficients {
+            drag: d.value,
+            lift: l.value,
+            moment: m.value,
+            drag_slope: d.slope,
+            lift_slope: l.slope,
+            moment_slope: m.slope,
+            outside: d.outside,
+        }
+    }
+}

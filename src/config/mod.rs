@@ -1,0 +1,491 @@
+//! Run configuration: one TOML file holding the section, structure, aerodynamic model,
+//! wind and run settings. Every key is documented (unit, default, source) in
+//! `docs/config.md`; unknown keys are rejected with the key's path.
+
+mod error;
+mod overrides;
+
+pub use error::ConfigError;
+pub use overrides::apply_override;
+
+use serde::{Deserialize, Serialize};
+use std::path::{Path, PathBuf};
+
+/// The complete configuration of one run.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Config {
+    /// Free-text name of the case (shown in summaries).
+    #[serde(default = "default_name")]
+    pub name: String,
+    pub section: SectionConfig,
+    pub structure: StructureConfig,
+    pub aero: AeroConfig,
+    pub wind: WindConfig,
+    #[serde(default)]
+    pub run: RunConfig,
+}
+
+fn default_name() -> String {
+    "unnamed".into()
+}
+
+/// Geometry of the deck section and the air.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SectionConfig {
+    /// Deck chord B [m]. Default: the dataset's chord (bb3t: 1.17 m, read from Table 2.6
+    /// through V* = V/(f B)).
+    #[serde(default)]
+    pub chord: Option<f64>,
+    /// Section length L [m] over which forces and masses are integrated. Default 1 m
+    /// (forces per metre).
+    #[serde(default = "one")]
+    pub length: f64,
+    /// Air density ρ [kg/m³]. Default 1.225 (ISA sea level; the thesis gives no value).
+    #[serde(default = "air_density")]
+    pub air_density: f64,
+}
+
+fn one() -> f64 {
+    1.0
+}
+fn air_density() -> f64 {
+    1.225
+}
+
+/// Modal parameters of the elastically suspended section (thesis Table 2.5).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct StructureConfig {
+    /// Mass per unit length for y and z, m [kg/m] (Table 2.5: 17.42).
+    pub mass: f64,
+    /// Mass moment of inertia per unit length I_θ [kg m²/m] (Table 2.5: 2.59).
+    pub inertia: f64,
+    /// Natural frequencies [Hz] of y, z, θ at V = 0.
+    pub frequency: Dofs,
+    /// Structural damping ratios [-] (as ratios, 0.0037 = 0.37 %) of y, z, θ.
+    pub damping_ratio: Dofs,
+    /// Restrained DOFs (held at zero displacement and velocity). Default: y restrained, as
+    /// in the wind-tunnel model (thesis §2.4.3).
+    #[serde(default = "default_restrained")]
+    pub restrained: Restraints,
+    /// Initial offset [m, m, rad] added to the starting position (used by free-decay cases).
+    #[serde(default)]
+    pub initial_offset: Dofs,
+}
+
+/// A value per structural degree of freedom (y, z, θ).
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Dofs {
+    #[serde(default)]
+    pub y: f64,
+    #[serde(default)]
+    pub z: f64,
+    #[serde(default)]
+    pub theta: f64,
+}
+
+impl Dofs {
+    pub fn as_array(&self) -> [f64; 3] {
+        [self.y, self.z, self.theta]
+    }
+}
+
+/// Which DOFs are restrained.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Restraints {
+    #[serde(default)]
+    pub y: bool,
+    #[serde(default)]
+    pub z: bool,
+    #[serde(default)]
+    pub theta: bool,
+}
+
+impl Restraints {
+    pub fn as_array(&self) -> [bool; 3] {
+        [self.y, self.z, self.theta]
+    }
+}
+
+fn default_restrained() -> Restraints {
+    Restraints { y: true, z: false, theta: false }
+}
+
+/// The aerodynamic model: dataset and the model switches the discrepancy workflow toggles.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct AeroConfig {
+    /// Built-in dataset name (`bb3t`, `bb3nt`, `flat-plate`) or a path to a dataset TOML.
+    pub dataset: String,
+    /// Dataset variant (e.g. bb3t has none; reserved for future datasets). Default none.
+    #[serde(default)]
+    pub variant: Option<String>,
+    #[serde(default)]
+    pub qstc: QstcConfig,
+    #[serde(default, rename = "static")]
+    pub static_coefficients: StaticConfig,
+    #[serde(default)]
+    pub rm: RmConfig,
+}
+
+/// Switches of the quasi-steady part.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct QstcConfig {
+    /// Include the B1 rate terms (θ̇ in the angle of attack, eq. 1-13..1-15). Default true.
+    #[serde(default = "yes")]
+    pub b1_correction: bool,
+}
+
+impl Default for QstcConfig {
+    fn default() -> Self {
+        Self { b1_correction: true }
+    }
+}
+
+/// Static-coefficient handling.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct StaticConfig {
+    /// Use coefficients linearised at the static angle instead of the full nonlinear
+    /// curves. Default false (the full nonlinear model).
+    #[serde(default)]
+    pub linearized: bool,
+}
+
+impl Default for StaticConfig {
+    fn default() -> Self {
+        Self { linearized: false }
+    }
+}
+
+/// Rheological-model (RM) switches and parameters.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RmConfig {
+    /// Include the RM correction of the self-excited forces. Default true.
+    #[serde(default = "yes")]
+    pub self_excited: bool,
+    /// Include the buffeting RMs (aerodynamic admittance). Default true.
+    #[serde(default = "yes")]
+    pub buffeting: bool,
+    /// Schedule the RM parameters on the slow angle of attack (false = frozen at the
+    /// static angle). Default true.
+    #[serde(default = "yes")]
+    pub schedule_on_slow_angle: bool,
+    /// Reduced-velocity threshold V*_LF [-] of the slow-angle low-pass filter, cut-off
+    /// f_c = V/(B V*_LF). Default 20 (the BB3 derivatives are flat above V* ≈ 15–25,
+    /// model-spec §5).
+    #[serde(default = "vstar_lf")]
+    pub slow_angle_vstar: f64,
+    /// Identified RM parameters (file written by `aerodeck identify`). Default: identify
+    /// from the dataset at start-up (cached per dataset).
+    #[serde(default)]
+    pub parameters: Option<PathBuf>,
+}
+
+fn vstar_lf() -> f64 {
+    20.0
+}
+fn yes() -> bool {
+    true
+}
+
+impl Default for RmConfig {
+    fn default() -> Self {
+        Self {
+            self_excited: true,
+            buffeting: true,
+            schedule_on_slow_angle: true,
+            slow_angle_vstar: vstar_lf(),
+            parameters: None,
+        }
+    }
+}
+
+/// Wind at the section.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct WindConfig {
+    /// Mean wind speed V [m/s].
+    pub mean_speed: f64,
+    /// Harmonic vertical gust components w(t) = Σ a_k sin(2π f_k t + φ_k). Default none.
+    #[serde(default)]
+    pub harmonics: Vec<HarmonicConfig>,
+    /// Turbulence generation. Default none.
+    #[serde(default)]
+    pub turbulence: Option<TurbulenceConfig>,
+    /// Recorded wind CSV (`time,u,w[,V]`); replaces the synthetic wind. Default none.
+    #[serde(default)]
+    pub csv: Option<PathBuf>,
+    /// How recorded samples are held between sample times. Default `linear`.
+    #[serde(default)]
+    pub interpolation: Interpolation,
+}
+
+/// One harmonic component of the vertical gust.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct HarmonicConfig {
+    /// Frequency f [Hz].
+    pub frequency: f64,
+    /// Amplitude of w [m/s] (not the generator's stroke of Tables 2.6–2.7).
+    pub amplitude: f64,
+    /// Phase [deg]. Default 0.
+    #[serde(default)]
+    pub phase_deg: f64,
+}
+
+/// von Kármán turbulence by the spectral representation method (model-spec §7).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TurbulenceConfig {
+    /// Turbulence intensity of u, I_u = σ_u/V [-]. Default 0.
+    #[serde(default)]
+    pub intensity_u: f64,
+    /// Turbulence intensity of w, I_w = σ_w/V [-]. Default 0.
+    #[serde(default)]
+    pub intensity_w: f64,
+    /// Integral length scale of u, L_u [m]. Default 20 m.
+    #[serde(default = "length_scale")]
+    pub length_scale_u: f64,
+    /// Integral length scale of w, L_w [m]. Default 20 m (IABSE 11a).
+    #[serde(default = "length_scale")]
+    pub length_scale_w: f64,
+    /// Random seed of the phases. Default 1.
+    #[serde(default = "seed")]
+    pub seed: u64,
+    /// Highest frequency represented [Hz]. Default: half the output sample rate.
+    #[serde(default)]
+    pub max_frequency: Option<f64>,
+    /// Number of frequency lines. Default 4096.
+    #[serde(default = "lines")]
+    pub frequency_lines: usize,
+}
+
+fn length_scale() -> f64 {
+    20.0
+}
+fn seed() -> u64 {
+    1
+}
+fn lines() -> usize {
+    4096
+}
+
+/// Interpolation of recorded wind between samples.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Interpolation {
+    /// Piecewise linear.
+    #[default]
+    Linear,
+    /// Zero-order hold: the sample at or before t (what an FMI master does by default).
+    Hold,
+}
+
+/// Integration and output settings.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RunConfig {
+    /// Simulated duration [s]. Default 60 s.
+    #[serde(default = "duration")]
+    pub duration: f64,
+    /// Output sample interval [s]. Default 0.005 s (200 Hz).
+    #[serde(default = "dt")]
+    pub dt: f64,
+    /// RK4 sub-steps per output interval. Default 1.
+    #[serde(default = "substeps")]
+    pub substeps: usize,
+    /// Integrator. Default `rk4`.
+    #[serde(default)]
+    pub integrator: IntegratorKind,
+    /// Relative tolerance of the adaptive integrator [-]. Default 1e-8.
+    #[serde(default = "rtol")]
+    pub rtol: f64,
+    /// Absolute tolerance of the adaptive integrator [state units]. Default 1e-10.
+    #[serde(default = "atol")]
+    pub atol: f64,
+    /// Start from the static equilibrium (Newton). Default true.
+    #[serde(default = "yes")]
+    pub start_at_equilibrium: bool,
+    /// A run is declared diverging when |θ| exceeds this [rad]. Default 0.5 rad.
+    #[serde(default = "divergence_angle")]
+    pub divergence_angle: f64,
+}
+
+fn duration() -> f64 {
+    60.0
+}
+fn dt() -> f64 {
+    0.005
+}
+fn substeps() -> usize {
+    1
+}
+fn rtol() -> f64 {
+    1e-8
+}
+fn atol() -> f64 {
+    1e-10
+}
+fn divergence_angle() -> f64 {
+    0.5
+}
+
+impl Default for RunConfig {
+    fn default() -> Self {
+        Self {
+            duration: duration(),
+            dt: dt(),
+            substeps: substeps(),
+            integrator: IntegratorKind::default(),
+            rtol: rtol(),
+            atol: atol(),
+            start_at_equilibrium: true,
+            divergence_angle: divergence_angle(),
+        }
+    }
+}
+
+/// Time integrator.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum IntegratorKind {
+    /// Classical fixed-step Runge–Kutta 4 with `run.substeps` steps per output interval.
+    #[default]
+    Rk4,
+    /// Dormand–Prince 5(4) with error control (`run.rtol`, `run.atol`).
+    Dopri5,
+}
+
+impl Config {
+    /// Parse a TOML text; `origin` names the file in error messages.
+    pub fn from_toml_str(text: &str, origin: &str) -> Result<Self, ConfigError> {
+        let cfg: Config = toml::from_str(text).map_err(|e| ConfigError::parse(origin, text, e))?;
+        cfg.validate().map_err(|e| e.in_file(origin))?;
+        Ok(cfg)
+    }
+
+    /// Read and parse a TOML file. Relative paths inside it are resolved against its folder.
+    pub fn from_file(path: &Path) -> Result<Self, ConfigError> {
+        let text = std::fs::read_to_string(path)
+            .map_err(|e| ConfigError::Io { path: path.display().to_string(), message: e.to_string() })?;
+        let mut cfg = Self::from_toml_str(&text, &path.display().to_string())?;
+        let base = path.parent().unwrap_or(Path::new("."));
+        cfg.resolve_paths(base);
+        Ok(cfg)
+    }
+
+    fn resolve_paths(&mut self, base: &Path) {
+        let fix = |p: &mut PathBuf| {
+            if p.is_relative() {
+                *p = base.join(&*p);
+            }
+        };
+        if let Some(p) = self.wind.csv.as_mut() {
+            fix(p)
+        }
+        if let Some(p) = self.aero.rm.parameters.as_mut() {
+            fix(p)
+        }
+        if self.aero.dataset.ends_with(".toml") {
+            let mut p = PathBuf::from(&self.aero.dataset);
+            fix(&mut p);
+            self.aero.dataset = p.display().to_string();
+        }
+    }
+
+    /// Serialise back to TOML (used by `cases --export` and the diagnose workflow).
+    pub fn to_toml(&self) -> String {
+        toml::to_string_pretty(self).expect("config is always serialisable")
+    }
+
+    /// Apply `key=value` overrides (the CLI's `--set`).
+    pub fn with_overrides(self, sets: &[String]) -> Result<Self, ConfigError> {
+        let mut value = toml::Value::try_from(&self).expect("config is always serialisable");
+        for s in sets {
+            apply_override(&mut value, s)?;
+        }
+        let cfg: Config = value
+            .try_into()
+            .map_err(|e: toml::de::Error| ConfigError::Override { assignment: sets.join(" "), message: e.message().to_string() })?;
+        cfg.validate()?;
+        Ok(cfg)
+    }
+
+    /// Check every physical value; the error names the key.
+    pub fn validate(&self) -> Result<(), ConfigError> {
+        let positive = |key: &str, v: f64| {
+            if v.is_finite() && v > 0.0 {
+                Ok(())
+            } else {
+                Err(ConfigError::invalid(key, v, "must be a finite number > 0"))
+            }
+        };
+        let non_negative = |key: &str, v: f64| {
+            if v.is_finite() && v >= 0.0 {
+                Ok(())
+            } else {
+                Err(ConfigError::invalid(key, v, "must be a finite number >= 0"))
+            }
+        };
+        let finite = |key: &str, v: f64| {
+            if v.is_finite() {
+                Ok(())
+            } else {
+                Err(ConfigError::invalid(key, v, "must be finite"))
+            }
+        };
+        if let Some(b) = self.section.chord {
+            positive("section.chord", b)?;
+        }
+        positive("section.length", self.section.length)?;
+        positive("section.air_density", self.section.air_density)?;
+        positive("structure.mass", self.structure.mass)?;
+        positive("structure.inertia", self.structure.inertia)?;
+        let restrained = self.structure.restrained.as_array();
+        for (i, dof) in ["y", "z", "theta"].iter().enumerate() {
+            let f = self.structure.frequency.as_array()[i];
+            if !restrained[i] {
+                positive(&format!("structure.frequency.{dof}"), f)?;
+            } else {
+                non_negative(&format!("structure.frequency.{dof}"), f)?;
+            }
+            non_negative(&format!("structure.damping_ratio.{dof}"), self.structure.damping_ratio.as_array()[i])?;
+            finite(&format!("structure.initial_offset.{dof}"), self.structure.initial_offset.as_array()[i])?;
+        }
+        non_negative("wind.mean_speed", self.wind.mean_speed)?;
+        for (k, h) in self.wind.harmonics.iter().enumerate() {
+            positive(&format!("wind.harmonics[{k}].frequency"), h.frequency)?;
+            finite(&format!("wind.harmonics[{k}].amplitude"), h.amplitude)?;
+            finite(&format!("wind.harmonics[{k}].phase_deg"), h.phase_deg)?;
+        }
+        if let Some(t) = &self.wind.turbulence {
+            non_negative("wind.turbulence.intensity_u", t.intensity_u)?;
+            non_negative("wind.turbulence.intensity_w", t.intensity_w)?;
+            positive("wind.turbulence.length_scale_u", t.length_scale_u)?;
+            positive("wind.turbulence.length_scale_w", t.length_scale_w)?;
+            if let Some(f) = t.max_frequency {
+                positive("wind.turbulence.max_frequency", f)?;
+            }
+            if t.frequency_lines < 2 {
+                return Err(ConfigError::invalid("wind.turbulence.frequency_lines", t.frequency_lines as f64, "must be >= 2"));
+            }
+        }
+        positive("aero.rm.slow_angle_vstar", self.aero.rm.slow_angle_vstar)?;
+        positive("run.duration", self.run.duration)?;
+        positive("run.dt", self.run.dt)?;
+        if self.run.substeps == 0 {
+            return Err(ConfigError::invalid("run.substeps", 0.0, "must be >= 1"));
+        }
+        positive("run.rtol", self.run.rtol)?;
+        positive("run.atol", self.run.atol)?;
+        positive("run.divergence_angle", self.run.divergence_angle)?;
+        Ok(())
+    }
+}

@@ -1,0 +1,14 @@
+use thiserror::Error;
+
+/// Errors of the dataset layer; each names the file and the field.
+#[derive(Debug, Error, Clone, PartialEq)]
+pub enum DatasetError {
+    #[error("unknown dataset `{0}` (built-in: bb3t, bb3nt, flat-plate, or a path to a .toml)")]
+    Unknown(String),
+    #[error("cannot read dataset {path}: {message}")]
+    Io { path: String, message: String },
+    #[error("{file}:{line}: {message}")]
+    Parse { file: String, line: usize, message: String },
+    #[error("{file}: field `{field}` {reason}")]
+    Invalid { file: String, field: String, reason: String },
+}

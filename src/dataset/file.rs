@@ -1,0 +1,43 @@
+//! Loading datasets: the built-in ones embedded from `data/`, or a TOML file on disk.
+
+use super::{Dataset, DatasetError};
+use std::path::Path;
+
+const BUILTIN: &[(&str, &str)] = &[
+    ("bb3t", include_str!("../../data/bb3t.toml")),
+    ("bb3nt", include_str!("../../data/bb3nt.toml")),
+    ("flat-plate", include_str!("../../data/flat-plate.toml")),
+];
+
+/// Names of the built-in datasets.
+pub fn builtin_names() -> Vec<&'static str> {
+    BUILTIN.iter().map(|(n, _)| *n).collect()
+}
+
+/// The TOML text of a built-in dataset (for `aerodeck cases --export` and the FMU resources).
+pub fn builtin(name: &str) -> Option<&'static str> {
+    BUILTIN.iter().find(|(n, _)| *n == name).map(|(_, t)| *t)
+}
+
+/// Load a dataset by built-in name or path.
+pub fn load(name_or_path: &str) -> Result<Dataset, DatasetError> {
+    if let Some(text) = builtin(name_or_path) {
+        return parse(text, &format!("built-in dataset {name_or_path}"));
+    }
+    let path = Path::new(name_or_path);
+    if path.extension().is_some_and(|e| e == "toml") {
+        let text = std::fs::read_to_string(path)
+            .map_err(|e| DatasetError::Io { path: path.display().to_string(), message: e.to_string() })?;
+        return parse(&text, &path.display().to_string());
+    }
+    Err(DatasetError::Unknown(name_or_path.into()))
+}
+
+fn parse(text: &str, origin: &str) -> Result<Dataset, DatasetError> {
+    let ds: Dataset = toml::from_str(text).map_err(|e| {
+        let line = e.span().map(|s| text[..s.start.min(text.len())].matches('\n').count() + 1).unwrap_or(0);
+        DatasetError::Parse { file: origin.into(), line, message: e.message().trim().to_string() }
+    })?;
+    ds.validate(origin)?;
+    Ok(ds)
+}

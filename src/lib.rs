@@ -1,0 +1,27 @@
+//! # aerodeck
+//!
+//! A bridge-deck section in the wind. Aerodynamic forces from the nonlinear corrected
+//! quasi-steady theory (QSTC) plus rheological-model (RM) auxiliary states, integrated in
+//! one shot; packaged as FMI 2.0 co-simulation FMUs.
+//!
+//! Architecture (physics knows nothing of FMI):
+//! - [`config`] the TOML run configuration; [`dataset`] aerodynamic data with provenance;
+//! - [`aero`] static coefficients, QSTC forces, flutter derivatives; [`rheology`] RMs;
+//! - [`structure`] sectional mass/damping/stiffness; [`section`] the assembled model;
+//! - [`integrate`] RK4 and Dormand–Prince; [`simulation`] a stateful run;
+//! - [`wind`] wind inputs; [`signal`] spectra and statistics;
+//! - [`analysis`] linearisation, modal and flutter analysis; [`diagnose`] the discrepancy
+//!   workflow; [`cases`] the built-in cases; [`report`] output files and plots;
+//! - [`fmi2`] the FMI 2.0 layer (the only `unsafe` code).
+
+pub mod aero;
+pub mod cases;
+pub mod config;
+pub mod dataset;
+pub mod integrate;
+pub mod rheology;
+pub mod section;
+pub mod signal;
+pub mod simulation;
+pub mod structure;
+pub mod wind;

@@ -1,0 +1,156 @@
+//! The assembled deck-section model: structure + aerodynamic state model.
+//!
+//! State layout `x = [y, z, θ, ẏ, ż, θ̇, α_s, rm…]` (see [`StateLayout`]); the right-hand
+//! side solves the accelerations with the RM added mass, so every RM element enters the
+//! one-shot integration.
+
+mod build;
+mod equilibrium;
+
+pub use build::{build_model, build_with_dataset};
+pub use equilibrium::{Equilibrium, EquilibriumError};
+
+use crate::aero::{AeroInputs, AeroModel, AeroOutputs, Motion};
+use crate::integrate::OdeSystem;
+use crate::structure::Structure;
+use crate::wind::{WindField, WindSample};
+use nalgebra::{DVector, Matrix3, Vector3};
+use thiserror::Error;
+
+/// Errors of the model layer.
+#[derive(Debug, Error, Clone, PartialEq)]
+pub enum ModelError {
+    #[error(transparent)]
+    Dataset(#[from] crate::dataset::DatasetError),
+    #[error(transparent)]
+    Equilibrium(#[from] EquilibriumError),
+    #[error("rheological parameters: {0}")]
+    Rheology(String),
+}
+
+/// Where each quantity lives in the state vector.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct StateLayout {
+    /// Number of auxiliary (aerodynamic) states after the 6 structural ones.
+    pub aero: usize,
+}
+
+impl StateLayout {
+    pub const DISP: usize = 0;
+    pub const VEL: usize = 3;
+    pub const AERO: usize = 6;
+    pub const SLOW_ANGLE: usize = 6;
+    pub fn dim(&self) -> usize {
+        6 + self.aero
+    }
+}
+
+/// Everything a caller reads at one instant.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct SectionOutputs {
+    pub wind: WindSample,
+    pub disp: [f64; 3],
+    pub vel: [f64; 3],
+    /// Accelerations [m/s², m/s², rad/s²].
+    pub acc: [f64; 3],
+    /// Aerodynamic forces including the RM acceleration terms [N, N, N m].
+    pub force: [f64; 3],
+    pub alpha: f64,
+    pub slow_angle: f64,
+    pub outside_table: bool,
+}
+
+/// The deck section.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SectionModel {
+    pub structure: Structure,
+    pub aero: AeroModel,
+    pub layout: StateLayout,
+    /// Static equilibrium at the configured mean wind.
+    pub equilibrium: Equilibrium,
+}
+
+impl SectionModel {
+    /// The model's state at the static equilibrium (plus `offset` [m, m, rad]).
+    pub fn initial_state(&self, wind: &WindSample, from_equilibrium: bool, offset: [f64; 3]) -> DVector<f64> {
+        let mut x = DVector::zeros(self.layout.dim());
+        for i in 0..3 {
+            if !self.structure.restrained[i] {
+                x[i] = offset[i] + if from_equilibrium { self.equilibrium.disp[i] } else { 0.0 };
+            }
+        }
+        let inp = AeroInputs { wind: *wind, motion: Self::motion(&x) };
+        let (_, aux) = x.as_mut_slice().split_at_mut(StateLayout::AERO);
+        self.aero.steady_states(&inp, aux);
+        x
+    }
+
+    #[inline]
+    fn motion(x: &DVector<f64>) -> Motion {
+        Motion { disp: [x[0], x[1], x[2]], vel: [x[3], x[4], x[5]] }
+    }
+
+    /// Right-hand side with the wind sample `wind`; returns the outputs at this point.
+    #[inline]
+    pub fn evaluate(&self, x: &DVector<f64>, wind: &WindSample, dx: &mut DVector<f64>) -> SectionOutputs {
+        let motion = Self::motion(x);
+        let inp = AeroInputs { wind: *wind, motion };
+        let (_, aux) = x.as_slice().split_at(StateLayout::AERO);
+        let (_, rates) = dx.as_mut_slice().split_at_mut(StateLayout::AERO);
+        let aero: AeroOutputs = self.aero.evaluate(&inp, aux, rates);
+        let restoring = self.structure.restoring(&motion.disp, &motion.vel);
+        let added = self.aero.added_mass(wind.mean_speed, aux);
+        let mut lhs = Matrix3::from_diagonal(&Vector3::from(self.structure.mass)) - added;
+        let mut rhs = Vector3::from([0, 1, 2].map(|i| aero.force[i] - restoring[i]));
+        for i in 0..3 {
+            if self.structure.restrained[i] {
+                lhs.row_mut(i).fill(0.0);
+                lhs.column_mut(i).fill(0.0);
+                lhs[(i, i)] = 1.0;
+                rhs[i] = 0.0;
+            }
+        }
+        let acc = if added == Matrix3::zeros() {
+            Vector3::from([0, 1, 2].map(|i| rhs[i] / lhs[(i, i)]))
+        } else {
+            lhs.lu().solve(&rhs).unwrap_or_else(|| Vector3::repeat(f64::NAN))
+        };
+        for i in 0..3 {
+            dx[StateLayout::DISP + i] = if self.structure.restrained[i] { 0.0 } else { motion.vel[i] };
+            dx[StateLayout::VEL + i] = acc[i];
+        }
+        let acc = [acc[0], acc[1], acc[2]];
+        let feed = added * Vector3::from(acc);
+        SectionOutputs {
+            wind: *wind,
+            disp: motion.disp,
+            vel: motion.vel,
+            acc,
+            force: [0, 1, 2].map(|i| aero.force[i] + feed[i]),
+            alpha: aero.alpha,
+            slow_angle: aero.slow_angle,
+            outside_table: aero.outside,
+        }
+    }
+
+    /// Outputs at state `x` (evaluates the right-hand side into a scratch vector).
+    pub fn outputs(&self, x: &DVector<f64>, wind: &WindSample, scratch: &mut DVector<f64>) -> SectionOutputs {
+        self.evaluate(x, wind, scratch)
+    }
+}
+
+/// The section driven by a wind field: an ODE system for the integrators.
+pub struct Driven<'a, W: WindField + ?Sized> {
+    pub model: &'a SectionModel,
+    pub wind: &'a W,
+}
+
+impl<W: WindField + ?Sized> OdeSystem for Driven<'_, W> {
+    fn dim(&self) -> usize {
+        self.model.layout.dim()
+    }
+    #[inline]
+    fn rhs(&self, t: f64, x: &DVector<f64>, dx: &mut DVector<f64>) {
+        self.model.evaluate(x, &self.wind.at(t), dx);
+    }
+}

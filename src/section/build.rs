@@ -1,0 +1,45 @@
+//! Build a [`SectionModel`] from a configuration: dataset → QSTC → RM bank → structure →
+//! static equilibrium (then optional linearisation of the coefficients at the static angle).
+
+use super::{equilibrium, ModelError, SectionModel, StateLayout};
+use crate::aero::{AeroModel, B1Lengths, Qstc, StaticCoefficients};
+use crate::config::Config;
+use crate::dataset::{self, Dataset};
+use crate::rheology::RmBank;
+use crate::structure::Structure;
+use crate::wind::WindSample;
+
+/// Build the model of `cfg`, with the static equilibrium at `cfg.wind.mean_speed`.
+pub fn build_model(cfg: &Config) -> Result<SectionModel, ModelError> {
+    let ds = dataset::load(&cfg.aero.dataset)?;
+    build_with_dataset(cfg, &ds)
+}
+
+/// Build with an already loaded dataset.
+pub fn build_with_dataset(cfg: &Config, ds: &Dataset) -> Result<SectionModel, ModelError> {
+    let chord = cfg.section.chord.unwrap_or(ds.chord);
+    let mut qstc = Qstc {
+        coefficients: StaticCoefficients::from_table(&ds.static_coefficients),
+        b1: B1Lengths::from_table(&ds.b1, chord),
+        air_density: cfg.section.air_density,
+        chord,
+        length: cfg.section.length,
+        b1_correction: cfg.aero.qstc.b1_correction,
+    };
+    let structure = Structure::from_config(&cfg.structure, cfg.section.length);
+    let wind = WindSample { mean_speed: cfg.wind.mean_speed, u: 0.0, w: 0.0 };
+    let eq = equilibrium::solve(&structure, &qstc, &wind, [0.0; 3])?;
+    if cfg.aero.static_coefficients.linearized {
+        qstc.coefficients.linearize_about(eq.angle);
+    }
+    let rm = RmBank::empty();
+    let aero = AeroModel {
+        qstc,
+        rm,
+        slow_angle_vstar: cfg.aero.rm.slow_angle_vstar,
+        schedule_on_slow_angle: cfg.aero.rm.schedule_on_slow_angle,
+        static_angle: eq.angle,
+    };
+    let layout = StateLayout { aero: aero.n_states() };
+    Ok(SectionModel { structure, aero, layout, equilibrium: eq })
+}

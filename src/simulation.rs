@@ -1,0 +1,1 @@
+//! A stateful run (filled in below).

@@ -1,0 +1,18 @@
+use thiserror::Error;
+
+/// Errors of the wind layer: CSV problems name the file, line and column.
+#[derive(Debug, Error, Clone, PartialEq)]
+pub enum WindError {
+    #[error("cannot read wind file {path}: {message}")]
+    Io { path: String, message: String },
+    #[error("{path}: missing column `{column}` (header must name time,u,w and optionally V)")]
+    MissingColumn { path: String, column: String },
+    #[error("{path}:{line}: column `{column}`: {message}")]
+    BadCell { path: String, line: usize, column: String, message: String },
+    #[error("{path}:{line}: time {time} s does not increase")]
+    NonMonotonicTime { path: String, line: usize, time: f64 },
+    #[error("{path}: {message}")]
+    Invalid { path: String, message: String },
+    #[error("turbulence: {0}")]
+    Turbulence(String),
+}
