@@ -2,10 +2,12 @@
 //! adds the slow angle of attack and the rheological-model states.
 
 mod b1;
+pub mod derivatives;
 pub mod model;
 pub mod pchip;
 pub mod qstc;
 mod static_coeffs;
+pub mod theodorsen;
 
 pub use b1::B1Lengths;
 pub use model::{AeroInputs, AeroModel, AeroOutputs};
