@@ -16,10 +16,13 @@
 
 pub mod aero;
 pub mod cases;
+pub mod cli;
 pub mod config;
 pub mod dataset;
 pub mod integrate;
 pub mod rheology;
+pub mod report;
+pub mod run;
 pub mod section;
 pub mod signal;
 pub mod simulation;

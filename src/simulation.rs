@@ -1,1 +1,196 @@
-//! A stateful run (filled in below).
+//! A stateful run of a [`SectionModel`]: time, state, integrator buffers and divergence
+//! watch. The CLI, the benchmarks and the FMUs all advance the model through this type, so
+//! they share one code path.
+
+use crate::config::{IntegratorKind, RunConfig};
+use crate::integrate::{Dopri5, Rk4};
+use crate::section::{Driven, SectionModel, SectionOutputs};
+use crate::wind::{Steady, WindField, WindSample};
+use nalgebra::DVector;
+use serde::{Deserialize, Serialize};
+use thiserror::Error;
+
+/// Errors while advancing.
+#[derive(Debug, Error, Clone, PartialEq)]
+pub enum SimError {
+    #[error("the response diverges (flutter or divergence) at t = {time:.4} s: {reason}; the state is kept at that time")]
+    Diverged { time: f64, reason: String },
+    #[error("invalid step: {0}")]
+    InvalidStep(String),
+}
+
+/// Run counters reported in summaries.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+pub struct Counters {
+    /// Integration steps taken.
+    pub steps: u64,
+    /// Output evaluations where some angle of attack was outside the static table.
+    pub outside_table: u64,
+    /// Adaptive integrator: rejected steps.
+    pub rejected: u64,
+}
+
+/// A serialisable snapshot of a run (used by FMU get/set/serialise state).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Snapshot {
+    pub time: f64,
+    pub state: Vec<f64>,
+    pub counters: Counters,
+    pub adaptive_step: f64,
+    pub diverged: Option<f64>,
+}
+
+/// Integrator settings of a run.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StepSettings {
+    pub integrator: IntegratorKind,
+    /// Largest RK4 step [s].
+    pub max_step: f64,
+    pub rtol: f64,
+    pub atol: f64,
+    /// |θ| above which the run is declared diverging [rad].
+    pub divergence_angle: f64,
+}
+
+impl StepSettings {
+    pub fn from_run(run: &RunConfig) -> Self {
+        Self {
+            integrator: run.integrator,
+            max_step: run.dt / run.substeps as f64,
+            rtol: run.rtol,
+            atol: run.atol,
+            divergence_angle: run.divergence_angle,
+        }
+    }
+}
+
+/// A section being simulated.
+#[derive(Debug, Clone)]
+pub struct Simulation {
+    pub model: SectionModel,
+    pub settings: StepSettings,
+    state: DVector<f64>,
+    time: f64,
+    rk4: Rk4,
+    dopri: Dopri5,
+    scratch: DVector<f64>,
+    backup: DVector<f64>,
+    pub counters: Counters,
+    diverged: Option<f64>,
+}
+
+impl Simulation {
+    /// Start at time `t0` from the model's initial state for wind `wind0`.
+    pub fn new(model: SectionModel, settings: StepSettings, t0: f64, wind0: &WindSample, from_equilibrium: bool, offset: [f64; 3]) -> Self {
+        let state = model.initial_state(wind0, from_equilibrium, offset);
+        let n = state.len();
+        Self {
+            rk4: Rk4::new(n),
+            dopri: Dopri5::new(n, settings.rtol, settings.atol),
+            scratch: DVector::zeros(n),
+            backup: DVector::zeros(n),
+            model,
+            settings,
+            state,
+            time: t0,
+            counters: Counters::default(),
+            diverged: None,
+        }
+    }
+
+    pub fn time(&self) -> f64 {
+        self.time
+    }
+
+    pub fn state(&self) -> &DVector<f64> {
+        &self.state
+    }
+
+    /// Time at which divergence was detected, if it was.
+    pub fn diverged_at(&self) -> Option<f64> {
+        self.diverged
+    }
+
+    /// Advance by `span` [s] with the wind given by `wind` as a function of time.
+    pub fn advance<W: WindField + ?Sized>(&mut self, span: f64, wind: &W) -> Result<(), SimError> {
+        if !(span.is_finite() && span > 0.0) {
+            return Err(SimError::InvalidStep(format!("step size {span} s must be finite and > 0")));
+        }
+        if let Some(t) = self.diverged {
+            return Err(SimError::Diverged { time: t, reason: "the run already diverged".into() });
+        }
+        self.backup.copy_from(&self.state);
+        let sys = Driven { model: &self.model, wind };
+        match self.settings.integrator {
+            IntegratorKind::Rk4 => {
+                let n = (span / self.settings.max_step - 1e-9).ceil().max(1.0) as usize;
+                self.rk4.advance(&sys, self.time, &mut self.state, span, n);
+                self.counters.steps += n as u64;
+            }
+            IntegratorKind::Dopri5 => match self.dopri.advance(&sys, self.time, &mut self.state, self.time + span) {
+                Some(s) => {
+                    self.counters.steps += s.accepted as u64;
+                    self.counters.rejected += s.rejected as u64;
+                }
+                None => self.state.fill(f64::NAN),
+            },
+        }
+        if let Some(reason) = self.divergence_reason() {
+            self.state.copy_from(&self.backup);
+            self.diverged = Some(self.time);
+            return Err(SimError::Diverged { time: self.time, reason });
+        }
+        self.time += span;
+        Ok(())
+    }
+
+    /// Advance by `span` with the wind held at `sample` (zero-order hold, as an FMI master
+    /// sets inputs once per communication step).
+    pub fn advance_held(&mut self, span: f64, sample: WindSample) -> Result<(), SimError> {
+        self.advance(span, &Steady(sample))
+    }
+
+    fn divergence_reason(&self) -> Option<String> {
+        if let Some(i) = self.state.iter().position(|v| !v.is_finite()) {
+            return Some(format!("state component {i} is not finite"));
+        }
+        let theta = self.state[2];
+        if theta.abs() > self.settings.divergence_angle {
+            return Some(format!("|θ| = {:.3} rad exceeds run.divergence_angle = {} rad", theta.abs(), self.settings.divergence_angle));
+        }
+        None
+    }
+
+    /// Outputs at the current time for the wind `wind` now.
+    pub fn outputs(&mut self, wind: &WindSample) -> SectionOutputs {
+        let out = self.model.outputs(&self.state, wind, &mut self.scratch);
+        if out.outside_table {
+            self.counters.outside_table += 1;
+        }
+        out
+    }
+
+    /// A serialisable copy of the run state.
+    pub fn snapshot(&self) -> Snapshot {
+        Snapshot {
+            time: self.time,
+            state: self.state.as_slice().to_vec(),
+            counters: self.counters,
+            adaptive_step: self.dopri.h,
+            diverged: self.diverged,
+        }
+    }
+
+    /// Restore a snapshot taken from a run of the same model.
+    pub fn restore(&mut self, s: &Snapshot) -> Result<(), SimError> {
+        if s.state.len() != self.state.len() {
+            return Err(SimError::InvalidStep(format!("snapshot has {} states, the model {}", s.state.len(), self.state.len())));
+        }
+        self.state.copy_from_slice(&s.state);
+        self.time = s.time;
+        self.counters = s.counters;
+        self.dopri.h = s.adaptive_step;
+        self.diverged = s.diverged;
+        Ok(())
+    }
+}

@@ -7,9 +7,11 @@ use crate::rheology::{RmBank, RmInputs};
 use crate::wind::WindSample;
 use nalgebra::Matrix3;
 
-/// Below this mean speed [m/s] the slow-angle filter is frozen and the RMs are inactive
-/// (reduced time and the RM inputs ψ = −ẋ/V are undefined at V = 0).
-pub const MIN_SPEED_FOR_RM: f64 = 0.1;
+/// Below this mean speed [m/s] the air is taken as still: no aerodynamic force, the
+/// slow-angle filter frozen, the RMs inactive. Reduced time and the RM inputs ψ = −ẋ/V are
+/// undefined at V = 0, the quasi-steady theory does not hold there, and the still-air
+/// damping of the model is part of the structural damping measured in Table 2.5.
+pub const STILL_AIR_SPEED: f64 = 0.1;
 
 /// Inputs at one instant.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -87,24 +89,27 @@ impl AeroModel {
         let alpha = Self::kinematic_angle(inp);
         let v = inp.wind.mean_speed;
         let sched = self.schedule_angle(slow_angle);
+        if v <= STILL_AIR_SPEED {
+            rates.iter_mut().for_each(|r| *r = 0.0);
+            // no flow: the angle of attack is the deck rotation
+            return AeroOutputs { force: [0.0; 3], alpha: inp.motion.disp[2], slow_angle, outside: false };
+        }
         let q = self.qstc.forces(&inp.motion, &inp.wind, sched);
         let mut force = q.force;
-        if v > MIN_SPEED_FOR_RM {
+        {
             let cutoff = std::f64::consts::TAU * v / (self.qstc.chord * self.slow_angle_vstar);
             rates[Self::SLOW_ANGLE] = cutoff * (alpha - slow_angle);
             let rm = self.rm.forces(v, sched, &Self::rm_inputs(inp), &aux[1..], &mut rates[1..]);
             for i in 0..3 {
                 force[i] += rm[i];
             }
-        } else {
-            rates.iter_mut().for_each(|r| *r = 0.0);
         }
         AeroOutputs { force, alpha, slow_angle, outside: q.outside }
     }
 
     /// Force per unit acceleration of (y, z, θ) from the RM feed-through.
     pub fn added_mass(&self, v: f64, aux: &[f64]) -> Matrix3<f64> {
-        if v > MIN_SPEED_FOR_RM {
+        if v > STILL_AIR_SPEED {
             self.rm.added_mass(v, self.schedule_angle(aux[Self::SLOW_ANGLE]))
         } else {
             Matrix3::zeros()
@@ -114,7 +119,7 @@ impl AeroModel {
     /// Auxiliary states in steady state at rest at angle `theta0` in mean wind `v`.
     pub fn steady_states(&self, inp: &AeroInputs, aux: &mut [f64]) {
         aux[Self::SLOW_ANGLE] = Self::kinematic_angle(inp);
-        if inp.wind.mean_speed > MIN_SPEED_FOR_RM {
+        if inp.wind.mean_speed > STILL_AIR_SPEED {
             let sched = self.schedule_angle(aux[Self::SLOW_ANGLE]);
             self.rm.steady_states(inp.wind.mean_speed, sched, &Self::rm_inputs(inp), &mut aux[1..]);
         } else {

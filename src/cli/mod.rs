@@ -1,0 +1,128 @@
+//! The `aerodeck` command. One file per sub-command; this file holds the argument types,
+//! the shared config loading and the mapping of errors to exit codes
+//! (0 ok, 1 run failure, 2 bad input, 3 the response diverged).
+
+mod cases;
+mod equilibrium;
+mod simulate;
+
+use crate::config::{Config, ConfigError};
+use clap::{Args, Parser, Subcommand};
+use std::path::PathBuf;
+use thiserror::Error;
+
+#[derive(Parser, Debug)]
+#[command(name = "aerodeck", version, about = "Bridge-deck section in the wind: QSTC + rheological models, one-shot time integration")]
+pub struct Cli {
+    #[command(subcommand)]
+    command: Option<Command>,
+}
+
+#[derive(Subcommand, Debug)]
+enum Command {
+    /// List the built-in cases, or export them as editable TOML files.
+    Cases(cases::CasesArgs),
+    /// Simulate a case (default: bb3t-c1-test1-3) and write timeseries.csv, summary.json, response.png.
+    Simulate(simulate::SimulateArgs),
+    /// Print the static equilibrium as JSON.
+    Equilibrium(CaseArgs),
+}
+
+/// Which configuration to use: a built-in case or a file, plus `--set` overrides.
+#[derive(Args, Debug, Clone, Default)]
+pub struct CaseArgs {
+    /// Built-in case name (see `aerodeck cases`).
+    #[arg(long, conflicts_with = "config")]
+    pub case: Option<String>,
+    /// Configuration TOML file.
+    #[arg(long)]
+    pub config: Option<PathBuf>,
+    /// Override a config key, e.g. `--set wind.mean_speed=0` (repeatable).
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    pub sets: Vec<String>,
+}
+
+impl CaseArgs {
+    /// Load the configuration named by these arguments (default case when none).
+    pub fn load(&self) -> Result<Config, CliError> {
+        let cfg = match (&self.case, &self.config) {
+            (_, Some(path)) => Config::from_file(path)?,
+            (Some(name), None) => crate::cases::get(name)?,
+            (None, None) => crate::cases::get(crate::cases::DEFAULT_CASE)?,
+        };
+        Ok(cfg.with_overrides(&self.sets)?)
+    }
+}
+
+/// Errors of the command layer, each with its exit code.
+#[derive(Debug, Error)]
+pub enum CliError {
+    #[error("{0}")]
+    BadInput(String),
+    #[error("{0}")]
+    Failed(String),
+    #[error("{0}")]
+    Diverged(String),
+}
+
+impl CliError {
+    pub fn exit_code(&self) -> i32 {
+        match self {
+            CliError::Failed(_) => 1,
+            CliError::BadInput(_) => 2,
+            CliError::Diverged(_) => 3,
+        }
+    }
+}
+
+impl From<ConfigError> for CliError {
+    fn from(e: ConfigError) -> Self {
+        CliError::BadInput(e.to_string())
+    }
+}
+
+impl From<crate::run::RunError> for CliError {
+    fn from(e: crate::run::RunError) -> Self {
+        use crate::run::RunError;
+        use crate::section::ModelError;
+        match e {
+            RunError::Model(ModelError::Equilibrium(eq)) => CliError::Failed(eq.to_string()),
+            other => CliError::BadInput(other.to_string()),
+        }
+    }
+}
+
+impl From<crate::section::ModelError> for CliError {
+    fn from(e: crate::section::ModelError) -> Self {
+        crate::run::RunError::Model(e).into()
+    }
+}
+
+pub(crate) fn io_error(path: &std::path::Path, e: impl std::fmt::Display) -> CliError {
+    CliError::Failed(format!("cannot write {}: {e}", path.display()))
+}
+
+/// Run the command line; returns the process exit code.
+pub fn main() -> i32 {
+    let cli = match Cli::try_parse() {
+        Ok(c) => c,
+        Err(e) => {
+            let code = if e.use_stderr() { 2 } else { 0 };
+            let _ = e.print();
+            return code;
+        }
+    };
+    let result = match cli.command {
+        None => simulate::run(&simulate::SimulateArgs::default()),
+        Some(Command::Cases(a)) => cases::run(&a),
+        Some(Command::Simulate(a)) => simulate::run(&a),
+        Some(Command::Equilibrium(a)) => equilibrium::run(&a),
+    };
+    match result {
+        Ok(()) => 0,
+        Err(e) => {
+            eprintln!("aerodeck: error: {e}");
+            e.exit_code()
+        }
+    }
+}

@@ -1,0 +1,155 @@
+//! Run a configuration over its duration and collect the time series: the shared job of
+//! `aerodeck simulate`, the tests, the examples and the discrepancy workflow.
+
+use crate::config::Config;
+use crate::section::{build_model, Equilibrium, ModelError, SectionOutputs};
+use crate::simulation::{Counters, SimError, Simulation, StepSettings};
+use crate::wind::{Wind, WindError, WindField};
+use serde::Serialize;
+use thiserror::Error;
+
+/// Errors of a run.
+#[derive(Debug, Error, Clone, PartialEq)]
+pub enum RunError {
+    #[error(transparent)]
+    Model(#[from] ModelError),
+    #[error(transparent)]
+    Wind(#[from] WindError),
+}
+
+/// Output channels: name and unit, in column order.
+pub const CHANNELS: [(&str, &str); 17] = [
+    ("time", "s"),
+    ("u", "m/s"),
+    ("w", "m/s"),
+    ("V", "m/s"),
+    ("y", "m"),
+    ("z", "m"),
+    ("theta", "rad"),
+    ("ydot", "m/s"),
+    ("zdot", "m/s"),
+    ("thetadot", "rad/s"),
+    ("Fy", "N"),
+    ("Fz", "N"),
+    ("Ftheta", "N m"),
+    ("alpha", "rad"),
+    ("slow_angle", "rad"),
+    ("zddot", "m/s^2"),
+    ("thetaddot", "rad/s^2"),
+];
+
+/// Sampled outputs of a run, column-major in [`CHANNELS`] order.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct TimeSeries {
+    pub columns: Vec<Vec<f64>>,
+}
+
+impl TimeSeries {
+    fn new() -> Self {
+        Self { columns: vec![Vec::new(); CHANNELS.len()] }
+    }
+
+    fn push(&mut self, t: f64, o: &SectionOutputs) {
+        let row = [
+            t, o.wind.u, o.wind.w, o.wind.mean_speed, o.disp[0], o.disp[1], o.disp[2], o.vel[0], o.vel[1], o.vel[2],
+            o.force[0], o.force[1], o.force[2], o.alpha, o.slow_angle, o.acc[1], o.acc[2],
+        ];
+        for (c, v) in self.columns.iter_mut().zip(row) {
+            c.push(v);
+        }
+    }
+
+    /// A channel by name.
+    pub fn channel(&self, name: &str) -> Option<&[f64]> {
+        CHANNELS.iter().position(|(n, _)| *n == name).map(|i| self.columns[i].as_slice())
+    }
+
+    pub fn len(&self) -> usize {
+        self.columns[0].len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+}
+
+/// What a run produced.
+#[derive(Debug, Clone)]
+pub struct RunOutput {
+    pub series: TimeSeries,
+    pub equilibrium: Equilibrium,
+    pub counters: Counters,
+    /// Set when the run stopped because the response diverged.
+    pub diverged: Option<SimError>,
+    pub warnings: Vec<String>,
+}
+
+/// Progress callback: fraction done in [0, 1].
+pub type Progress<'a> = &'a mut dyn FnMut(f64);
+
+/// Run `cfg` with its own wind.
+pub fn run(cfg: &Config, progress: Option<Progress>) -> Result<RunOutput, RunError> {
+    let wind = Wind::from_config(&cfg.wind, cfg.run.duration, cfg.run.dt)?;
+    run_with_wind(cfg, &wind, progress)
+}
+
+/// Run `cfg` with the wind field `wind`.
+pub fn run_with_wind<W: WindField + ?Sized>(cfg: &Config, wind: &W, mut progress: Option<Progress>) -> Result<RunOutput, RunError> {
+    let model = build_model(cfg)?;
+    let equilibrium = model.equilibrium;
+    let w0 = wind.at(0.0);
+    let offset = cfg.structure.initial_offset.as_array();
+    let mut sim = Simulation::new(model, StepSettings::from_run(&cfg.run), 0.0, &w0, cfg.run.start_at_equilibrium, offset);
+    let n = (cfg.run.duration / cfg.run.dt).round() as usize;
+    let mut series = TimeSeries::new();
+    series.push(0.0, &sim.outputs(&w0));
+    let mut diverged = None;
+    let report_every = (n / 200).max(1);
+    for k in 1..=n {
+        if let Err(e) = sim.advance(cfg.run.dt, wind) {
+            diverged = Some(e);
+            break;
+        }
+        let t = k as f64 * cfg.run.dt;
+        series.push(t, &sim.outputs(&wind.at(t)));
+        if k % report_every == 0 {
+            if let Some(p) = progress.as_mut() {
+                p(k as f64 / n as f64);
+            }
+        }
+    }
+    let mut warnings = Vec::new();
+    if sim.counters.outside_table > 0 {
+        warnings.push(format!(
+            "angle of attack outside the static-coefficient table at {} of {} output samples (end slope held)",
+            sim.counters.outside_table,
+            series.len()
+        ));
+    }
+    if let Some(e) = &diverged {
+        warnings.push(e.to_string());
+    }
+    Ok(RunOutput { series, equilibrium, counters: sim.counters, diverged, warnings })
+}
+
+/// Per-channel statistics (for summaries).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct ChannelStats {
+    pub mean: f64,
+    pub std: f64,
+    pub min: f64,
+    pub max: f64,
+}
+
+/// Mean, standard deviation, min and max of a channel.
+pub fn channel_stats(x: &[f64]) -> ChannelStats {
+    let n = x.len().max(1) as f64;
+    let mean = x.iter().sum::<f64>() / n;
+    let var = x.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / n;
+    ChannelStats {
+        mean,
+        std: var.sqrt(),
+        min: x.iter().cloned().fold(f64::INFINITY, f64::min),
+        max: x.iter().cloned().fold(f64::NEG_INFINITY, f64::max),
+    }
+}
