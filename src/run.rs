@@ -5,7 +5,6 @@ use crate::config::Config;
 use crate::section::{build_model, Equilibrium, ModelError, SectionOutputs};
 use crate::simulation::{Counters, SimError, Simulation, StepSettings};
 use crate::wind::{Wind, WindError, WindField};
-use serde::Serialize;
 use thiserror::Error;
 
 /// Errors of a run.
@@ -130,26 +129,4 @@ pub fn run_with_wind<W: WindField + ?Sized>(cfg: &Config, wind: &W, mut progress
         warnings.push(e.to_string());
     }
     Ok(RunOutput { series, equilibrium, counters: sim.counters, diverged, warnings })
-}
-
-/// Per-channel statistics (for summaries).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
-pub struct ChannelStats {
-    pub mean: f64,
-    pub std: f64,
-    pub min: f64,
-    pub max: f64,
-}
-
-/// Mean, standard deviation, min and max of a channel.
-pub fn channel_stats(x: &[f64]) -> ChannelStats {
-    let n = x.len().max(1) as f64;
-    let mean = x.iter().sum::<f64>() / n;
-    let var = x.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / n;
-    ChannelStats {
-        mean,
-        std: var.sqrt(),
-        min: x.iter().cloned().fold(f64::INFINITY, f64::min),
-        max: x.iter().cloned().fold(f64::NEG_INFINITY, f64::max),
-    }
 }

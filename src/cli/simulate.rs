@@ -59,8 +59,8 @@ pub fn run(a: &SimulateArgs) -> Result<(), CliError> {
     response_plot(&png, &cfg.name, &out).map_err(|e| io_error(&png, e))?;
 
     let s = &out.series;
-    let z = crate::run::channel_stats(s.channel("z").unwrap_or_default());
-    let th = crate::run::channel_stats(s.channel("theta").unwrap_or_default());
+    let z = crate::signal::stats(s.channel("z").unwrap_or_default());
+    let th = crate::signal::stats(s.channel("theta").unwrap_or_default());
     println!(
         "{}: {} samples over {:.1} s in {:.2} s wall; z mean {:.4e} m std {:.3e} m; θ mean {:.3}° std {:.3}°; static θ0 {:.3}°",
         cfg.name,

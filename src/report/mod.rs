@@ -4,7 +4,8 @@
 pub mod plot;
 
 use crate::config::Config;
-use crate::run::{channel_stats, RunOutput, CHANNELS};
+use crate::run::{RunOutput, CHANNELS};
+use crate::signal::stats;
 use serde_json::json;
 use std::io::Write;
 use std::path::Path;
@@ -27,7 +28,7 @@ pub fn write_timeseries(path: &Path, out: &RunOutput) -> std::io::Result<()> {
 pub fn summary(cfg: &Config, out: &RunOutput, dataset_source: &str) -> serde_json::Value {
     let mut channels = serde_json::Map::new();
     for (i, (name, unit)) in CHANNELS.iter().enumerate().skip(1) {
-        let s = channel_stats(&out.series.columns[i]);
+        let s = stats(&out.series.columns[i]);
         channels.insert((*name).into(), json!({"unit": unit, "mean": s.mean, "std": s.std, "min": s.min, "max": s.max}));
     }
     json!({
