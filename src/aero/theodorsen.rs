@@ -1,0 +1,2 @@
+//! Placeholder so the crate compiles on branch `rheology`; the real module is written on
+//! its own branch and replaces this file at merge.

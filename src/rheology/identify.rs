@@ -1,0 +1,556 @@
+//! Identification of RM elements from difference transfer functions (thesis §4.3, eq. 4-34).
+//!
+//! Input: for one term (force × input) and one mean angle, a V* grid with the complex
+//! difference D(V*) = measured − QSTC and the measured transfer function itself (for the
+//! error normalisation), in the RM normalisation (force / ½ρV²B(×B) per unit ψ).
+//!
+//! Every element is fitted in a parametrisation that makes the constraints hold by
+//! construction — stable poles, zero static gain (H → 0 as Ω → 0, so the QSTC alone holds
+//! at high V*), and for turbulence inputs no ψ' feed-through — while the gains keep both
+//! signs (no passivity constraint):
+//!
+//! - order 1 (mechanical k2 = 0): H = d1 s + g s/(s + λ), parameters (d1, g, p_λ);
+//!   only the first element of a motion term carries d1, turbulence terms have none;
+//! - order 2 (mechanical k2 = 0): H = m s (ω² + ρ s)(s + 2ζω − ρ)/(s² + 2ζωs + ω²),
+//!   parameters (m, ρ, p_ω, p_ζ); ρ = 0 (no feed-through) on turbulence terms;
+//!
+//! with λ, ω mapped from p by a logistic function onto [Ω_min/30, 30 Ω_max] of the data and
+//! ζ onto [0.02, 20] (poles comparable with the measured band, thesis §4.3). The cost
+//! Σ|H − D|² is minimised by Levenberg–Marquardt; structures are tried from the smallest
+//! ([1], [1,1], [2], …) until every angle meets the error target; angles are fitted by
+//! continuation from the angle nearest 0°, each starting from its neighbour's parameters.
+
+use super::element::{Element, Order};
+use super::parameters::{AngleParameters, ForceComponent, InputComponent, RmParameters, TermParameters};
+use nalgebra::{Complex, DMatrix, DVector};
+use thiserror::Error;
+
+/// Why a term cannot be identified.
+#[derive(Debug, Error, Clone, PartialEq)]
+pub enum IdentifyError {
+    #[error("term {0}: {1}")]
+    BadTarget(String, String),
+}
+
+/// The data of one term at one mean angle.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FitTarget {
+    /// Reduced velocities V* = V/(fB) [-], > 0.
+    pub vstar: Vec<f64>,
+    /// Difference transfer function D = measured − QSTC [-] at each V*.
+    pub difference: Vec<Complex<f64>>,
+    /// Measured (full) transfer function [-] at each V*: normalises the error.
+    pub measured: Vec<Complex<f64>>,
+}
+
+impl FitTarget {
+    fn check(&self) -> Result<(), String> {
+        let n = self.vstar.len();
+        if n < 2 || self.difference.len() != n || self.measured.len() != n {
+            return Err("V*, difference and measured must have the same length ≥ 2".into());
+        }
+        if !self.vstar.iter().all(|v| *v > 0.0 && v.is_finite()) {
+            return Err("V* must be positive".into());
+        }
+        if !self.difference.iter().chain(&self.measured).all(|c| c.re.is_finite() && c.im.is_finite()) {
+            return Err("non-finite transfer function".into());
+        }
+        Ok(())
+    }
+
+    fn omegas(&self) -> impl Iterator<Item = f64> + '_ {
+        self.vstar.iter().map(|v| std::f64::consts::TAU / v)
+    }
+
+    /// Eq. 4-34, mean |H − D| over the points, divided by the mean |measured| [-].
+    pub fn error(&self, h: impl Fn(f64) -> Complex<f64>) -> f64 {
+        let residual: f64 = self.omegas().zip(&self.difference).map(|(w, d)| (h(w) - d).norm()).sum();
+        let scale: f64 = self.measured.iter().map(|m| m.norm()).sum();
+        residual / scale.max(f64::MIN_POSITIVE)
+    }
+}
+
+/// Settings of the identification.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FitOptions {
+    /// Error target of eq. 4-34 normalised [-] (0.02 = 2 %).
+    pub error_target: f64,
+    /// Largest number of states per term tried.
+    pub max_states: usize,
+    /// Levenberg–Marquardt iterations per fit.
+    pub max_iterations: usize,
+}
+
+impl Default for FitOptions {
+    fn default() -> Self {
+        Self { error_target: 0.02, max_states: 6, max_iterations: 500 }
+    }
+}
+
+/// Structures tried, smallest first (states, then elements).
+const STRUCTURES: [&[Order]; 10] = [
+    &[Order::One],
+    &[Order::One, Order::One],
+    &[Order::Two],
+    &[Order::One, Order::One, Order::One],
+    &[Order::One, Order::Two],
+    &[Order::One, Order::One, Order::One, Order::One],
+    &[Order::One, Order::One, Order::Two],
+    &[Order::Two, Order::Two],
+    &[Order::One, Order::Two, Order::Two],
+    &[Order::Two, Order::Two, Order::Two],
+];
+
+/// Bounds of the poles of the fit, from the measured band.
+#[derive(Debug, Clone, Copy)]
+struct PoleBounds {
+    ln_lo: f64,
+    ln_hi: f64,
+}
+
+const LN_ZETA: (f64, f64) = (-3.912_023_005_428_146, 2.995_732_273_553_991); // ln 0.02, ln 20
+
+fn logistic(p: f64) -> f64 {
+    1.0 / (1.0 + (-p).exp())
+}
+fn logit(t: f64) -> f64 {
+    (t / (1.0 - t)).ln()
+}
+
+/// A fitted structure in the identification parametrisation.
+#[derive(Debug, Clone)]
+struct Model<'a> {
+    orders: &'a [Order],
+    turbulence: bool,
+    bounds: PoleBounds,
+}
+
+impl Model<'_> {
+    fn carries_rate(&self, k: usize) -> bool {
+        !self.turbulence && k == 0
+    }
+
+    fn n_params_of(&self, k: usize) -> usize {
+        match self.orders[k] {
+            Order::Zero => 1,
+            Order::One => 2 + self.carries_rate(k) as usize,
+            Order::Two => 3 + !self.turbulence as usize,
+        }
+    }
+
+    fn n_params(&self) -> usize {
+        (0..self.orders.len()).map(|k| self.n_params_of(k)).sum()
+    }
+
+    fn pole(&self, p: f64) -> f64 {
+        (self.bounds.ln_lo + (self.bounds.ln_hi - self.bounds.ln_lo) * logistic(p)).exp()
+    }
+
+    fn pole_param(&self, pole: f64) -> f64 {
+        let t = (pole.ln() - self.bounds.ln_lo) / (self.bounds.ln_hi - self.bounds.ln_lo);
+        logit(t.clamp(1e-6, 1.0 - 1e-6))
+    }
+
+    /// Element k's natural parameters from its slice of p: order 1 (d1, g, λ); order 2
+    /// (m, ρ, ω², 2ζω); order 0 (d1).
+    fn natural(&self, k: usize, p: &[f64]) -> [f64; 4] {
+        match self.orders[k] {
+            Order::Zero => [p[0], 0.0, 0.0, 0.0],
+            Order::One => {
+                let (d1, rest) = if self.carries_rate(k) { (p[0], &p[1..]) } else { (0.0, p) };
+                [d1, rest[0], self.pole(rest[1]), 0.0]
+            }
+            Order::Two => {
+                let (m, rho, rest) = if self.turbulence { (p[0], 0.0, &p[1..]) } else { (p[0], p[1], &p[2..]) };
+                let omega = self.pole(rest[0]);
+                let zeta = (LN_ZETA.0 + (LN_ZETA.1 - LN_ZETA.0) * logistic(rest[1])).exp();
+                [m, rho, omega * omega, 2.0 * zeta * omega]
+            }
+        }
+    }
+
+    fn slices<'s, 'p: 's>(&'s self, p: &'p [f64]) -> impl Iterator<Item = (usize, &'p [f64])> + 's {
+        let mut start = 0;
+        (0..self.orders.len()).map(move |k| {
+            let n = self.n_params_of(k);
+            let s = &p[start..start + n];
+            start += n;
+            (k, s)
+        })
+    }
+
+    fn transfer(&self, p: &[f64], omega: f64) -> Complex<f64> {
+        let s = Complex::new(0.0, omega);
+        self.slices(p)
+            .map(|(k, pk)| {
+                let q = self.natural(k, pk);
+                match self.orders[k] {
+                    Order::Zero => s * q[0],
+                    Order::One => s * q[0] + s * q[1] / (s + q[2]),
+                    Order::Two => {
+                        let (m, rho, a0, a1) = (q[0], q[1], q[2], q[3]);
+                        s * m * (s * rho + a0) * (s + a1 - rho) / (s * s + s * a1 + a0)
+                    }
+                }
+            })
+            .sum()
+    }
+
+    /// Mechanical elements (k1, r1, k2 = 0, r2, m) with the same transfer function.
+    fn elements(&self, p: &[f64]) -> Vec<Element> {
+        self.slices(p)
+            .map(|(k, pk)| {
+                let q = self.natural(k, pk);
+                match self.orders[k] {
+                    Order::Zero => Element { order: Order::Zero, k1: 0.0, r1: q[0], k2: 0.0, r2: 0.0, m: 0.0 },
+                    Order::One => {
+                        // d1 = r1 r2/R, g = k1 r2²/R², λ = k1/R with R = r1 + r2 (k2 = 0):
+                        // a = g/λ = r2²/R and r2 = a + d1.
+                        let (d1, g, lambda) = (q[0], q[1], q[2]);
+                        let a = g / lambda;
+                        let r2 = a + d1;
+                        let r = r2 * r2 / a;
+                        Element { order: Order::One, k1: lambda * r, r1: r - r2, k2: 0.0, r2, m: 0.0 }
+                    }
+                    Order::Two => {
+                        let (m, rho, a0, a1) = (q[0], q[1], q[2], q[3]);
+                        Element { order: Order::Two, k1: a0 * m, r1: m * rho, k2: 0.0, r2: m * (a1 - rho), m }
+                    }
+                }
+            })
+            .collect()
+    }
+
+    /// Indices of the parameters the model is linear in when every ρ is 0 (d1, g, m).
+    fn linear_indices(&self) -> Vec<usize> {
+        let mut out = Vec::new();
+        let mut start = 0;
+        for k in 0..self.orders.len() {
+            match self.orders[k] {
+                Order::Zero => out.push(start),
+                Order::One => {
+                    out.push(start);
+                    if self.carries_rate(k) {
+                        out.push(start + 1);
+                    }
+                }
+                Order::Two => out.push(start),
+            }
+            start += self.n_params_of(k);
+        }
+        out
+    }
+
+    /// Starting points: poles spread over the measured band (shifted per start, in both
+    /// orders of the elements), ζ = 0.7,
+    /// ρ = 0, linear gains by least squares.
+    fn starts(&self, target: &FitTarget) -> Vec<Vec<f64>> {
+        let (w_lo, w_hi) = target.omegas().fold((f64::INFINITY, 0.0f64), |(a, b), w| (a.min(w), b.max(w)));
+        let n_dyn = self.orders.iter().filter(|o| **o != Order::Zero).count().max(1);
+        let linear = self.linear_indices();
+        let shifts = [-0.6, -0.3, 0.0, 0.3, 0.6, 1.0];
+        shifts
+            .iter()
+            .flat_map(|&shift| [(shift, false), (shift, true)])
+            .map(|(shift, reversed)| {
+                let mut p = vec![0.0; self.n_params()];
+                let mut dyn_index = 0;
+                let mut start = 0;
+                for k in 0..self.orders.len() {
+                    let n = self.n_params_of(k);
+                    if self.orders[k] != Order::Zero {
+                        let slot = if reversed { n_dyn - 1 - dyn_index } else { dyn_index };
+                        let t = ((slot as f64 + 0.5 + shift) / n_dyn as f64).clamp(-0.5, 1.5);
+                        let pole = (w_lo.ln() + t * (w_hi.ln() - w_lo.ln())).exp();
+                        match self.orders[k] {
+                            Order::One => p[start + n - 1] = self.pole_param(pole),
+                            _ => {
+                                p[start + n - 2] = self.pole_param(pole);
+                                p[start + n - 1] = logit((0.7f64.ln() - LN_ZETA.0) / (LN_ZETA.1 - LN_ZETA.0));
+                            }
+                        }
+                        dyn_index += 1;
+                    }
+                    start += n;
+                }
+                self.solve_linear(&mut p, &linear, target);
+                p
+            })
+            .collect()
+    }
+
+    /// Least-squares values of the `linear` parameters with the others fixed (and ρ = 0).
+    fn solve_linear(&self, p: &mut [f64], linear: &[usize], target: &FitTarget) {
+        let n = target.vstar.len();
+        let mut a = DMatrix::zeros(2 * n, linear.len());
+        for &i in linear {
+            p[i] = 0.0;
+        }
+        for (c, &i) in linear.iter().enumerate() {
+            p[i] = 1.0;
+            for (r, w) in target.omegas().enumerate() {
+                let h = self.transfer(p, w);
+                a[(r, c)] = h.re;
+                a[(n + r, c)] = h.im;
+            }
+            p[i] = 0.0;
+        }
+        let b = DVector::from_iterator(2 * n, target.difference.iter().map(|d| d.re).chain(target.difference.iter().map(|d| d.im)));
+        if let Ok(x) = a.svd(true, true).solve(&b, 1e-12) {
+            for (c, &i) in linear.iter().enumerate() {
+                p[i] = x[c];
+            }
+        }
+    }
+
+    fn residuals(&self, p: &[f64], target: &FitTarget, out: &mut DVector<f64>) {
+        let n = target.vstar.len();
+        for (r, (w, d)) in target.omegas().zip(&target.difference).enumerate() {
+            let e = self.transfer(p, w) - d;
+            out[r] = e.re;
+            out[n + r] = e.im;
+        }
+    }
+
+    /// Levenberg–Marquardt (Marquardt's diagonal scaling, central-difference Jacobian).
+    fn least_squares(&self, p0: &[f64], target: &FitTarget, max_iterations: usize) -> Vec<f64> {
+        let (m, n) = (2 * target.vstar.len(), p0.len());
+        let mut p = DVector::from_column_slice(p0);
+        let mut r = DVector::zeros(m);
+        self.residuals(p.as_slice(), target, &mut r);
+        let mut cost = r.norm_squared();
+        let mut mu = 1e-3;
+        let (mut rp, mut rm, mut trial_r) = (DVector::zeros(m), DVector::zeros(m), DVector::zeros(m));
+        let mut jac = DMatrix::zeros(m, n);
+        for _ in 0..max_iterations {
+            for j in 0..n {
+                let h = 1e-6 * (1.0 + p[j].abs());
+                let mut q = p.clone();
+                q[j] += h;
+                self.residuals(q.as_slice(), target, &mut rp);
+                q[j] -= 2.0 * h;
+                self.residuals(q.as_slice(), target, &mut rm);
+                jac.set_column(j, &((&rp - &rm) / (2.0 * h)));
+            }
+            let jtj = jac.transpose() * &jac;
+            let grad = jac.transpose() * &r;
+            let mut improved = false;
+            while mu < 1e12 {
+                let mut lhs = jtj.clone();
+                for j in 0..n {
+                    lhs[(j, j)] += mu * jtj[(j, j)].max(1e-12);
+                }
+                let Some(step) = lhs.cholesky().map(|c| c.solve(&(-&grad))) else {
+                    mu *= 4.0;
+                    continue;
+                };
+                let trial = &p + &step;
+                self.residuals(trial.as_slice(), target, &mut trial_r);
+                let trial_cost = trial_r.norm_squared();
+                if trial_cost.is_finite() && trial_cost < cost {
+                    let relative = (cost - trial_cost) / cost.max(f64::MIN_POSITIVE);
+                    p = trial;
+                    std::mem::swap(&mut r, &mut trial_r);
+                    cost = trial_cost;
+                    mu = (mu / 3.0).max(1e-12);
+                    improved = relative > 1e-12;
+                    break;
+                }
+                mu *= 4.0;
+            }
+            if !improved {
+                break;
+            }
+        }
+        p.as_slice().to_vec()
+    }
+}
+
+/// Result of one term at one angle.
+#[derive(Debug, Clone, PartialEq)]
+pub struct AngleFit {
+    pub angle_deg: f64,
+    pub elements: Vec<Element>,
+    /// Normalised eq. 4-34 error [-].
+    pub error: f64,
+    /// Modulus of the fitted difference at the highest V* of the data, normalised like the
+    /// error [-] (how far from zero the correction still is where QSTC should hold).
+    pub high_vstar_residual: f64,
+}
+
+/// Result of one term across angles.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TermFit {
+    pub orders: Vec<Order>,
+    pub angles: Vec<AngleFit>,
+    /// Every angle meets the error target.
+    pub meets_target: bool,
+}
+
+impl TermFit {
+    /// Largest normalised error over the angles [-].
+    pub fn max_error(&self) -> f64 {
+        self.angles.iter().map(|a| a.error).fold(0.0, f64::max)
+    }
+}
+
+/// Fit one term at every mean angle (`angles_deg` strictly increasing, one target each).
+/// `turbulence`: buffeting term (no ψ' feed-through). Returns the smallest structure meeting
+/// `options.error_target` at every angle, or the best tried if none does.
+pub fn identify_term(angles_deg: &[f64], targets: &[FitTarget], turbulence: bool, options: &FitOptions) -> Result<TermFit, String> {
+    if angles_deg.is_empty() || angles_deg.len() != targets.len() {
+        return Err("one target per angle, at least one angle".into());
+    }
+    if !angles_deg.windows(2).all(|w| w[0] < w[1]) {
+        return Err("angles must be strictly increasing".into());
+    }
+    for t in targets {
+        t.check()?;
+    }
+    let (w_lo, w_hi) = targets
+        .iter()
+        .flat_map(|t| t.omegas())
+        .fold((f64::INFINITY, 0.0f64), |(a, b), w| (a.min(w), b.max(w)));
+    let bounds = PoleBounds { ln_lo: (w_lo / 30.0).ln(), ln_hi: (w_hi * 30.0).ln() };
+    let none = TermFit {
+        orders: Vec::new(),
+        angles: angles_deg
+            .iter()
+            .zip(targets)
+            .map(|(&angle_deg, t)| AngleFit { angle_deg, elements: Vec::new(), error: t.error(|_| Complex::new(0.0, 0.0)), high_vstar_residual: 0.0 })
+            .collect(),
+        meets_target: false,
+    };
+    if none.max_error() <= options.error_target {
+        return Ok(TermFit { meets_target: true, ..none });
+    }
+    let reference = (0..angles_deg.len()).min_by(|&a, &b| angles_deg[a].abs().total_cmp(&angles_deg[b].abs())).unwrap_or(0);
+    let mut best = none;
+    for orders in STRUCTURES.iter().filter(|o| o.iter().map(|x| x.n_states()).sum::<usize>() <= options.max_states) {
+        let model = Model { orders, turbulence, bounds };
+        let fit = |p0: &[f64], t: &FitTarget| model.least_squares(p0, t, options.max_iterations);
+        let at_reference = model
+            .starts(&targets[reference])
+            .iter()
+            .map(|p0| fit(p0, &targets[reference]))
+            .min_by(|a, b| targets[reference].error(|w| model.transfer(a, w)).total_cmp(&targets[reference].error(|w| model.transfer(b, w))))
+            .expect("at least one start");
+        let mut params = vec![Vec::new(); angles_deg.len()];
+        params[reference] = at_reference;
+        for i in (reference + 1)..angles_deg.len() {
+            params[i] = fit(&params[i - 1], &targets[i]);
+        }
+        for i in (0..reference).rev() {
+            params[i] = fit(&params[i + 1], &targets[i]);
+        }
+        let angles: Vec<AngleFit> = angles_deg
+            .iter()
+            .zip(targets)
+            .zip(&params)
+            .map(|((&angle_deg, t), p)| {
+                let scale = t.measured.iter().map(|m| m.norm()).sum::<f64>() / t.measured.len() as f64;
+                let w_min = t.omegas().fold(f64::INFINITY, f64::min);
+                AngleFit {
+                    angle_deg,
+                    elements: model.elements(p),
+                    error: t.error(|w| model.transfer(p, w)),
+                    high_vstar_residual: model.transfer(p, w_min).norm() / scale,
+                }
+            })
+            .collect();
+        let candidate = TermFit { orders: orders.to_vec(), angles, meets_target: false };
+        let meets = candidate.max_error() <= options.error_target;
+        if meets {
+            return Ok(TermFit { meets_target: true, ..candidate });
+        }
+        if candidate.max_error() < best.max_error() {
+            best = candidate;
+        }
+    }
+    Ok(best)
+}
+
+/// Targets of one term at several mean angles.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TermTargets {
+    pub force: ForceComponent,
+    pub input: InputComponent,
+    /// Mean angles [deg], strictly increasing.
+    pub angles_deg: Vec<f64>,
+    pub targets: Vec<FitTarget>,
+}
+
+/// Identify every term; terms the QSTC already fits (no elements) are left out of the file.
+/// Returns the parameters and the fit of each term (in the order given).
+pub fn identify(terms: &[TermTargets], options: &FitOptions, source: &str) -> Result<(RmParameters, Vec<TermFit>), IdentifyError> {
+    let mut params = RmParameters { source: source.to_string(), terms: Vec::new() };
+    let mut fits = Vec::new();
+    for t in terms {
+        let name = format!("{:?}/{:?}", t.force, t.input);
+        let fit = identify_term(&t.angles_deg, &t.targets, t.input.is_turbulence(), options)
+            .map_err(|e| IdentifyError::BadTarget(name, e))?;
+        if !fit.orders.is_empty() {
+            params.terms.push(TermParameters {
+                force: t.force,
+                input: t.input,
+                angles: fit
+                    .angles
+                    .iter()
+                    .map(|a| AngleParameters { angle_deg: a.angle_deg, fit_error: Some(a.error), elements: a.elements.clone() })
+                    .collect(),
+            });
+        }
+        fits.push(fit);
+    }
+    Ok((params, fits))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn model(orders: &[Order], turbulence: bool) -> Model<'_> {
+        Model { orders, turbulence, bounds: PoleBounds { ln_lo: (0.01f64).ln(), ln_hi: (100.0f64).ln() } }
+    }
+
+    /// The identification parametrisation and the mechanical elements it writes have the
+    /// same transfer function (exact algebra: 1e-10 relative covers the rounding of the
+    /// r2²/a division).
+    #[test]
+    fn parametrisation_maps_to_mechanical_elements() {
+        let orders = [Order::One, Order::One, Order::Two, Order::Two];
+        for turbulence in [false, true] {
+            let m = model(&orders, turbulence);
+            let p: Vec<f64> = (0..m.n_params()).map(|i| 0.7 * ((i as f64) * 1.3).sin() - 0.2).collect();
+            let elements = m.elements(&p);
+            for &w in &[0.05, 0.4, 2.0, 9.0] {
+                let h: Complex<f64> = elements.iter().map(|e| e.transfer(w)).sum();
+                let hm = m.transfer(&p, w);
+                assert!((h - hm).norm() < 1e-10 * (1.0 + h.norm()), "{h} vs {hm}");
+            }
+            for e in &elements {
+                let r = e.realisation().unwrap();
+                assert!(r.static_gain.abs() < 1e-12);
+                if turbulence {
+                    assert!(r.rate_gain.abs() < 1e-12, "{e:?}");
+                }
+            }
+        }
+    }
+
+    /// A target made of known elements (one order-1, one order-2 buffeting element) is
+    /// recovered: normalised error ≤ 1e-8 with no more than their 3 states.
+    #[test]
+    fn recovers_a_synthetic_buffeting_target() {
+        let orders = [Order::One, Order::Two];
+        let truth = model(&orders, true);
+        let p_true = [-0.8, 0.4, 1.1, -0.3, 0.2];
+        let vstar: Vec<f64> = (0..40).map(|i| 2.0 + 0.7 * i as f64).collect();
+        let difference: Vec<_> = vstar.iter().map(|v| truth.transfer(&p_true, std::f64::consts::TAU / v)).collect();
+        let measured = difference.iter().map(|d| d + 2.0).collect();
+        let target = FitTarget { vstar, difference, measured };
+        let fit = identify_term(&[0.0], &[target], true, &FitOptions { error_target: 1e-8, ..Default::default() }).unwrap();
+        assert!(fit.meets_target, "{fit:?}");
+        assert!(fit.orders.iter().map(|o| o.n_states()).sum::<usize>() <= 3);
+    }
+}
