@@ -1,0 +1,253 @@
+//! Rheological models: time-domain states vs closed-form transfer functions (through the
+//! section-facing `RmBank`), identification of the Theodorsen flat plate, and scheduling of
+//! the parameters on the mean angle.
+
+use aerodeck::rheology::fixtures::FlatPlateTerm;
+use aerodeck::rheology::identify::{identify, identify_term, FitOptions, FitTarget, TermTargets};
+use aerodeck::rheology::parameters::{AngleParameters, TermParameters};
+use aerodeck::rheology::{Element, ForceComponent, InputComponent, Order, RmBank, RmInputs, RmParameters};
+use nalgebra::Complex;
+use std::f64::consts::TAU;
+
+const RHO: f64 = 1.2;
+const CHORD: f64 = 1.17;
+const LENGTH: f64 = 1.5;
+
+fn single_term_bank(force: ForceComponent, input: InputComponent, element: Element) -> RmBank {
+    let params = RmParameters {
+        source: "test".into(),
+        terms: vec![TermParameters {
+            force,
+            input,
+            angles: vec![AngleParameters { angle_deg: 0.0, fit_error: None, elements: vec![element] }],
+        }],
+    };
+    RmBank::new(&params, RHO, CHORD, LENGTH, true, true).unwrap()
+}
+
+/// Steady harmonic force of `bank` under ψ_input = sin(ωt) at wind speed `v`, integrated with
+/// RK4 in physical time, as amplitude and phase of F_force (projection on sin/cos over an
+/// integer number of periods once the transient has decayed to e⁻²⁵).
+fn harmonic_response(bank: &RmBank, force: usize, input: usize, v: f64, omega_reduced: f64) -> (f64, f64) {
+    let omega = omega_reduced * v / CHORD;
+    let period = TAU / omega;
+    let realisation = bank.realisations(0.0).next().unwrap().2;
+    let (slowest, fastest) = match realisation.order {
+        Order::Zero => (1.0, 1.0),
+        Order::One => (realisation.den[0], realisation.den[0]),
+        Order::Two => (realisation.den[1] / 2.0, realisation.den[0].sqrt().max(realisation.den[1])),
+    };
+    let to_physical = v / CHORD;
+    // 200 steps per forcing period and per fastest time constant: RK4 truncation
+    // ~ (ω h)⁴/120 ≈ 1e-9 of the amplitude, far inside the 0.5 % / 0.005 rad asserted.
+    let per_period = 200usize;
+    let dt = period / per_period as f64 / (fastest * to_physical * period / TAU).max(1.0).ceil();
+    let steps_per_period = (period / dt).round() as usize;
+    let dt = period / steps_per_period as f64;
+    let settle_periods = ((25.0 / (slowest * to_physical)) / period).ceil() as usize;
+    let n = bank.n_states();
+    let inputs_at = |t: f64| {
+        let mut inp = RmInputs::default();
+        inp.psi[input] = (omega * t).sin();
+        if input == 2 {
+            inp.psi_rate[2] = omega * (omega * t).cos();
+        }
+        inp
+    };
+    // ẍ_j for ψ_j = −ẋ_j/V = sin ωt: ẍ_j = −Vω cos ωt (enters through the added mass).
+    let acceleration = |t: f64| if input < 2 { -v * omega * (omega * t).cos() } else { 0.0 };
+    let added = bank.added_mass(v, 0.0);
+    let total_force = |t: f64, x: &[f64]| {
+        let mut rates = vec![0.0; n];
+        let f = bank.forces(v, 0.0, &inputs_at(t), x, &mut rates);
+        f[force] + if input < 2 { added[(force, input)] * acceleration(t) } else { 0.0 }
+    };
+    let rhs = |t: f64, x: &[f64]| {
+        let mut rates = vec![0.0; n];
+        bank.forces(v, 0.0, &inputs_at(t), x, &mut rates);
+        rates
+    };
+    let mut x = vec![0.0; n];
+    let mut t = 0.0;
+    let step = |t: &mut f64, x: &mut Vec<f64>| {
+        let k1 = rhs(*t, x);
+        let y: Vec<f64> = x.iter().zip(&k1).map(|(a, b)| a + 0.5 * dt * b).collect();
+        let k2 = rhs(*t + 0.5 * dt, &y);
+        let y: Vec<f64> = x.iter().zip(&k2).map(|(a, b)| a + 0.5 * dt * b).collect();
+        let k3 = rhs(*t + 0.5 * dt, &y);
+        let y: Vec<f64> = x.iter().zip(&k3).map(|(a, b)| a + dt * b).collect();
+        let k4 = rhs(*t + dt, &y);
+        for i in 0..n {
+            x[i] += dt / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
+        }
+        *t += dt;
+    };
+    for _ in 0..settle_periods * steps_per_period {
+        step(&mut t, &mut x);
+    }
+    // Rectangle rule over 4 whole periods of uniform samples: exact for the harmonics.
+    let (mut a, mut b) = (0.0, 0.0);
+    let samples = 4 * steps_per_period;
+    for _ in 0..samples {
+        let f = total_force(t, &x);
+        a += f * (omega * t).sin();
+        b += f * (omega * t).cos();
+        step(&mut t, &mut x);
+    }
+    let (a, b) = (2.0 * a / samples as f64, 2.0 * b / samples as f64);
+    ((a * a + b * b).sqrt(), b.atan2(a))
+}
+
+/// Must-show 1: for elements of order 0, 1, 2 on a heave (−ż/V, acceleration through the
+/// added mass) and a pitch (θ, θ̇ feed-through) input, at three Ω and two V, the simulated
+/// steady harmonic force equals ½ρV²BL(·B)·H(iΩ) of eq. 4-10/4-13/4-16 within 0.5 % in
+/// amplitude and 0.005 rad in phase.
+#[test]
+fn time_domain_states_reproduce_closed_form_transfer_functions() {
+    let elements = [
+        Element { order: Order::Zero, k1: 0.7, r1: -1.3, k2: 0.0, r2: 0.0, m: 0.0 },
+        Element { order: Order::One, k1: 0.4, r1: 1.1, k2: 0.9, r2: -0.3, m: 0.0 },
+        Element { order: Order::Two, k1: 1.2, r1: -0.6, k2: 2.5, r2: 1.8, m: 0.9 },
+    ];
+    let mut worst = (0.0f64, 0.0f64);
+    for e in elements {
+        for (force, input) in [(ForceComponent::Z, InputComponent::Z), (ForceComponent::Theta, InputComponent::Theta)] {
+            let bank = single_term_bank(force, input, e);
+            for v in [4.0, 15.0] {
+                for omega in [0.3, 1.0, 3.0] {
+                    let q = 0.5 * RHO * v * v * CHORD * LENGTH * if force == ForceComponent::Theta { CHORD } else { 1.0 };
+                    let h = e.transfer(omega) * q;
+                    let (amp, phase) = harmonic_response(&bank, force.index(), input.index(), v, omega);
+                    let amp_err = (amp - h.norm()).abs() / h.norm();
+                    let phase_err = (Complex::from_polar(1.0, phase) / Complex::from_polar(1.0, h.arg())).arg().abs();
+                    worst = (worst.0.max(amp_err), worst.1.max(phase_err));
+                    assert!(amp_err < 5e-3 && phase_err < 5e-3, "{e:?} {force:?}/{input:?} V={v} Ω={omega}: amplitude {amp} vs {}, phase {phase} vs {}", h.norm(), h.arg());
+                }
+            }
+        }
+    }
+    println!("worst amplitude error {:.2e}, worst phase error {:.2e} rad", worst.0, worst.1);
+}
+
+fn vstar_grid() -> Vec<f64> {
+    (0..=56).map(|i| 2.0 + 0.5 * i as f64).collect()
+}
+
+fn flat_plate_target(term: FlatPlateTerm, vstar_scale: f64, gain: f64) -> FitTarget {
+    let vstar = vstar_grid();
+    let vstar_high = vstar[vstar.len() - 1] * vstar_scale;
+    let measured: Vec<_> = vstar.iter().map(|v| term.theodorsen(v * vstar_scale) * gain).collect();
+    let difference = vstar.iter().zip(&measured).map(|(v, m)| m - term.qstc(v * vstar_scale, vstar_high) * gain).collect();
+    FitTarget { vstar, difference, measured }
+}
+
+fn term_components(term: FlatPlateTerm) -> (ForceComponent, InputComponent) {
+    match term {
+        FlatPlateTerm::LiftHeave => (ForceComponent::Z, InputComponent::Z),
+        FlatPlateTerm::LiftPitch => (ForceComponent::Z, InputComponent::Theta),
+        FlatPlateTerm::MomentHeave => (ForceComponent::Theta, InputComponent::Z),
+        FlatPlateTerm::MomentPitch => (ForceComponent::Theta, InputComponent::Theta),
+    }
+}
+
+/// Must-show 2: the Theodorsen-minus-QSTC differences of the four flat-plate terms over
+/// V* 2–30 are fitted with normalised eq. 4-34 error < 2 %, every pole stable, and the bank
+/// built from the written file reproduces the fitted transfer functions.
+#[test]
+fn theodorsen_flat_plate_differences_are_fitted() {
+    let terms: Vec<TermTargets> = FlatPlateTerm::ALL
+        .iter()
+        .map(|&t| {
+            let (force, input) = term_components(t);
+            TermTargets { force, input, angles_deg: vec![0.0], targets: vec![flat_plate_target(t, 1.0, 1.0)] }
+        })
+        .collect();
+    let options = FitOptions::default();
+    let (params, fits) = identify(&terms, &options, "Theodorsen flat plate, V* 2-30").unwrap();
+    for (t, fit) in terms.iter().zip(&fits) {
+        let a = &fit.angles[0];
+        println!(
+            "{:?}/{:?}: orders {:?}, error {:.3} %, |H| at V*=30 {:.3} (normalised)",
+            t.force, t.input, fit.orders, 100.0 * a.error, a.high_vstar_residual
+        );
+        assert!(fit.meets_target && a.error < 0.02, "{:?}/{:?}: {fit:?}", t.force, t.input);
+        assert!(!fit.orders.is_empty(), "Theodorsen differs from QSTC: elements are needed");
+        for e in &a.elements {
+            assert!(e.realisation().unwrap().is_stable());
+        }
+    }
+    let reread = RmParameters::from_toml(&params.to_toml().unwrap()).unwrap();
+    let bank = RmBank::new(&reread, RHO, CHORD, LENGTH, true, false).unwrap();
+    for (t, fit) in terms.iter().zip(&fits) {
+        for omega in [0.25, 1.0, 3.0] {
+            let from_bank: Complex<f64> = bank
+                .realisations(0.0)
+                .filter(|(i, j, _)| *i == t.force.index() && *j == t.input.index())
+                .map(|(_, _, r)| r.transfer(omega))
+                .sum();
+            let from_fit: Complex<f64> = fit.angles[0].elements.iter().map(|e| e.transfer(omega)).sum();
+            assert!((from_bank - from_fit).norm() < 1e-9 * (1.0 + from_fit.norm()));
+        }
+    }
+}
+
+/// Scheduling: a flat plate whose curves move with the mean angle (V* stretched by
+/// 1 + 0.03/° and gain 1 + 0.04/°) is identified at −4…6° by continuation. Sweeping the
+/// angle in 0.01° steps, every pole of the bank is stable, the coefficients change by no
+/// more than their steepest knot-to-knot slope times the step (no jump), and halfway between
+/// knots the interpolated bank still fits the target generated there within 2 × target.
+#[test]
+fn scheduling_is_continuous_and_stable_in_angle() {
+    let term = FlatPlateTerm::MomentPitch;
+    let (force, input) = term_components(term);
+    let scale = |deg: f64| (1.0 + 0.03 * deg, 1.0 + 0.04 * deg);
+    let angles_deg: Vec<f64> = (-2..=3).map(|i| 2.0 * i as f64).collect();
+    let targets: Vec<_> = angles_deg.iter().map(|&a| flat_plate_target(term, scale(a).0, scale(a).1)).collect();
+    let options = FitOptions::default();
+    let fit = identify_term(&angles_deg, &targets, false, &options).unwrap();
+    assert!(fit.meets_target, "{fit:?}");
+    let params = RmParameters {
+        source: "test".into(),
+        terms: vec![TermParameters {
+            force,
+            input,
+            angles: fit.angles.iter().map(|a| AngleParameters { angle_deg: a.angle_deg, fit_error: Some(a.error), elements: a.elements.clone() }).collect(),
+        }],
+    };
+    let bank = RmBank::new(&params, RHO, CHORD, LENGTH, true, true).unwrap();
+    let coefficients = |deg: f64| -> Vec<[f64; 6]> { bank.realisations(deg.to_radians()).map(|(_, _, r)| r.coefficients()).collect() };
+    // steepest knot-to-knot slope per element and coefficient [1/°]
+    let knots: Vec<_> = angles_deg.iter().map(|&a| coefficients(a)).collect();
+    let steepest = |e: usize, c: usize| {
+        knots.windows(2).zip(angles_deg.windows(2)).map(|(k, a)| ((k[1][e][c] - k[0][e][c]) / (a[1] - a[0])).abs()).fold(0.0, f64::max)
+    };
+    let step = 0.01;
+    let mut previous = coefficients(-5.0);
+    for i in 1..=1200 {
+        let deg = -5.0 + step * i as f64;
+        let now = coefficients(deg);
+        for (e, r) in bank.realisations(deg.to_radians()).enumerate() {
+            assert!(r.2.is_stable(), "element {e} unstable at {deg}°: {:?}", r.2);
+            for c in 0..6 {
+                let jump = (now[e][c] - previous[e][c]).abs();
+                assert!(jump <= steepest(e, c) * step * (1.0 + 1e-9) + 1e-12, "element {e} coefficient {c} jumps by {jump} at {deg}°");
+            }
+        }
+        previous = now;
+    }
+    let mut worst_mid = 0.0f64;
+    for w in angles_deg.windows(2) {
+        let mid = 0.5 * (w[0] + w[1]);
+        let target = flat_plate_target(term, scale(mid).0, scale(mid).1);
+        let realisations: Vec<_> = bank.realisations(mid.to_radians()).map(|(_, _, r)| r).collect();
+        let error = target.error(|omega| realisations.iter().map(|r| r.transfer(omega)).sum());
+        worst_mid = worst_mid.max(error);
+        assert!(error < 2.0 * options.error_target, "at {mid}° the interpolated bank misses the target by {error}");
+    }
+    println!(
+        "orders {:?}, knot errors {:?} %, worst mid-interval error {:.3} %",
+        fit.orders,
+        fit.angles.iter().map(|a| (1e3 * a.error).round() / 10.0).collect::<Vec<_>>(),
+        100.0 * worst_mid
+    );
+}
