@@ -8,7 +8,9 @@
 use nalgebra::Complex;
 use std::f64::consts::PI;
 
-/// J0, Y0, J1, Y1 at x > 0 (A&S 9.4.1–9.4.6).
+/// J0, Y0, J1, Y1 at x > 0 (A&S 9.4.1–9.4.6; coefficients as published, some of which
+/// happen to round π-related constants).
+#[allow(clippy::approx_constant)]
 fn bessel(x: f64) -> [f64; 4] {
     let poly = |c: &[f64], t: f64| c.iter().rev().fold(0.0, |acc, &ci| acc * t + ci);
     if x <= 3.0 {
