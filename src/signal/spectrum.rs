@@ -150,7 +150,7 @@ impl Psd {
     /// var/S² = (1/(K m)²) Σ_{a,b segments} Σ_{k,l bins} ρ(|a−b|, |k−l|).
     pub fn band_average(&self, f_lo: f64, f_hi: f64) -> Option<BandAverage> {
         let last = self.freq.len() - 1;
-        let nyquist_bin = if self.segment_len % 2 == 0 { last } else { usize::MAX };
+        let nyquist_bin = if self.segment_len.is_multiple_of(2) { last } else { usize::MAX };
         let idx: Vec<usize> =
             (1..=last).filter(|&k| k != nyquist_bin && self.freq[k] >= f_lo && self.freq[k] < f_hi).collect();
         if idx.is_empty() {
