@@ -252,6 +252,7 @@ pub fn polimi_to_scanlan(h: [f64; 4], a: [f64; 4], k: f64) -> ([f64; 4], [f64; 4
 }
 
 #[cfg(test)]
+#[allow(clippy::needless_range_loop)] // 3×3 transfer matrices are clearer indexed
 mod tests {
     use super::*;
     use crate::aero::theodorsen::{flat_plate_derivatives, theodorsen_forces};

@@ -50,6 +50,7 @@ pub fn bessel_y0(x: f64) -> f64 {
 }
 
 /// Bessel Y1(x) for x > 0, A&S 9.4.5 (x ≤ 3) and 9.4.6 (x > 3).
+#[allow(clippy::approx_constant)] // −0.6366198 is A&S's printed coefficient (≈ −2/π)
 pub fn bessel_y1(x: f64) -> f64 {
     assert!(x > 0.0, "Y1 needs x > 0, got {x}");
     if x <= 3.0 {
@@ -64,6 +65,7 @@ pub fn bessel_y1(x: f64) -> f64 {
 }
 
 /// Modulus f0 and phase θ0 of A&S 9.4.3 (x ≥ 3).
+#[allow(clippy::approx_constant)] // −0.78539816 is A&S's printed coefficient (≈ −π/4)
 fn asym0(x: f64) -> (f64, f64) {
     let t = 3.0 / x;
     let f = poly(t, &[0.79788456, -0.00000077, -0.00552740, -0.00009512, 0.00137237, -0.00072805, 0.00014476]);
