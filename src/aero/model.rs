@@ -72,12 +72,15 @@ impl AeroModel {
         }
     }
 
+    /// RM inputs; the rotation enters as its deviation from the static angle, so that a
+    /// change of the scheduled parameters does not act on the static rotation (the RM
+    /// transfer functions have zero static gain: only the dynamic part matters).
     #[inline]
-    fn rm_inputs(inp: &AeroInputs) -> RmInputs {
+    fn rm_inputs(&self, inp: &AeroInputs) -> RmInputs {
         let v = inp.wind.mean_speed;
         let m = &inp.motion;
         RmInputs {
-            psi: [-m.vel[0] / v, -m.vel[1] / v, m.disp[2], inp.wind.u / v, inp.wind.w / v],
+            psi: [-m.vel[0] / v, -m.vel[1] / v, m.disp[2] - self.static_angle, inp.wind.u / v, inp.wind.w / v],
             psi_rate: [0.0, 0.0, m.vel[2], 0.0, 0.0],
         }
     }
@@ -99,7 +102,7 @@ impl AeroModel {
         {
             let cutoff = std::f64::consts::TAU * v / (self.qstc.chord * self.slow_angle_vstar);
             rates[Self::SLOW_ANGLE] = cutoff * (alpha - slow_angle);
-            let rm = self.rm.forces(v, sched, &Self::rm_inputs(inp), &aux[1..], &mut rates[1..]);
+            let rm = self.rm.forces(v, sched, &self.rm_inputs(inp), &aux[1..], &mut rates[1..]);
             for i in 0..3 {
                 force[i] += rm[i];
             }
@@ -121,7 +124,7 @@ impl AeroModel {
         aux[Self::SLOW_ANGLE] = Self::kinematic_angle(inp);
         if inp.wind.mean_speed > STILL_AIR_SPEED {
             let sched = self.schedule_angle(aux[Self::SLOW_ANGLE]);
-            self.rm.steady_states(inp.wind.mean_speed, sched, &Self::rm_inputs(inp), &mut aux[1..]);
+            self.rm.steady_states(inp.wind.mean_speed, sched, &self.rm_inputs(inp), &mut aux[1..]);
         } else {
             aux[1..].iter_mut().for_each(|a| *a = 0.0);
         }

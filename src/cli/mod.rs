@@ -4,6 +4,7 @@
 
 mod cases;
 mod equilibrium;
+mod identify;
 mod simulate;
 
 use crate::config::{Config, ConfigError};
@@ -26,6 +27,8 @@ enum Command {
     Simulate(simulate::SimulateArgs),
     /// Print the static equilibrium as JSON.
     Equilibrium(CaseArgs),
+    /// Identify the rheological-model parameters of the case's dataset.
+    Identify(identify::IdentifyArgs),
 }
 
 /// Which configuration to use: a built-in case or a file, plus `--set` overrides.
@@ -117,6 +120,7 @@ pub fn main() -> i32 {
         Some(Command::Cases(a)) => cases::run(&a),
         Some(Command::Simulate(a)) => simulate::run(&a),
         Some(Command::Equilibrium(a)) => equilibrium::run(&a),
+        Some(Command::Identify(a)) => identify::run(&a),
     };
     match result {
         Ok(()) => 0,

@@ -88,7 +88,15 @@ impl RmBank {
                 let coefficients = term
                     .angles
                     .iter()
-                    .map(|a| a.elements[k].realisation().map(|r| r.coefficients()).map_err(ParameterError))
+                    .map(|a| {
+                        a.elements[k].realisation().map_err(ParameterError).map(|r| {
+                            let mut c = r.coefficients();
+                            if term.input.is_turbulence() {
+                                c[0] = 0.0; // no ψ' feed-through (validated to round-off)
+                            }
+                            c
+                        })
+                    })
                     .collect::<Result<Vec<_>, _>>()?;
                 bank.elements.push(ScheduledElement {
                     force: term.force.index(),

@@ -13,6 +13,7 @@
 pub mod bank;
 pub mod element;
 pub mod fixtures;
+pub mod from_dataset;
 pub mod identify;
 pub mod parameters;
 
@@ -27,4 +28,15 @@ pub use parameters::{ForceComponent, InputComponent, ParameterError, RmParameter
 pub struct RmInputs {
     pub psi: [f64; 5],
     pub psi_rate: [f64; 5],
+}
+
+/// Identified parameters shipped for the built-in datasets (written by `aerodeck identify`
+/// and checked in under `data/rm/`; a test checks they are reproducible).
+pub fn builtin_parameters(dataset: &str) -> Option<&'static str> {
+    match dataset {
+        "bb3t" => Some(include_str!("../../data/rm/bb3t.toml")),
+        "bb3nt" => Some(include_str!("../../data/rm/bb3nt.toml")),
+        "flat-plate" => Some(include_str!("../../data/rm/flat-plate.toml")),
+        _ => None,
+    }
 }

@@ -108,7 +108,7 @@ impl TermParameters {
             }
             for e in &a.elements {
                 let r = e.realisation().map_err(|m| ParameterError(format!("{name} at {}°: {m}", a.angle_deg)))?;
-                if self.input.is_turbulence() && r.rate_gain != 0.0 {
+                if self.input.is_turbulence() && r.rate_gain.abs() > RATE_GAIN_ROUND_OFF {
                     return err(format!("buffeting element at {}° has a ψ' feed-through d1 = {}", a.angle_deg, r.rate_gain));
                 }
             }
@@ -199,3 +199,8 @@ elements = [{ order = 1, k1 = 0.4, r1 = 0.6, r2 = 1.1 }]
         assert!(RmParameters::from_toml(&buffeting).unwrap_err().0.contains("feed-through"));
     }
 }
+
+/// Largest |d1| [-] of a buffeting element taken as round-off of the mechanical-parameter
+/// conversion (the identification fixes d1 = 0 for turbulence terms; going through
+/// (k1, r1, k2, r2, m) and back leaves ~1e-17). The bank then uses d1 = 0 exactly.
+pub const RATE_GAIN_ROUND_OFF: f64 = 1e-12;

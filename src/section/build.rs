@@ -5,7 +5,7 @@ use super::{equilibrium, ModelError, SectionModel, StateLayout};
 use crate::aero::{AeroModel, B1Lengths, Qstc, StaticCoefficients};
 use crate::config::Config;
 use crate::dataset::{self, Dataset};
-use crate::rheology::RmBank;
+use crate::rheology::{self, RmBank, RmParameters};
 use crate::structure::Structure;
 use crate::wind::WindSample;
 
@@ -32,7 +32,13 @@ pub fn build_with_dataset(cfg: &Config, ds: &Dataset) -> Result<SectionModel, Mo
     if cfg.aero.static_coefficients.linearized {
         qstc.coefficients.linearize_about(eq.angle);
     }
-    let rm = RmBank::empty();
+    let rm = if cfg.aero.rm.self_excited || cfg.aero.rm.buffeting {
+        let params = rm_parameters(cfg, ds)?;
+        RmBank::new(&params, cfg.section.air_density, chord, cfg.section.length, cfg.aero.rm.self_excited, cfg.aero.rm.buffeting)
+            .map_err(|e| ModelError::Rheology(e.to_string()))?
+    } else {
+        RmBank::empty()
+    };
     let aero = AeroModel {
         qstc,
         rm,
@@ -42,4 +48,18 @@ pub fn build_with_dataset(cfg: &Config, ds: &Dataset) -> Result<SectionModel, Mo
     };
     let layout = StateLayout { aero: aero.n_states() };
     Ok(SectionModel { structure, aero, layout, equilibrium: eq })
+}
+
+/// The RM parameters of a run: the file named by `aero.rm.parameters`, else the identified
+/// parameters shipped for a built-in dataset (`data/rm/`), else identified now from the
+/// dataset's tables.
+pub fn rm_parameters(cfg: &Config, ds: &Dataset) -> Result<RmParameters, ModelError> {
+    let err = |e: &dyn std::fmt::Display| ModelError::Rheology(e.to_string());
+    if let Some(path) = &cfg.aero.rm.parameters {
+        return RmParameters::load(path).map_err(|e| ModelError::Rheology(format!("{}: {e}", path.display())));
+    }
+    if let Some(text) = rheology::builtin_parameters(&cfg.aero.dataset) {
+        return RmParameters::from_toml(text).map_err(|e| err(&e));
+    }
+    rheology::from_dataset::identify_dataset(ds, &Default::default()).map(|(p, _, _)| p).map_err(|e| err(&e))
 }
