@@ -15,6 +15,7 @@
 //! - [`fmi2`] the FMI 2.0 layer (the only `unsafe` code).
 
 pub mod aero;
+pub mod analysis;
 pub mod cases;
 pub mod cli;
 pub mod config;

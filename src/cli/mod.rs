@@ -4,6 +4,8 @@
 
 mod cases;
 mod equilibrium;
+mod flutter;
+mod modal;
 mod simulate;
 
 use crate::config::{Config, ConfigError};
@@ -26,6 +28,10 @@ enum Command {
     Simulate(simulate::SimulateArgs),
     /// Print the static equilibrium as JSON.
     Equilibrium(CaseArgs),
+    /// Modal frequencies and damping vs mean wind speed: modal.csv, modal.json, modal.png.
+    Modal(modal::ModalArgs),
+    /// Locate the flutter speed of the linearised model; prints JSON.
+    Flutter(flutter::FlutterArgs),
 }
 
 /// Which configuration to use: a built-in case or a file, plus `--set` overrides.
@@ -117,6 +123,8 @@ pub fn main() -> i32 {
         Some(Command::Cases(a)) => cases::run(&a),
         Some(Command::Simulate(a)) => simulate::run(&a),
         Some(Command::Equilibrium(a)) => equilibrium::run(&a),
+        Some(Command::Modal(a)) => modal::run(&a),
+        Some(Command::Flutter(a)) => flutter::run(&a),
     };
     match result {
         Ok(()) => 0,

@@ -1,0 +1,40 @@
+//! `aerodeck flutter [--case|--config] [--set …] [--speeds A:STEP:B] [--tolerance M/S]`
+
+use super::{CaseArgs, CliError};
+use crate::analysis::{flutter, parse_speeds};
+use clap::Args;
+
+#[derive(Args, Debug)]
+pub struct FlutterArgs {
+    #[command(flatten)]
+    pub case: CaseArgs,
+    /// Scanned mean wind speeds A:STEP:B [m/s] (default: up to V* = 40 on the highest
+    /// still-air frequency, in 400 steps).
+    #[arg(long, value_name = "A:STEP:B")]
+    pub speeds: Option<String>,
+    /// Bisection tolerance on the flutter speed [m/s].
+    #[arg(long, value_name = "M/S", default_value_t = 0.01)]
+    pub tolerance: f64,
+}
+
+pub fn run(a: &FlutterArgs) -> Result<(), CliError> {
+    let cfg = a.case.load()?;
+    let speeds = match &a.speeds {
+        Some(s) => parse_speeds(s)?,
+        None => flutter::default_speeds(&cfg)?,
+    };
+    let f = flutter::find(&cfg, &speeds, a.tolerance)?;
+    let json = serde_json::json!({
+        "case": cfg.name,
+        "flutter_speed": f.flutter_speed,
+        "flutter_frequency": f.flutter_frequency,
+        "mode": f.mode,
+        "bracket": [f.bracket.0, f.bracket.1],
+        "units": {"flutter_speed": "m/s", "flutter_frequency": "Hz", "bracket": "m/s"},
+    });
+    println!(
+        "{}",
+        serde_json::to_string_pretty(&json).expect("JSON of numbers")
+    );
+    Ok(())
+}
