@@ -4,9 +4,11 @@
 //! frequency-domain (p-k / k-method) flutter solution from flutter derivatives, buffeting
 //! in the frequency domain and its time-domain counterpart, and the IABSE 11a benchmark.
 
+pub mod buffeting;
 pub mod flutter;
 pub mod linearize;
 pub mod modal;
+pub mod pk;
 
 pub use linearize::{linearize, LinearModel};
 pub use modal::{structural_modes, Dof, Mode};
@@ -34,6 +36,8 @@ pub enum AnalysisError {
     },
     #[error("the static equilibrium is lost (torsional divergence) between {below} and {at} m/s before any flutter: {reason}")]
     Divergence { below: f64, at: f64, reason: String },
+    #[error("time-domain run: {0}")]
+    Simulation(String),
     #[error("no structural mode could be identified at V = {0} m/s")]
     NoModes(f64),
     #[error("the frequency-domain flutter iteration did not converge: {0}")]
