@@ -72,7 +72,11 @@ fn jacobian_blocks_equal_closed_form_qstc_matrices() {
             let delta = if i == j { 1.0 } else { 0.0 };
             let k_num = -(s.mass[i] * lin.a[(row_vel, lin.disp_index(j).unwrap())] + s.stiffness[i] * delta);
             let r_num = -(s.mass[i] * lin.a[(row_vel, lin.vel_index(j).unwrap())] + s.damping[i] * delta);
-            assert!((k_num - exact.stiffness[(i, j)]).abs() <= 1e-6 * scale_k.max(1e-300), "K_aQ[{i}{j}] {k_num} vs {}", exact.stiffness[(i, j)]);
+            assert!(
+                (k_num - exact.stiffness[(i, j)]).abs() <= 1e-6 * scale_k.max(1e-300),
+                "K_aQ[{i}{j}] {k_num} vs {}",
+                exact.stiffness[(i, j)]
+            );
             assert!((r_num - exact.damping[(i, j)]).abs() <= 1e-6 * scale_r, "R_aQ[{i}{j}] {r_num} vs {}", exact.damping[(i, j)]);
         }
         for k in 0..2 {
@@ -89,7 +93,9 @@ fn modal_at_zero_speed_returns_table_2_5() {
         assert_eq!(p.modes.len(), 2, "{name}: y restrained, z and θ free");
         let (h, t) = (&p.modes[0], &p.modes[1]);
         assert_eq!((h.dof.name(), t.dof.name()), ("heave", "torsion"));
-        for (got, want, what) in [(h.frequency, fz, "f_z"), (t.frequency, ft, "f_θ"), (h.damping_ratio, xz, "ξ_z"), (t.damping_ratio, xt, "ξ_θ")] {
+        for (got, want, what) in
+            [(h.frequency, fz, "f_z"), (t.frequency, ft, "f_θ"), (h.damping_ratio, xz, "ξ_z"), (t.damping_ratio, xt, "ξ_θ")]
+        {
             assert!((got / want - 1.0).abs() < 1e-6, "{name} {what}: {got} vs {want}");
         }
         assert!(h.participation[1] > 1.0 - 1e-9 && t.participation[2] > 1.0 - 1e-9, "uncoupled at V = 0");
@@ -132,7 +138,10 @@ fn qstc_flutter_to_a_hundredth_consistent_with_modal_damping_and_pk() {
     let pk = section_of(&cfg).pk_flutter(&t, &speeds, 1e-4).unwrap();
     assert!((pk.speed - f.flutter_speed).abs() < 0.01, "p-k QSTC {} vs state space {} m/s", pk.speed, f.flutter_speed);
     assert!((pk.frequency / f.flutter_frequency - 1.0).abs() < 1e-3, "{} vs {} Hz", pk.frequency, f.flutter_frequency);
-    println!("IABSE 11a QSTC: flutter {:.3} m/s at {:.4} Hz ({:?}); p-k on the QSTC derivatives {:.4} m/s", f.flutter_speed, f.flutter_frequency, f.mode, pk.speed);
+    println!(
+        "IABSE 11a QSTC: flutter {:.3} m/s at {:.4} Hz ({:?}); p-k on the QSTC derivatives {:.4} m/s",
+        f.flutter_speed, f.flutter_frequency, f.mode, pk.speed
+    );
 }
 
 #[test]
@@ -221,3 +230,40 @@ fn buffeting_time_domain_matches_frequency_domain() {
     }
 }
 
+#[test]
+fn iabse_benchmark_rows_time_domain_within_stated_error() {
+    use aerodeck::analysis::benchmark::{run, Settings};
+    use aerodeck::wind::{WindError, WindField};
+    let cfg = case("iabse-11a");
+    // REPLACE with the crate's generator once it lands (the CLI already uses it)
+    let source = |c: &Config, total: f64| -> Result<Box<dyn WindField>, WindError> {
+        let v = c.wind.mean_speed;
+        let t = c.wind.turbulence.as_ref().unwrap();
+        let (sw, lw, dt) = (t.intensity_w * v, t.length_scale_w, c.run.dt);
+        let lines = (total / (2.0 * dt)).log2().ceil().exp2() as usize;
+        let w = support::generate_w(&|f| von_karman_w(f, sw, lw, v), lines, dt, t.seed);
+        Ok(Box::new(support::Sampled { mean_speed: v, dt, w }))
+    };
+    let settings = Settings { speeds: vec![15.0, 45.0, 75.0], target_error: 0.02, max_duration: 12_000.0 };
+    let b = run(&cfg, &settings, Some(&source)).unwrap();
+    assert!((b.flutter_speed - 61.72).abs() < 0.02, "QSTC flutter {} m/s", b.flutter_speed);
+    let text = serde_json::to_string(&b).unwrap();
+    assert!(!text.contains("NaN") && !text.contains("inf"), "{text}");
+    for r in &b.rows {
+        if r.v > b.flutter_speed {
+            assert!(r.status.starts_with("unstable") && r.std_z_fd.is_none() && r.std_z_td.is_none(), "{r:?}");
+            continue;
+        }
+        assert_eq!(r.status, "stable");
+        let pairs = [
+            (r.std_z_td.unwrap(), r.std_z_fd_model.unwrap(), r.td_standard_error_z.unwrap()),
+            (r.std_theta_half_b_td.unwrap(), r.std_theta_half_b_fd_model.unwrap(), r.td_standard_error_theta.unwrap()),
+        ];
+        for (td, fd, eps) in pairs {
+            assert!((td / fd - 1.0).abs() < 3.0 * eps, "V {} m/s: TD {td} vs FD {fd} m, 3ε = {}", r.v, 3.0 * eps);
+        }
+        // the Davenport admittance only removes load (|χ|² ≤ 1)
+        assert!(r.std_z_fd.unwrap() < r.std_z_fd_model.unwrap() && r.std_theta_half_b_fd.unwrap() < r.std_theta_half_b_fd_model.unwrap());
+        println!("benchmark V {} m/s: {r:?}", r.v);
+    }
+}

@@ -10,9 +10,9 @@
 //! after a transient.
 
 use super::{AnalysisError, LinearModel};
+use crate::config::RunConfig;
 use crate::section::SectionModel;
 use crate::simulation::{Simulation, StepSettings};
-use crate::config::RunConfig;
 use crate::wind::WindField;
 use nalgebra::{Complex, DMatrix};
 use std::f64::consts::TAU;
@@ -147,7 +147,13 @@ pub struct RecordStats {
 
 /// Simulate `model` from its static equilibrium in `wind` for `transient + duration` [s]
 /// with the step settings of `run`, and return σ of y, z, θ over the last `duration` [s].
-pub fn simulate_std(model: SectionModel, run: &RunConfig, wind: &dyn WindField, transient: f64, duration: f64) -> Result<RecordStats, AnalysisError> {
+pub fn simulate_std(
+    model: SectionModel,
+    run: &RunConfig,
+    wind: &dyn WindField,
+    transient: f64,
+    duration: f64,
+) -> Result<RecordStats, AnalysisError> {
     let w0 = wind.at(0.0);
     let mut sim = Simulation::new(model, StepSettings::from_run(run), 0.0, &w0, true, [0.0; 3]);
     let n_skip = (transient / run.dt).round() as usize;

@@ -94,7 +94,12 @@ impl FlutterSection {
                 a.view_mut((0, n), (n, n)).fill_with_identity();
                 a.view_mut((n, 0), (n, n)).copy_from(&(-&minv * (&k - qr)));
                 a.view_mut((n, n), (n, n)).copy_from(&(-&minv * (&c - qi / omega)));
-                let next = a.complex_eigenvalues().iter().filter(|l| l.im > 0.0).min_by(|x, y| (**x - p).norm().total_cmp(&(**y - p).norm())).copied()?;
+                let next = a
+                    .complex_eigenvalues()
+                    .iter()
+                    .filter(|l| l.im > 0.0)
+                    .min_by(|x, y| (**x - p).norm().total_cmp(&(**y - p).norm()))
+                    .copied()?;
                 let done = (next - p).norm() < 1e-12 * next.norm();
                 p = next;
                 if done {
@@ -134,7 +139,11 @@ impl FlutterSection {
             prev = (v, now.clone());
             lambdas = now;
         }
-        Err(AnalysisError::NoFlutter { from: speeds[0], to: speeds[speeds.len() - 1], min_damping: lambdas.iter().map(zeta).fold(f64::INFINITY, f64::min) })
+        Err(AnalysisError::NoFlutter {
+            from: speeds[0],
+            to: speeds[speeds.len() - 1],
+            min_damping: lambdas.iter().map(zeta).fold(f64::INFINITY, f64::min),
+        })
     }
 
     /// k-method branches at reduced velocity V*: (ω [1/s], g [-]) per branch, each iterated

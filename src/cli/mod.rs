@@ -2,6 +2,7 @@
 //! the shared config loading and the mapping of errors to exit codes
 //! (0 ok, 1 run failure, 2 bad input, 3 the response diverged).
 
+mod benchmark;
 mod cases;
 mod equilibrium;
 mod flutter;
@@ -32,6 +33,8 @@ enum Command {
     Modal(modal::ModalArgs),
     /// Locate the flutter speed of the linearised model; prints JSON.
     Flutter(flutter::FlutterArgs),
+    /// External benchmark (iabse-11a): modal, buffeting and flutter table.
+    Benchmark(benchmark::BenchmarkArgs),
 }
 
 /// Which configuration to use: a built-in case or a file, plus `--set` overrides.
@@ -125,6 +128,7 @@ pub fn main() -> i32 {
         Some(Command::Equilibrium(a)) => equilibrium::run(&a),
         Some(Command::Modal(a)) => modal::run(&a),
         Some(Command::Flutter(a)) => flutter::run(&a),
+        Some(Command::Benchmark(a)) => benchmark::run(&a),
     };
     match result {
         Ok(()) => 0,

@@ -5,6 +5,8 @@
 //! `aerodeck::aero::derivatives::motion_transfer`; `generate_w`/`Sampled` by
 //! `aerodeck::wind::turbulence::generate` and `WindRecord`.
 #![allow(dead_code)]
+// A&S coefficients are kept as printed (−0.6366198 is their truncation of 2/π, etc.)
+#![allow(clippy::approx_constant)]
 
 use aerodeck::wind::{WindField, WindSample};
 use nalgebra::Complex;
