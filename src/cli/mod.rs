@@ -2,9 +2,12 @@
 //! the shared config loading and the mapping of errors to exit codes
 //! (0 ok, 1 run failure, 2 bad input, 3 the response diverged).
 
+mod benchmark;
 mod cases;
 mod equilibrium;
 mod identify;
+mod flutter;
+mod modal;
 mod simulate;
 
 use crate::config::{Config, ConfigError};
@@ -29,6 +32,12 @@ enum Command {
     Equilibrium(CaseArgs),
     /// Identify the rheological-model parameters of the case's dataset.
     Identify(identify::IdentifyArgs),
+    /// Modal frequencies and damping vs mean wind speed: modal.csv, modal.json, modal.png.
+    Modal(modal::ModalArgs),
+    /// Locate the flutter speed of the linearised model; prints JSON.
+    Flutter(flutter::FlutterArgs),
+    /// External benchmark (iabse-11a): modal, buffeting and flutter table.
+    Benchmark(benchmark::BenchmarkArgs),
 }
 
 /// Which configuration to use: a built-in case or a file, plus `--set` overrides.
@@ -121,6 +130,9 @@ pub fn main() -> i32 {
         Some(Command::Simulate(a)) => simulate::run(&a),
         Some(Command::Equilibrium(a)) => equilibrium::run(&a),
         Some(Command::Identify(a)) => identify::run(&a),
+        Some(Command::Modal(a)) => modal::run(&a),
+        Some(Command::Flutter(a)) => flutter::run(&a),
+        Some(Command::Benchmark(a)) => benchmark::run(&a),
     };
     match result {
         Ok(()) => 0,
