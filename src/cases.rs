@@ -37,6 +37,8 @@ pub fn bb3t_structure(s: Suspension) -> StructureConfig {
         damping_ratio: Dofs { y: 0.0, z: xz, theta: xt },
         restrained: Restraints { y: true, z: false, theta: false },
         initial_offset: Dofs::default(),
+        // mounted at 3°, where C_M = 0 (thesis §2.4.3 and §3.2)
+        mounting_angle_deg: 3.0,
     }
 }
 
@@ -141,6 +143,7 @@ fn iabse_case() -> Case {
             damping_ratio: Dofs { y: 0.0, z: 0.003, theta: 0.003 },
             restrained: Restraints { y: true, z: false, theta: false },
             initial_offset: Dofs::default(),
+            mounting_angle_deg: 0.0,
         },
         aero: AeroConfig {
             dataset: "flat-plate".into(),

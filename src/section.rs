@@ -75,9 +75,8 @@ impl SectionModel {
     pub fn initial_state(&self, wind: &WindSample, from_equilibrium: bool, offset: [f64; 3]) -> DVector<f64> {
         let mut x = DVector::zeros(self.layout.dim());
         for i in 0..3 {
-            if !self.structure.restrained[i] {
-                x[i] = offset[i] + if from_equilibrium { self.equilibrium.disp[i] } else { 0.0 };
-            }
+            let start = if from_equilibrium { self.equilibrium.disp[i] } else { self.structure.rest[i] };
+            x[i] = if self.structure.restrained[i] { self.structure.rest[i] } else { start + offset[i] };
         }
         let inp = AeroInputs { wind: *wind, motion: Self::motion(&x) };
         let (_, aux) = x.as_mut_slice().split_at_mut(StateLayout::AERO);

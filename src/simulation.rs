@@ -40,6 +40,10 @@ pub struct Snapshot {
     pub diverged: Option<f64>,
 }
 
+/// Largest |hλ| allowed for the RM poles with RK4: its real-axis stability limit is 2.785;
+/// 2 leaves margin for complex poles (the region reaches ±2.83i on the imaginary axis).
+pub const RK4_STABLE_STEP: f64 = 2.0;
+
 /// Integrator settings of a run.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct StepSettings {
@@ -123,7 +127,7 @@ impl Simulation {
         let sys = Driven { model: &self.model, wind };
         match self.settings.integrator {
             IntegratorKind::Rk4 => {
-                let n = (span / self.settings.max_step - 1e-9).ceil().max(1.0) as usize;
+                let n = (span / self.rk4_step(wind.at(self.time).mean_speed) - 1e-9).ceil().max(1.0) as usize;
                 self.rk4.advance(&sys, self.time, &mut self.state, span, n);
                 self.counters.steps += n as u64;
             }
@@ -148,6 +152,17 @@ impl Simulation {
     /// sets inputs once per communication step).
     pub fn advance_held(&mut self, span: f64, sample: WindSample) -> Result<(), SimError> {
         self.advance(span, &Steady(sample))
+    }
+
+    /// RK4 step [s] at mean speed `v`: `settings.max_step`, reduced when the fastest RM pole
+    /// would leave the stability region, |hλ| ≤ [`RK4_STABLE_STEP`].
+    pub fn rk4_step(&self, v: f64) -> f64 {
+        let rate = self.model.aero.rm.fastest_reduced_rate() * v.abs() / self.model.aero.qstc.chord;
+        if rate > 0.0 {
+            self.settings.max_step.min(RK4_STABLE_STEP / rate)
+        } else {
+            self.settings.max_step
+        }
     }
 
     fn divergence_reason(&self) -> Option<String> {

@@ -12,8 +12,10 @@ pub struct Structure {
     pub damping: [f64; 3],
     /// Stiffness [N/m, N/m, N m/rad].
     pub stiffness: [f64; 3],
-    /// Restrained DOFs (held at rest at zero).
+    /// Restrained DOFs (held at the rest position).
     pub restrained: [bool; 3],
+    /// Rest position in still air [m, m, rad] (the mounting angle in θ).
+    pub rest: [f64; 3],
 }
 
 impl Structure {
@@ -28,17 +30,18 @@ impl Structure {
             damping: [0, 1, 2].map(|i| 2.0 * zeta[i] * mass[i] * omega[i]),
             stiffness: [0, 1, 2].map(|i| mass[i] * omega[i] * omega[i]),
             restrained: cfg.restrained.as_array(),
+            rest: [0.0, 0.0, cfg.mounting_angle_deg.to_radians()],
         }
     }
 
-    /// Elastic + viscous restoring force K x + R ẋ.
+    /// Elastic + viscous restoring force K (x − x_rest) + R ẋ.
     #[inline]
     pub fn restoring(&self, disp: &[f64; 3], vel: &[f64; 3]) -> [f64; 3] {
-        [0, 1, 2].map(|i| self.stiffness[i] * disp[i] + self.damping[i] * vel[i])
+        [0, 1, 2].map(|i| self.stiffness[i] * (disp[i] - self.rest[i]) + self.damping[i] * vel[i])
     }
 
-    /// Mechanical energy ½ẋᵀMẋ + ½xᵀKx [J].
+    /// Mechanical energy ½ẋᵀMẋ + ½(x − x_rest)ᵀK(x − x_rest) [J].
     pub fn energy(&self, disp: &[f64; 3], vel: &[f64; 3]) -> f64 {
-        (0..3).map(|i| 0.5 * (self.mass[i] * vel[i] * vel[i] + self.stiffness[i] * disp[i] * disp[i])).sum()
+        (0..3).map(|i| 0.5 * (self.mass[i] * vel[i] * vel[i] + self.stiffness[i] * (disp[i] - self.rest[i]).powi(2))).sum()
     }
 }

@@ -119,6 +119,8 @@ fn mechanical_energy_never_increases_without_wind() {
     let s = &out.series;
     let ch = |n| s.channel(n).unwrap();
     let (y, z, th, yd, zd, thd) = (ch("y"), ch("z"), ch("theta"), ch("ydot"), ch("zdot"), ch("thetadot"));
+    let first = model.structure.energy(&[y[0], z[0], th[0]], &[yd[0], zd[0], thd[0]]);
+    assert!(first > 0.0);
     let mut last = f64::INFINITY;
     for i in 0..s.len() {
         let e = model.structure.energy(&[y[i], z[i], th[i]], &[yd[i], zd[i], thd[i]]);
@@ -127,5 +129,5 @@ fn mechanical_energy_never_increases_without_wind() {
         assert!(e <= last * (1.0 + 1e-12), "energy grew at sample {i}: {e} > {last}");
         last = e;
     }
-    assert!(last < 0.5 * model.structure.energy(&[0.0, 0.01, 1f64.to_radians()], &[0.0; 3]));
+    assert!(last < 0.5 * first, "the structural damping must dissipate energy: {last} vs {first}");
 }

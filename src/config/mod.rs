@@ -73,6 +73,10 @@ pub struct StructureConfig {
     /// Initial offset [m, m, rad] added to the starting position (used by free-decay cases).
     #[serde(default)]
     pub initial_offset: Dofs,
+    /// Rotation of the deck at rest in still air [deg] (the springs' neutral position).
+    /// Default 0; the BB3T tests mount the deck at 3°, where C_M = 0 (thesis §2.4.3).
+    #[serde(default)]
+    pub mounting_angle_deg: f64,
 }
 
 /// A value per structural degree of freedom (y, z, θ).
@@ -458,6 +462,10 @@ impl Config {
             }
             non_negative(&format!("structure.damping_ratio.{dof}"), self.structure.damping_ratio.as_array()[i])?;
             finite(&format!("structure.initial_offset.{dof}"), self.structure.initial_offset.as_array()[i])?;
+        }
+        finite("structure.mounting_angle_deg", self.structure.mounting_angle_deg)?;
+        if self.structure.mounting_angle_deg.abs() >= 45.0 {
+            return Err(ConfigError::invalid("structure.mounting_angle_deg", self.structure.mounting_angle_deg, "must be within ±45°"));
         }
         non_negative("wind.mean_speed", self.wind.mean_speed)?;
         for (k, h) in self.wind.harmonics.iter().enumerate() {

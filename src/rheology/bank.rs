@@ -29,7 +29,9 @@ impl ScheduledElement {
     #[inline]
     fn at(&self, angle: f64) -> Realisation {
         let n = self.angles.len();
-        let c = if n == 1 || angle <= self.angles[0] {
+        // `!(angle > first)` also catches a NaN angle (a diverging state): no panic, the caller
+        // detects the divergence after the step.
+        let c = if n == 1 || !(angle > self.angles[0]) {
             self.coefficients[0]
         } else if angle >= self.angles[n - 1] {
             self.coefficients[n - 1]
@@ -91,7 +93,7 @@ impl RmBank {
                     .map(|a| {
                         a.elements[k].realisation().map_err(ParameterError).map(|r| {
                             let mut c = r.coefficients();
-                            if term.input.is_turbulence() {
+                            if !term.input.allows_rate_feedthrough() {
                                 c[0] = 0.0; // no ψ' feed-through (validated to round-off)
                             }
                             c
@@ -115,6 +117,22 @@ impl RmBank {
     /// Number of auxiliary states.
     pub fn n_states(&self) -> usize {
         self.n_states
+    }
+
+    /// Upper bound of the pole magnitudes [-] (reduced time) over every element and angle:
+    /// a0 for a first-order pole, max(a1, √a0) for s² + a1 s + a0. Interpolation in angle is
+    /// linear in (a0, a1), so the tabulated angles bound every angle. Explicit integrators
+    /// need |h λ| = h·bound·V/B inside their stability region.
+    pub fn fastest_reduced_rate(&self) -> f64 {
+        self.elements
+            .iter()
+            .flat_map(|e| e.coefficients.iter().map(move |c| (e.order, c)))
+            .map(|(order, c)| match order.n_states() {
+                0 => 0.0,
+                1 => c[3].abs(),
+                _ => c[4].abs().max(c[3].abs().sqrt()),
+            })
+            .fold(0.0, f64::max)
     }
 
     /// Realisations of every element at `angle` [rad] as (force row, input column, realisation).

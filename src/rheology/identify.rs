@@ -487,7 +487,7 @@ pub fn identify(terms: &[TermTargets], options: &FitOptions, source: &str) -> Re
     let mut fits = Vec::new();
     for t in terms {
         let name = format!("{:?}/{:?}", t.force, t.input);
-        let fit = identify_term(&t.angles_deg, &t.targets, t.input.is_turbulence(), options)
+        let fit = identify_term(&t.angles_deg, &t.targets, !t.input.allows_rate_feedthrough(), options)
             .map_err(|e| IdentifyError::BadTarget(name, e))?;
         if !fit.orders.is_empty() {
             params.terms.push(TermParameters {

@@ -57,6 +57,16 @@ impl InputComponent {
     pub fn is_turbulence(self) -> bool {
         matches!(self, InputComponent::U | InputComponent::W)
     }
+
+    /// Whether elements on this input may have a ψ' feed-through d1. Only θ may: its rate θ̇
+    /// is a state. For −ẏ/V and −ż/V, ψ' is an acceleration: a feed-through would be an
+    /// aerodynamic added mass, an algebraic loop through the accelerations that a light
+    /// section model cannot afford (with the reconstructed BB3T h4* it made M_s − M_a
+    /// nearly singular) and that a force element coupled to another tool cannot evaluate
+    /// (accelerations are not its inputs). For u/V, w/V the wind's derivative is unknown.
+    pub fn allows_rate_feedthrough(self) -> bool {
+        matches!(self, InputComponent::Theta)
+    }
 }
 
 /// Elements of one term at one mean angle.
@@ -108,8 +118,8 @@ impl TermParameters {
             }
             for e in &a.elements {
                 let r = e.realisation().map_err(|m| ParameterError(format!("{name} at {}°: {m}", a.angle_deg)))?;
-                if self.input.is_turbulence() && r.rate_gain.abs() > RATE_GAIN_ROUND_OFF {
-                    return err(format!("buffeting element at {}° has a ψ' feed-through d1 = {}", a.angle_deg, r.rate_gain));
+                if !self.input.allows_rate_feedthrough() && r.rate_gain.abs() > RATE_GAIN_ROUND_OFF {
+                    return err(format!("element at {}° has a ψ' feed-through d1 = {} on an input that allows none", a.angle_deg, r.rate_gain));
                 }
             }
         }
@@ -200,7 +210,7 @@ elements = [{ order = 1, k1 = 0.4, r1 = 0.6, r2 = 1.1 }]
     }
 }
 
-/// Largest |d1| [-] of a buffeting element taken as round-off of the mechanical-parameter
+/// Largest |d1| [-] of an element on an input without feed-through taken as round-off of the mechanical-parameter
 /// conversion (the identification fixes d1 = 0 for turbulence terms; going through
 /// (k1, r1, k2, r2, m) and back leaves ~1e-17). The bank then uses d1 = 0 exactly.
 pub const RATE_GAIN_ROUND_OFF: f64 = 1e-12;

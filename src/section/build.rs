@@ -28,7 +28,7 @@ pub fn build_with_dataset(cfg: &Config, ds: &Dataset) -> Result<SectionModel, Mo
     };
     let structure = Structure::from_config(&cfg.structure, cfg.section.length);
     let wind = WindSample { mean_speed: cfg.wind.mean_speed, u: 0.0, w: 0.0 };
-    let eq = equilibrium::solve(&structure, &qstc, &wind, [0.0; 3])?;
+    let eq = equilibrium::solve(&structure, &qstc, &wind, structure.rest)?;
     if cfg.aero.static_coefficients.linearized {
         qstc.coefficients.linearize_about(eq.angle);
     }

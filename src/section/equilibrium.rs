@@ -39,14 +39,21 @@ pub fn solve(structure: &Structure, qstc: &Qstc, wind: &WindSample, start: [f64;
     let residual = |x: &Vector3<f64>| -> (Vector3<f64>, [f64; 3]) {
         let m = Motion { disp: [x[0], x[1], x[2]], vel: [0.0; 3] };
         let f = qstc.forces(&m, wind, x[2]).force;
-        let r = Vector3::from([0, 1, 2].map(|i| if free[i] { structure.stiffness[i] * x[i] - f[i] } else { x[i] }));
+        let r = Vector3::from([0, 1, 2].map(|i| {
+            let d = x[i] - structure.rest[i];
+            if free[i] {
+                structure.stiffness[i] * d - f[i]
+            } else {
+                d
+            }
+        }));
         (r, f)
     };
     let scale = Vector3::from([0, 1, 2].map(|i| structure.stiffness[i].max(1e-300)));
     let mut x = Vector3::from(start);
     for k in 0..3 {
         if !free[k] {
-            x[k] = 0.0;
+            x[k] = structure.rest[k];
         }
     }
     let mut last_norm = f64::INFINITY;
@@ -71,7 +78,7 @@ pub fn solve(structure: &Structure, qstc: &Qstc, wind: &WindSample, start: [f64;
             trial = x - lambda * step;
         }
         x = trial;
-        if !x.iter().all(|v| v.is_finite()) || x[2].abs() > 1.0 {
+        if !x.iter().all(|v| v.is_finite()) || (x[2] - structure.rest[2]).abs() > 1.0 {
             break;
         }
         last_norm = norm;
