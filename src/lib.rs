@@ -8,7 +8,8 @@
 //! - [`config`] the TOML run configuration; [`dataset`] aerodynamic data with provenance;
 //! - [`aero`] static coefficients, QSTC forces, flutter derivatives; [`rheology`] RMs;
 //! - [`structure`] sectional mass/damping/stiffness; [`section`] the assembled model;
-//! - [`integrate`] RK4 and Dormand–Prince; [`simulation`] a stateful run;
+//! - [`integrate`] RK4 and Dormand–Prince; [`simulation`] a stateful run; [`force_element`]
+//!   the aerodynamic states alone, driven by prescribed motion;
 //! - [`wind`] wind inputs; [`signal`] spectra and statistics;
 //! - [`analysis`] linearisation, modal and flutter analysis; [`diagnose`] the discrepancy
 //!   workflow; [`cases`] the built-in cases; [`report`] output files and plots;
@@ -19,6 +20,8 @@ pub mod cases;
 pub mod cli;
 pub mod config;
 pub mod dataset;
+pub mod fmi2;
+pub mod force_element;
 pub mod integrate;
 pub mod rheology;
 pub mod report;

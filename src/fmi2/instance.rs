@@ -1,0 +1,659 @@
+//! One FMU instance in safe Rust: parameters, inputs, the model (a [`Simulation`] of the
+//! section or a [`ForceElement`]), time, status, logging and FMU state snapshots. The
+//! `ffi` layer only converts C arguments and calls these methods.
+
+use super::state_machine::{check, Function, State};
+use super::variables::{config_value, Causality, Fmu, In, Out, Param, Role, Type, Value, Variability, Variable};
+use crate::aero::{AeroInputs, Motion};
+use crate::config::{Config, ConfigError, IntegratorKind};
+use crate::force_element::{ElementInputs, ElementSnapshot, ForceElement};
+use crate::section::{build_model, ModelError};
+use crate::simulation::{SimError, Simulation, Snapshot, StepSettings};
+use crate::wind::WindSample;
+use serde::{Deserialize, Serialize};
+use std::path::{Path, PathBuf};
+use thiserror::Error;
+
+/// fmi2Status values.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[repr(i32)]
+pub enum Status {
+    Ok = 0,
+    Warning = 1,
+    Discard = 2,
+    Error = 3,
+    Fatal = 4,
+}
+
+/// Log categories declared in modelDescription.xml: (name, description).
+pub const LOG_CATEGORIES: [(&str, &str); 4] = [
+    ("logStatusWarning", "Warnings"),
+    ("logStatusDiscard", "Discarded steps (the response diverged)"),
+    ("logStatusError", "Errors: illegal calls, invalid arguments, failed model set-up"),
+    ("logAll", "Debug messages of every call that changes the instance"),
+];
+
+/// The logger: (status, category, message); the ffi layer adds the component environment
+/// and the instance name.
+pub type LogFn = Box<dyn Fn(Status, &str, &str)>;
+
+/// Errors of the FMI layer; [`FmuError::status`] maps each to an fmi2Status.
+#[derive(Debug, Error)]
+pub enum FmuError {
+    #[error("fmi2{function:?} is not allowed in state {state}")]
+    IllegalCall { function: Function, state: &'static str },
+    #[error("argument `{0}` is a NULL pointer")]
+    NullPointer(&'static str),
+    #[error("unknown value reference {0}")]
+    UnknownValueReference(u32),
+    #[error("`{name}` is of type {actual:?}, not {requested:?}")]
+    WrongType { name: &'static str, actual: Type, requested: Type },
+    #[error("`{name}` = {value}: {rule}")]
+    OutOfRange { name: &'static str, value: String, rule: String },
+    #[error("`{name}` cannot be set now: {reason}")]
+    NotSettable { name: &'static str, reason: &'static str },
+    #[error("fmi2Instantiate: {0}")]
+    Instantiate(String),
+    #[error("configuration: {0}")]
+    Config(#[from] ConfigError),
+    #[error("model: {0}")]
+    Model(#[from] ModelError),
+    #[error("fmi2DoStep: {0}")]
+    Step(String),
+    #[error("fmi2DoStep: {0}")]
+    Diverged(SimError),
+    #[error("{0} is not supported by this FMU")]
+    Unsupported(&'static str),
+    #[error("FMU state: {0}")]
+    FmuState(String),
+    #[error("internal error (panic): {0}")]
+    Panic(String),
+}
+
+impl FmuError {
+    /// The fmi2Status an entry point returns for this error.
+    pub fn status(&self) -> Status {
+        match self {
+            FmuError::Diverged(_) => Status::Discard,
+            FmuError::Panic(_) => Status::Fatal,
+            _ => Status::Error,
+        }
+    }
+
+    /// The log category of this error.
+    pub fn category(&self) -> &'static str {
+        match self.status() {
+            Status::Discard => "logStatusDiscard",
+            _ => "logStatusError",
+        }
+    }
+}
+
+/// Local path of an FMU resource location URI: `file:///abs/path`, `file:/abs/path` or
+/// `file://localhost/abs/path`, percent-encoded (RFC 3986).
+pub fn resource_path(uri: &str) -> Result<PathBuf, FmuError> {
+    let rest = uri
+        .strip_prefix("file://localhost/")
+        .or_else(|| uri.strip_prefix("file:///"))
+        .or_else(|| uri.strip_prefix("file:/"))
+        .ok_or_else(|| FmuError::Instantiate(format!("resource location `{uri}` is not a file: URI")))?;
+    let bytes = rest.as_bytes();
+    let mut out = vec![b'/'];
+    let mut i = 0;
+    while i < bytes.len() {
+        if bytes[i] == b'%' {
+            let hex = bytes.get(i + 1..i + 3).and_then(|h| std::str::from_utf8(h).ok()).and_then(|h| u8::from_str_radix(h, 16).ok());
+            let byte = hex.ok_or_else(|| FmuError::Instantiate(format!("bad percent-encoding in resource location `{uri}`")))?;
+            out.push(byte);
+            i += 3;
+        } else {
+            out.push(bytes[i]);
+            i += 1;
+        }
+    }
+    let text = String::from_utf8(out).map_err(|_| FmuError::Instantiate(format!("resource location `{uri}` is not UTF-8")))?;
+    Ok(PathBuf::from(text))
+}
+
+/// `cfg` with `section.chord` made explicit (the dataset's chord when unset), so every
+/// parameter has a value to show.
+pub fn resolve_chord(mut cfg: Config) -> Result<Config, FmuError> {
+    if cfg.section.chord.is_none() {
+        cfg.section.chord = Some(crate::dataset::load(&cfg.aero.dataset).map_err(ModelError::from)?.chord);
+    }
+    Ok(cfg)
+}
+
+/// A serialisable model snapshot.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+enum EngineSnapshot {
+    Section(Snapshot),
+    Forces(ElementSnapshot),
+}
+
+/// What a model was built from (parameters and inputs at initialisation).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+struct BuildKey {
+    params: Vec<Option<Value>>,
+    inputs: [f64; In::COUNT],
+    start_time: f64,
+}
+
+#[derive(Debug, Clone)]
+enum Model {
+    Section(Simulation),
+    Forces(ForceElement),
+}
+
+#[derive(Debug, Clone)]
+struct Engine {
+    key: BuildKey,
+    model: Model,
+}
+
+/// A saved FMU state (fmi2GetFMUstate); self-contained, so its JSON bytes
+/// (fmi2SerializeFMUstate) restore in another process with the same FMU.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SavedState {
+    format: String,
+    version: u32,
+    guid: String,
+    state: String,
+    params: Vec<Option<Value>>,
+    explicit: Vec<bool>,
+    inputs: [f64; In::COUNT],
+    start_time: f64,
+    last_successful_time: f64,
+    terminated: bool,
+    engine: Option<(BuildKey, EngineSnapshot)>,
+}
+
+const STATE_FORMAT: &str = "aerodeck-fmu-state";
+const STATE_VERSION: u32 = 1;
+
+impl SavedState {
+    /// GUID of the FMU the state belongs to.
+    pub fn guid(&self) -> &str {
+        &self.guid
+    }
+
+    pub fn to_bytes(&self) -> Vec<u8> {
+        serde_json::to_vec(self).expect("FMU state is always serialisable")
+    }
+
+    pub fn from_bytes(bytes: &[u8]) -> Result<Self, FmuError> {
+        let s: SavedState = serde_json::from_slice(bytes).map_err(|e| FmuError::FmuState(format!("cannot read serialised state: {e}")))?;
+        if s.format != STATE_FORMAT || s.version != STATE_VERSION {
+            return Err(FmuError::FmuState(format!("format {} v{} is not {STATE_FORMAT} v{STATE_VERSION}", s.format, s.version)));
+        }
+        Ok(s)
+    }
+}
+
+/// Values of the outputs at one instant.
+struct Outputs {
+    real: [f64; 11],
+    status: i32,
+}
+
+/// One instance of either FMU.
+pub struct Instance {
+    pub fmu: Fmu,
+    log: LogFn,
+    debug_logging: bool,
+    /// Categories logged when debug logging is on.
+    categories: Vec<&'static str>,
+    state: State,
+    resources: PathBuf,
+    /// Parameter values by value reference (`None` for inputs and outputs).
+    params: Vec<Option<Value>>,
+    /// Parameters set explicitly (kept when `config_file` changes).
+    explicit: Vec<bool>,
+    inputs: [f64; In::COUNT],
+    /// Values at instantiation (fmi2Reset returns to them).
+    initial: (Vec<Option<Value>>, [f64; In::COUNT]),
+    engine: Option<Engine>,
+    start_time: f64,
+    last_successful_time: f64,
+    terminated: bool,
+}
+
+impl Instance {
+    /// A new instance reading its default configuration from `resources`.
+    pub fn new(fmu: Fmu, resources: PathBuf, log: LogFn) -> Result<Self, FmuError> {
+        let file = super::variables::DEFAULT_CONFIG_FILE;
+        let cfg = load_config(&resources, file)?;
+        let vars = fmu.variables();
+        let params: Vec<Option<Value>> = vars.iter().map(|v| if v.is_parameter() { v.start(&cfg) } else { None }).collect();
+        let mut inputs = [0.0; In::COUNT];
+        for v in vars {
+            if let (Role::Input(i), Some(Value::Real(x))) = (v.role, v.start(&cfg)) {
+                inputs[i as usize] = x;
+            }
+        }
+        Ok(Self {
+            fmu,
+            log,
+            debug_logging: false,
+            categories: LOG_CATEGORIES.iter().map(|c| c.0).collect(),
+            state: State::INSTANTIATED,
+            resources,
+            explicit: vec![false; vars.len()],
+            initial: (params.clone(), inputs),
+            params,
+            inputs,
+            engine: None,
+            start_time: 0.0,
+            last_successful_time: 0.0,
+            terminated: false,
+        })
+    }
+
+    /// Check that `function` may be called now.
+    pub fn check(&self, function: Function) -> Result<(), FmuError> {
+        check(function, self.state)
+    }
+
+    /// Log an error (always, as the Reference FMUs do).
+    pub fn log_error(&self, e: &FmuError) {
+        (self.log)(e.status(), e.category(), &e.to_string());
+    }
+
+    fn debug(&self, message: impl FnOnce() -> String) {
+        if self.debug_logging && self.categories.contains(&"logAll") {
+            (self.log)(Status::Ok, "logAll", &message());
+        }
+    }
+
+    pub fn set_debug_logging(&mut self, on: bool, categories: &[&str]) -> Result<(), FmuError> {
+        let mut chosen = Vec::new();
+        for c in categories {
+            let known = LOG_CATEGORIES.iter().find(|k| k.0 == *c).ok_or_else(|| FmuError::OutOfRange {
+                name: "categories",
+                value: c.to_string(),
+                rule: format!("unknown log category (declared: {})", LOG_CATEGORIES.map(|k| k.0).join(", ")),
+            })?;
+            chosen.push(known.0);
+        }
+        self.debug_logging = on;
+        self.categories = if chosen.is_empty() { LOG_CATEGORIES.iter().map(|c| c.0).collect() } else { chosen };
+        Ok(())
+    }
+
+    pub fn setup_experiment(&mut self, tolerance: Option<f64>, start_time: f64, stop_time: Option<f64>) -> Result<(), FmuError> {
+        for (name, v) in [("startTime", Some(start_time)), ("tolerance", tolerance), ("stopTime", stop_time)] {
+            if let Some(v) = v.filter(|v| !v.is_finite()) {
+                return Err(FmuError::OutOfRange { name, value: v.to_string(), rule: "must be finite".into() });
+            }
+        }
+        if let Some(stop) = stop_time.filter(|s| *s < start_time) {
+            return Err(FmuError::OutOfRange { name: "stopTime", value: stop.to_string(), rule: format!("must be >= startTime {start_time}") });
+        }
+        self.start_time = start_time;
+        self.last_successful_time = start_time;
+        self.engine = None;
+        self.debug(|| format!("fmi2SetupExperiment: startTime {start_time} s (tolerance ignored: fixed-step RK4)"));
+        Ok(())
+    }
+
+    pub fn enter_initialization_mode(&mut self) -> Result<(), FmuError> {
+        self.state = State::INITIALIZATION_MODE;
+        Ok(())
+    }
+
+    /// Build the model from the parameters and the current inputs.
+    pub fn exit_initialization_mode(&mut self) -> Result<(), FmuError> {
+        self.ensure_engine()?;
+        self.state = State::STEP_COMPLETE;
+        self.debug(|| format!("fmi2ExitInitializationMode: model built at t = {} s", self.start_time));
+        Ok(())
+    }
+
+    pub fn terminate(&mut self) -> Result<(), FmuError> {
+        self.state = State::TERMINATED;
+        Ok(())
+    }
+
+    /// Back to the state after fmi2Instantiate.
+    pub fn reset(&mut self) -> Result<(), FmuError> {
+        (self.params, self.inputs) = self.initial.clone();
+        self.explicit.iter_mut().for_each(|e| *e = false);
+        self.engine = None;
+        self.start_time = 0.0;
+        self.last_successful_time = 0.0;
+        self.terminated = false;
+        self.state = State::INSTANTIATED;
+        Ok(())
+    }
+
+    fn variable(&self, vr: u32) -> Result<&'static Variable, FmuError> {
+        self.fmu.variable(vr).ok_or(FmuError::UnknownValueReference(vr))
+    }
+
+    fn typed(&self, vr: u32, requested: Type) -> Result<&'static Variable, FmuError> {
+        let v = self.variable(vr)?;
+        if v.ty != requested {
+            return Err(FmuError::WrongType { name: v.name, actual: v.ty, requested });
+        }
+        Ok(v)
+    }
+
+    /// Values of `vrs` of type `ty`; outputs are evaluated once for the whole call.
+    pub fn get(&mut self, vrs: &[u32], ty: Type) -> Result<Vec<Value>, FmuError> {
+        self.check(Function::GetValue)?;
+        let vars = vrs.iter().map(|vr| self.typed(*vr, ty)).collect::<Result<Vec<_>, _>>()?;
+        let outputs = if vars.iter().any(|v| v.causality == Causality::Output) { Some(self.outputs()?) } else { None };
+        Ok(vars
+            .iter()
+            .zip(vrs)
+            .map(|(v, vr)| match v.role {
+                Role::Input(i) => Value::Real(self.inputs[i as usize]),
+                Role::Param(_) => self.params[*vr as usize].clone().expect("every parameter has a value"),
+                Role::Output(Out::Status) => Value::Integer(outputs.as_ref().map_or(0, |o| o.status)),
+                Role::Output(o) => Value::Real(outputs.as_ref().map_or(0.0, |out| out.real[o as usize])),
+            })
+            .collect())
+    }
+
+    /// Set `vrs` to `values` (all checked before any is applied).
+    pub fn set(&mut self, vrs: &[u32], values: Vec<Value>, ty: Type) -> Result<(), FmuError> {
+        self.check(Function::SetValue)?;
+        let before_init = self.state == State::INSTANTIATED || self.state == State::INITIALIZATION_MODE;
+        let mut checked = Vec::with_capacity(vrs.len());
+        for (vr, value) in vrs.iter().zip(values) {
+            let v = self.typed(*vr, ty)?;
+            if let Value::Real(x) = value {
+                v.range.check(x).map_err(|rule| FmuError::OutOfRange { name: v.name, value: x.to_string(), rule })?;
+            }
+            match (v.causality, v.variability) {
+                (Causality::Output, _) => return Err(FmuError::NotSettable { name: v.name, reason: "it is an output" }),
+                (Causality::Parameter, Variability::Fixed) if !before_init => {
+                    return Err(FmuError::NotSettable { name: v.name, reason: "fixed parameter, settable only before fmi2ExitInitializationMode" })
+                }
+                _ => {}
+            }
+            checked.push((*vr, v, value));
+        }
+        for (vr, v, value) in checked {
+            match (v.role, &value) {
+                (Role::Input(i), Value::Real(x)) => self.inputs[i as usize] = *x,
+                (Role::Param(Param::ConfigFile), Value::String(file)) => self.use_config_file(file)?,
+                (Role::Param(_), _) => {}
+                _ => unreachable!("the table gives inputs type Real"),
+            }
+            if v.is_parameter() {
+                self.params[vr as usize] = Some(value);
+                self.explicit[vr as usize] = true;
+            }
+            if before_init {
+                self.engine = None;
+            }
+        }
+        self.apply_tunables();
+        Ok(())
+    }
+
+    /// Load `file` and take its values for every parameter not set explicitly.
+    fn use_config_file(&mut self, file: &str) -> Result<(), FmuError> {
+        let cfg = load_config(&self.resources, file)?;
+        for (i, v) in self.fmu.variables().iter().enumerate() {
+            if let Role::Param(Param::Config(key)) = v.role {
+                if !self.explicit[i] {
+                    self.params[i] = config_value(&cfg, key, v.ty);
+                }
+            }
+        }
+        Ok(())
+    }
+
+    fn param(&self, which: Param) -> &Value {
+        let i = self.fmu.variables().iter().position(|v| v.role == Role::Param(which)).expect("parameter in the table");
+        self.params[i].as_ref().expect("every parameter has a value")
+    }
+
+    fn real_param(&self, which: Param) -> f64 {
+        match self.param(which) {
+            Value::Real(x) => *x,
+            other => unreachable!("{which:?} is Real, found {other:?}"),
+        }
+    }
+
+    /// Push tunable parameters into the running model.
+    fn apply_tunables(&mut self) {
+        let step = self.real_param(Param::InternalStep);
+        let angle = self.real_param(Param::Config("run.divergence_angle"));
+        match self.engine.as_mut().map(|e| &mut e.model) {
+            Some(Model::Section(sim)) => {
+                sim.settings.max_step = step;
+                sim.settings.divergence_angle = angle;
+            }
+            Some(Model::Forces(el)) => {
+                el.max_step = step;
+                el.divergence_angle = angle;
+            }
+            None => {}
+        }
+    }
+
+    /// The configuration of the current parameters: the config file with every
+    /// config-mapped parameter and the initial mean speed applied as overrides.
+    pub fn config(&self) -> Result<Config, FmuError> {
+        let file = match self.param(Param::ConfigFile) {
+            Value::String(s) => s.clone(),
+            other => unreachable!("config_file is a String, found {other:?}"),
+        };
+        let mut sets = vec![format!("wind.mean_speed={:?}", self.inputs[In::V as usize])];
+        for (v, value) in self.fmu.variables().iter().zip(&self.params) {
+            if let (Role::Param(Param::Config(key)), Some(value)) = (v.role, value) {
+                sets.push(format!("{key}={}", value.to_toml()));
+            }
+        }
+        Ok(load_config(&self.resources, &file)?.with_overrides(&sets)?)
+    }
+
+    fn wind(&self) -> WindSample {
+        WindSample { mean_speed: self.inputs[In::V as usize], u: self.inputs[In::U as usize], w: self.inputs[In::W as usize] }
+    }
+
+    fn element_inputs(&self) -> ElementInputs {
+        let x = &self.inputs;
+        ElementInputs {
+            aero: AeroInputs {
+                wind: self.wind(),
+                motion: Motion {
+                    disp: [x[In::Y as usize], x[In::Z as usize], x[In::Theta as usize]],
+                    vel: [x[In::Ydot as usize], x[In::Zdot as usize], x[In::Thetadot as usize]],
+                },
+            },
+            acc: [x[In::Ydd as usize], x[In::Zdd as usize], x[In::Thetadd as usize]],
+        }
+    }
+
+    fn build(&self) -> Result<Engine, FmuError> {
+        let cfg = self.config()?;
+        let model = build_model(&cfg)?;
+        let max_step = self.real_param(Param::InternalStep);
+        let model = match self.fmu {
+            Fmu::Section => {
+                let settings = StepSettings { integrator: IntegratorKind::Rk4, max_step, ..StepSettings::from_run(&cfg.run) };
+                let offset = cfg.structure.initial_offset.as_array();
+                Model::Section(Simulation::new(model, settings, self.start_time, &self.wind(), cfg.run.start_at_equilibrium, offset))
+            }
+            Fmu::Forces => {
+                let inputs = self.element_inputs().aero;
+                Model::Forces(ForceElement::new(model.aero, max_step, cfg.run.divergence_angle, self.start_time, &inputs))
+            }
+        };
+        let key = BuildKey { params: self.params.clone(), inputs: self.inputs, start_time: self.start_time };
+        Ok(Engine { key, model })
+    }
+
+    fn ensure_engine(&mut self) -> Result<&mut Engine, FmuError> {
+        if self.engine.is_none() {
+            self.engine = Some(self.build()?);
+        }
+        Ok(self.engine.as_mut().expect("just built"))
+    }
+
+    fn outputs(&mut self) -> Result<Outputs, FmuError> {
+        let wind = self.wind();
+        let inputs = self.element_inputs();
+        let engine = self.ensure_engine()?;
+        Ok(match &mut engine.model {
+            Model::Section(sim) => {
+                let o = sim.outputs(&wind);
+                let [y, z, th] = o.disp;
+                let [yd, zd, thd] = o.vel;
+                let [fy, fz, ft] = o.force;
+                Outputs { real: [y, z, th, yd, zd, thd, fy, fz, ft, o.alpha, o.slow_angle], status: sim.diverged_at().is_some() as i32 }
+            }
+            Model::Forces(el) => {
+                let o = el.outputs(&inputs);
+                let m = inputs.aero.motion;
+                let [fy, fz, ft] = o.force;
+                Outputs {
+                    real: [m.disp[0], m.disp[1], m.disp[2], m.vel[0], m.vel[1], m.vel[2], fy, fz, ft, o.alpha, o.slow_angle],
+                    status: el.diverged_at().is_some() as i32,
+                }
+            }
+        })
+    }
+
+    fn model_time(&self) -> f64 {
+        match self.engine.as_ref().map(|e| &e.model) {
+            Some(Model::Section(sim)) => sim.time(),
+            Some(Model::Forces(el)) => el.time(),
+            None => self.start_time,
+        }
+    }
+
+    /// One communication step [t, t + h] with the inputs held.
+    pub fn do_step(&mut self, t: f64, h: f64) -> Result<(), FmuError> {
+        self.check(Function::DoStep)?;
+        if !(h.is_finite() && h > 0.0) {
+            return Err(FmuError::Step(format!("communicationStepSize {h} must be finite and > 0")));
+        }
+        let now = self.model_time();
+        // masters accumulate t in floating point: allow 1e-9 relative (≪ any useful step)
+        if !t.is_finite() || (t - now).abs() > 1e-9 * now.abs().max(1.0) {
+            return Err(FmuError::Step(format!("currentCommunicationPoint {t} s is not the current time {now} s")));
+        }
+        let (wind, inputs) = (self.wind(), self.element_inputs().aero);
+        let engine = self.engine.as_mut().expect("an initialised instance has a model");
+        let result = match &mut engine.model {
+            Model::Section(sim) => sim.advance_held(h, wind),
+            Model::Forces(el) => el.advance_held(h, &inputs),
+        };
+        match result {
+            Ok(()) => {
+                self.last_successful_time = self.model_time();
+                Ok(())
+            }
+            Err(e @ SimError::Diverged { .. }) => {
+                self.state = State::STEP_FAILED;
+                self.terminated = true;
+                Err(FmuError::Diverged(e))
+            }
+            Err(e) => Err(FmuError::Step(e.to_string())),
+        }
+    }
+
+    pub fn last_successful_time(&self) -> f64 {
+        self.last_successful_time
+    }
+
+    /// fmi2Terminated: the FMU wants the simulation to end (after a divergence).
+    pub fn terminated(&self) -> bool {
+        self.terminated
+    }
+
+    /// fmi2GetFMUstate.
+    pub fn save(&self) -> SavedState {
+        SavedState {
+            format: STATE_FORMAT.into(),
+            version: STATE_VERSION,
+            guid: self.fmu.guid(),
+            state: self.state.name().into(),
+            params: self.params.clone(),
+            explicit: self.explicit.clone(),
+            inputs: self.inputs,
+            start_time: self.start_time,
+            last_successful_time: self.last_successful_time,
+            terminated: self.terminated,
+            engine: self.engine.as_ref().map(|e| {
+                let snap = match &e.model {
+                    Model::Section(sim) => EngineSnapshot::Section(sim.snapshot()),
+                    Model::Forces(el) => EngineSnapshot::Forces(el.snapshot()),
+                };
+                (e.key.clone(), snap)
+            }),
+        }
+    }
+
+    /// fmi2SetFMUstate: rebuilds the model when it was built from other parameters.
+    pub fn restore(&mut self, s: &SavedState) -> Result<(), FmuError> {
+        if s.guid != self.fmu.guid() {
+            return Err(FmuError::FmuState(format!("the state belongs to FMU {} , not {}", s.guid, self.fmu.guid())));
+        }
+        let state = [State::INSTANTIATED, State::INITIALIZATION_MODE, State::STEP_COMPLETE, State::STEP_FAILED, State::TERMINATED]
+            .into_iter()
+            .find(|st| st.name() == s.state)
+            .ok_or_else(|| FmuError::FmuState(format!("unknown state `{}`", s.state)))?;
+        let n = self.fmu.variables().len();
+        if s.params.len() != n || s.explicit.len() != n {
+            return Err(FmuError::FmuState(format!("the state has {} variables, the FMU {n}", s.params.len())));
+        }
+        let engine = match &s.engine {
+            None => None,
+            Some((key, snap)) => {
+                let mut engine = match self.engine.take().filter(|e| e.key == *key) {
+                    Some(e) => e,
+                    None => {
+                        let (params, inputs, start) = (std::mem::take(&mut self.params), self.inputs, self.start_time);
+                        (self.params, self.inputs, self.start_time) = (key.params.clone(), key.inputs, key.start_time);
+                        let built = self.build();
+                        (self.params, self.inputs, self.start_time) = (params, inputs, start);
+                        built?
+                    }
+                };
+                let restored = match (&mut engine.model, snap) {
+                    (Model::Section(sim), EngineSnapshot::Section(x)) => sim.restore(x),
+                    (Model::Forces(el), EngineSnapshot::Forces(x)) => el.restore(x),
+                    _ => return Err(FmuError::FmuState("snapshot of the other FMU".into())),
+                };
+                restored.map_err(|e| FmuError::FmuState(e.to_string()))?;
+                Some(engine)
+            }
+        };
+        self.engine = engine;
+        self.params = s.params.clone();
+        self.explicit = s.explicit.clone();
+        self.inputs = s.inputs;
+        self.start_time = s.start_time;
+        self.last_successful_time = s.last_successful_time;
+        self.terminated = s.terminated;
+        self.state = state;
+        self.apply_tunables();
+        Ok(())
+    }
+}
+
+/// Read `file` (relative to `resources`, or absolute) with the chord made explicit.
+fn load_config(resources: &Path, file: &str) -> Result<Config, FmuError> {
+    let path = resources.join(file);
+    resolve_chord(Config::from_file(&path)?)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn resource_uris() {
+        assert_eq!(resource_path("file:///tmp/a%20b/res").unwrap(), PathBuf::from("/tmp/a b/res"));
+        assert_eq!(resource_path("file:/tmp/x").unwrap(), PathBuf::from("/tmp/x"));
+        assert_eq!(resource_path("file://localhost/tmp/x%2Fy").unwrap(), PathBuf::from("/tmp/x/y"));
+        assert!(resource_path("http://example.com/x").is_err());
+        assert!(resource_path("file:///tmp/%zz").is_err());
+    }
+}

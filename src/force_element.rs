@@ -1,0 +1,151 @@
+//! A forces-only element: the [`AeroModel`] auxiliary states (slow angle + RM states)
+//! integrated with the wind and the section motion given from outside (held constant over
+//! each advance), for coupling to a structure simulated elsewhere. Plain physics: the FMI
+//! force-element FMU is one user.
+
+use crate::aero::{AeroInputs, AeroModel, AeroOutputs};
+use crate::integrate::{OdeSystem, Rk4};
+use crate::simulation::SimError;
+use nalgebra::{DVector, Vector3};
+use serde::{Deserialize, Serialize};
+
+/// Inputs of the element at one instant: wind, motion and accelerations.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct ElementInputs {
+    pub aero: AeroInputs,
+    /// Accelerations (ÿ [m/s²], z̈ [m/s²], θ̈ [rad/s²]); they only enter the RM added-mass
+    /// feed-through of the forces, not the state rates.
+    pub acc: [f64; 3],
+}
+
+/// A serialisable copy of the element state.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ElementSnapshot {
+    pub time: f64,
+    pub aux: Vec<f64>,
+    pub steps: u64,
+    pub diverged: Option<f64>,
+}
+
+/// The aerodynamic states of one section driven by prescribed motion.
+#[derive(Debug, Clone)]
+pub struct ForceElement {
+    pub model: AeroModel,
+    /// Largest RK4 step [s].
+    pub max_step: f64,
+    /// |θ| of the prescribed motion above which the run is declared diverging [rad].
+    pub divergence_angle: f64,
+    aux: DVector<f64>,
+    backup: DVector<f64>,
+    scratch: Vec<f64>,
+    rk4: Rk4,
+    time: f64,
+    steps: u64,
+    diverged: Option<f64>,
+}
+
+struct Held<'a> {
+    model: &'a AeroModel,
+    inputs: AeroInputs,
+}
+
+impl OdeSystem for Held<'_> {
+    fn dim(&self) -> usize {
+        self.model.n_states()
+    }
+    #[inline]
+    fn rhs(&self, _t: f64, x: &DVector<f64>, dx: &mut DVector<f64>) {
+        self.model.evaluate(&self.inputs, x.as_slice(), dx.as_mut_slice());
+    }
+}
+
+impl ForceElement {
+    /// Start at `t0` [s] with the auxiliary states in steady state for `inputs`.
+    pub fn new(model: AeroModel, max_step: f64, divergence_angle: f64, t0: f64, inputs: &AeroInputs) -> Self {
+        let n = model.n_states();
+        let mut aux = DVector::zeros(n);
+        model.steady_states(inputs, aux.as_mut_slice());
+        Self {
+            model,
+            max_step,
+            divergence_angle,
+            backup: aux.clone(),
+            aux,
+            scratch: vec![0.0; n],
+            rk4: Rk4::new(n),
+            time: t0,
+            steps: 0,
+            diverged: None,
+        }
+    }
+
+    pub fn time(&self) -> f64 {
+        self.time
+    }
+
+    /// Auxiliary states `[α_s, rm…]`.
+    pub fn aux(&self) -> &[f64] {
+        self.aux.as_slice()
+    }
+
+    /// Advance by `span` [s] with wind and motion held at `inputs`, in
+    /// n = ⌈span / max_step⌉ equal RK4 steps (the rule of [`crate::simulation::Simulation`]).
+    pub fn advance_held(&mut self, span: f64, inputs: &AeroInputs) -> Result<(), SimError> {
+        if !(span.is_finite() && span > 0.0) {
+            return Err(SimError::InvalidStep(format!("step size {span} s must be finite and > 0")));
+        }
+        if let Some(t) = self.diverged {
+            return Err(SimError::Diverged { time: t, reason: "the run already diverged".into() });
+        }
+        let theta = inputs.motion.disp[2];
+        let reason = if theta.abs() > self.divergence_angle {
+            Some(format!("|θ| = {:.3} rad exceeds the divergence angle {} rad", theta.abs(), self.divergence_angle))
+        } else {
+            self.backup.copy_from(&self.aux);
+            let n = (span / self.max_step - 1e-9).ceil().max(1.0) as usize;
+            let sys = Held { model: &self.model, inputs: *inputs };
+            self.rk4.advance(&sys, self.time, &mut self.aux, span, n);
+            self.steps += n as u64;
+            self.aux.iter().position(|v| !v.is_finite()).map(|i| format!("auxiliary state {i} is not finite"))
+        };
+        if let Some(reason) = reason {
+            self.aux.copy_from(&self.backup);
+            self.diverged = Some(self.time);
+            return Err(SimError::Diverged { time: self.time, reason });
+        }
+        self.time += span;
+        Ok(())
+    }
+
+    /// Forces (including the RM added-mass feed-through of `inputs.acc`), angle of attack
+    /// and slow angle at the current state.
+    pub fn outputs(&mut self, inputs: &ElementInputs) -> AeroOutputs {
+        let mut out = self.model.evaluate(&inputs.aero, self.aux.as_slice(), &mut self.scratch);
+        let feed = self.model.added_mass(inputs.aero.wind.mean_speed, self.aux.as_slice()) * Vector3::from(inputs.acc);
+        for i in 0..3 {
+            out.force[i] += feed[i];
+        }
+        out
+    }
+
+    /// Time at which divergence was detected, if it was.
+    pub fn diverged_at(&self) -> Option<f64> {
+        self.diverged
+    }
+
+    pub fn snapshot(&self) -> ElementSnapshot {
+        ElementSnapshot { time: self.time, aux: self.aux.as_slice().to_vec(), steps: self.steps, diverged: self.diverged }
+    }
+
+    /// Restore a snapshot taken from an element of the same model.
+    pub fn restore(&mut self, s: &ElementSnapshot) -> Result<(), SimError> {
+        if s.aux.len() != self.aux.len() {
+            return Err(SimError::InvalidStep(format!("snapshot has {} states, the model {}", s.aux.len(), self.aux.len())));
+        }
+        self.aux.copy_from_slice(&s.aux);
+        self.time = s.time;
+        self.steps = s.steps;
+        self.diverged = s.diverged;
+        Ok(())
+    }
+}
