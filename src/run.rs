@@ -106,7 +106,12 @@ pub fn run_with_wind<W: WindField + ?Sized>(cfg: &Config, wind: &W, mut progress
     let mut diverged = None;
     let report_every = (n / 200).max(1);
     for k in 1..=n {
-        if let Err(e) = sim.advance(cfg.run.dt, wind) {
+        let step = if cfg.run.input_hold {
+            sim.advance_held(cfg.run.dt, wind.at((k - 1) as f64 * cfg.run.dt))
+        } else {
+            sim.advance(cfg.run.dt, wind)
+        };
+        if let Err(e) = step {
             diverged = Some(e);
             break;
         }

@@ -316,6 +316,12 @@ pub struct RunConfig {
     /// A run is declared diverging when |θ| exceeds this [rad]. Default 0.5 rad.
     #[serde(default = "divergence_angle")]
     pub divergence_angle: f64,
+    /// Hold the wind over each output interval `run.dt` at its value at the interval start
+    /// (zero-order hold, as an FMI master sets inputs once per communication step). With
+    /// `run.dt` = the communication step H and `run.substeps` = H / internal_step, a run
+    /// reproduces the AeroDeckSection FMU. Default false (the wind varies within the step).
+    #[serde(default)]
+    pub input_hold: bool,
 }
 
 fn duration() -> f64 {
@@ -348,6 +354,7 @@ impl Default for RunConfig {
             atol: atol(),
             start_at_equilibrium: true,
             divergence_angle: divergence_angle(),
+            input_hold: false,
         }
     }
 }

@@ -1,0 +1,98 @@
+//! Shared helpers of the FMI integration tests: pack an FMU around the cdylib cargo built
+//! for this test run (`target/debug/libaerodeck.so`), import it with the `fmi` crate, and
+//! look variables up by name in the FMU's own table.
+#![allow(dead_code)] // each test binary uses a different subset
+
+use aerodeck::fmi2::{package, Fmu};
+use fmi::fmi2::import::Fmi2Import;
+use fmi::fmi2::instance::{Common, InstanceCS};
+use fmi::traits::FmiInstance;
+use std::io::Write;
+use std::path::PathBuf;
+use std::sync::OnceLock;
+
+/// The cdylib built alongside this test binary (target/<profile>/libaerodeck.so).
+pub fn library() -> PathBuf {
+    let exe = std::env::current_exe().expect("test binary path");
+    let so = exe.parent().and_then(|deps| deps.parent()).expect("target/<profile>/deps").join("libaerodeck.so");
+    assert!(so.exists(), "{} missing: the aerodeck cdylib is built by `cargo test` with the lib", so.display());
+    so
+}
+
+/// Path of a packed `<modelIdentifier>.fmu` (built once per test process).
+pub fn fmu_file(fmu: Fmu) -> PathBuf {
+    static DIR: OnceLock<tempfile::TempDir> = OnceLock::new();
+    let dir = DIR.get_or_init(|| {
+        let dir = tempfile::tempdir().expect("temp dir");
+        let so = std::fs::read(library()).expect("read cdylib");
+        for f in Fmu::ALL {
+            let path = dir.path().join(format!("{}.fmu", f.model_identifier()));
+            let mut zip = zip::ZipWriter::new(std::fs::File::create(&path).expect("create fmu"));
+            let mut files = package::files(f).expect("FMU files");
+            files.push((package::binary_path(f), so.clone()));
+            for (name, data) in files {
+                zip.start_file(name, zip::write::SimpleFileOptions::default()).expect("zip entry");
+                zip.write_all(&data).expect("zip write");
+            }
+            zip.finish().expect("zip finish");
+        }
+        dir
+    });
+    dir.path().join(format!("{}.fmu", fmu.model_identifier()))
+}
+
+/// Import (unpack) an FMU into its own temp dir.
+pub fn import(fmu: Fmu) -> Fmi2Import {
+    fmi::import::from_path(fmu_file(fmu)).expect("import FMU")
+}
+
+/// Value reference of `name` in the table of `fmu`.
+pub fn vr(fmu: Fmu, name: &str) -> u32 {
+    fmu.variables().iter().position(|v| v.name == name).unwrap_or_else(|| panic!("no variable {name} in {fmu:?}")) as u32
+}
+
+/// Setup + enter + exit initialisation at t = 0.
+pub fn initialize(inst: &mut InstanceCS) {
+    FmiInstance::enter_initialization_mode(inst, None, 0.0, None).expect("enter initialization");
+    Common::exit_initialization_mode(inst).expect("exit initialization");
+}
+
+pub fn get(inst: &mut InstanceCS, fmu: Fmu, names: &[&str]) -> Vec<f64> {
+    let vrs: Vec<u32> = names.iter().map(|n| vr(fmu, n)).collect();
+    let mut v = vec![0.0; vrs.len()];
+    inst.get_real(&vrs, &mut v).expect("get_real");
+    v
+}
+
+pub fn set(inst: &mut InstanceCS, fmu: Fmu, names: &[&str], values: &[f64]) -> Result<(), fmi::fmi2::Fmi2Error> {
+    let vrs: Vec<u32> = names.iter().map(|n| vr(fmu, n)).collect();
+    inst.set_real(&vrs, values).map(|_| ())
+}
+
+/// The vertical gust of the default case at time t [m/s].
+pub fn gust(t: f64) -> f64 {
+    use aerodeck::wind::WindField;
+    static WIND: OnceLock<aerodeck::wind::Wind> = OnceLock::new();
+    let wind = WIND.get_or_init(|| {
+        let cfg = aerodeck::cases::get(aerodeck::cases::DEFAULT_CASE).unwrap();
+        aerodeck::wind::Wind::from_config(&cfg.wind, cfg.run.duration, cfg.run.dt).unwrap()
+    });
+    wind.at(t).w
+}
+
+/// Section outputs recorded by [`run_section`].
+pub const SECTION_OUTPUTS: [&str; 8] = ["z", "theta", "zdot", "thetadot", "Fz", "Ftheta", "alpha", "slow_angle"];
+
+/// Drive an initialised section instance from `t0` for `n` steps of `h` with the default
+/// case's gust sampled at each communication point; returns the outputs after each step.
+pub fn run_section(inst: &mut InstanceCS, t0: f64, n: usize, h: f64) -> Vec<Vec<f64>> {
+    let f = Fmu::Section;
+    (0..n)
+        .map(|k| {
+            let t = t0 + k as f64 * h;
+            set(inst, f, &["w"], &[gust(t)]).unwrap();
+            fmi::fmi2::instance::CoSimulation::do_step(inst, t, h, true).expect("do_step");
+            get(inst, f, &SECTION_OUTPUTS)
+        })
+        .collect()
+}
