@@ -7,7 +7,7 @@ mod common;
 use aerodeck::fmi2::Fmu;
 use common::*;
 use fmi::fmi2::instance::{CoSimulation, Common};
-use fmi::traits::{FmiImport, FmiInstance};
+use fmi::traits::FmiImport;
 use std::ffi::{c_char, c_int, c_void, CStr, CString};
 use std::sync::Mutex;
 
@@ -165,7 +165,8 @@ fn raw_null_pointers_and_foreign_states() {
     }
     let log = LOG.lock().unwrap();
     let mine: Vec<_> = log.iter().filter(|l| l.1 == "raw-instance").collect();
-    assert!(mine.len() >= 8, "every error is logged: {mine:?}");
+    // 7 rejected calls with a valid component (the NULL-component call has no logger to use)
+    assert_eq!(mine.len(), 7, "every error is logged once: {mine:?}");
     assert!(mine.iter().all(|l| l.0 == env as usize && l.2 == ERROR && l.3 == "logStatusError"));
     assert!(mine.iter().any(|l| l.4.contains("NULL pointer")), "{mine:?}");
 }

@@ -25,9 +25,12 @@ fn target_dir() -> PathBuf {
 }
 
 /// Build the cdylib in release (the `-z nodelete` link flag comes from aerodeck's build.rs).
+/// Selecting fmu-build too keeps the dependency features those of `cargo run -p fmu-build`,
+/// so this reuses its compiled dependencies instead of building a second feature set.
 fn build_library() -> Result<PathBuf, Error> {
     let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
-    let status = Command::new(cargo).current_dir(workspace()).args(["build", "--release", "--lib", "-p", "aerodeck"]).status()?;
+    let args = ["build", "--release", "-p", "aerodeck", "-p", "fmu-build"];
+    let status = Command::new(cargo).current_dir(workspace()).args(args).status()?;
     if !status.success() {
         return Err(format!("cargo build of the aerodeck cdylib failed ({status})").into());
     }

@@ -539,7 +539,7 @@ impl Instance {
             return Err(FmuError::Step(format!("currentCommunicationPoint {t} s is not the current time {now} s")));
         }
         let (wind, inputs) = (self.wind(), self.element_inputs().aero);
-        let engine = self.engine.as_mut().expect("an initialised instance has a model");
+        let engine = self.engine.as_mut().ok_or_else(|| FmuError::Step("the instance has no model (not initialised)".into()))?;
         let result = match &mut engine.model {
             Model::Section(sim) => sim.advance_held(h, wind),
             Model::Forces(el) => el.advance_held(h, &inputs),
@@ -606,8 +606,9 @@ impl Instance {
         let engine = match &s.engine {
             None => None,
             Some((key, snap)) => {
-                let mut engine = match self.engine.take().filter(|e| e.key == *key) {
-                    Some(e) => e,
+                // work on a copy: a failed restore leaves the instance as it was
+                let mut engine = match self.engine.as_ref().filter(|e| e.key == *key) {
+                    Some(e) => e.clone(),
                     None => {
                         let (params, inputs, start) = (std::mem::take(&mut self.params), self.inputs, self.start_time);
                         (self.params, self.inputs, self.start_time) = (key.params.clone(), key.inputs, key.start_time);

@@ -11,10 +11,11 @@ use std::io::Write;
 use std::path::PathBuf;
 use std::sync::OnceLock;
 
-/// The cdylib built alongside this test binary (target/<profile>/libaerodeck.so).
+/// The cdylib cargo built with the lib for this test run: `target/<profile>/deps/` (cargo
+/// does not copy a dependency's cdylib up to `target/<profile>/`).
 pub fn library() -> PathBuf {
     let exe = std::env::current_exe().expect("test binary path");
-    let so = exe.parent().and_then(|deps| deps.parent()).expect("target/<profile>/deps").join("libaerodeck.so");
+    let so = exe.parent().expect("target/<profile>/deps").join("libaerodeck.so");
     assert!(so.exists(), "{} missing: the aerodeck cdylib is built by `cargo test` with the lib", so.display());
     so
 }
