@@ -1,6 +1,8 @@
 //! fmi2DoStep of AeroDeckSection.fmu through the FMI 2.0 API (the `fmi` crate importer):
 //! a 10 ms communication step with 1 ms internal RK4 steps (10 sub-steps), default case,
-//! gust input set before each step. Needs `cargo run --release -p fmu-build` first.
+//! V = 6 m/s with a small gust set before each step (the cost does not depend on the
+//! amplitude; a stable case keeps millions of steps finite). Needs
+//! `cargo run --release -p fmu-build` first.
 
 use aerodeck::fmi2::Fmu;
 use criterion::{criterion_group, criterion_main, Criterion};
@@ -15,7 +17,7 @@ fn dostep(c: &mut Criterion) {
     let mut inst = import.instantiate_cs("bench", false, false).expect("instantiate");
     let vr = |name: &str| Fmu::Section.variables().iter().position(|v| v.name == name).expect("variable") as u32;
     let (w, theta) = (vr("w"), vr("theta"));
-    inst.set_real(&[vr("internal_step")], &[1e-3]).expect("internal_step");
+    inst.set_real(&[vr("internal_step"), vr("V")], &[1e-3, 6.0]).expect("parameters");
     FmiInstance::enter_initialization_mode(&mut inst, None, 0.0, None).expect("init");
     Common::exit_initialization_mode(&mut inst).expect("init");
     let h = 0.01;
@@ -23,7 +25,7 @@ fn dostep(c: &mut Criterion) {
     let mut out = [0.0];
     c.bench_function("fmi2DoStep H=10ms internal=1ms (AeroDeckSection)", |b| {
         b.iter(|| {
-            inst.set_real(&[w], &[0.3 * (std::f64::consts::TAU * 2.2 * t).sin()]).expect("set w");
+            inst.set_real(&[w], &[0.05 * (std::f64::consts::TAU * 0.5 * t).sin()]).expect("set w");
             inst.do_step(t, h, true).expect("doStep");
             t += h;
             inst.get_real(&[theta], &mut out).expect("get theta");

@@ -1,5 +1,5 @@
-"""Simulate the deck section FMU with fmpy: BB3T configuration 1 at V = 13.3 m/s in a
-2.2 Hz vertical gust, then print the response.
+"""Simulate the deck section FMU with fmpy: BB3T configuration 1 at V = 6 m/s in a 2.2 Hz
+vertical gust, then print the response.
 
     cargo run --release -p fmu-build          # writes target/fmu/AeroDeckSection.fmu
     .venv/bin/python examples/python/run_section_fmu.py
@@ -12,16 +12,17 @@ fmu = "target/fmu/AeroDeckSection.fmu"
 
 # wind input: time [s], u [m/s], w [m/s], held over each communication step
 t = np.arange(0.0, 10.0 + 1e-9, 0.01)
-wind = np.zeros(len(t), dtype=[("time", np.float64), ("u", np.float64), ("w", np.float64)])
+wind = np.zeros(len(t), dtype=[("time", np.float64), ("V", np.float64), ("u", np.float64), ("w", np.float64)])
 wind["time"] = t
-wind["w"] = 0.2 * np.sin(2 * np.pi * 2.2 * t)
+wind["V"] = 6.0
+wind["w"] = 0.1 * np.sin(2 * np.pi * 2.2 * t)
 
 result = simulate_fmu(
     fmu,
     stop_time=10.0,
     output_interval=0.01,                  # communication step H [s]
     input=wind,
-    start_values={"V": 13.3, "internal_step": 1e-3, "rm_self_excited": True},
+    start_values={"internal_step": 1e-3, "rm_self_excited": True},
     output=["z", "theta", "Fz", "Ftheta", "alpha", "status"],
 )
 

@@ -1,5 +1,6 @@
 """Median wall time of fmi2DoStep of AeroDeckSection.fmu from fmpy: 10 ms communication
-step, 1 ms internal step, default case with a 2.2 Hz gust set before each step.
+step, 1 ms internal step, V = 6 m/s with a small gust set before each step (the cost does not
+depend on the amplitude; a stable case keeps the run going).
 
     .venv/bin/python tests/python/bench_dostep.py [path/to/AeroDeckSection.fmu]
 """
@@ -12,7 +13,7 @@ from pathlib import Path
 
 from fmpy import read_model_description
 from fmpy.fmi2 import FMU2Slave
-from fmpy.util import extract
+from fmpy import extract
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -25,12 +26,12 @@ def main():
                     instanceName="bench")
     fmu.instantiate()
     fmu.setupExperiment(startTime=0.0)
-    fmu.setReal([vr["internal_step"]], [1e-3])
+    fmu.setReal([vr["internal_step"], vr["V"]], [1e-3, 6.0])
     fmu.enterInitializationMode()
     fmu.exitInitializationMode()
     h, t, samples = 0.01, 0.0, []
     for k in range(6000):
-        fmu.setReal([vr["w"]], [0.3 * math.sin(2 * math.pi * 2.2 * t)])
+        fmu.setReal([vr["w"]], [0.05 * math.sin(2 * math.pi * 0.5 * t)])
         start = time.perf_counter_ns()
         fmu.doStep(currentCommunicationPoint=t, communicationStepSize=h)
         samples.append(time.perf_counter_ns() - start)
