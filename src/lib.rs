@@ -19,6 +19,7 @@ pub mod cases;
 pub mod cli;
 pub mod config;
 pub mod dataset;
+pub mod diagnose;
 pub mod fixtures;
 pub mod integrate;
 pub mod rheology;

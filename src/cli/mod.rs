@@ -3,6 +3,7 @@
 //! (0 ok, 1 run failure, 2 bad input, 3 the response diverged).
 
 mod cases;
+mod diagnose;
 mod equilibrium;
 mod simulate;
 
@@ -26,6 +27,8 @@ enum Command {
     Simulate(simulate::SimulateArgs),
     /// Print the static equilibrium as JSON.
     Equilibrium(CaseArgs),
+    /// Find the effects a model misses against measured records; write report.json, report.md, model.toml, plots.
+    Diagnose(diagnose::DiagnoseArgs),
 }
 
 /// Which configuration to use: a built-in case or a file, plus `--set` overrides.
@@ -117,6 +120,7 @@ pub fn main() -> i32 {
         Some(Command::Cases(a)) => cases::run(&a),
         Some(Command::Simulate(a)) => simulate::run(&a),
         Some(Command::Equilibrium(a)) => equilibrium::run(&a),
+        Some(Command::Diagnose(a)) => diagnose::run(&a),
     };
     match result {
         Ok(()) => 0,

@@ -1,6 +1,7 @@
 //! Output files of a run: `timeseries.csv` (units in a header comment), `summary.json` and
 //! PNG plots. Plotting lives in [`plot`] and is shared by every command that draws.
 
+pub mod heatmap;
 pub mod plot;
 
 use crate::config::Config;

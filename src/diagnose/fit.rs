@@ -1,0 +1,160 @@
+//! Simulating a configuration against measured records, and fitting an effect's
+//! parameters on the training blocks by Levenberg–Marquardt in log-parameters (all are
+//! positive: damping ratios, frequencies), with forward-difference Jacobians whose
+//! simulations run in parallel threads.
+
+use super::{blocks::Blocks, DiagnoseError, MeasuredRecord};
+use crate::config::Config;
+use crate::run::run_with_wind;
+use nalgebra::{DMatrix, DVector};
+
+/// Simulated channels of one record: the measured channels in the record's order, plus
+/// the kinematic angle of attack and the slow angle [rad].
+#[derive(Debug, Clone)]
+pub struct Simulated {
+    pub channels: Vec<Vec<f64>>,
+    pub alpha: Vec<f64>,
+    pub slow_angle: Vec<f64>,
+    /// Static equilibrium angle θ0 of the model at the record's mean speed [rad].
+    pub static_angle: f64,
+}
+
+/// The configuration `cfg` run against record `rec`: its wind, time step and mean speed.
+pub fn record_config(cfg: &Config, rec: &MeasuredRecord, samples: usize) -> Config {
+    let mut c = cfg.clone();
+    c.wind.mean_speed = rec.mean_speed();
+    c.wind.harmonics.clear();
+    c.wind.turbulence = None;
+    c.wind.csv = None;
+    c.run.dt = rec.dt;
+    c.run.duration = rec.dt * (samples - 1) as f64;
+    c
+}
+
+/// Simulate the first `samples` samples of `rec` with `cfg`. Err(message) when the model
+/// cannot be built or the response diverges.
+pub fn simulate(cfg: &Config, rec: &MeasuredRecord, samples: usize) -> Result<Simulated, String> {
+    let c = record_config(cfg, rec, samples);
+    let out = run_with_wind(&c, &rec.wind, None).map_err(|e| e.to_string())?;
+    if let Some(e) = out.diverged {
+        return Err(e.to_string());
+    }
+    let s = &out.series;
+    let get = |n: &str| s.channel(n).map(|c| c[..samples.min(c.len())].to_vec()).unwrap_or_default();
+    Ok(Simulated { channels: rec.channels.iter().map(|(n, _)| get(n)).collect(), alpha: get("alpha"), slow_angle: get("slow_angle"), static_angle: out.equilibrium.angle })
+}
+
+/// Simulate every record (in parallel threads), the first `upto(rec)` samples each.
+pub fn simulate_all(cfg: &Config, recs: &[MeasuredRecord], upto: &dyn Fn(&MeasuredRecord) -> usize) -> Result<Vec<Simulated>, String> {
+    let lengths: Vec<usize> = recs.iter().map(upto).collect();
+    std::thread::scope(|s| {
+        let handles: Vec<_> = recs.iter().zip(lengths).map(|(r, n)| s.spawn(move || simulate(cfg, r, n))).collect();
+        handles.into_iter().map(|h| h.join().expect("simulation thread")).collect()
+    })
+}
+
+/// Residual on the training blocks, each channel scaled by its measured deviation
+/// ‖y − ȳ‖ over the block (so the cost Σr² is the sum of squared normalised gaps).
+pub fn training_residual(recs: &[MeasuredRecord], blocks: &[Blocks], sims: &[Simulated]) -> Vec<f64> {
+    let mut out = Vec::new();
+    for ((rec, b), sim) in recs.iter().zip(blocks).zip(sims) {
+        for ((_, y), s) in rec.channels.iter().zip(&sim.channels) {
+            let y = &y[b.train.clone()];
+            let m = y.iter().sum::<f64>() / y.len() as f64;
+            let scale = y.iter().map(|v| (v - m).powi(2)).sum::<f64>().sqrt().max(f64::MIN_POSITIVE);
+            out.extend(y.iter().zip(&s[b.train.clone()]).map(|(a, b)| (a - b) / scale));
+        }
+    }
+    out
+}
+
+/// A fitted parameter set.
+#[derive(Debug, Clone)]
+pub struct FitResult {
+    pub values: Vec<f64>,
+    /// Standard deviations in the parameters' units.
+    pub std: Vec<f64>,
+}
+
+/// Fit `values0` of the parameters set by `make(values)` to the training blocks.
+/// `n_eff` is the effective number of independent residual samples (coloured residual),
+/// used for the covariance (RSS/N_eff)(JᵀJ)⁻¹ of the log-parameters.
+pub fn fit(
+    make: &(dyn Fn(&[f64]) -> Config + Sync),
+    values0: &[f64],
+    recs: &[MeasuredRecord],
+    blocks: &[Blocks],
+    n_eff: f64,
+) -> Result<FitResult, DiagnoseError> {
+    const STEP: f64 = 0.01; // forward-difference step in ln(parameter)
+    const MAX_ITER: usize = 8;
+    let p = values0.len();
+    let eval = |theta: &[f64]| -> Option<Vec<f64>> {
+        let values: Vec<f64> = theta.iter().map(|t| t.exp()).collect();
+        let cfg = make(&values);
+        let sims = simulate_all(&cfg, recs, &|r| blocks_of(recs, blocks, r).train.end).ok()?;
+        Some(training_residual(recs, blocks, &sims))
+    };
+    let mut theta: Vec<f64> = values0.iter().map(|v| v.max(1e-6).ln()).collect();
+    let mut r = eval(&theta).ok_or_else(|| DiagnoseError::Model("the starting model diverges on the training block".into()))?;
+    let mut cost: f64 = r.iter().map(|v| v * v).sum();
+    let mut lambda = 1e-2;
+    let mut jac = DMatrix::zeros(r.len(), p);
+    for _ in 0..MAX_ITER {
+        let columns: Vec<Option<Vec<f64>>> = std::thread::scope(|s| {
+            let hs: Vec<_> = (0..p)
+                .map(|j| {
+                    let mut th = theta.clone();
+                    th[j] += STEP;
+                    let eval = &eval;
+                    s.spawn(move || eval(&th))
+                })
+                .collect();
+            hs.into_iter().map(|h| h.join().expect("fit thread")).collect()
+        });
+        for (j, c) in columns.iter().enumerate() {
+            let c = c.as_ref().ok_or_else(|| DiagnoseError::Model("a trial parameter set diverges".into()))?;
+            for i in 0..r.len() {
+                jac[(i, j)] = (c[i] - r[i]) / STEP;
+            }
+        }
+        let jt = jac.transpose();
+        let jtj = &jt * &jac;
+        let g = &jt * DVector::from_vec(r.clone());
+        let mut improved = false;
+        for _ in 0..6 {
+            let mut a = jtj.clone();
+            for j in 0..p {
+                a[(j, j)] += lambda * jtj[(j, j)].max(1e-12);
+            }
+            let Some(delta) = a.lu().solve(&(-&g)) else { break };
+            let trial: Vec<f64> = theta.iter().zip(delta.iter()).map(|(t, d)| t + d.clamp(-1.5, 1.5)).collect();
+            if let Some(rt) = eval(&trial) {
+                let ct: f64 = rt.iter().map(|v| v * v).sum();
+                if ct < cost {
+                    let rel = (cost - ct) / cost;
+                    theta = trial;
+                    r = rt;
+                    cost = ct;
+                    lambda = (lambda * 0.3).max(1e-6);
+                    improved = rel > 1e-5;
+                    break;
+                }
+            }
+            lambda *= 10.0;
+        }
+        if !improved {
+            break;
+        }
+    }
+    let jtj = jac.transpose() * &jac;
+    let cov = jtj.try_inverse().unwrap_or_else(|| DMatrix::from_element(p, p, f64::NAN)) * (cost / n_eff.max(1.0));
+    let values: Vec<f64> = theta.iter().map(|t| t.exp()).collect();
+    let std = (0..p).map(|j| values[j] * cov[(j, j)].max(0.0).sqrt()).collect();
+    Ok(FitResult { values, std })
+}
+
+fn blocks_of<'a>(recs: &[MeasuredRecord], blocks: &'a [Blocks], r: &MeasuredRecord) -> &'a Blocks {
+    let i = recs.iter().position(|x| std::ptr::eq(x, r)).expect("record of the study");
+    &blocks[i]
+}
