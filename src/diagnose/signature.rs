@@ -14,8 +14,8 @@
 //! the simulated peak): with P_k = Ŷ_k* R_k,
 //! - in-phase symmetric  Σ Re P / Σ|Ŷ|²: amplitude error at the mode → `structural-damping`
 //!   (a damping error scales the resonant amplitude: the response's quadrature to the force);
-//! - in-phase antisymmetric Σ s Re P / Σ|Ŷ|²: more response on one side of the peak, less on
-//!   the other, a peak shift → `structural-frequency`;
+//! - spectral centroid of |Ŷ + R|² minus that of |Ŷ|² [Hz]: the peak moved →
+//!   `structural-frequency` (a sensor lag leaves the spectrum, hence this, unchanged);
 //! - quadrature symmetric / antisymmetric Σ Im P, Σ s Im P: phase errors (a sensor lag gives
 //!   the symmetric one) — generic, outside the library.
 //! Low band: in-phase and quadrature projections on Ŷ (generic), and the correlation of r
@@ -55,12 +55,40 @@ pub struct RecordSignals {
     pub bands: Vec<Band>,
     pub alpha_dev_sq: Spectrum,
     pub slow_angle: Spectrum,
+    /// Bins of spectral lines of the wind (harmonic gusts): deterministic forcing, left out
+    /// of the resonance statistics, which read the broadband resonant response.
+    pub lines: Vec<bool>,
+}
+
+/// Bins where the power of `u` or `w` exceeds `LINE_FACTOR` times its median over ±20 bins,
+/// widened by ±2 bins (Hann-free DFT leakage of a line that falls between bins).
+pub fn line_bins(u: &Spectrum, w: &Spectrum) -> Vec<bool> {
+    const LINE_FACTOR: f64 = 30.0;
+    let n = u.len();
+    let half = n.div_ceil(2);
+    let mut line = vec![false; n];
+    for s in [u, w] {
+        let p: Vec<f64> = s.bins[..half].iter().map(|c| c.norm_sqr()).collect();
+        for k in 1..half {
+            let (a, b) = (k.saturating_sub(20).max(1), (k + 21).min(half));
+            let mut local: Vec<f64> = p[a..b].to_vec();
+            local.sort_by(f64::total_cmp);
+            if p[k] > LINE_FACTOR * local[local.len() / 2] {
+                for j in k.saturating_sub(2)..(k + 3).min(half) {
+                    line[j] = true;
+                }
+            }
+        }
+    }
+    line
 }
 
 #[derive(Debug, Clone)]
 enum Part {
     /// Σ_k Re(conj(w_k) R_k) / norm over `bins` of channel `ch`.
-    Projection { ch: usize, bins: Range<usize>, w: Vec<Complex<f64>>, norm: f64 },
+    Projection { ch: usize, bins: Vec<usize>, w: Vec<Complex<f64>>, norm: f64 },
+    /// Spectral centroid of |Ŷ + R|² over `bins` (at frequencies `f` [Hz]) minus `sim`.
+    Centroid { ch: usize, bins: Vec<usize>, f: Vec<f64>, sim: f64 },
     /// Correlation over the low bins of (|analytic(Ŷ + R) in hf| − env_sim) with the slow angle.
     Envelope { ch: usize, hf: Range<usize>, lf: Range<usize>, env_sim: Vec<f64>, slow: Vec<Complex<f64>>, slow_norm: f64 },
 }
@@ -106,10 +134,6 @@ pub struct Evidence {
     pub gap_energy_fraction_in_window: f64,
 }
 
-fn proj_weights(w: impl Iterator<Item = Complex<f64>>) -> Vec<Complex<f64>> {
-    w.collect()
-}
-
 /// All tests for the channels `data`, with `signals` per record and `sensitivities`
 /// (effect, per-channel spectrum of the change in simulated response the switch makes).
 pub fn build_tests(
@@ -131,41 +155,62 @@ pub fn build_tests(
             let y = |k: usize| d.y.bins[k];
             match band.dof {
                 Some(dof) => {
-                    let peak = bins.clone().max_by(|a, b| y(*a).norm_sqr().total_cmp(&y(*b).norm_sqr())).expect("non-empty");
-                    let sgn = |k: usize| if k < peak { -1.0 } else if k > peak { 1.0 } else { 0.0 };
                     let own = d.channel == dof_channel[dof];
-                    let mk = |w: Vec<Complex<f64>>| vec![Part::Projection { ch, bins: bins.clone(), w, norm: power }];
                     let i = Complex::new(0.0, 1.0);
-                    let defs: [(Option<Effect>, &'static str, &'static str, Vec<Complex<f64>>); 4] = [
+                    // resonance statistics on the broadband part, about the smoothed peak
+                    let broad: Vec<usize> = bins.clone().filter(|k| !sig.lines[*k]).collect();
+                    if broad.len() < 3 {
+                        continue;
+                    }
+                    let smooth = |k: usize| {
+                        let h = (broad.len() / 20).max(1);
+                        let pos = broad.iter().position(|x| *x == k).expect("in band");
+                        let sl = &broad[pos.saturating_sub(h)..(pos + h + 1).min(broad.len())];
+                        sl.iter().map(|j| y(*j).norm_sqr()).sum::<f64>() / sl.len() as f64
+                    };
+                    let peak = *broad.iter().max_by(|a, b| smooth(**a).total_cmp(&smooth(**b))).expect("non-empty");
+                    let sgn = |k: usize| if k < peak { -1.0 } else if k > peak { 1.0 } else { 0.0 };
+                    let broad_power: f64 = broad.iter().map(|k| y(*k).norm_sqr()).sum::<f64>().max(f64::MIN_POSITIVE);
+                    let all: Vec<usize> = bins.clone().collect();
+                    let defs: [(Option<Effect>, &'static str, &'static str, &Vec<usize>, f64, Vec<Complex<f64>>); 3] = [
                         (
                             own.then_some(Effect::StructuralDamping),
                             "in-phase-amplitude-error",
-                            "Σ Re(Ŷ*R)/Σ|Ŷ|² over the mode band: relative error of the resonant amplitude (in phase with the response, i.e. in quadrature with the force)",
-                            proj_weights(bins.clone().map(y)),
+                            "Σ Re(Ŷ*R)/Σ|Ŷ|² over the broadband part of the mode band: relative error of the resonant amplitude (in phase with the response, i.e. in quadrature with the force)",
+                            &broad,
+                            broad_power,
+                            broad.iter().map(|k| y(*k)).collect(),
                         ),
-                        (
-                            own.then_some(Effect::StructuralFrequency),
-                            "peak-shift",
-                            "Σ s·Re(Ŷ*R)/Σ|Ŷ|², s = −1 below and +1 above the simulated peak: response moved across the peak",
-                            proj_weights(bins.clone().map(|k| y(k) * sgn(k))),
-                        ),
-                        (None, "phase-error", "Σ Im(Ŷ*R)/Σ|Ŷ|²: the measured response leads or lags the simulated one", proj_weights(bins.clone().map(|k| i * y(k)))),
+                        (None, "phase-error", "Σ Im(Ŷ*R)/Σ|Ŷ|² over the mode band: the measured response leads or lags the simulated one", &all, power, all.iter().map(|k| i * y(*k)).collect()),
                         (
                             None,
                             "antisymmetric-phase-error",
-                            "Σ s·Im(Ŷ*R)/Σ|Ŷ|²: phase error of opposite sign on the two sides of the peak",
-                            proj_weights(bins.clone().map(|k| i * y(k) * sgn(k))),
+                            "Σ s·Im(Ŷ*R)/Σ|Ŷ|²: phase error of opposite sign on the two sides of the resonance peak",
+                            &broad,
+                            broad_power,
+                            broad.iter().map(|k| i * y(*k) * sgn(*k)).collect(),
                         ),
                     ];
-                    for (effect, statistic, meaning, w) in defs {
-                        tests.push(Test { effect, statistic, meaning, unit: "-", ch, band: band.clone(), parts: mk(w) });
+                    for (effect, statistic, meaning, b, norm, w) in defs {
+                        tests.push(Test { effect, statistic, meaning, unit: "-", ch, band: band.clone(), parts: vec![Part::Projection { ch, bins: b.clone(), w, norm }] });
                     }
+                    let f: Vec<f64> = broad.iter().map(|k| d.y.freq(*k)).collect();
+                    let centroid = f.iter().zip(&broad).map(|(f, k)| f * y(*k).norm_sqr()).sum::<f64>() / broad_power;
+                    tests.push(Test {
+                        effect: own.then_some(Effect::StructuralFrequency),
+                        statistic: "peak-shift",
+                        meaning: "spectral centroid of the measured minus that of the simulated response over the broadband part of the mode band: the resonance peak moved",
+                        unit: "Hz",
+                        ch,
+                        band: band.clone(),
+                        parts: vec![Part::Centroid { ch, bins: broad.clone(), f, sim: centroid }],
+                    });
                 }
                 None => {
                     let i = Complex::new(0.0, 1.0);
                     for (statistic, meaning, w) in [
-                        ("low-band-gain-error", "Σ Re(Ŷ*R)/Σ|Ŷ|² over the low band: quasi-static gain error", proj_weights(bins.clone().map(y))),
-                        ("low-band-phase-error", "Σ Im(Ŷ*R)/Σ|Ŷ|² over the low band", proj_weights(bins.clone().map(|k| i * y(k)))),
+                        ("low-band-gain-error", "Σ Re(Ŷ*R)/Σ|Ŷ|² over the low band: quasi-static gain error", bins.clone().map(y).collect::<Vec<_>>()),
+                        ("low-band-phase-error", "Σ Im(Ŷ*R)/Σ|Ŷ|² over the low band", bins.clone().map(|k| i * y(k)).collect()),
                     ] {
                         tests.push(Test {
                             effect: None,
@@ -174,7 +219,7 @@ pub fn build_tests(
                             unit: "-",
                             ch,
                             band: band.clone(),
-                            parts: vec![Part::Projection { ch, bins: bins.clone(), w, norm: power }],
+                            parts: vec![Part::Projection { ch, bins: bins.clone().collect(), w, norm: power }],
                         });
                     }
                     if candidates.contains(&Effect::StaticCoefficientNonlinearity) {
@@ -189,7 +234,7 @@ pub fn build_tests(
                                 unit: "-",
                                 ch,
                                 band: band.clone(),
-                                parts: vec![Part::Projection { ch, bins: bins.clone(), w: bins.clone().map(|k| q.bins[k]).collect(), norm: qn * rn }],
+                                parts: vec![Part::Projection { ch, bins: bins.clone().collect(), w: bins.clone().map(|k| q.bins[k]).collect(), norm: qn * rn }],
                             });
                         }
                     }
@@ -227,7 +272,7 @@ pub fn build_tests(
         let parts = g
             .iter()
             .enumerate()
-            .map(|(ch, s)| Part::Projection { ch, bins: 1..s.len().div_ceil(2), w: s.bins[1..s.len().div_ceil(2)].to_vec(), norm: gn * rn })
+            .map(|(ch, s)| Part::Projection { ch, bins: (1..s.len().div_ceil(2)).collect(), w: s.bins[1..s.len().div_ceil(2)].to_vec(), norm: gn * rn })
             .collect();
         tests.push(Test {
             effect: Some(*effect),
@@ -251,7 +296,16 @@ fn evaluate(parts: &[Part], r: &[Spectrum], y: &[&Spectrum]) -> f64 {
         .iter()
         .map(|p| match p {
             Part::Projection { ch, bins, w, norm } => {
-                bins.clone().zip(w).map(|(k, wk)| (wk.conj() * r[*ch].bins[k]).re).sum::<f64>() / norm
+                bins.iter().zip(w).map(|(&k, wk)| (wk.conj() * r[*ch].bins[k]).re).sum::<f64>() / norm
+            }
+            Part::Centroid { ch, bins, f, sim } => {
+                let (mut num, mut den) = (0.0, 0.0);
+                for (k, fk) in bins.iter().zip(f) {
+                    let p = (y[*ch].bins[*k] + r[*ch].bins[*k]).norm_sqr();
+                    num += fk * p;
+                    den += p;
+                }
+                num / den - sim
             }
             Part::Envelope { ch, hf, lf, env_sim, slow, slow_norm } => {
                 let total = Spectrum { bins: y[*ch].bins.iter().zip(&r[*ch].bins).map(|(a, b)| a + b).collect(), dt: r[*ch].dt };

@@ -175,14 +175,14 @@ pub fn synthesize(spec: &TruthSpec) -> Result<MeasuredRecord, DiagnoseError> {
 /// A test dataset with BB3-like curvature of the static coefficients and a B1_θ that grows
 /// with the mean angle (so angle scheduling matters with QSTC alone), chord 1.17 m:
 /// C_L = 0.1 + 3.25α + 12α², C_M = 0.02 + 1.1α + 3.5α², C_D = 0.04 + 0.3α² (α in rad),
-/// tabulated every degree on −4°..10°; B1/B = (0, 0.5, 0.3 → 1.2). Values are analytic
+/// tabulated every degree on −4°..10°; B1/B = (0, 0.5, 0.6 → 1.5). Values are analytic
 /// (made for validation, not measured). Placeholder for the reconstructed bb3t dataset.
 pub fn test_dataset_toml() -> String {
     let angles: Vec<f64> = (-4..=10).map(|a| a as f64).collect();
     let list = |f: &dyn Fn(f64) -> f64| angles.iter().map(|a| format!("{:.8}", f(a.to_radians()))).collect::<Vec<_>>().join(", ");
     let prov = vec!["\"analytic\""; angles.len()].join(", ");
     let b1_angles = [-4.0, 0.0, 3.0, 6.0, 10.0];
-    let b1_theta = [0.3, 0.3, 0.5, 0.9, 1.2];
+    let b1_theta = [0.6, 0.6, 0.8, 1.2, 1.5];
     format!(
         "# Validation dataset of the diagnose workflow (analytic curves, not measured data).\n\
          name = \"diagnose-test\"\nsource = \"aerodeck diagnose validation: analytic BB3-like curves\"\nchord = 1.17\n\n\

@@ -13,7 +13,7 @@
 
 use super::blocks::{bands, channel_gap, overall, Band, Blocks, Gap};
 use super::fit::{fit, simulate_all, Simulated};
-use super::signature::{build_tests, significance, ChannelData, Evidence, RecordSignals};
+use super::signature::{build_tests, line_bins, significance, ChannelData, Evidence, RecordSignals};
 use super::spectral::Spectrum;
 use super::{DiagnoseError, Effect, MeasuredRecord, EFFECTS};
 use crate::config::Config;
@@ -223,6 +223,7 @@ impl Study<'_> {
                 bands: self.bands[i].clone(),
                 alpha_dev_sq: Spectrum::of(&dev, rec.dt),
                 slow_angle: Spectrum::of(&sim.slow_angle[tr.clone()], rec.dt),
+                lines: line_bins(&Spectrum::of(&rec.wind.u[tr.clone()], rec.dt), &Spectrum::of(&rec.wind.w[tr.clone()], rec.dt)),
             });
         }
         (data, signals)
@@ -317,9 +318,23 @@ pub fn diagnose(base: &Config, records: &[MeasuredRecord], opts: &Options) -> Re
         last_tests = tests.clone();
         let mut sig: Vec<Effect> = Vec::new();
         for e in tests.iter().filter(|e| e.significant) {
-            if let Some(name) = e.effect {
-                let eff = EFFECTS.iter().copied().find(|x| x.name() == name).expect("library name");
+            // a gap concentrated around a mode in that mode's own channel is a case for both
+            // structural explanations, whatever statistic shows it
+            let own_mode = e.band.strip_prefix("mode-").is_some_and(|d| d == e.channel);
+            let named = e.effect.map(|name| EFFECTS.iter().copied().find(|x| x.name() == name).expect("library name"));
+            let structural = if own_mode { vec![Effect::StructuralDamping, Effect::StructuralFrequency] } else { vec![] };
+            for eff in named.into_iter().chain(structural) {
                 if !sig.contains(&eff) && eff.is_candidate(&cfg) && !added.iter().any(|a| a.effect == eff && eff.switch().is_some()) {
+                    sig.push(eff);
+                }
+            }
+        }
+        if tests.iter().any(|t| t.significant) {
+            // a significant gap: every switch effect the model lacks is worth one
+            // simulation on the held-out blocks (its signature may be weaker than the
+            // structural ones it also produces, e.g. a damping change with the angle)
+            for eff in EFFECTS.iter().copied().filter(|e| e.switch().is_some() && e.is_candidate(&cfg)) {
+                if !sig.contains(&eff) {
                     sig.push(eff);
                 }
             }
@@ -362,7 +377,14 @@ pub fn diagnose(base: &Config, records: &[MeasuredRecord], opts: &Options) -> Re
             name: eff.name(),
             kind: if eff.is_aerodynamic() { "aerodynamic" } else { "structural" },
             switch: eff.switch().map(|(k, v)| format!("{k}={v}")),
-            evidence: tests.iter().filter(|t| t.significant && t.effect == Some(eff.name())).cloned().collect(),
+            evidence: tests
+                .iter()
+                .filter(|t| {
+                    t.effect == Some(eff.name())
+                        || (t.significant && t.effect.is_none() && (eff.is_aerodynamic() || t.band.strip_prefix("mode-").is_some_and(|d| d == t.channel)))
+                })
+                .cloned()
+                .collect(),
             parameters: fitted,
             gap_before: current.gap.clone(),
             gap_after: a.gap.clone(),

@@ -1,0 +1,164 @@
+//! The discrepancy workflow against truth models (must-show 1–4, 6 of the diagnose issue).
+//!
+//! "Measured" records come from a truth model integrated 4× finer (400 Hz) than the
+//! workflow (100 Hz), driven by harmonic gusts (0.05 Hz + 2.2 Hz, bb3t test 1-1) plus von
+//! Kármán turbulence (I_u 4 %, I_w 3 %), with 3 % AR(1) sensor noise (0.05 s correlation
+//! time). Records are 300 s: the training block (30–180 s) then holds 7 periods of the
+//! slow gust and ~300 of the modes, enough for the surrogate tests at family level 1 %.
+//! The dataset is the analytic validation dataset (curved static coefficients, B1_θ
+//! growing with the angle) because the bb3t dataset is still a flat-plate placeholder.
+
+use aerodeck::cases;
+use aerodeck::config::Config;
+use aerodeck::diagnose::synthetic::{synthesize, test_dataset_toml, TruthSpec};
+use aerodeck::diagnose::{diagnose, MeasuredRecord, Options, Report, Verdict};
+use std::sync::OnceLock;
+
+const DURATION: f64 = 300.0;
+const DT: f64 = 0.01;
+
+fn dataset_path() -> String {
+    static PATH: OnceLock<String> = OnceLock::new();
+    PATH.get_or_init(|| {
+        let dir = std::env::temp_dir().join(format!("aerodeck-diagnose-test-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let p = dir.join("diagnose-test.toml");
+        std::fs::write(&p, test_dataset_toml()).unwrap();
+        p.display().to_string()
+    })
+    .clone()
+}
+
+/// bb3t test 1-1 gusts, configuration 1 structure, on the validation dataset at speed v.
+fn config(v: f64, sets: &[&str]) -> Config {
+    let mut s: Vec<String> = vec![format!("aero.dataset={:?}", dataset_path()), "section.chord=1.17".into(), format!("wind.mean_speed={v}")];
+    s.extend(sets.iter().map(|x| x.to_string()));
+    cases::get("bb3t-c1-test1-1").unwrap().with_overrides(&s).unwrap()
+}
+
+fn record(truth: &Config, seed: u64, lag: f64) -> MeasuredRecord {
+    let mut spec = TruthSpec::new(truth.clone(), DURATION, DT, seed);
+    spec.sensor_lag = lag;
+    synthesize(&spec).unwrap_or_else(|e| panic!("{e}"))
+}
+
+fn show(label: &str, r: &Report) {
+    eprintln!(
+        "{label}: verdict {}, effects [{}], held-out gap {:.2} % → {:.2} %",
+        r.verdict.as_str(),
+        r.missing_effects.iter().map(|e| e.name).collect::<Vec<_>>().join(", "),
+        r.gap_before.overall_gap_percent,
+        r.gap_after.overall_gap_percent
+    );
+    for e in r.initial_tests.iter().filter(|e| e.significant) {
+        eprintln!("   sig: {:?} {} {} {} z={:.1}", e.effect, e.statistic, e.channel, e.band, e.z);
+    }
+    for t in &r.trials {
+        eprintln!("   trial {} {} gap {:.2} Δ {:.1} {:?}", t.round, t.name, t.held_out_gap_percent, t.delta_criterion, t.parameters.iter().map(|p| (p.value, p.std)).collect::<Vec<_>>());
+    }
+    for n in &r.notes {
+        eprintln!("   note: {n}");
+    }
+}
+
+/// Truth has the effect, the starting model lacks it: the workflow must name exactly it and
+/// the held-out gap must at least halve.
+fn names_exactly(effect: &str, v: f64, truth_sets: &[&str], model_sets: &[&str]) {
+    let t0 = std::time::Instant::now();
+    let rec = record(&config(v, truth_sets), 11, 0.0);
+    let r = diagnose(&config(v, model_sets), &[rec], &Options::default()).unwrap();
+    show(effect, &r);
+    eprintln!("   {:.1} s", t0.elapsed().as_secs_f64());
+    assert_eq!(r.verdict, Verdict::EffectsFound, "{effect}");
+    let names: Vec<&str> = r.missing_effects.iter().map(|e| e.name).collect();
+    assert_eq!(names, vec![effect]);
+    assert!(
+        r.gap_after.overall_gap_percent <= 0.5 * r.gap_before.overall_gap_percent,
+        "{effect}: held-out gap {:.2} % → {:.2} %",
+        r.gap_before.overall_gap_percent,
+        r.gap_after.overall_gap_percent
+    );
+}
+
+#[test]
+fn structural_damping() {
+    names_exactly("structural-damping", 4.0, &["structure.damping_ratio.z=0.02", "structure.damping_ratio.theta=0.015"], &[]);
+}
+
+#[test]
+fn structural_frequency() {
+    names_exactly("structural-frequency", 4.0, &["structure.frequency.z=1.97", "structure.frequency.theta=2.44"], &[]);
+}
+
+#[test]
+fn static_coefficient_nonlinearity() {
+    names_exactly("static-coefficient-nonlinearity", 10.0, &[], &["aero.static.linearized=true"]);
+}
+
+#[test]
+fn b1_rate_correction() {
+    names_exactly("b1-rate-correction", 4.0, &[], &["aero.qstc.b1_correction=false"]);
+}
+
+#[test]
+fn aoa_dependent_unsteady_forces() {
+    names_exactly("aoa-dependent-unsteady-forces", 10.0, &[], &["aero.rm.schedule_on_slow_angle=false"]);
+}
+
+#[test]
+#[ignore = "needs the RM bank"]
+fn unsteady_self_excited_forces() {
+    names_exactly("unsteady-self-excited-forces", 10.0, &[], &["aero.rm.self_excited=false"]);
+}
+
+#[test]
+#[ignore = "needs the RM bank"]
+fn aerodynamic_admittance() {
+    names_exactly("aerodynamic-admittance", 10.0, &[], &["aero.rm.buffeting=false"]);
+}
+
+/// Must-show 2: the starting model's own data plus noise, 20 seeds.
+#[test]
+fn negative_control() {
+    let cfg = config(10.0, &[]);
+    let mut wrong = Vec::new();
+    for seed in 1..=20 {
+        let r = diagnose(&cfg, &[record(&cfg, 100 + seed, 0.0)], &Options { seed, ..Options::default() }).unwrap();
+        if r.verdict != Verdict::NoMissingEffect {
+            show(&format!("seed {seed}"), &r);
+            wrong.push(seed);
+        }
+    }
+    assert!(wrong.len() <= 1, "seeds with a false finding: {wrong:?}");
+}
+
+/// Must-show 3: a sensor lag (outside the library) → unexplained, no name.
+#[test]
+fn sensor_lag_decoy_is_unexplained() {
+    let cfg = config(10.0, &[]);
+    let r = diagnose(&cfg, &[record(&cfg, 7, 0.02)], &Options::default()).unwrap();
+    show("decoy", &r);
+    assert_eq!(r.verdict, Verdict::Unexplained);
+    assert!(r.missing_effects.is_empty(), "named {:?}", r.missing_effects.iter().map(|e| e.name).collect::<Vec<_>>());
+}
+
+/// Must-show 4: angle-dependent aerodynamic damping vs a wrong structural damping, told
+/// apart by records at two wind speeds (5 and 9 m/s).
+#[test]
+fn aerodynamic_vs_structural_damping_at_two_speeds() {
+    let speeds = [5.0, 9.0];
+    let recs = |truth_sets: &[&str]| speeds.iter().enumerate().map(|(i, v)| record(&config(*v, truth_sets), 30 + i as u64, 0.0)).collect::<Vec<_>>();
+    let model = config(7.0, &["aero.rm.schedule_on_slow_angle=false"]);
+    let aero = diagnose(&model, &recs(&[]), &Options::default()).unwrap();
+    show("aero truth", &aero);
+    let structural = diagnose(
+        &model,
+        &recs(&["aero.rm.schedule_on_slow_angle=false", "structure.damping_ratio.z=0.02", "structure.damping_ratio.theta=0.015"]),
+        &Options::default(),
+    )
+    .unwrap();
+    show("structural truth", &structural);
+    let names = |r: &Report| r.missing_effects.iter().map(|e| e.name).collect::<Vec<_>>();
+    assert_eq!(names(&aero), vec!["aoa-dependent-unsteady-forces"]);
+    assert_eq!(names(&structural), vec!["structural-damping"]);
+}
