@@ -162,3 +162,87 @@ fn aerodynamic_vs_structural_damping_at_two_speeds() {
     assert_eq!(names(&aero), vec!["aoa-dependent-unsteady-forces"]);
     assert_eq!(names(&structural), vec!["structural-damping"]);
 }
+
+// ---- must-show 6: bad input → exit 2 and a message naming the file, line and column ----
+
+fn cli(args: &[&str]) -> (i32, String, String) {
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_aerodeck")).args(args).output().expect("runs");
+    let stderr = String::from_utf8_lossy(&out.stderr).to_string();
+    assert!(!stderr.contains("panicked"), "panic on {args:?}: {stderr}");
+    (out.status.code().unwrap_or(-1), String::from_utf8_lossy(&out.stdout).to_string(), stderr)
+}
+
+fn csv_rows(n: usize, dt: f64) -> String {
+    let mut s = String::from("time,u,w,z,theta\n");
+    for k in 0..n {
+        s.push_str(&format!("{},0.1,0.0,0.001,0.002\n", k as f64 * dt));
+    }
+    s
+}
+
+fn expect_bad_csv(text: &str, must_name: &[&str]) {
+    let dir = tempfile::tempdir().unwrap();
+    let p = dir.path().join("m.csv");
+    std::fs::write(&p, text).unwrap();
+    let out = dir.path().join("out");
+    let (code, _, stderr) = cli(&["diagnose", "--measured", p.to_str().unwrap(), "--case", "bb3t-c1-test1-3", "--out", out.to_str().unwrap()]);
+    assert_eq!(code, 2, "stderr: {stderr}");
+    assert!(stderr.contains(p.to_str().unwrap()), "does not name the file: {stderr}");
+    for n in must_name {
+        assert!(stderr.contains(n), "does not name `{n}`: {stderr}");
+    }
+}
+
+#[test]
+fn bad_input_unknown_channel() {
+    let text = csv_rows(3000, 0.05).replacen("time,u,w,z,theta", "time,u,w,z,tehta", 1);
+    expect_bad_csv(&text, &["column 5", "`tehta`"]);
+}
+
+#[test]
+fn bad_input_non_monotonic_time() {
+    let mut lines: Vec<String> = csv_rows(3000, 0.05).lines().map(String::from).collect();
+    lines[101] = lines[101].replacen("5", "4", 1); // time 5.0 s → 4.0 s on file line 102
+    expect_bad_csv(&(lines.join("\n") + "\n"), &[":102:", "`time`"]);
+}
+
+#[test]
+fn bad_input_too_short_for_the_statistics() {
+    expect_bad_csv(&csv_rows(500, 0.01), &["too short", "60 s"]);
+}
+
+#[test]
+fn bad_input_bad_cell_and_missing_column() {
+    let text = csv_rows(3000, 0.05).replacen("\n0.05,0.1,0.0,0.001,0.002", "\n0.05,0.1,abc,0.001,0.002", 1);
+    expect_bad_csv(&text, &[":3:", "column `w`", "`abc`"]);
+    expect_bad_csv(&csv_rows(3000, 0.05).replace(",theta", "").replace(",z", "").replace(",0.001,0.002", ""), &["response channel"]);
+    expect_bad_csv(&csv_rows(3000, 0.05).replacen("time,u,w", "time,u,v", 1), &["`v`"]);
+}
+
+/// The CLI end to end on a synthetic record: files written, model.toml runnable.
+#[test]
+fn cli_writes_report_model_and_plots() {
+    let dir = tempfile::tempdir().unwrap();
+    let truth = config(10.0, &[]);
+    let mut spec = TruthSpec::new(truth, 120.0, DT, 3);
+    spec.channels = vec!["z".into(), "theta".into()];
+    let rec = synthesize(&spec).unwrap();
+    let p = dir.path().join("m.csv");
+    rec.write_csv(&p).unwrap();
+    let cfg_path = dir.path().join("model-in.toml");
+    std::fs::write(&cfg_path, config(10.0, &["aero.static.linearized=true"]).to_toml()).unwrap();
+    let out = dir.path().join("out");
+    let (code, stdout, stderr) = cli(&["diagnose", "--measured", p.to_str().unwrap(), "--config", cfg_path.to_str().unwrap(), "--out", out.to_str().unwrap()]);
+    assert_eq!(code, 0, "{stderr}");
+    assert!(stdout.contains("static-coefficient-nonlinearity"), "{stdout}");
+    let json: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.join("report.json")).unwrap()).unwrap();
+    assert_eq!(json["verdict"], "effects-found");
+    assert_eq!(json["missing_effects"][0]["name"], "static-coefficient-nonlinearity");
+    for f in ["report.md", "model.toml", "timeseries_0.png", "psd_0.png", "envelope_0.png", "residual_tf_0_theta.png"] {
+        assert!(out.join(f).exists(), "{f} missing");
+    }
+    let model = std::fs::read_to_string(out.join("model.toml")).unwrap();
+    assert!(model.contains("linearized = false"), "{model}");
+    let (code, _, stderr) = cli(&["simulate", "--config", out.join("model.toml").to_str().unwrap(), "--duration", "2", "--out", dir.path().join("sim").to_str().unwrap()]);
+    assert_eq!(code, 0, "model.toml does not simulate: {stderr}");
+}
