@@ -8,7 +8,7 @@
 //! depend on the angle, so the story is also run on the validation dataset (B1_θ grows
 //! with the angle), where angle scheduling matters with QSTC alone.
 //!
-//! `cargo run --release --example diagnose_bb3t`
+//! (at 10 m/s, the same gusts in m/s). `cargo run --release --example diagnose_bb3t`
 
 use aerodeck::cases;
 use aerodeck::diagnose::synthetic::{synthesize, test_dataset_toml, TruthSpec};
@@ -23,13 +23,28 @@ fn story(label: &str, extra: &[String]) -> Result<(), Box<dyn std::error::Error>
     let rec = synthesize(&TruthSpec::new(truth, 320.0, 0.01, 13))?;
     let t = std::time::Instant::now();
     let r = diagnose(&model, &[rec], &Options::default())?;
-    println!("== {label}: verdict {} ({:.1} s wall)", r.verdict.as_str(), t.elapsed().as_secs_f64());
-    println!("   held-out gap (RMS over z, θ): {:.2} % before, {:.2} % after", r.gap_before.overall_gap_percent, r.gap_after.overall_gap_percent);
+    println!(
+        "== {label}: verdict {} ({:.1} s wall)",
+        r.verdict.as_str(),
+        t.elapsed().as_secs_f64()
+    );
+    println!(
+        "   held-out gap (RMS over z, θ): {:.2} % before, {:.2} % after",
+        r.gap_before.overall_gap_percent, r.gap_after.overall_gap_percent
+    );
     for (b, a) in r.gap_before.channels.iter().zip(&r.gap_after.channels) {
-        println!("   {}: fit {:.2} % → {:.2} % (held-out block)", b.channel, b.fit_percent, a.fit_percent);
+        println!(
+            "   {}: fit {:.2} % → {:.2} % (held-out block)",
+            b.channel, b.fit_percent, a.fit_percent
+        );
     }
     for e in &r.missing_effects {
-        println!("   added `{}` ({}), Δcriterion {:.1}", e.name, e.switch.clone().unwrap_or_default(), e.delta_criterion);
+        println!(
+            "   added `{}` ({}), Δcriterion {:.1}",
+            e.name,
+            e.switch.clone().unwrap_or_default(),
+            e.delta_criterion
+        );
     }
     for n in &r.notes {
         println!("   note: {n}");
@@ -38,9 +53,20 @@ fn story(label: &str, extra: &[String]) -> Result<(), Box<dyn std::error::Error>
 }
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
-    story("bb3t dataset (placeholder in this build)", &[])?;
+    if let Err(e) = story("bb3t dataset (placeholder in this build)", &[]) {
+        println!("== bb3t dataset (placeholder in this build): cannot run the story: {e}");
+    }
     let path = std::env::temp_dir().join("aerodeck-diagnose-validation-dataset.toml");
     std::fs::write(&path, test_dataset_toml())?;
-    story("validation dataset", &[format!("aero.dataset={:?}", path.display().to_string()), "section.chord=1.17".into()])?;
+    // at 10 m/s: with the B1 lengths frozen at the static angle the validation section
+    // flutters above about 13 m/s
+    story(
+        "validation dataset, V = 10 m/s",
+        &[
+            format!("aero.dataset={:?}", path.display().to_string()),
+            "section.chord=1.17".into(),
+            "wind.mean_speed=10".into(),
+        ],
+    )?;
     Ok(())
 }

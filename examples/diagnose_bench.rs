@@ -12,7 +12,11 @@ use aerodeck::diagnose::{diagnose, Options};
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let path = std::env::temp_dir().join("aerodeck-diagnose-bench-dataset.toml");
     std::fs::write(&path, test_dataset_toml())?;
-    let sets = [format!("aero.dataset={:?}", path.display().to_string()), "section.chord=1.17".into(), "wind.mean_speed=10".into()];
+    let sets = [
+        format!("aero.dataset={:?}", path.display().to_string()),
+        "section.chord=1.17".into(),
+        "wind.mean_speed=10".into(),
+    ];
     let truth = cases::get("bb3t-c1-test1-1")?.with_overrides(&sets)?;
     let mut model_sets = sets.to_vec();
     model_sets.push("aero.static.linearized=true".into());
@@ -23,10 +27,21 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         let t = std::time::Instant::now();
         let r = diagnose(&model, std::slice::from_ref(&rec), &Options::default())?;
         let s = t.elapsed().as_secs_f64();
-        println!("run {run}: {s:.2} s, verdict {}, effects [{}]", r.verdict.as_str(), r.missing_effects.iter().map(|e| e.name).collect::<Vec<_>>().join(", "));
+        println!(
+            "run {run}: {s:.2} s, verdict {}, effects [{}]",
+            r.verdict.as_str(),
+            r.missing_effects
+                .iter()
+                .map(|e| e.name)
+                .collect::<Vec<_>>()
+                .join(", ")
+        );
         times.push(s);
     }
     times.sort_by(f64::total_cmp);
-    println!("median wall time of the workflow, 600 s at 200 Hz: {:.2} s (budget 60 s)", times[1]);
+    println!(
+        "median wall time of the workflow, 600 s at 200 Hz: {:.2} s (budget 60 s)",
+        times[1]
+    );
     Ok(())
 }

@@ -33,9 +33,21 @@ pub fn bb3t_structure(s: Suspension) -> StructureConfig {
     StructureConfig {
         mass: 17.42,
         inertia: 2.59,
-        frequency: Dofs { y: 0.0, z: fz, theta: ft },
-        damping_ratio: Dofs { y: 0.0, z: xz, theta: xt },
-        restrained: Restraints { y: true, z: false, theta: false },
+        frequency: Dofs {
+            y: 0.0,
+            z: fz,
+            theta: ft,
+        },
+        damping_ratio: Dofs {
+            y: 0.0,
+            z: xz,
+            theta: xt,
+        },
+        restrained: Restraints {
+            y: true,
+            z: false,
+            theta: false,
+        },
         initial_offset: Dofs::default(),
     }
 }
@@ -68,8 +80,16 @@ const CONFIG1_TESTS: &[GustTest] = &[
     ("1-3", 13.30, &[(0.025, 2.5, 0.0), (2.20, 1.0, 0.0)]),
     ("1-4", 13.30, &[(0.025, 3.0, 0.0), (2.20, 1.0, 0.0)]),
     ("1-5", 13.30, &[(0.05, 2.0, 0.0), (0.10, 1.0, 0.0)]),
-    ("1-6", 13.30, &[(0.05, 2.0, 0.0), (0.10, 1.0, 0.0), (2.20, 1.0, 0.0)]),
-    ("1-7", 13.30, &[(0.05, 2.0, 0.0), (0.10, 1.0, 90.0), (2.20, 1.0, 0.0)]),
+    (
+        "1-6",
+        13.30,
+        &[(0.05, 2.0, 0.0), (0.10, 1.0, 0.0), (2.20, 1.0, 0.0)],
+    ),
+    (
+        "1-7",
+        13.30,
+        &[(0.05, 2.0, 0.0), (0.10, 1.0, 90.0), (2.20, 1.0, 0.0)],
+    ),
     ("1-8", 13.30, &[(0.05, 2.0, 0.0), (0.10, 1.0, 90.0)]),
     ("1-9", 13.30, &[(0.05, 2.5, 0.0), (1.80, 2.0, 0.0)]),
     ("1-10", 6.00, &[(0.05, 2.5, 0.0), (2.35, 1.0, 0.0)]),
@@ -84,7 +104,11 @@ const CONFIG2_TESTS: &[GustTest] = &[
 fn bb3t_base(name: &str, s: Suspension, mean_speed: f64) -> Config {
     Config {
         name: name.into(),
-        section: SectionConfig { chord: None, length: 1.0, air_density: 1.225 },
+        section: SectionConfig {
+            chord: None,
+            length: 1.0,
+            air_density: 1.225,
+        },
         structure: bb3t_structure(s),
         aero: AeroConfig {
             dataset: "bb3t".into(),
@@ -93,25 +117,46 @@ fn bb3t_base(name: &str, s: Suspension, mean_speed: f64) -> Config {
             static_coefficients: StaticConfig::default(),
             rm: RmConfig::default(),
         },
-        wind: WindConfig { mean_speed, harmonics: vec![], turbulence: None, csv: None, interpolation: Interpolation::Linear },
+        wind: WindConfig {
+            mean_speed,
+            harmonics: vec![],
+            turbulence: None,
+            csv: None,
+            interpolation: Interpolation::Linear,
+        },
         run: RunConfig::default(),
     }
 }
 
 fn gust_case(s: Suspension, (test, v, comps): &GustTest) -> Case {
-    let name = format!("bb3t-c{}-test{}", if s == Suspension::One { 1 } else { 2 }, test);
+    let name = format!(
+        "bb3t-c{}-test{}",
+        if s == Suspension::One { 1 } else { 2 },
+        test
+    );
     let mut cfg = bb3t_base(&name, s, *v);
     let gain = generator_gain(s);
     cfg.wind.harmonics = comps
         .iter()
-        .map(|&(f, stroke, phase)| HarmonicConfig { frequency: f, amplitude: v * (gain * stroke).tan(), phase_deg: phase })
+        .map(|&(f, stroke, phase)| HarmonicConfig {
+            frequency: f,
+            amplitude: v * (gain * stroke).tan(),
+            phase_deg: phase,
+        })
         .collect();
     let slowest = comps.iter().map(|c| c.0).fold(f64::INFINITY, f64::min);
     cfg.run.duration = (2.0 / slowest).min(200.0);
-    let parts: Vec<String> = comps.iter().map(|c| format!("{} Hz/{} cm", c.0, c.1)).collect();
+    let parts: Vec<String> = comps
+        .iter()
+        .map(|c| format!("{} Hz/{} cm", c.0, c.1))
+        .collect();
     Case {
         name,
-        description: format!("BB3T gust test {test} (Table 2.{}): V = {v} m/s, w at {}", if s == Suspension::One { 6 } else { 7 }, parts.join(" + ")),
+        description: format!(
+            "BB3T gust test {test} (Table 2.{}): V = {v} m/s, w at {}",
+            if s == Suspension::One { 6 } else { 7 },
+            parts.join(" + ")
+        ),
         config: cfg,
     }
 }
@@ -120,7 +165,11 @@ fn decay_case(s: Suspension) -> Case {
     let n = if s == Suspension::One { 1 } else { 2 };
     let name = format!("bb3t-c{n}-decay");
     let mut cfg = bb3t_base(&name, s, 0.0);
-    cfg.structure.initial_offset = Dofs { y: 0.0, z: 0.01, theta: 1f64.to_radians() };
+    cfg.structure.initial_offset = Dofs {
+        y: 0.0,
+        z: 0.01,
+        theta: 1f64.to_radians(),
+    };
     cfg.run.duration = 60.0;
     Case {
         name,
@@ -133,13 +182,29 @@ fn decay_case(s: Suspension) -> Case {
 fn iabse_case() -> Case {
     let cfg = Config {
         name: "iabse-11a".into(),
-        section: SectionConfig { chord: Some(31.0), length: 1.0, air_density: 1.22 },
+        section: SectionConfig {
+            chord: Some(31.0),
+            length: 1.0,
+            air_density: 1.22,
+        },
         structure: StructureConfig {
             mass: 22_740.0,
             inertia: 2.47e6,
-            frequency: Dofs { y: 0.0, z: 0.10, theta: 0.278 },
-            damping_ratio: Dofs { y: 0.0, z: 0.003, theta: 0.003 },
-            restrained: Restraints { y: true, z: false, theta: false },
+            frequency: Dofs {
+                y: 0.0,
+                z: 0.10,
+                theta: 0.278,
+            },
+            damping_ratio: Dofs {
+                y: 0.0,
+                z: 0.003,
+                theta: 0.003,
+            },
+            restrained: Restraints {
+                y: true,
+                z: false,
+                theta: false,
+            },
             initial_offset: Dofs::default(),
         },
         aero: AeroConfig {
@@ -164,7 +229,12 @@ fn iabse_case() -> Case {
             csv: None,
             interpolation: Interpolation::Linear,
         },
-        run: RunConfig { duration: 600.0, dt: 0.05, substeps: 2, ..RunConfig::default() },
+        run: RunConfig {
+            duration: 600.0,
+            dt: 0.05,
+            substeps: 2,
+            ..RunConfig::default()
+        },
     };
     Case {
         name: "iabse-11a".into(),
@@ -175,7 +245,10 @@ fn iabse_case() -> Case {
 
 /// Every built-in case.
 pub fn all() -> Vec<Case> {
-    let mut v: Vec<Case> = CONFIG1_TESTS.iter().map(|t| gust_case(Suspension::One, t)).collect();
+    let mut v: Vec<Case> = CONFIG1_TESTS
+        .iter()
+        .map(|t| gust_case(Suspension::One, t))
+        .collect();
     v.extend(CONFIG2_TESTS.iter().map(|t| gust_case(Suspension::Two, t)));
     v.push(decay_case(Suspension::One));
     v.push(decay_case(Suspension::Two));
@@ -185,5 +258,9 @@ pub fn all() -> Vec<Case> {
 
 /// The configuration of a built-in case.
 pub fn get(name: &str) -> Result<Config, ConfigError> {
-    all().into_iter().find(|c| c.name == name).map(|c| c.config).ok_or_else(|| ConfigError::UnknownCase(name.into()))
+    all()
+        .into_iter()
+        .find(|c| c.name == name)
+        .map(|c| c.config)
+        .ok_or_else(|| ConfigError::UnknownCase(name.into()))
 }

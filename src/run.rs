@@ -46,13 +46,30 @@ pub struct TimeSeries {
 
 impl TimeSeries {
     fn new() -> Self {
-        Self { columns: vec![Vec::new(); CHANNELS.len()] }
+        Self {
+            columns: vec![Vec::new(); CHANNELS.len()],
+        }
     }
 
     fn push(&mut self, t: f64, o: &SectionOutputs) {
         let row = [
-            t, o.wind.u, o.wind.w, o.wind.mean_speed, o.disp[0], o.disp[1], o.disp[2], o.vel[0], o.vel[1], o.vel[2],
-            o.force[0], o.force[1], o.force[2], o.alpha, o.slow_angle, o.acc[1], o.acc[2],
+            t,
+            o.wind.u,
+            o.wind.w,
+            o.wind.mean_speed,
+            o.disp[0],
+            o.disp[1],
+            o.disp[2],
+            o.vel[0],
+            o.vel[1],
+            o.vel[2],
+            o.force[0],
+            o.force[1],
+            o.force[2],
+            o.alpha,
+            o.slow_angle,
+            o.acc[1],
+            o.acc[2],
         ];
         for (c, v) in self.columns.iter_mut().zip(row) {
             c.push(v);
@@ -61,7 +78,10 @@ impl TimeSeries {
 
     /// A channel by name.
     pub fn channel(&self, name: &str) -> Option<&[f64]> {
-        CHANNELS.iter().position(|(n, _)| *n == name).map(|i| self.columns[i].as_slice())
+        CHANNELS
+            .iter()
+            .position(|(n, _)| *n == name)
+            .map(|i| self.columns[i].as_slice())
     }
 
     pub fn len(&self) -> usize {
@@ -94,12 +114,23 @@ pub fn run(cfg: &Config, progress: Option<Progress>) -> Result<RunOutput, RunErr
 }
 
 /// Run `cfg` with the wind field `wind`.
-pub fn run_with_wind<W: WindField + ?Sized>(cfg: &Config, wind: &W, mut progress: Option<Progress>) -> Result<RunOutput, RunError> {
+pub fn run_with_wind<W: WindField + ?Sized>(
+    cfg: &Config,
+    wind: &W,
+    mut progress: Option<Progress>,
+) -> Result<RunOutput, RunError> {
     let model = build_model(cfg)?;
     let equilibrium = model.equilibrium;
     let w0 = wind.at(0.0);
     let offset = cfg.structure.initial_offset.as_array();
-    let mut sim = Simulation::new(model, StepSettings::from_run(&cfg.run), 0.0, &w0, cfg.run.start_at_equilibrium, offset);
+    let mut sim = Simulation::new(
+        model,
+        StepSettings::from_run(&cfg.run),
+        0.0,
+        &w0,
+        cfg.run.start_at_equilibrium,
+        offset,
+    );
     let n = (cfg.run.duration / cfg.run.dt).round() as usize;
     let mut series = TimeSeries::new();
     series.push(0.0, &sim.outputs(&w0));
@@ -129,7 +160,13 @@ pub fn run_with_wind<W: WindField + ?Sized>(cfg: &Config, wind: &W, mut progress
     if let Some(e) = &diverged {
         warnings.push(e.to_string());
     }
-    Ok(RunOutput { series, equilibrium, counters: sim.counters, diverged, warnings })
+    Ok(RunOutput {
+        series,
+        equilibrium,
+        counters: sim.counters,
+        diverged,
+        warnings,
+    })
 }
 
 /// Per-channel statistics (for summaries).

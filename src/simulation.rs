@@ -81,7 +81,14 @@ pub struct Simulation {
 
 impl Simulation {
     /// Start at time `t0` from the model's initial state for wind `wind0`.
-    pub fn new(model: SectionModel, settings: StepSettings, t0: f64, wind0: &WindSample, from_equilibrium: bool, offset: [f64; 3]) -> Self {
+    pub fn new(
+        model: SectionModel,
+        settings: StepSettings,
+        t0: f64,
+        wind0: &WindSample,
+        from_equilibrium: bool,
+        offset: [f64; 3],
+    ) -> Self {
         let state = model.initial_state(wind0, from_equilibrium, offset);
         let n = state.len();
         Self {
@@ -114,31 +121,47 @@ impl Simulation {
     /// Advance by `span` [s] with the wind given by `wind` as a function of time.
     pub fn advance<W: WindField + ?Sized>(&mut self, span: f64, wind: &W) -> Result<(), SimError> {
         if !(span.is_finite() && span > 0.0) {
-            return Err(SimError::InvalidStep(format!("step size {span} s must be finite and > 0")));
+            return Err(SimError::InvalidStep(format!(
+                "step size {span} s must be finite and > 0"
+            )));
         }
         if let Some(t) = self.diverged {
-            return Err(SimError::Diverged { time: t, reason: "the run already diverged".into() });
+            return Err(SimError::Diverged {
+                time: t,
+                reason: "the run already diverged".into(),
+            });
         }
         self.backup.copy_from(&self.state);
-        let sys = Driven { model: &self.model, wind };
+        let sys = Driven {
+            model: &self.model,
+            wind,
+        };
         match self.settings.integrator {
             IntegratorKind::Rk4 => {
                 let n = (span / self.settings.max_step - 1e-9).ceil().max(1.0) as usize;
                 self.rk4.advance(&sys, self.time, &mut self.state, span, n);
                 self.counters.steps += n as u64;
             }
-            IntegratorKind::Dopri5 => match self.dopri.advance(&sys, self.time, &mut self.state, self.time + span) {
-                Some(s) => {
-                    self.counters.steps += s.accepted as u64;
-                    self.counters.rejected += s.rejected as u64;
+            IntegratorKind::Dopri5 => {
+                match self
+                    .dopri
+                    .advance(&sys, self.time, &mut self.state, self.time + span)
+                {
+                    Some(s) => {
+                        self.counters.steps += s.accepted as u64;
+                        self.counters.rejected += s.rejected as u64;
+                    }
+                    None => self.state.fill(f64::NAN),
                 }
-                None => self.state.fill(f64::NAN),
-            },
+            }
         }
         if let Some(reason) = self.divergence_reason() {
             self.state.copy_from(&self.backup);
             self.diverged = Some(self.time);
-            return Err(SimError::Diverged { time: self.time, reason });
+            return Err(SimError::Diverged {
+                time: self.time,
+                reason,
+            });
         }
         self.time += span;
         Ok(())
@@ -156,7 +179,11 @@ impl Simulation {
         }
         let theta = self.state[2];
         if theta.abs() > self.settings.divergence_angle {
-            return Some(format!("|θ| = {:.3} rad exceeds run.divergence_angle = {} rad", theta.abs(), self.settings.divergence_angle));
+            return Some(format!(
+                "|θ| = {:.3} rad exceeds run.divergence_angle = {} rad",
+                theta.abs(),
+                self.settings.divergence_angle
+            ));
         }
         None
     }
@@ -184,7 +211,11 @@ impl Simulation {
     /// Restore a snapshot taken from a run of the same model.
     pub fn restore(&mut self, s: &Snapshot) -> Result<(), SimError> {
         if s.state.len() != self.state.len() {
-            return Err(SimError::InvalidStep(format!("snapshot has {} states, the model {}", s.state.len(), self.state.len())));
+            return Err(SimError::InvalidStep(format!(
+                "snapshot has {} states, the model {}",
+                s.state.len(),
+                self.state.len()
+            )));
         }
         self.state.copy_from_slice(&s.state);
         self.time = s.time;

@@ -39,6 +39,8 @@ impl Structure {
 
     /// Mechanical energy ½ẋᵀMẋ + ½xᵀKx [J].
     pub fn energy(&self, disp: &[f64; 3], vel: &[f64; 3]) -> f64 {
-        (0..3).map(|i| 0.5 * (self.mass[i] * vel[i] * vel[i] + self.stiffness[i] * disp[i] * disp[i])).sum()
+        (0..3)
+            .map(|i| 0.5 * (self.mass[i] * vel[i] * vel[i] + self.stiffness[i] * disp[i] * disp[i]))
+            .sum()
     }
 }

@@ -20,7 +20,8 @@ const DT: f64 = 0.01;
 fn dataset_path() -> String {
     static PATH: OnceLock<String> = OnceLock::new();
     PATH.get_or_init(|| {
-        let dir = std::env::temp_dir().join(format!("aerodeck-diagnose-test-{}", std::process::id()));
+        let dir =
+            std::env::temp_dir().join(format!("aerodeck-diagnose-test-{}", std::process::id()));
         std::fs::create_dir_all(&dir).unwrap();
         let p = dir.join("diagnose-test.toml");
         std::fs::write(&p, test_dataset_toml()).unwrap();
@@ -31,9 +32,16 @@ fn dataset_path() -> String {
 
 /// bb3t test 1-1 gusts, configuration 1 structure, on the validation dataset at speed v.
 fn config(v: f64, sets: &[&str]) -> Config {
-    let mut s: Vec<String> = vec![format!("aero.dataset={:?}", dataset_path()), "section.chord=1.17".into(), format!("wind.mean_speed={v}")];
+    let mut s: Vec<String> = vec![
+        format!("aero.dataset={:?}", dataset_path()),
+        "section.chord=1.17".into(),
+        format!("wind.mean_speed={v}"),
+    ];
     s.extend(sets.iter().map(|x| x.to_string()));
-    cases::get("bb3t-c1-test1-1").unwrap().with_overrides(&s).unwrap()
+    cases::get("bb3t-c1-test1-1")
+        .unwrap()
+        .with_overrides(&s)
+        .unwrap()
 }
 
 fn record(truth: &Config, seed: u64, lag: f64) -> MeasuredRecord {
@@ -46,15 +54,32 @@ fn show(label: &str, r: &Report) {
     eprintln!(
         "{label}: verdict {}, effects [{}], held-out gap {:.2} % → {:.2} %",
         r.verdict.as_str(),
-        r.missing_effects.iter().map(|e| e.name).collect::<Vec<_>>().join(", "),
+        r.missing_effects
+            .iter()
+            .map(|e| e.name)
+            .collect::<Vec<_>>()
+            .join(", "),
         r.gap_before.overall_gap_percent,
         r.gap_after.overall_gap_percent
     );
     for e in r.initial_tests.iter().filter(|e| e.significant) {
-        eprintln!("   sig: {:?} {} {} {} z={:.1}", e.effect, e.statistic, e.channel, e.band, e.z);
+        eprintln!(
+            "   sig: {:?} {} {} {} z={:.1}",
+            e.effect, e.statistic, e.channel, e.band, e.z
+        );
     }
     for t in &r.trials {
-        eprintln!("   trial {} {} gap {:.2} Δ {:.1} {:?}", t.round, t.name, t.held_out_gap_percent, t.delta_criterion, t.parameters.iter().map(|p| (p.value, p.std)).collect::<Vec<_>>());
+        eprintln!(
+            "   trial {} {} gap {:.2} Δ {:.1} {:?}",
+            t.round,
+            t.name,
+            t.held_out_gap_percent,
+            t.delta_criterion,
+            t.parameters
+                .iter()
+                .map(|p| (p.value, p.std))
+                .collect::<Vec<_>>()
+        );
     }
     for n in &r.notes {
         eprintln!("   note: {n}");
@@ -82,39 +107,80 @@ fn names_exactly(effect: &str, v: f64, truth_sets: &[&str], model_sets: &[&str])
 
 #[test]
 fn structural_damping() {
-    names_exactly("structural-damping", 4.0, &["structure.damping_ratio.z=0.02", "structure.damping_ratio.theta=0.015"], &[]);
+    names_exactly(
+        "structural-damping",
+        4.0,
+        &[
+            "structure.damping_ratio.z=0.02",
+            "structure.damping_ratio.theta=0.015",
+        ],
+        &[],
+    );
 }
 
 #[test]
 fn structural_frequency() {
-    names_exactly("structural-frequency", 4.0, &["structure.frequency.z=1.97", "structure.frequency.theta=2.44"], &[]);
+    names_exactly(
+        "structural-frequency",
+        4.0,
+        &[
+            "structure.frequency.z=1.97",
+            "structure.frequency.theta=2.44",
+        ],
+        &[],
+    );
 }
 
 #[test]
 fn static_coefficient_nonlinearity() {
-    names_exactly("static-coefficient-nonlinearity", 10.0, &[], &["aero.static.linearized=true"]);
+    names_exactly(
+        "static-coefficient-nonlinearity",
+        10.0,
+        &[],
+        &["aero.static.linearized=true"],
+    );
 }
 
 #[test]
 fn b1_rate_correction() {
-    names_exactly("b1-rate-correction", 4.0, &[], &["aero.qstc.b1_correction=false"]);
+    names_exactly(
+        "b1-rate-correction",
+        4.0,
+        &[],
+        &["aero.qstc.b1_correction=false"],
+    );
 }
 
 #[test]
 fn aoa_dependent_unsteady_forces() {
-    names_exactly("aoa-dependent-unsteady-forces", 10.0, &[], &["aero.rm.schedule_on_slow_angle=false"]);
+    names_exactly(
+        "aoa-dependent-unsteady-forces",
+        10.0,
+        &[],
+        &["aero.rm.schedule_on_slow_angle=false"],
+    );
 }
 
 #[test]
 #[ignore = "needs the RM bank"]
 fn unsteady_self_excited_forces() {
-    names_exactly("unsteady-self-excited-forces", 10.0, &[], &["aero.rm.self_excited=false"]);
+    names_exactly(
+        "unsteady-self-excited-forces",
+        10.0,
+        &[],
+        &["aero.rm.self_excited=false"],
+    );
 }
 
 #[test]
 #[ignore = "needs the RM bank"]
 fn aerodynamic_admittance() {
-    names_exactly("aerodynamic-admittance", 10.0, &[], &["aero.rm.buffeting=false"]);
+    names_exactly(
+        "aerodynamic-admittance",
+        10.0,
+        &[],
+        &["aero.rm.buffeting=false"],
+    );
 }
 
 /// Must-show 2: the starting model's own data plus noise, 20 seeds.
@@ -123,7 +189,15 @@ fn negative_control() {
     let cfg = config(10.0, &[]);
     let mut wrong = Vec::new();
     for seed in 1..=20 {
-        let r = diagnose(&cfg, &[record(&cfg, 100 + seed, 0.0)], &Options { seed, ..Options::default() }).unwrap();
+        let r = diagnose(
+            &cfg,
+            &[record(&cfg, 100 + seed, 0.0)],
+            &Options {
+                seed,
+                ..Options::default()
+            },
+        )
+        .unwrap();
         if r.verdict != Verdict::NoMissingEffect {
             show(&format!("seed {seed}"), &r);
             wrong.push(seed);
@@ -139,7 +213,11 @@ fn sensor_lag_decoy_is_unexplained() {
     let r = diagnose(&cfg, &[record(&cfg, 7, 0.02)], &Options::default()).unwrap();
     show("decoy", &r);
     assert_eq!(r.verdict, Verdict::Unexplained);
-    assert!(r.missing_effects.is_empty(), "named {:?}", r.missing_effects.iter().map(|e| e.name).collect::<Vec<_>>());
+    assert!(
+        r.missing_effects.is_empty(),
+        "named {:?}",
+        r.missing_effects.iter().map(|e| e.name).collect::<Vec<_>>()
+    );
 }
 
 /// Must-show 4: angle-dependent aerodynamic damping vs a wrong structural damping, told
@@ -147,13 +225,23 @@ fn sensor_lag_decoy_is_unexplained() {
 #[test]
 fn aerodynamic_vs_structural_damping_at_two_speeds() {
     let speeds = [5.0, 9.0];
-    let recs = |truth_sets: &[&str]| speeds.iter().enumerate().map(|(i, v)| record(&config(*v, truth_sets), 30 + i as u64, 0.0)).collect::<Vec<_>>();
+    let recs = |truth_sets: &[&str]| {
+        speeds
+            .iter()
+            .enumerate()
+            .map(|(i, v)| record(&config(*v, truth_sets), 30 + i as u64, 0.0))
+            .collect::<Vec<_>>()
+    };
     let model = config(7.0, &["aero.rm.schedule_on_slow_angle=false"]);
     let aero = diagnose(&model, &recs(&[]), &Options::default()).unwrap();
     show("aero truth", &aero);
     let structural = diagnose(
         &model,
-        &recs(&["aero.rm.schedule_on_slow_angle=false", "structure.damping_ratio.z=0.02", "structure.damping_ratio.theta=0.015"]),
+        &recs(&[
+            "aero.rm.schedule_on_slow_angle=false",
+            "structure.damping_ratio.z=0.02",
+            "structure.damping_ratio.theta=0.015",
+        ]),
         &Options::default(),
     )
     .unwrap();
@@ -166,10 +254,17 @@ fn aerodynamic_vs_structural_damping_at_two_speeds() {
 // ---- must-show 6: bad input → exit 2 and a message naming the file, line and column ----
 
 fn cli(args: &[&str]) -> (i32, String, String) {
-    let out = std::process::Command::new(env!("CARGO_BIN_EXE_aerodeck")).args(args).output().expect("runs");
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_aerodeck"))
+        .args(args)
+        .output()
+        .expect("runs");
     let stderr = String::from_utf8_lossy(&out.stderr).to_string();
     assert!(!stderr.contains("panicked"), "panic on {args:?}: {stderr}");
-    (out.status.code().unwrap_or(-1), String::from_utf8_lossy(&out.stdout).to_string(), stderr)
+    (
+        out.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&out.stdout).to_string(),
+        stderr,
+    )
 }
 
 fn csv_rows(n: usize, dt: f64) -> String {
@@ -185,9 +280,20 @@ fn expect_bad_csv(text: &str, must_name: &[&str]) {
     let p = dir.path().join("m.csv");
     std::fs::write(&p, text).unwrap();
     let out = dir.path().join("out");
-    let (code, _, stderr) = cli(&["diagnose", "--measured", p.to_str().unwrap(), "--case", "bb3t-c1-test1-3", "--out", out.to_str().unwrap()]);
+    let (code, _, stderr) = cli(&[
+        "diagnose",
+        "--measured",
+        p.to_str().unwrap(),
+        "--case",
+        "bb3t-c1-test1-3",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
     assert_eq!(code, 2, "stderr: {stderr}");
-    assert!(stderr.contains(p.to_str().unwrap()), "does not name the file: {stderr}");
+    assert!(
+        stderr.contains(p.to_str().unwrap()),
+        "does not name the file: {stderr}"
+    );
     for n in must_name {
         assert!(stderr.contains(n), "does not name `{n}`: {stderr}");
     }
@@ -213,10 +319,23 @@ fn bad_input_too_short_for_the_statistics() {
 
 #[test]
 fn bad_input_bad_cell_and_missing_column() {
-    let text = csv_rows(3000, 0.05).replacen("\n0.05,0.1,0.0,0.001,0.002", "\n0.05,0.1,abc,0.001,0.002", 1);
+    let text = csv_rows(3000, 0.05).replacen(
+        "\n0.05,0.1,0.0,0.001,0.002",
+        "\n0.05,0.1,abc,0.001,0.002",
+        1,
+    );
     expect_bad_csv(&text, &[":3:", "column `w`", "`abc`"]);
-    expect_bad_csv(&csv_rows(3000, 0.05).replace(",theta", "").replace(",z", "").replace(",0.001,0.002", ""), &["response channel"]);
-    expect_bad_csv(&csv_rows(3000, 0.05).replacen("time,u,w", "time,u,v", 1), &["`v`"]);
+    expect_bad_csv(
+        &csv_rows(3000, 0.05)
+            .replace(",theta", "")
+            .replace(",z", "")
+            .replace(",0.001,0.002", ""),
+        &["response channel"],
+    );
+    expect_bad_csv(
+        &csv_rows(3000, 0.05).replacen("time,u,w", "time,u,v", 1),
+        &["`v`"],
+    );
 }
 
 /// The CLI end to end on a synthetic record: files written, model.toml runnable.
@@ -230,19 +349,53 @@ fn cli_writes_report_model_and_plots() {
     let p = dir.path().join("m.csv");
     rec.write_csv(&p).unwrap();
     let cfg_path = dir.path().join("model-in.toml");
-    std::fs::write(&cfg_path, config(10.0, &["aero.static.linearized=true"]).to_toml()).unwrap();
+    std::fs::write(
+        &cfg_path,
+        config(10.0, &["aero.static.linearized=true"]).to_toml(),
+    )
+    .unwrap();
     let out = dir.path().join("out");
-    let (code, stdout, stderr) = cli(&["diagnose", "--measured", p.to_str().unwrap(), "--config", cfg_path.to_str().unwrap(), "--out", out.to_str().unwrap()]);
+    let (code, stdout, stderr) = cli(&[
+        "diagnose",
+        "--measured",
+        p.to_str().unwrap(),
+        "--config",
+        cfg_path.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
     assert_eq!(code, 0, "{stderr}");
-    assert!(stdout.contains("static-coefficient-nonlinearity"), "{stdout}");
-    let json: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.join("report.json")).unwrap()).unwrap();
+    assert!(
+        stdout.contains("static-coefficient-nonlinearity"),
+        "{stdout}"
+    );
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("report.json")).unwrap()).unwrap();
     assert_eq!(json["verdict"], "effects-found");
-    assert_eq!(json["missing_effects"][0]["name"], "static-coefficient-nonlinearity");
-    for f in ["report.md", "model.toml", "timeseries_0.png", "psd_0.png", "envelope_0.png", "residual_tf_0_theta.png"] {
+    assert_eq!(
+        json["missing_effects"][0]["name"],
+        "static-coefficient-nonlinearity"
+    );
+    for f in [
+        "report.md",
+        "model.toml",
+        "timeseries_0.png",
+        "psd_0.png",
+        "envelope_0.png",
+        "residual_tf_0_theta.png",
+    ] {
         assert!(out.join(f).exists(), "{f} missing");
     }
     let model = std::fs::read_to_string(out.join("model.toml")).unwrap();
     assert!(model.contains("linearized = false"), "{model}");
-    let (code, _, stderr) = cli(&["simulate", "--config", out.join("model.toml").to_str().unwrap(), "--duration", "2", "--out", dir.path().join("sim").to_str().unwrap()]);
+    let (code, _, stderr) = cli(&[
+        "simulate",
+        "--config",
+        out.join("model.toml").to_str().unwrap(),
+        "--duration",
+        "2",
+        "--out",
+        dir.path().join("sim").to_str().unwrap(),
+    ]);
     assert_eq!(code, 0, "model.toml does not simulate: {stderr}");
 }

@@ -17,8 +17,18 @@ fn free_decay_reproduces_table_2_5() {
             // one, f_n·sqrt(1−ξ²), which differs by < 1e-5 at ξ < 0.6 %: inside 0.5 %.
             let df = (fit.frequency_hz - fx.frequency[k]).abs() / fx.frequency[k];
             let dz = (fit.damping_ratio - fx.damping_ratio[k]).abs() / fx.damping_ratio[k];
-            assert!(df < 0.005, "{s:?} {name}: f {} Hz vs {} Hz", fit.frequency_hz, fx.frequency[k]);
-            assert!(dz < 0.05, "{s:?} {name}: ξ {} vs {}", fit.damping_ratio, fx.damping_ratio[k]);
+            assert!(
+                df < 0.005,
+                "{s:?} {name}: f {} Hz vs {} Hz",
+                fit.frequency_hz,
+                fx.frequency[k]
+            );
+            assert!(
+                dz < 0.05,
+                "{s:?} {name}: ξ {} vs {}",
+                fit.damping_ratio,
+                fx.damping_ratio[k]
+            );
         }
     }
 }

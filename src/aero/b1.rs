@@ -14,7 +14,11 @@ impl B1Lengths {
     pub fn from_table(t: &B1Table, chord: f64) -> Self {
         let x: Vec<f64> = t.angle_deg.iter().map(|a| a.to_radians()).collect();
         Self {
-            ratio: [Pchip::new(x.clone(), t.y.clone()), Pchip::new(x.clone(), t.z.clone()), Pchip::new(x, t.theta.clone())],
+            ratio: [
+                Pchip::new(x.clone(), t.y.clone()),
+                Pchip::new(x.clone(), t.z.clone()),
+                Pchip::new(x, t.theta.clone()),
+            ],
             chord,
         }
     }

@@ -77,7 +77,13 @@ impl AeroModel {
         let v = inp.wind.mean_speed;
         let m = &inp.motion;
         RmInputs {
-            psi: [-m.vel[0] / v, -m.vel[1] / v, m.disp[2], inp.wind.u / v, inp.wind.w / v],
+            psi: [
+                -m.vel[0] / v,
+                -m.vel[1] / v,
+                m.disp[2],
+                inp.wind.u / v,
+                inp.wind.w / v,
+            ],
             psi_rate: [0.0, 0.0, m.vel[2], 0.0, 0.0],
         }
     }
@@ -92,25 +98,38 @@ impl AeroModel {
         if v <= STILL_AIR_SPEED {
             rates.iter_mut().for_each(|r| *r = 0.0);
             // no flow: the angle of attack is the deck rotation
-            return AeroOutputs { force: [0.0; 3], alpha: inp.motion.disp[2], slow_angle, outside: false };
+            return AeroOutputs {
+                force: [0.0; 3],
+                alpha: inp.motion.disp[2],
+                slow_angle,
+                outside: false,
+            };
         }
         let q = self.qstc.forces(&inp.motion, &inp.wind, sched);
         let mut force = q.force;
         {
             let cutoff = std::f64::consts::TAU * v / (self.qstc.chord * self.slow_angle_vstar);
             rates[Self::SLOW_ANGLE] = cutoff * (alpha - slow_angle);
-            let rm = self.rm.forces(v, sched, &Self::rm_inputs(inp), &aux[1..], &mut rates[1..]);
+            let rm = self
+                .rm
+                .forces(v, sched, &Self::rm_inputs(inp), &aux[1..], &mut rates[1..]);
             for i in 0..3 {
                 force[i] += rm[i];
             }
         }
-        AeroOutputs { force, alpha, slow_angle, outside: q.outside }
+        AeroOutputs {
+            force,
+            alpha,
+            slow_angle,
+            outside: q.outside,
+        }
     }
 
     /// Force per unit acceleration of (y, z, θ) from the RM feed-through.
     pub fn added_mass(&self, v: f64, aux: &[f64]) -> Matrix3<f64> {
         if v > STILL_AIR_SPEED {
-            self.rm.added_mass(v, self.schedule_angle(aux[Self::SLOW_ANGLE]))
+            self.rm
+                .added_mass(v, self.schedule_angle(aux[Self::SLOW_ANGLE]))
         } else {
             Matrix3::zeros()
         }
@@ -121,7 +140,12 @@ impl AeroModel {
         aux[Self::SLOW_ANGLE] = Self::kinematic_angle(inp);
         if inp.wind.mean_speed > STILL_AIR_SPEED {
             let sched = self.schedule_angle(aux[Self::SLOW_ANGLE]);
-            self.rm.steady_states(inp.wind.mean_speed, sched, &Self::rm_inputs(inp), &mut aux[1..]);
+            self.rm.steady_states(
+                inp.wind.mean_speed,
+                sched,
+                &Self::rm_inputs(inp),
+                &mut aux[1..],
+            );
         } else {
             aux[1..].iter_mut().for_each(|a| *a = 0.0);
         }

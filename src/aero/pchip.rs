@@ -21,7 +21,10 @@ pub struct Sample {
 impl Pchip {
     /// Build from knots (strictly increasing, checked by the dataset layer) and values.
     pub fn new(x: Vec<f64>, y: Vec<f64>) -> Self {
-        assert!(x.len() == y.len() && x.len() >= 2, "PCHIP needs matching knots and values, at least 2");
+        assert!(
+            x.len() == y.len() && x.len() >= 2,
+            "PCHIP needs matching knots and values, at least 2"
+        );
         let n = x.len();
         let h: Vec<f64> = x.windows(2).map(|w| w[1] - w[0]).collect();
         let delta: Vec<f64> = (0..n - 1).map(|i| (y[i + 1] - y[i]) / h[i]).collect();
@@ -52,14 +55,25 @@ impl Pchip {
     pub fn sample(&self, xq: f64) -> Sample {
         let n = self.x.len();
         if xq < self.x[0] {
-            return Sample { value: self.y[0] + self.slope[0] * (xq - self.x[0]), slope: self.slope[0], outside: true };
+            return Sample {
+                value: self.y[0] + self.slope[0] * (xq - self.x[0]),
+                slope: self.slope[0],
+                outside: true,
+            };
         }
         if xq > self.x[n - 1] {
             let s = self.slope[n - 1];
-            return Sample { value: self.y[n - 1] + s * (xq - self.x[n - 1]), slope: s, outside: true };
+            return Sample {
+                value: self.y[n - 1] + s * (xq - self.x[n - 1]),
+                slope: s,
+                outside: true,
+            };
         }
         // binary search for the interval
-        let i = match self.x.binary_search_by(|v| v.partial_cmp(&xq).unwrap_or(std::cmp::Ordering::Less)) {
+        let i = match self
+            .x
+            .binary_search_by(|v| v.partial_cmp(&xq).unwrap_or(std::cmp::Ordering::Less))
+        {
             Ok(k) => k.min(n - 2),
             Err(k) => (k - 1).min(n - 2),
         };
@@ -78,7 +92,11 @@ impl Pchip {
         let d01 = -6.0 * t2 + 6.0 * t;
         let d11 = 3.0 * t2 - 2.0 * t;
         let slope = (d00 * y0 + d01 * y1) / h + d10 * m0 + d11 * m1;
-        Sample { value, slope, outside: false }
+        Sample {
+            value,
+            slope,
+            outside: false,
+        }
     }
 }
 

@@ -93,16 +93,48 @@ impl Qstc {
         let b = self.chord;
         let q = 0.5 * self.air_density * b * self.length;
         let (kd_cl, kl_cd) = (c.drag_slope - c.lift, c.lift_slope + c.drag);
-        let damping = q * v
+        let damping = q
+            * v
             * Matrix3::new(
-                2.0 * c.drag, kd_cl, kd_cl * b1y,
-                2.0 * c.lift, kl_cd, kl_cd * b1z,
-                2.0 * b * c.moment, b * c.moment_slope, b * c.moment_slope * b1t,
+                2.0 * c.drag,
+                kd_cl,
+                kd_cl * b1y,
+                2.0 * c.lift,
+                kl_cd,
+                kl_cd * b1z,
+                2.0 * b * c.moment,
+                b * c.moment_slope,
+                b * c.moment_slope * b1t,
             );
-        let stiffness = -q * v * v
-            * Matrix3::new(0.0, 0.0, c.drag_slope, 0.0, 0.0, c.lift_slope, 0.0, 0.0, b * c.moment_slope);
-        let admittance = q * v * v
-            * Matrix3x2::new(2.0 * c.drag, kd_cl, 2.0 * c.lift, kl_cd, 2.0 * b * c.moment, b * c.moment_slope);
-        QstcMatrices { stiffness, damping, admittance }
+        let stiffness = -q
+            * v
+            * v
+            * Matrix3::new(
+                0.0,
+                0.0,
+                c.drag_slope,
+                0.0,
+                0.0,
+                c.lift_slope,
+                0.0,
+                0.0,
+                b * c.moment_slope,
+            );
+        let admittance = q
+            * v
+            * v
+            * Matrix3x2::new(
+                2.0 * c.drag,
+                kd_cl,
+                2.0 * c.lift,
+                kl_cd,
+                2.0 * b * c.moment,
+                b * c.moment_slope,
+            );
+        QstcMatrices {
+            stiffness,
+            damping,
+            admittance,
+        }
     }
 }

@@ -72,7 +72,11 @@ impl StaticCoefficients {
                 ..c0
             };
         }
-        let (d, l, m) = (self.drag.sample(alpha), self.lift.sample(alpha), self.moment.sample(alpha));
+        let (d, l, m) = (
+            self.drag.sample(alpha),
+            self.lift.sample(alpha),
+            self.moment.sample(alpha),
+        );
         Coefficients {
             drag: d.value,
             lift: l.value,

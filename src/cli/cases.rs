@@ -24,7 +24,12 @@ pub fn run(a: &CasesArgs) -> Result<(), CliError> {
             std::fs::create_dir_all(&ds_dir).map_err(|e| io_error(&ds_dir, e))?;
             for c in &cases {
                 let path = dir.join(format!("{}.toml", c.name));
-                let text = format!("# aerodeck case {}: {}\n# Keys: docs/config.md\n\n{}", c.name, c.description, c.config.to_toml());
+                let text = format!(
+                    "# aerodeck case {}: {}\n# Keys: docs/config.md\n\n{}",
+                    c.name,
+                    c.description,
+                    c.config.to_toml()
+                );
                 std::fs::write(&path, text).map_err(|e| io_error(&path, e))?;
             }
             for name in crate::dataset::builtin_names() {
@@ -32,7 +37,12 @@ pub fn run(a: &CasesArgs) -> Result<(), CliError> {
                 let text = crate::dataset::builtin(name).unwrap_or_default();
                 std::fs::write(&path, text).map_err(|e| io_error(&path, e))?;
             }
-            println!("wrote {} cases and {} datasets to {}", cases.len(), crate::dataset::builtin_names().len(), dir.display());
+            println!(
+                "wrote {} cases and {} datasets to {}",
+                cases.len(),
+                crate::dataset::builtin_names().len(),
+                dir.display()
+            );
         }
     }
     Ok(())

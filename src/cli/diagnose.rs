@@ -32,19 +32,42 @@ impl From<DiagnoseError> for CliError {
 
 pub fn run(a: &DiagnoseArgs) -> Result<(), CliError> {
     let cfg = a.case.load()?;
-    let records = a.measured.iter().map(|p| MeasuredRecord::from_csv(p, cfg.wind.mean_speed)).collect::<Result<Vec<_>, _>>()?;
-    let report = diagnose(&cfg, &records, &Options { seed: a.seed, ..Options::default() })?;
+    let records = a
+        .measured
+        .iter()
+        .map(|p| MeasuredRecord::from_csv(p, cfg.wind.mean_speed))
+        .collect::<Result<Vec<_>, _>>()?;
+    let report = diagnose(
+        &cfg,
+        &records,
+        &Options {
+            seed: a.seed,
+            ..Options::default()
+        },
+    )?;
     let files = write_outputs(&report, &records, &a.measured, &a.out)?;
     println!(
         "verdict: {}; held-out gap {:.2} % → {:.2} %; effects: [{}]",
         report.verdict.as_str(),
         report.gap_before.overall_gap_percent,
         report.gap_after.overall_gap_percent,
-        report.missing_effects.iter().map(|e| e.name).collect::<Vec<_>>().join(", ")
+        report
+            .missing_effects
+            .iter()
+            .map(|e| e.name)
+            .collect::<Vec<_>>()
+            .join(", ")
     );
     for n in &report.notes {
         eprintln!("aerodeck: note: {n}");
     }
-    println!("wrote {}", files.iter().map(|f| f.display().to_string()).collect::<Vec<_>>().join(", "));
+    println!(
+        "wrote {}",
+        files
+            .iter()
+            .map(|f| f.display().to_string())
+            .collect::<Vec<_>>()
+            .join(", ")
+    );
     Ok(())
 }

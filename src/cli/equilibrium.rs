@@ -18,6 +18,9 @@ pub fn run(a: &CaseArgs) -> Result<(), CliError> {
         "Ftheta_Nm": eq.force[2],
         "newton_iterations": eq.iterations,
     });
-    println!("{}", serde_json::to_string_pretty(&json).expect("JSON of numbers"));
+    println!(
+        "{}",
+        serde_json::to_string_pretty(&json).expect("JSON of numbers")
+    );
     Ok(())
 }

@@ -13,7 +13,11 @@ use std::path::PathBuf;
 use thiserror::Error;
 
 #[derive(Parser, Debug)]
-#[command(name = "aerodeck", version, about = "Bridge-deck section in the wind: QSTC + rheological models, one-shot time integration")]
+#[command(
+    name = "aerodeck",
+    version,
+    about = "Bridge-deck section in the wind: QSTC + rheological models, one-shot time integration"
+)]
 pub struct Cli {
     #[command(subcommand)]
     command: Option<Command>,

@@ -30,14 +30,24 @@ pub fn run(a: &SimulateArgs) -> Result<(), CliError> {
     if let Some(w) = &a.wind {
         sets.push(format!("wind.csv={:?}", w.display().to_string()));
     }
-    let cfg = CaseArgs { sets, ..a.case.clone() }.load()?;
-    let out_dir = a.out.clone().unwrap_or_else(|| PathBuf::from("out").join(&cfg.name));
+    let cfg = CaseArgs {
+        sets,
+        ..a.case.clone()
+    }
+    .load()?;
+    let out_dir = a
+        .out
+        .clone()
+        .unwrap_or_else(|| PathBuf::from("out").join(&cfg.name));
     std::fs::create_dir_all(&out_dir).map_err(|e| io_error(&out_dir, e))?;
 
     let started = Instant::now();
     let bar = ProgressBar::hidden();
     bar.set_length(1000);
-    bar.set_style(ProgressStyle::with_template("{msg} [{bar:40}] {percent}% eta {eta}").expect("static template"));
+    bar.set_style(
+        ProgressStyle::with_template("{msg} [{bar:40}] {percent}% eta {eta}")
+            .expect("static template"),
+    );
     bar.set_message(format!("simulating {} ({} s)", cfg.name, cfg.run.duration));
     let mut progress = |f: f64| {
         // show the bar only once the run has taken long enough to be worth watching
@@ -51,10 +61,13 @@ pub fn run(a: &SimulateArgs) -> Result<(), CliError> {
 
     let ts = out_dir.join("timeseries.csv");
     report::write_timeseries(&ts, &out).map_err(|e| io_error(&ts, e))?;
-    let source = crate::dataset::load(&cfg.aero.dataset).map(|d| d.source).unwrap_or_default();
+    let source = crate::dataset::load(&cfg.aero.dataset)
+        .map(|d| d.source)
+        .unwrap_or_default();
     let summary = report::summary(&cfg, &out, &source);
     let sj = out_dir.join("summary.json");
-    std::fs::write(&sj, serde_json::to_string_pretty(&summary).expect("JSON")).map_err(|e| io_error(&sj, e))?;
+    std::fs::write(&sj, serde_json::to_string_pretty(&summary).expect("JSON"))
+        .map_err(|e| io_error(&sj, e))?;
     let png = out_dir.join("response.png");
     response_plot(&png, &cfg.name, &out).map_err(|e| io_error(&png, e))?;
 
@@ -76,14 +89,23 @@ pub fn run(a: &SimulateArgs) -> Result<(), CliError> {
     for w in &out.warnings {
         eprintln!("aerodeck: warning: {w}");
     }
-    println!("wrote {}, {}, {}", ts.display(), sj.display(), png.display());
+    println!(
+        "wrote {}, {}, {}",
+        ts.display(),
+        sj.display(),
+        png.display()
+    );
     match out.diverged {
         Some(e) => Err(CliError::Diverged(e.to_string())),
         None => Ok(()),
     }
 }
 
-fn response_plot(path: &std::path::Path, title: &str, out: &crate::run::RunOutput) -> Result<(), String> {
+fn response_plot(
+    path: &std::path::Path,
+    title: &str,
+    out: &crate::run::RunOutput,
+) -> Result<(), String> {
     let s = &out.series;
     let ch = |n: &str| s.channel(n).unwrap_or_default();
     let t = ch("time");
@@ -96,13 +118,52 @@ fn response_plot(path: &std::path::Path, title: &str, out: &crate::run::RunOutpu
         title,
         "time [s]",
         &[
-            Panel { y_label: "wind [m/s]", curves: vec![Curve { label: "w", x: t, y: ch("w") }, Curve { label: "u", x: t, y: ch("u") }] },
+            Panel {
+                y_label: "wind [m/s]",
+                curves: vec![
+                    Curve {
+                        label: "w",
+                        x: t,
+                        y: ch("w"),
+                    },
+                    Curve {
+                        label: "u",
+                        x: t,
+                        y: ch("u"),
+                    },
+                ],
+            },
             Panel {
                 y_label: "angle of attack [deg]",
-                curves: vec![Curve { label: "alpha", x: t, y: &alpha }, Curve { label: "slow angle", x: t, y: &slow }],
+                curves: vec![
+                    Curve {
+                        label: "alpha",
+                        x: t,
+                        y: &alpha,
+                    },
+                    Curve {
+                        label: "slow angle",
+                        x: t,
+                        y: &slow,
+                    },
+                ],
             },
-            Panel { y_label: "z [mm]", curves: vec![Curve { label: "z", x: t, y: &z_mm }] },
-            Panel { y_label: "theta [deg]", curves: vec![Curve { label: "theta", x: t, y: &theta }] },
+            Panel {
+                y_label: "z [mm]",
+                curves: vec![Curve {
+                    label: "z",
+                    x: t,
+                    y: &z_mm,
+                }],
+            },
+            Panel {
+                y_label: "theta [deg]",
+                curves: vec![Curve {
+                    label: "theta",
+                    x: t,
+                    y: &theta,
+                }],
+            },
         ],
     )
 }

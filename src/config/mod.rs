@@ -112,7 +112,11 @@ impl Restraints {
 }
 
 fn default_restrained() -> Restraints {
-    Restraints { y: true, z: false, theta: false }
+    Restraints {
+        y: true,
+        z: false,
+        theta: false,
+    }
 }
 
 /// The aerodynamic model: dataset and the model switches the discrepancy workflow toggles.
@@ -143,7 +147,9 @@ pub struct QstcConfig {
 
 impl Default for QstcConfig {
     fn default() -> Self {
-        Self { b1_correction: true }
+        Self {
+            b1_correction: true,
+        }
     }
 }
 
@@ -373,8 +379,10 @@ impl Config {
 
     /// Read and parse a TOML file. Relative paths inside it are resolved against its folder.
     pub fn from_file(path: &Path) -> Result<Self, ConfigError> {
-        let text = std::fs::read_to_string(path)
-            .map_err(|e| ConfigError::Io { path: path.display().to_string(), message: e.to_string() })?;
+        let text = std::fs::read_to_string(path).map_err(|e| ConfigError::Io {
+            path: path.display().to_string(),
+            message: e.to_string(),
+        })?;
         let mut cfg = Self::from_toml_str(&text, &path.display().to_string())?;
         let base = path.parent().unwrap_or(Path::new("."));
         cfg.resolve_paths(base);
@@ -413,7 +421,10 @@ impl Config {
         }
         let cfg: Config = value
             .try_into()
-            .map_err(|e: toml::de::Error| ConfigError::Override { assignment: sets.join(" "), message: e.message().to_string() })?;
+            .map_err(|e: toml::de::Error| ConfigError::Override {
+                assignment: sets.join(" "),
+                message: e.message().to_string(),
+            })?;
         cfg.validate()?;
         Ok(cfg)
     }
@@ -456,8 +467,14 @@ impl Config {
             } else {
                 non_negative(&format!("structure.frequency.{dof}"), f)?;
             }
-            non_negative(&format!("structure.damping_ratio.{dof}"), self.structure.damping_ratio.as_array()[i])?;
-            finite(&format!("structure.initial_offset.{dof}"), self.structure.initial_offset.as_array()[i])?;
+            non_negative(
+                &format!("structure.damping_ratio.{dof}"),
+                self.structure.damping_ratio.as_array()[i],
+            )?;
+            finite(
+                &format!("structure.initial_offset.{dof}"),
+                self.structure.initial_offset.as_array()[i],
+            )?;
         }
         non_negative("wind.mean_speed", self.wind.mean_speed)?;
         for (k, h) in self.wind.harmonics.iter().enumerate() {
@@ -474,7 +491,11 @@ impl Config {
                 positive("wind.turbulence.max_frequency", f)?;
             }
             if t.frequency_lines < 2 {
-                return Err(ConfigError::invalid("wind.turbulence.frequency_lines", t.frequency_lines as f64, "must be >= 2"));
+                return Err(ConfigError::invalid(
+                    "wind.turbulence.frequency_lines",
+                    t.frequency_lines as f64,
+                    "must be >= 2",
+                ));
             }
         }
         positive("aero.rm.slow_angle_vstar", self.aero.rm.slow_angle_vstar)?;

@@ -7,8 +7,13 @@ use super::ConfigError;
 /// Set `key.path=value` in a TOML tree. Intermediate tables are created when missing; the
 /// typed deserialisation that follows rejects keys the configuration does not know.
 pub fn apply_override(root: &mut toml::Value, assignment: &str) -> Result<(), ConfigError> {
-    let err = |m: &str| ConfigError::Override { assignment: assignment.into(), message: m.into() };
-    let (key, raw) = assignment.split_once('=').ok_or_else(|| err("expected key=value"))?;
+    let err = |m: &str| ConfigError::Override {
+        assignment: assignment.into(),
+        message: m.into(),
+    };
+    let (key, raw) = assignment
+        .split_once('=')
+        .ok_or_else(|| err("expected key=value"))?;
     let key = key.trim();
     if key.is_empty() || key.split('.').any(|p| p.is_empty()) {
         return Err(err("empty key"));
@@ -17,12 +22,16 @@ pub fn apply_override(root: &mut toml::Value, assignment: &str) -> Result<(), Co
     let parts: Vec<&str> = key.split('.').collect();
     let mut node = root;
     for (i, part) in parts.iter().enumerate() {
-        let table = node.as_table_mut().ok_or_else(|| err(&format!("`{}` is not a table", parts[..i].join("."))))?;
+        let table = node
+            .as_table_mut()
+            .ok_or_else(|| err(&format!("`{}` is not a table", parts[..i].join("."))))?;
         if i + 1 == parts.len() {
             table.insert(part.to_string(), value);
             return Ok(());
         }
-        node = table.entry(part.to_string()).or_insert_with(|| toml::Value::Table(Default::default()));
+        node = table
+            .entry(part.to_string())
+            .or_insert_with(|| toml::Value::Table(Default::default()));
     }
     unreachable!("loop returns on the last key part")
 }

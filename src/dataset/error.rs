@@ -8,7 +8,15 @@ pub enum DatasetError {
     #[error("cannot read dataset {path}: {message}")]
     Io { path: String, message: String },
     #[error("{file}:{line}: {message}")]
-    Parse { file: String, line: usize, message: String },
+    Parse {
+        file: String,
+        line: usize,
+        message: String,
+    },
     #[error("{file}: field `{field}` {reason}")]
-    Invalid { file: String, field: String, reason: String },
+    Invalid {
+        file: String,
+        field: String,
+        reason: String,
+    },
 }

@@ -26,8 +26,10 @@ pub fn load(name_or_path: &str) -> Result<Dataset, DatasetError> {
     }
     let path = Path::new(name_or_path);
     if path.extension().is_some_and(|e| e == "toml") {
-        let text = std::fs::read_to_string(path)
-            .map_err(|e| DatasetError::Io { path: path.display().to_string(), message: e.to_string() })?;
+        let text = std::fs::read_to_string(path).map_err(|e| DatasetError::Io {
+            path: path.display().to_string(),
+            message: e.to_string(),
+        })?;
         return parse(&text, &path.display().to_string());
     }
     Err(DatasetError::Unknown(name_or_path.into()))
@@ -35,8 +37,15 @@ pub fn load(name_or_path: &str) -> Result<Dataset, DatasetError> {
 
 fn parse(text: &str, origin: &str) -> Result<Dataset, DatasetError> {
     let ds: Dataset = toml::from_str(text).map_err(|e| {
-        let line = e.span().map(|s| text[..s.start.min(text.len())].matches('\n').count() + 1).unwrap_or(0);
-        DatasetError::Parse { file: origin.into(), line, message: e.message().trim().to_string() }
+        let line = e
+            .span()
+            .map(|s| text[..s.start.min(text.len())].matches('\n').count() + 1)
+            .unwrap_or(0);
+        DatasetError::Parse {
+            file: origin.into(),
+            line,
+            message: e.message().trim().to_string(),
+        }
     })?;
     ds.validate(origin)?;
     Ok(ds)

@@ -104,27 +104,56 @@ impl Dataset {
         let s = &self.static_coefficients;
         check_axis(origin, "static_coefficients.angle_deg", &s.angle_deg)?;
         for (name, col) in [("drag", &s.drag), ("lift", &s.lift), ("moment", &s.moment)] {
-            check_column(origin, &format!("static_coefficients.{name}"), col, s.angle_deg.len())?;
+            check_column(
+                origin,
+                &format!("static_coefficients.{name}"),
+                col,
+                s.angle_deg.len(),
+            )?;
         }
-        check_len(origin, "static_coefficients.provenance", s.provenance.len(), s.angle_deg.len())?;
+        check_len(
+            origin,
+            "static_coefficients.provenance",
+            s.provenance.len(),
+            s.angle_deg.len(),
+        )?;
         let b = &self.b1;
         check_axis(origin, "b1.angle_deg", &b.angle_deg)?;
         for (name, col) in [("y", &b.y), ("z", &b.z), ("theta", &b.theta)] {
             check_column(origin, &format!("b1.{name}"), col, b.angle_deg.len())?;
         }
-        check_len(origin, "b1.provenance", b.provenance.len(), b.angle_deg.len())?;
+        check_len(
+            origin,
+            "b1.provenance",
+            b.provenance.len(),
+            b.angle_deg.len(),
+        )?;
         if !(self.chord.is_finite() && self.chord > 0.0) {
-            return Err(DatasetError::Invalid { file: origin.into(), field: "chord".into(), reason: format!("{} is not > 0", self.chord) });
+            return Err(DatasetError::Invalid {
+                file: origin.into(),
+                field: "chord".into(),
+                reason: format!("{} is not > 0", self.chord),
+            });
         }
         for (k, d) in self.flutter_derivatives.iter().enumerate() {
             let field = format!("flutter_derivatives[{k}].reduced_velocity");
             check_axis(origin, &field, &d.reduced_velocity)?;
-            check_len(origin, &format!("flutter_derivatives[{k}].values"), d.values.len(), d.reduced_velocity.len())?;
+            check_len(
+                origin,
+                &format!("flutter_derivatives[{k}].values"),
+                d.values.len(),
+                d.reduced_velocity.len(),
+            )?;
         }
         for (k, a) in self.admittances.iter().enumerate() {
             let field = format!("admittances[{k}].reduced_velocity");
             check_axis(origin, &field, &a.reduced_velocity)?;
-            check_len(origin, &format!("admittances[{k}].values"), a.values.len(), a.reduced_velocity.len())?;
+            check_len(
+                origin,
+                &format!("admittances[{k}].values"),
+                a.values.len(),
+                a.reduced_velocity.len(),
+            )?;
         }
         Ok(())
     }
@@ -132,14 +161,23 @@ impl Dataset {
 
 fn check_axis(file: &str, field: &str, axis: &[f64]) -> Result<(), DatasetError> {
     if axis.len() < 2 {
-        return Err(DatasetError::Invalid { file: file.into(), field: field.into(), reason: "needs at least 2 points".into() });
+        return Err(DatasetError::Invalid {
+            file: file.into(),
+            field: field.into(),
+            reason: "needs at least 2 points".into(),
+        });
     }
     for (i, w) in axis.windows(2).enumerate() {
         if !(w[0].is_finite() && w[1].is_finite() && w[1] > w[0]) {
             return Err(DatasetError::Invalid {
                 file: file.into(),
                 field: field.into(),
-                reason: format!("not strictly increasing at entry {} ({} then {})", i + 1, w[0], w[1]),
+                reason: format!(
+                    "not strictly increasing at entry {} ({} then {})",
+                    i + 1,
+                    w[0],
+                    w[1]
+                ),
             });
         }
     }
@@ -149,14 +187,22 @@ fn check_axis(file: &str, field: &str, axis: &[f64]) -> Result<(), DatasetError>
 fn check_column(file: &str, field: &str, col: &[f64], n: usize) -> Result<(), DatasetError> {
     check_len(file, field, col.len(), n)?;
     if let Some(i) = col.iter().position(|v| !v.is_finite()) {
-        return Err(DatasetError::Invalid { file: file.into(), field: field.into(), reason: format!("entry {i} is not finite") });
+        return Err(DatasetError::Invalid {
+            file: file.into(),
+            field: field.into(),
+            reason: format!("entry {i} is not finite"),
+        });
     }
     Ok(())
 }
 
 fn check_len(file: &str, field: &str, got: usize, want: usize) -> Result<(), DatasetError> {
     if got != want {
-        return Err(DatasetError::Invalid { file: file.into(), field: field.into(), reason: format!("has {got} entries, expected {want}") });
+        return Err(DatasetError::Invalid {
+            file: file.into(),
+            field: field.into(),
+            reason: format!("has {got} entries, expected {want}"),
+        });
     }
     Ok(())
 }

@@ -22,7 +22,10 @@ impl Blocks {
     pub fn new(n: usize, warmup: f64, train_end: f64) -> Self {
         let a = (n as f64 * warmup) as usize;
         let b = (n as f64 * train_end) as usize;
-        Self { train: a..b, held: b..n }
+        Self {
+            train: a..b,
+            held: b..n,
+        }
     }
 }
 
@@ -63,7 +66,13 @@ pub fn bands(cfg: &Config, v: f64) -> Result<Vec<Band>, String> {
         modes.push((d, f));
     }
     let f_min = modes.iter().map(|m| m.1).fold(f64::INFINITY, f64::min);
-    let mut out = vec![Band { name: "low-frequency".into(), f_lo_hz: 0.0, f_hi_hz: LOW_BAND_FRACTION * f_min, mode_frequency_hz: None, dof: None }];
+    let mut out = vec![Band {
+        name: "low-frequency".into(),
+        f_lo_hz: 0.0,
+        f_hi_hz: LOW_BAND_FRACTION * f_min,
+        mode_frequency_hz: None,
+        dof: None,
+    }];
     for (d, f) in modes {
         out.push(Band {
             name: format!("mode-{}", ["y", "z", "theta"][d]),
@@ -107,24 +116,55 @@ pub struct Gap {
 
 /// Unit of a channel.
 pub fn unit(channel: &str) -> &'static str {
-    CHANNELS.iter().find(|c| c.0 == channel).map(|c| c.1).unwrap_or("")
+    CHANNELS
+        .iter()
+        .find(|c| c.0 == channel)
+        .map(|c| c.1)
+        .unwrap_or("")
 }
 
 /// Gap of one channel: measured `y`, simulated `s` over the held-out block.
-pub fn channel_gap(record: &str, channel: &str, y: &[f64], s: &[f64], dt: f64, bands: &[Band]) -> ChannelGap {
+pub fn channel_gap(
+    record: &str,
+    channel: &str,
+    y: &[f64],
+    s: &[f64],
+    dt: f64,
+    bands: &[Band],
+) -> ChannelGap {
     let fit = nrmse_fit_percent(y, s);
     let bands = bands
         .iter()
         .map(|b| {
-            let f = nrmse_fit_percent(&band_pass(y, dt, b.f_lo_hz, b.f_hi_hz), &band_pass(s, dt, b.f_lo_hz, b.f_hi_hz));
-            BandGap { band: b.name.clone(), f_lo_hz: b.f_lo_hz, f_hi_hz: b.f_hi_hz, fit_percent: f, gap_percent: 100.0 - f }
+            let f = nrmse_fit_percent(
+                &band_pass(y, dt, b.f_lo_hz, b.f_hi_hz),
+                &band_pass(s, dt, b.f_lo_hz, b.f_hi_hz),
+            );
+            BandGap {
+                band: b.name.clone(),
+                f_lo_hz: b.f_lo_hz,
+                f_hi_hz: b.f_hi_hz,
+                fit_percent: f,
+                gap_percent: 100.0 - f,
+            }
         })
         .collect();
-    ChannelGap { record: record.into(), channel: channel.into(), unit: unit(channel).into(), fit_percent: fit, gap_percent: 100.0 - fit, bands }
+    ChannelGap {
+        record: record.into(),
+        channel: channel.into(),
+        unit: unit(channel).into(),
+        fit_percent: fit,
+        gap_percent: 100.0 - fit,
+        bands,
+    }
 }
 
 /// Overall gap [%] from channel gaps.
 pub fn overall(channels: &[ChannelGap]) -> f64 {
-    let m = channels.iter().map(|c| (c.gap_percent / 100.0).powi(2)).sum::<f64>() / channels.len().max(1) as f64;
+    let m = channels
+        .iter()
+        .map(|c| (c.gap_percent / 100.0).powi(2))
+        .sum::<f64>()
+        / channels.len().max(1) as f64;
     100.0 * m.sqrt()
 }

@@ -59,7 +59,10 @@ impl Effect {
 
     /// Aerodynamic effects scale with the wind speed; structural ones do not.
     pub fn is_aerodynamic(self) -> bool {
-        !matches!(self, Effect::StructuralDamping | Effect::StructuralFrequency)
+        !matches!(
+            self,
+            Effect::StructuralDamping | Effect::StructuralFrequency
+        )
     }
 
     /// Whether the model of `cfg` lacks the effect (a switch effect whose switch is not
@@ -77,15 +80,30 @@ impl Effect {
 
     /// Fitted parameters: config key, current value, unit.
     pub fn parameters(self, cfg: &Config) -> Vec<(String, f64, &'static str)> {
-        let free: Vec<usize> = (0..3).filter(|&d| !cfg.structure.restrained.as_array()[d]).collect();
+        let free: Vec<usize> = (0..3)
+            .filter(|&d| !cfg.structure.restrained.as_array()[d])
+            .collect();
         match self {
             Effect::StructuralDamping => free
                 .iter()
-                .map(|&d| (format!("structure.damping_ratio.{}", DOF[d]), cfg.structure.damping_ratio.as_array()[d], "-"))
+                .map(|&d| {
+                    (
+                        format!("structure.damping_ratio.{}", DOF[d]),
+                        cfg.structure.damping_ratio.as_array()[d],
+                        "-",
+                    )
+                })
                 .collect(),
-            Effect::StructuralFrequency => {
-                free.iter().map(|&d| (format!("structure.frequency.{}", DOF[d]), cfg.structure.frequency.as_array()[d], "Hz")).collect()
-            }
+            Effect::StructuralFrequency => free
+                .iter()
+                .map(|&d| {
+                    (
+                        format!("structure.frequency.{}", DOF[d]),
+                        cfg.structure.frequency.as_array()[d],
+                        "Hz",
+                    )
+                })
+                .collect(),
             _ => Vec::new(),
         }
     }
@@ -100,7 +118,9 @@ impl Effect {
         for ((key, _, _), v) in self.parameters(cfg).iter().zip(values) {
             sets.push(format!("{key}={v:?}"));
         }
-        cfg.clone().with_overrides(&sets).expect("effect keys and values are valid config")
+        cfg.clone()
+            .with_overrides(&sets)
+            .expect("effect keys and values are valid config")
     }
 
     /// `cfg` with the effect taken back to what `base` had.
@@ -112,6 +132,8 @@ impl Effect {
         for (key, v, _) in self.parameters(base) {
             sets.push(format!("{key}={v:?}"));
         }
-        cfg.clone().with_overrides(&sets).expect("effect keys and values are valid config")
+        cfg.clone()
+            .with_overrides(&sets)
+            .expect("effect keys and values are valid config")
     }
 }

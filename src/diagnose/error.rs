@@ -8,15 +8,38 @@ pub enum DiagnoseError {
     #[error("cannot read measured record {path}: {message}")]
     Io { path: String, message: String },
     #[error("{path}: missing column `{column}` (a measured record needs time,u,w and at least one response channel of {known})")]
-    MissingColumn { path: String, column: String, known: String },
+    MissingColumn {
+        path: String,
+        column: String,
+        known: String,
+    },
     #[error("{path}: column {index} `{column}` is not a known channel (known: {known})")]
-    UnknownColumn { path: String, index: usize, column: String, known: String },
+    UnknownColumn {
+        path: String,
+        index: usize,
+        column: String,
+        known: String,
+    },
     #[error("{path}:{line}: column `{column}`: {message}")]
-    BadCell { path: String, line: usize, column: String, message: String },
+    BadCell {
+        path: String,
+        line: usize,
+        column: String,
+        message: String,
+    },
     #[error("{path}:{line}: column `time`: {time} s does not increase")]
-    NonMonotonicTime { path: String, line: usize, time: f64 },
+    NonMonotonicTime {
+        path: String,
+        line: usize,
+        time: f64,
+    },
     #[error("{path}:{line}: column `time`: sample interval {interval} s differs from the record's {nominal} s by more than 1 % (resample the record uniformly)")]
-    NonUniformTime { path: String, line: usize, interval: f64, nominal: f64 },
+    NonUniformTime {
+        path: String,
+        line: usize,
+        interval: f64,
+        nominal: f64,
+    },
     #[error("{path}: record too short for the statistics: {message}")]
     TooShort { path: String, message: String },
     #[error("{path}: {message}")]

@@ -40,29 +40,62 @@ pub fn simulate(cfg: &Config, rec: &MeasuredRecord, samples: usize) -> Result<Si
         return Err(e.to_string());
     }
     let s = &out.series;
-    let get = |n: &str| s.channel(n).map(|c| c[..samples.min(c.len())].to_vec()).unwrap_or_default();
-    Ok(Simulated { channels: rec.channels.iter().map(|(n, _)| get(n)).collect(), alpha: get("alpha"), slow_angle: get("slow_angle"), static_angle: out.equilibrium.angle })
+    let get = |n: &str| {
+        s.channel(n)
+            .map(|c| c[..samples.min(c.len())].to_vec())
+            .unwrap_or_default()
+    };
+    Ok(Simulated {
+        channels: rec.channels.iter().map(|(n, _)| get(n)).collect(),
+        alpha: get("alpha"),
+        slow_angle: get("slow_angle"),
+        static_angle: out.equilibrium.angle,
+    })
 }
 
 /// Simulate every record (in parallel threads), the first `upto(rec)` samples each.
-pub fn simulate_all(cfg: &Config, recs: &[MeasuredRecord], upto: &dyn Fn(&MeasuredRecord) -> usize) -> Result<Vec<Simulated>, String> {
+pub fn simulate_all(
+    cfg: &Config,
+    recs: &[MeasuredRecord],
+    upto: &dyn Fn(&MeasuredRecord) -> usize,
+) -> Result<Vec<Simulated>, String> {
     let lengths: Vec<usize> = recs.iter().map(upto).collect();
     std::thread::scope(|s| {
-        let handles: Vec<_> = recs.iter().zip(lengths).map(|(r, n)| s.spawn(move || simulate(cfg, r, n))).collect();
-        handles.into_iter().map(|h| h.join().expect("simulation thread")).collect()
+        let handles: Vec<_> = recs
+            .iter()
+            .zip(lengths)
+            .map(|(r, n)| s.spawn(move || simulate(cfg, r, n)))
+            .collect();
+        handles
+            .into_iter()
+            .map(|h| h.join().expect("simulation thread"))
+            .collect()
     })
 }
 
 /// Residual on the training blocks, each channel scaled by its measured deviation
 /// ‖y − ȳ‖ over the block (so the cost Σr² is the sum of squared normalised gaps).
-pub fn training_residual(recs: &[MeasuredRecord], blocks: &[Blocks], sims: &[Simulated]) -> Vec<f64> {
+pub fn training_residual(
+    recs: &[MeasuredRecord],
+    blocks: &[Blocks],
+    sims: &[Simulated],
+) -> Vec<f64> {
     let mut out = Vec::new();
     for ((rec, b), sim) in recs.iter().zip(blocks).zip(sims) {
         for ((_, y), s) in rec.channels.iter().zip(&sim.channels) {
             let y = &y[b.train.clone()];
             let m = y.iter().sum::<f64>() / y.len() as f64;
-            let scale = y.iter().map(|v| (v - m).powi(2)).sum::<f64>().sqrt().max(f64::MIN_POSITIVE);
-            out.extend(y.iter().zip(&s[b.train.clone()]).map(|(a, b)| (a - b) / scale));
+            let scale = y
+                .iter()
+                .map(|v| (v - m).powi(2))
+                .sum::<f64>()
+                .sqrt()
+                .max(f64::MIN_POSITIVE);
+            out.extend(
+                y.iter()
+                    .zip(&s[b.train.clone()])
+                    .map(|(a, b)| (a - b) / scale),
+            );
         }
     }
     out
@@ -96,7 +129,9 @@ pub fn fit(
         Some(training_residual(recs, blocks, &sims))
     };
     let mut theta: Vec<f64> = values0.iter().map(|v| v.max(1e-6).ln()).collect();
-    let mut r = eval(&theta).ok_or_else(|| DiagnoseError::Model("the starting model diverges on the training block".into()))?;
+    let mut r = eval(&theta).ok_or_else(|| {
+        DiagnoseError::Model("the starting model diverges on the training block".into())
+    })?;
     let mut cost: f64 = r.iter().map(|v| v * v).sum();
     let mut lambda = 1e-2;
     let mut jac = DMatrix::zeros(r.len(), p);
@@ -110,10 +145,14 @@ pub fn fit(
                     s.spawn(move || eval(&th))
                 })
                 .collect();
-            hs.into_iter().map(|h| h.join().expect("fit thread")).collect()
+            hs.into_iter()
+                .map(|h| h.join().expect("fit thread"))
+                .collect()
         });
         for (j, c) in columns.iter().enumerate() {
-            let c = c.as_ref().ok_or_else(|| DiagnoseError::Model("a trial parameter set diverges".into()))?;
+            let c = c
+                .as_ref()
+                .ok_or_else(|| DiagnoseError::Model("a trial parameter set diverges".into()))?;
             for i in 0..r.len() {
                 jac[(i, j)] = (c[i] - r[i]) / STEP;
             }
@@ -127,8 +166,14 @@ pub fn fit(
             for j in 0..p {
                 a[(j, j)] += lambda * jtj[(j, j)].max(1e-12);
             }
-            let Some(delta) = a.lu().solve(&(-&g)) else { break };
-            let trial: Vec<f64> = theta.iter().zip(delta.iter()).map(|(t, d)| t + d.clamp(-1.5, 1.5)).collect();
+            let Some(delta) = a.lu().solve(&(-&g)) else {
+                break;
+            };
+            let trial: Vec<f64> = theta
+                .iter()
+                .zip(delta.iter())
+                .map(|(t, d)| t + d.clamp(-1.5, 1.5))
+                .collect();
             if let Some(rt) = eval(&trial) {
                 let ct: f64 = rt.iter().map(|v| v * v).sum();
                 if ct < cost {
@@ -148,13 +193,21 @@ pub fn fit(
         }
     }
     let jtj = jac.transpose() * &jac;
-    let cov = jtj.try_inverse().unwrap_or_else(|| DMatrix::from_element(p, p, f64::NAN)) * (cost / n_eff.max(1.0));
+    let cov = jtj
+        .try_inverse()
+        .unwrap_or_else(|| DMatrix::from_element(p, p, f64::NAN))
+        * (cost / n_eff.max(1.0));
     let values: Vec<f64> = theta.iter().map(|t| t.exp()).collect();
-    let std = (0..p).map(|j| values[j] * cov[(j, j)].max(0.0).sqrt()).collect();
+    let std = (0..p)
+        .map(|j| values[j] * cov[(j, j)].max(0.0).sqrt())
+        .collect();
     Ok(FitResult { values, std })
 }
 
 fn blocks_of<'a>(recs: &[MeasuredRecord], blocks: &'a [Blocks], r: &MeasuredRecord) -> &'a Blocks {
-    let i = recs.iter().position(|x| std::ptr::eq(x, r)).expect("record of the study");
+    let i = recs
+        .iter()
+        .position(|x| std::ptr::eq(x, r))
+        .expect("record of the study");
     &blocks[i]
 }

@@ -18,7 +18,11 @@ pub const UNIFORM_TOLERANCE: f64 = 0.01;
 
 /// Response channels a record may carry (the simulation outputs other than the wind).
 pub fn response_channels() -> Vec<&'static str> {
-    CHANNELS.iter().map(|c| c.0).filter(|n| !matches!(*n, "time" | "u" | "w" | "V")).collect()
+    CHANNELS
+        .iter()
+        .map(|c| c.0)
+        .filter(|n| !matches!(*n, "time" | "u" | "w" | "V"))
+        .collect()
 }
 
 /// One measured record, times shifted to start at 0 s.
@@ -55,38 +59,70 @@ impl MeasuredRecord {
     }
 
     pub fn channel(&self, name: &str) -> Option<&[f64]> {
-        self.channels.iter().find(|(n, _)| n == name).map(|(_, v)| v.as_slice())
+        self.channels
+            .iter()
+            .find(|(n, _)| n == name)
+            .map(|(_, v)| v.as_slice())
     }
 
     /// Read a CSV file; without a `V` column the mean speed is `default_mean_speed` [m/s].
     pub fn from_csv(path: &Path, default_mean_speed: f64) -> Result<Self, DiagnoseError> {
         let origin = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|e| DiagnoseError::Io { path: origin.clone(), message: e.to_string() })?;
+        let text = std::fs::read_to_string(path).map_err(|e| DiagnoseError::Io {
+            path: origin.clone(),
+            message: e.to_string(),
+        })?;
         Self::from_text(&text, &origin, default_mean_speed)
     }
 
     /// Parse CSV text; `origin` names it in errors (lines are 1-based, comments counted).
-    pub fn from_text(text: &str, origin: &str, default_mean_speed: f64) -> Result<Self, DiagnoseError> {
+    pub fn from_text(
+        text: &str,
+        origin: &str,
+        default_mean_speed: f64,
+    ) -> Result<Self, DiagnoseError> {
         let known = response_channels();
         let known_list = || format!("time, u, w, V, {}", known.join(", "));
-        let mut lines = text.lines().enumerate().filter(|(_, l)| !l.trim_start().starts_with('#') && !l.trim().is_empty());
-        let (_, header) = lines.next().ok_or_else(|| DiagnoseError::Invalid { path: origin.into(), message: "empty file (no header row)".into() })?;
+        let mut lines = text
+            .lines()
+            .enumerate()
+            .filter(|(_, l)| !l.trim_start().starts_with('#') && !l.trim().is_empty());
+        let (_, header) = lines.next().ok_or_else(|| DiagnoseError::Invalid {
+            path: origin.into(),
+            message: "empty file (no header row)".into(),
+        })?;
         let names: Vec<String> = header.split(',').map(|s| s.trim().to_string()).collect();
         for (i, n) in names.iter().enumerate() {
             if !matches!(n.as_str(), "time" | "u" | "w" | "V") && !known.contains(&n.as_str()) {
-                return Err(DiagnoseError::UnknownColumn { path: origin.into(), index: i + 1, column: n.clone(), known: known_list() });
+                return Err(DiagnoseError::UnknownColumn {
+                    path: origin.into(),
+                    index: i + 1,
+                    column: n.clone(),
+                    known: known_list(),
+                });
             }
             if names[..i].contains(n) {
-                return Err(DiagnoseError::Invalid { path: origin.into(), message: format!("column `{n}` appears twice") });
+                return Err(DiagnoseError::Invalid {
+                    path: origin.into(),
+                    message: format!("column `{n}` appears twice"),
+                });
             }
         }
         for required in ["time", "u", "w"] {
             if !names.iter().any(|n| n == required) {
-                return Err(DiagnoseError::MissingColumn { path: origin.into(), column: required.into(), known: known.join(", ") });
+                return Err(DiagnoseError::MissingColumn {
+                    path: origin.into(),
+                    column: required.into(),
+                    known: known.join(", "),
+                });
             }
         }
         if !names.iter().any(|n| known.contains(&n.as_str())) {
-            return Err(DiagnoseError::MissingColumn { path: origin.into(), column: "a response channel".into(), known: known.join(", ") });
+            return Err(DiagnoseError::MissingColumn {
+                path: origin.into(),
+                column: "a response channel".into(),
+                known: known.join(", "),
+            });
         }
         let mut cols: Vec<Vec<f64>> = vec![Vec::new(); names.len()];
         for (i, line) in lines {
@@ -95,14 +131,24 @@ impl MeasuredRecord {
                 return Err(DiagnoseError::BadCell {
                     path: origin.into(),
                     line: i + 1,
-                    column: names.get(cells.len()).cloned().unwrap_or_else(|| names[names.len() - 1].clone()),
+                    column: names
+                        .get(cells.len())
+                        .cloned()
+                        .unwrap_or_else(|| names[names.len() - 1].clone()),
                     message: format!("{} cells, the header has {}", cells.len(), names.len()),
                 });
             }
             for (k, cell) in cells.iter().enumerate() {
                 let cell = cell.trim();
-                let bad = |m: String| DiagnoseError::BadCell { path: origin.into(), line: i + 1, column: names[k].clone(), message: m };
-                let v: f64 = cell.parse().map_err(|_| bad(format!("`{cell}` is not a number")))?;
+                let bad = |m: String| DiagnoseError::BadCell {
+                    path: origin.into(),
+                    line: i + 1,
+                    column: names[k].clone(),
+                    message: m,
+                };
+                let v: f64 = cell
+                    .parse()
+                    .map_err(|_| bad(format!("`{cell}` is not a number")))?;
                 if !v.is_finite() {
                     return Err(bad(format!("`{cell}` is not finite")));
                 }
@@ -110,7 +156,11 @@ impl MeasuredRecord {
             }
             let t = &cols[names.iter().position(|n| n == "time").expect("checked")];
             if t.len() >= 2 && t[t.len() - 1] <= t[t.len() - 2] {
-                return Err(DiagnoseError::NonMonotonicTime { path: origin.into(), line: i + 1, time: t[t.len() - 1] });
+                return Err(DiagnoseError::NonMonotonicTime {
+                    path: origin.into(),
+                    line: i + 1,
+                    time: t[t.len() - 1],
+                });
             }
         }
         let line_of_row = row_lines(text);
@@ -130,8 +180,16 @@ impl MeasuredRecord {
         let raw = intervals.clone();
         intervals.sort_by(f64::total_cmp);
         let dt = intervals[intervals.len() / 2];
-        if let Some(k) = raw.iter().position(|d| ((d - dt) / dt).abs() > UNIFORM_TOLERANCE) {
-            return Err(DiagnoseError::NonUniformTime { path: origin.into(), line: line_of_row[k + 1], interval: raw[k], nominal: dt });
+        if let Some(k) = raw
+            .iter()
+            .position(|d| ((d - dt) / dt).abs() > UNIFORM_TOLERANCE)
+        {
+            return Err(DiagnoseError::NonUniformTime {
+                path: origin.into(),
+                line: line_of_row[k + 1],
+                interval: raw[k],
+                nominal: dt,
+            });
         }
         let v = col("V").unwrap_or_else(|| vec![default_mean_speed; n]);
         if let Some(k) = v.iter().position(|x| *x <= 0.0) {
@@ -139,19 +197,36 @@ impl MeasuredRecord {
                 path: origin.into(),
                 line: line_of_row[k],
                 column: "V".into(),
-                message: format!("mean speed {} m/s must be > 0 (without a V column, set wind.mean_speed)", v[k]),
+                message: format!(
+                    "mean speed {} m/s must be > 0 (without a V column, set wind.mean_speed)",
+                    v[k]
+                ),
             });
         }
         let shifted: Vec<f64> = (0..n).map(|k| k as f64 * dt).collect();
-        let wind = WindRecord::from_samples(shifted, v, col("u").expect("checked"), col("w").expect("checked"), Interpolation::Linear)
-            .map_err(|e| DiagnoseError::Invalid { path: origin.into(), message: e.to_string() })?;
+        let wind = WindRecord::from_samples(
+            shifted,
+            v,
+            col("u").expect("checked"),
+            col("w").expect("checked"),
+            Interpolation::Linear,
+        )
+        .map_err(|e| DiagnoseError::Invalid {
+            path: origin.into(),
+            message: e.to_string(),
+        })?;
         let channels = names
             .iter()
             .zip(cols)
             .filter(|(name, _)| known.contains(&name.as_str()))
             .map(|(name, c)| (name.clone(), c))
             .collect();
-        Ok(Self { origin: origin.into(), dt, wind, channels })
+        Ok(Self {
+            origin: origin.into(),
+            dt,
+            wind,
+            channels,
+        })
     }
 
     /// Write as CSV `time,u,w,V,<channels>` (the format [`MeasuredRecord::from_csv`] reads).
@@ -171,7 +246,10 @@ impl MeasuredRecord {
             }
             s.push('\n');
         }
-        std::fs::write(path, s).map_err(|e| DiagnoseError::Output { path: path.display().to_string(), message: e.to_string() })
+        std::fs::write(path, s).map_err(|e| DiagnoseError::Output {
+            path: path.display().to_string(),
+            message: e.to_string(),
+        })
     }
 }
 

@@ -13,13 +13,21 @@ use std::fmt::Write;
 use std::path::{Path, PathBuf};
 
 fn out_err(path: &Path, e: impl std::fmt::Display) -> DiagnoseError {
-    DiagnoseError::Output { path: path.display().to_string(), message: e.to_string() }
+    DiagnoseError::Output {
+        path: path.display().to_string(),
+        message: e.to_string(),
+    }
 }
 
 /// Write every output into `dir`; `measured_paths` (one per record, if the records came
 /// from files) become the recorded wind of model.toml so that `aerodeck simulate` replays
 /// the first record. Returns the files written.
-pub fn write_outputs(report: &Report, records: &[MeasuredRecord], measured_paths: &[PathBuf], dir: &Path) -> Result<Vec<PathBuf>, DiagnoseError> {
+pub fn write_outputs(
+    report: &Report,
+    records: &[MeasuredRecord],
+    measured_paths: &[PathBuf],
+    dir: &Path,
+) -> Result<Vec<PathBuf>, DiagnoseError> {
     std::fs::create_dir_all(dir).map_err(|e| out_err(dir, e))?;
     let mut files = Vec::new();
     let model = dir.join("model.toml");
@@ -32,9 +40,19 @@ pub fn write_outputs(report: &Report, records: &[MeasuredRecord], measured_paths
         cfg.run.dt = r.dt;
         cfg.run.duration = r.duration();
     }
-    let mut text = String::from("# Written by `aerodeck diagnose`: the given model with the missing effects added.\n");
+    let mut text = String::from(
+        "# Written by `aerodeck diagnose`: the given model with the missing effects added.\n",
+    );
     for e in &report.missing_effects {
-        let _ = writeln!(text, "# added: {}{}", e.name, e.switch.as_ref().map(|s| format!(" ({s})")).unwrap_or_default());
+        let _ = writeln!(
+            text,
+            "# added: {}{}",
+            e.name,
+            e.switch
+                .as_ref()
+                .map(|s| format!(" ({s})"))
+                .unwrap_or_default()
+        );
     }
     text.push_str(&cfg.to_toml());
     std::fs::write(&model, text).map_err(|e| out_err(&model, e))?;
@@ -49,7 +67,11 @@ pub fn write_outputs(report: &Report, records: &[MeasuredRecord], measured_paths
         "frequencies": "Hz", "times": "s", "speeds": "m/s",
         "statistic values": "- (ratios and correlations; see each `meaning`)",
     });
-    std::fs::write(&json_path, serde_json::to_string_pretty(&value).expect("JSON")).map_err(|e| out_err(&json_path, e))?;
+    std::fs::write(
+        &json_path,
+        serde_json::to_string_pretty(&value).expect("JSON"),
+    )
+    .map_err(|e| out_err(&json_path, e))?;
     files.push(json_path);
 
     let md = dir.join("report.md");
@@ -61,15 +83,30 @@ pub fn write_outputs(report: &Report, records: &[MeasuredRecord], measured_paths
 
 fn markdown(r: &Report, model: &Path) -> String {
     let mut s = String::new();
-    let _ = writeln!(s, "# Discrepancy diagnosis\n\n**Verdict: `{}`**\n", r.verdict.as_str());
-    let _ = writeln!(s, "Held-out gap (RMS over channels of ‖y − ŷ‖/‖y − ȳ‖): {:.2} % before, {:.2} % after.\n", r.gap_before.overall_gap_percent, r.gap_after.overall_gap_percent);
+    let _ = writeln!(
+        s,
+        "# Discrepancy diagnosis\n\n**Verdict: `{}`**\n",
+        r.verdict.as_str()
+    );
+    let _ = writeln!(
+        s,
+        "Held-out gap (RMS over channels of ‖y − ŷ‖/‖y − ȳ‖): {:.2} % before, {:.2} % after.\n",
+        r.gap_before.overall_gap_percent, r.gap_after.overall_gap_percent
+    );
     let _ = writeln!(s, "## Records\n\n| record | V [m/s] | dt [s] | duration [s] | channels | training [s] | held out [s] |\n|---|---|---|---|---|---|---|");
     for x in &r.records {
         let _ = writeln!(
             s,
             "| {} | {:.3} | {} | {:.1} | {} | {:.1}–{:.1} | {:.1}–{:.1} |",
-            x.origin, x.mean_speed_m_per_s, x.sample_interval_s, x.duration_s, x.channels.join(", "),
-            x.training_block_s[0], x.training_block_s[1], x.held_out_block_s[0], x.held_out_block_s[1]
+            x.origin,
+            x.mean_speed_m_per_s,
+            x.sample_interval_s,
+            x.duration_s,
+            x.channels.join(", "),
+            x.training_block_s[0],
+            x.training_block_s[1],
+            x.held_out_block_s[0],
+            x.held_out_block_s[1]
         );
     }
     let _ = writeln!(s, "\n## Gap per channel and band (held-out block, fit %; gap = 100 − fit)\n\n| record | channel | fit before [%] | fit after [%] | bands before → after [%] |\n|---|---|---|---|---|");
@@ -78,9 +115,23 @@ fn markdown(r: &Report, model: &Path) -> String {
             .bands
             .iter()
             .zip(&a.bands)
-            .map(|(x, y)| format!("{} ({:.2}–{:.2} Hz): {:.1} → {:.1}", x.band, x.f_lo_hz, x.f_hi_hz, x.fit_percent, y.fit_percent))
+            .map(|(x, y)| {
+                format!(
+                    "{} ({:.2}–{:.2} Hz): {:.1} → {:.1}",
+                    x.band, x.f_lo_hz, x.f_hi_hz, x.fit_percent, y.fit_percent
+                )
+            })
             .collect();
-        let _ = writeln!(s, "| {} | {} [{}] | {:.2} | {:.2} | {} |", b.record, b.channel, b.unit, b.fit_percent, a.fit_percent, bands.join("; "));
+        let _ = writeln!(
+            s,
+            "| {} | {} [{}] | {:.2} | {:.2} | {} |",
+            b.record,
+            b.channel,
+            b.unit,
+            b.fit_percent,
+            a.fit_percent,
+            bands.join("; ")
+        );
     }
     let _ = writeln!(s, "\n## Missing effects (in the order added)\n");
     if r.missing_effects.is_empty() {
@@ -92,9 +143,17 @@ fn markdown(r: &Report, model: &Path) -> String {
             let _ = writeln!(s, "Switch: `{sw}`.");
         }
         for p in &e.parameters {
-            let _ = writeln!(s, "- `{}` = {:.5} ± {:.5} {} (was {:.5})", p.key, p.value, p.std, p.unit, p.start_value);
+            let _ = writeln!(
+                s,
+                "- `{}` = {:.5} ± {:.5} {} (was {:.5})",
+                p.key, p.value, p.std, p.unit, p.start_value
+            );
         }
-        let _ = writeln!(s, "- held-out gap {:.2} % → {:.2} %, Δcriterion {:.1}", e.gap_before.overall_gap_percent, e.gap_after.overall_gap_percent, e.delta_criterion);
+        let _ = writeln!(
+            s,
+            "- held-out gap {:.2} % → {:.2} %, Δcriterion {:.1}",
+            e.gap_before.overall_gap_percent, e.gap_after.overall_gap_percent, e.delta_criterion
+        );
         for v in &e.evidence {
             let _ = writeln!(s, "- evidence: {}", evidence_line(v));
         }
@@ -109,8 +168,20 @@ fn markdown(r: &Report, model: &Path) -> String {
     if !r.trials.is_empty() {
         let _ = writeln!(s, "\n## Candidates fitted\n\n| round | effect | held-out gap [%] | Δcriterion | parameters |\n|---|---|---|---|---|");
         for t in &r.trials {
-            let ps: Vec<String> = t.parameters.iter().map(|p| format!("{} = {:.5} ± {:.5} {}", p.key, p.value, p.std, p.unit)).collect();
-            let _ = writeln!(s, "| {} | {} | {:.2} | {:.1} | {} |", t.round, t.name, t.held_out_gap_percent, t.delta_criterion, ps.join("; "));
+            let ps: Vec<String> = t
+                .parameters
+                .iter()
+                .map(|p| format!("{} = {:.5} ± {:.5} {}", p.key, p.value, p.std, p.unit))
+                .collect();
+            let _ = writeln!(
+                s,
+                "| {} | {} | {:.2} | {:.1} | {} |",
+                t.round,
+                t.name,
+                t.held_out_gap_percent,
+                t.delta_criterion,
+                ps.join("; ")
+            );
         }
     }
     for n in &r.notes {
@@ -132,7 +203,13 @@ fn evidence_line(v: &super::Evidence) -> String {
     )
 }
 
-fn plots(r: &Report, records: &[MeasuredRecord], dir: &Path) -> Result<Vec<PathBuf>, DiagnoseError> {
+type Psds = (String, Vec<f64>, Vec<f64>, Vec<f64>, Vec<f64>);
+
+fn plots(
+    r: &Report,
+    records: &[MeasuredRecord],
+    dir: &Path,
+) -> Result<Vec<PathBuf>, DiagnoseError> {
     let mut files = Vec::new();
     for (i, rec) in records.iter().enumerate() {
         let b = &r.blocks[i];
@@ -142,25 +219,58 @@ fn plots(r: &Report, records: &[MeasuredRecord], dir: &Path) -> Result<Vec<PathB
         let ts: Vec<f64> = shown.clone().map(|k| k as f64 * rec.dt).collect();
         let mut panels_ts = Vec::new();
         let mut panels_psd = Vec::new();
-        let mut store: Vec<(String, Vec<f64>, Vec<f64>, Vec<f64>, Vec<f64>)> = Vec::new();
+        // per channel: (name, frequencies, log10 PSD measured, before, after)
+        let mut store: Vec<Psds> = Vec::new();
         for (c, (name, y)) in rec.channels.iter().enumerate() {
             let seg = (held.len() / 8).clamp(64, 8192).min(held.len());
             let psd = |x: &[f64]| welch(x, 1.0 / rec.dt, seg, 0.5);
-            let (pm, pb, pa) = (psd(&y[held.clone()]), psd(&r.sims_before[i].channels[c][held.clone()]), psd(&r.sims_after[i].channels[c][held.clone()]));
-            let lg = |p: &crate::signal::Psd| p.density.iter().map(|d| d.max(1e-300).log10()).collect::<Vec<f64>>();
+            let (pm, pb, pa) = (
+                psd(&y[held.clone()]),
+                psd(&r.sims_before[i].channels[c][held.clone()]),
+                psd(&r.sims_after[i].channels[c][held.clone()]),
+            );
+            let lg = |p: &crate::signal::Psd| {
+                p.density
+                    .iter()
+                    .map(|d| d.max(1e-300).log10())
+                    .collect::<Vec<f64>>()
+            };
             store.push((name.clone(), pm.freq.clone(), lg(&pm), lg(&pb), lg(&pa)));
         }
         let fmax = r.bands[i].iter().map(|b| b.f_hi_hz).fold(0.0, f64::max) * 1.5;
-        let labels: Vec<String> = rec.channels.iter().map(|(n, _)| format!("{n} [{}]", super::blocks::unit(n))).collect();
-        let psd_labels: Vec<String> = rec.channels.iter().map(|(n, _)| format!("log10 PSD {n} [{}²/Hz]", super::blocks::unit(n))).collect();
-        let cut: Vec<usize> = store.iter().map(|s| s.1.iter().take_while(|f| **f <= fmax).count()).collect();
+        let labels: Vec<String> = rec
+            .channels
+            .iter()
+            .map(|(n, _)| format!("{n} [{}]", super::blocks::unit(n)))
+            .collect();
+        let psd_labels: Vec<String> = rec
+            .channels
+            .iter()
+            .map(|(n, _)| format!("log10 PSD {n} [{}²/Hz]", super::blocks::unit(n)))
+            .collect();
+        let cut: Vec<usize> = store
+            .iter()
+            .map(|s| s.1.iter().take_while(|f| **f <= fmax).count())
+            .collect();
         for (c, (_, y)) in rec.channels.iter().enumerate() {
             panels_ts.push(Panel {
                 y_label: &labels[c],
                 curves: vec![
-                    Curve { label: "measured", x: &ts, y: &y[shown.clone()] },
-                    Curve { label: "before", x: &ts, y: &r.sims_before[i].channels[c][shown.clone()] },
-                    Curve { label: "after", x: &ts, y: &r.sims_after[i].channels[c][shown.clone()] },
+                    Curve {
+                        label: "measured",
+                        x: &ts,
+                        y: &y[shown.clone()],
+                    },
+                    Curve {
+                        label: "before",
+                        x: &ts,
+                        y: &r.sims_before[i].channels[c][shown.clone()],
+                    },
+                    Curve {
+                        label: "after",
+                        x: &ts,
+                        y: &r.sims_after[i].channels[c][shown.clone()],
+                    },
                 ],
             });
             let (_, f, pm, pb, pa) = &store[c];
@@ -168,56 +278,145 @@ fn plots(r: &Report, records: &[MeasuredRecord], dir: &Path) -> Result<Vec<PathB
             panels_psd.push(Panel {
                 y_label: &psd_labels[c],
                 curves: vec![
-                    Curve { label: "measured", x: &f[..n], y: &pm[..n] },
-                    Curve { label: "before", x: &f[..n], y: &pb[..n] },
-                    Curve { label: "after", x: &f[..n], y: &pa[..n] },
+                    Curve {
+                        label: "measured",
+                        x: &f[..n],
+                        y: &pm[..n],
+                    },
+                    Curve {
+                        label: "before",
+                        x: &f[..n],
+                        y: &pb[..n],
+                    },
+                    Curve {
+                        label: "after",
+                        x: &f[..n],
+                        y: &pa[..n],
+                    },
                 ],
             });
         }
         let p = dir.join(format!("timeseries_{i}.png"));
-        stacked(&p, &format!("{}: held-out block, measured vs simulated", rec.origin), "time [s]", &panels_ts).map_err(|e| out_err(&p, e))?;
+        stacked(
+            &p,
+            &format!("{}: held-out block, measured vs simulated", rec.origin),
+            "time [s]",
+            &panels_ts,
+        )
+        .map_err(|e| out_err(&p, e))?;
         files.push(p);
         let p = dir.join(format!("psd_{i}.png"));
-        stacked(&p, &format!("{}: PSD on the held-out block", rec.origin), "frequency [Hz]", &panels_psd).map_err(|e| out_err(&p, e))?;
+        stacked(
+            &p,
+            &format!("{}: PSD on the held-out block", rec.origin),
+            "frequency [Hz]",
+            &panels_psd,
+        )
+        .map_err(|e| out_err(&p, e))?;
         files.push(p);
 
         // high-band envelope against the slow angle
         let lo = r.bands[i][0].f_hi_hz;
-        let slow: Vec<f64> = r.sims_after[i].slow_angle[held.clone()].iter().map(|a| a.to_degrees()).collect();
-        let smooth = |x: Vec<f64>| band_pass(&x, rec.dt, 0.0, lo).iter().zip(&x).map(|(a, _)| *a + x.iter().sum::<f64>() / x.len() as f64).collect::<Vec<f64>>();
+        let slow: Vec<f64> = r.sims_after[i].slow_angle[held.clone()]
+            .iter()
+            .map(|a| a.to_degrees())
+            .collect();
+        let smooth = |x: Vec<f64>| {
+            band_pass(&x, rec.dt, 0.0, lo)
+                .iter()
+                .zip(&x)
+                .map(|(a, _)| *a + x.iter().sum::<f64>() / x.len() as f64)
+                .collect::<Vec<f64>>()
+        };
         let envs: Vec<[Vec<f64>; 3]> = rec
             .channels
             .iter()
             .enumerate()
             .map(|(c, (_, y))| {
                 let e = |x: &[f64]| smooth(envelope(x, rec.dt, lo, fmax));
-                [e(&y[held.clone()]), e(&r.sims_before[i].channels[c][held.clone()]), e(&r.sims_after[i].channels[c][held.clone()])]
+                [
+                    e(&y[held.clone()]),
+                    e(&r.sims_before[i].channels[c][held.clone()]),
+                    e(&r.sims_after[i].channels[c][held.clone()]),
+                ]
             })
             .collect();
-        let env_labels: Vec<String> = rec.channels.iter().map(|(n, _)| format!("HF envelope {n} [{}]", super::blocks::unit(n))).collect();
-        let mut panels = vec![Panel { y_label: "slow angle [deg]", curves: vec![Curve { label: "slow angle (final model)", x: &t, y: &slow }] }];
+        let env_labels: Vec<String> = rec
+            .channels
+            .iter()
+            .map(|(n, _)| format!("HF envelope {n} [{}]", super::blocks::unit(n)))
+            .collect();
+        let mut panels = vec![Panel {
+            y_label: "slow angle [deg]",
+            curves: vec![Curve {
+                label: "slow angle (final model)",
+                x: &t,
+                y: &slow,
+            }],
+        }];
         for (c, e) in envs.iter().enumerate() {
             panels.push(Panel {
                 y_label: &env_labels[c],
-                curves: vec![Curve { label: "measured", x: &t, y: &e[0] }, Curve { label: "before", x: &t, y: &e[1] }, Curve { label: "after", x: &t, y: &e[2] }],
+                curves: vec![
+                    Curve {
+                        label: "measured",
+                        x: &t,
+                        y: &e[0],
+                    },
+                    Curve {
+                        label: "before",
+                        x: &t,
+                        y: &e[1],
+                    },
+                    Curve {
+                        label: "after",
+                        x: &t,
+                        y: &e[2],
+                    },
+                ],
             });
         }
         let p = dir.join(format!("envelope_{i}.png"));
-        stacked(&p, &format!("{}: high-band envelope ({lo:.2}–{fmax:.2} Hz) and slow angle", rec.origin), "time [s]", &panels).map_err(|e| out_err(&p, e))?;
+        stacked(
+            &p,
+            &format!(
+                "{}: high-band envelope ({lo:.2}–{fmax:.2} Hz) and slow angle",
+                rec.origin
+            ),
+            "time [s]",
+            &panels,
+        )
+        .map_err(|e| out_err(&p, e))?;
         files.push(p);
 
         // time-frequency map of the residual of the given model (short-time Fourier transform)
         for (c, (name, y)) in rec.channels.iter().enumerate() {
-            let res: Vec<f64> = y.iter().zip(&r.sims_before[i].channels[c]).map(|(a, b)| a - b).collect();
-            let (tx, fy, z) = stft_db(&res[b.train.start..], rec.dt, b.train.start as f64 * rec.dt, fmax);
+            let res: Vec<f64> = y
+                .iter()
+                .zip(&r.sims_before[i].channels[c])
+                .map(|(a, b)| a - b)
+                .collect();
+            let (tx, fy, z) = stft_db(
+                &res[b.train.start..],
+                rec.dt,
+                b.train.start as f64 * rec.dt,
+                fmax,
+            );
             let p = dir.join(format!("residual_tf_{i}_{name}.png"));
             heatmap(
                 &p,
-                &format!("{}: residual {name} of the given model, time–frequency map", rec.origin),
+                &format!(
+                    "{}: residual {name} of the given model, time–frequency map",
+                    rec.origin
+                ),
                 "time [s]",
                 "frequency [Hz]",
                 &format!("10 log10 PSD [dB re 1 {}²/Hz]", super::blocks::unit(name)),
-                &Grid { x: &tx, y: &fy, z: &z },
+                &Grid {
+                    x: &tx,
+                    y: &fy,
+                    z: &z,
+                },
             )
             .map_err(|e| out_err(&p, e))?;
             files.push(p);
@@ -238,10 +437,17 @@ fn stft_db(x: &[f64], dt: f64, t0: f64, fmax: f64) -> (Vec<f64>, Vec<f64>, Vec<V
         let p = welch(&x[start..start + win], 1.0 / dt, seg, 0.5);
         let n = p.freq.iter().take_while(|f| **f <= fmax).count().max(2);
         freq = p.freq[..n].to_vec();
-        cols.push(p.density[..n].iter().map(|d| 10.0 * d.max(1e-300).log10()).collect());
+        cols.push(
+            p.density[..n]
+                .iter()
+                .map(|d| 10.0 * d.max(1e-300).log10())
+                .collect(),
+        );
         times.push(t0 + (start + win / 2) as f64 * dt);
         start += win / 2;
     }
-    let z = (0..freq.len()).map(|i| cols.iter().map(|c| c[i]).collect()).collect();
+    let z = (0..freq.len())
+        .map(|i| cols.iter().map(|c| c[i]).collect())
+        .collect();
     (times, freq, z)
 }

@@ -18,10 +18,13 @@
 //!   `structural-frequency` (a sensor lag leaves the spectrum, hence this, unchanged);
 //! - quadrature symmetric / antisymmetric Σ Im P, Σ s Im P: phase errors (a sensor lag gives
 //!   the symmetric one) — generic, outside the library.
+//!
 //! Low band: in-phase and quadrature projections on Ŷ (generic), and the correlation of r
 //! with (α − α0)² → `static-coefficient-nonlinearity`.
+//!
 //! Envelope: correlation of the measured-minus-simulated envelope of the high band with the
 //! slow angle → `aoa-dependent-unsteady-forces`.
+//!
 //! Switch effects without a closed-form signature (`b1-rate-correction`,
 //! `unsteady-self-excited-forces`, `aerodynamic-admittance`): the score statistic, the
 //! correlation of r with the change g the switch makes to the simulated response.
@@ -74,23 +77,50 @@ pub fn line_bins(u: &Spectrum, w: &Spectrum) -> Vec<bool> {
             let mut local: Vec<f64> = p[a..b].to_vec();
             local.sort_by(f64::total_cmp);
             if p[k] > LINE_FACTOR * local[local.len() / 2] {
-                for j in k.saturating_sub(2)..(k + 3).min(half) {
-                    line[j] = true;
-                }
+                line[k.saturating_sub(2)..(k + 3).min(half)]
+                    .iter_mut()
+                    .for_each(|l| *l = true);
             }
         }
     }
     line
 }
 
+/// (effect, statistic, meaning, bins, norm, weights) of a projection statistic.
+type ProjectionDef<'a> = (
+    Option<Effect>,
+    &'static str,
+    &'static str,
+    &'a Vec<usize>,
+    f64,
+    Vec<Complex<f64>>,
+);
+
 #[derive(Debug, Clone)]
 enum Part {
     /// Σ_k Re(conj(w_k) R_k) / norm over `bins` of channel `ch`.
-    Projection { ch: usize, bins: Vec<usize>, w: Vec<Complex<f64>>, norm: f64 },
+    Projection {
+        ch: usize,
+        bins: Vec<usize>,
+        w: Vec<Complex<f64>>,
+        norm: f64,
+    },
     /// Spectral centroid of |Ŷ + R|² over `bins` (at frequencies `f` [Hz]) minus `sim`.
-    Centroid { ch: usize, bins: Vec<usize>, f: Vec<f64>, sim: f64 },
+    Centroid {
+        ch: usize,
+        bins: Vec<usize>,
+        f: Vec<f64>,
+        sim: f64,
+    },
     /// Correlation over the low bins of (|analytic(Ŷ + R) in hf| − env_sim) with the slow angle.
-    Envelope { ch: usize, hf: Range<usize>, lf: Range<usize>, env_sim: Vec<f64>, slow: Vec<Complex<f64>>, slow_norm: f64 },
+    Envelope {
+        ch: usize,
+        hf: Range<usize>,
+        lf: Range<usize>,
+        env_sim: Vec<f64>,
+        slow: Vec<Complex<f64>>,
+        slow_norm: f64,
+    },
 }
 
 /// A statistic and what it stands for.
@@ -151,7 +181,11 @@ pub fn build_tests(
             if bins.is_empty() {
                 continue;
             }
-            let power: f64 = bins.clone().map(|k| d.y.bins[k].norm_sqr()).sum::<f64>().max(f64::MIN_POSITIVE);
+            let power: f64 = bins
+                .clone()
+                .map(|k| d.y.bins[k].norm_sqr())
+                .sum::<f64>()
+                .max(f64::MIN_POSITIVE);
             let y = |k: usize| d.y.bins[k];
             match band.dof {
                 Some(dof) => {
@@ -168,11 +202,26 @@ pub fn build_tests(
                         let sl = &broad[pos.saturating_sub(h)..(pos + h + 1).min(broad.len())];
                         sl.iter().map(|j| y(*j).norm_sqr()).sum::<f64>() / sl.len() as f64
                     };
-                    let peak = *broad.iter().max_by(|a, b| smooth(**a).total_cmp(&smooth(**b))).expect("non-empty");
-                    let sgn = |k: usize| if k < peak { -1.0 } else if k > peak { 1.0 } else { 0.0 };
-                    let broad_power: f64 = broad.iter().map(|k| y(*k).norm_sqr()).sum::<f64>().max(f64::MIN_POSITIVE);
+                    let peak = *broad
+                        .iter()
+                        .max_by(|a, b| smooth(**a).total_cmp(&smooth(**b)))
+                        .expect("non-empty");
+                    let sgn = |k: usize| {
+                        if k < peak {
+                            -1.0
+                        } else if k > peak {
+                            1.0
+                        } else {
+                            0.0
+                        }
+                    };
+                    let broad_power: f64 = broad
+                        .iter()
+                        .map(|k| y(*k).norm_sqr())
+                        .sum::<f64>()
+                        .max(f64::MIN_POSITIVE);
                     let all: Vec<usize> = bins.clone().collect();
-                    let defs: [(Option<Effect>, &'static str, &'static str, &Vec<usize>, f64, Vec<Complex<f64>>); 3] = [
+                    let defs: [ProjectionDef; 3] = [
                         (
                             own.then_some(Effect::StructuralDamping),
                             "in-phase-amplitude-error",
@@ -192,10 +241,28 @@ pub fn build_tests(
                         ),
                     ];
                     for (effect, statistic, meaning, b, norm, w) in defs {
-                        tests.push(Test { effect, statistic, meaning, unit: "-", ch, band: band.clone(), parts: vec![Part::Projection { ch, bins: b.clone(), w, norm }] });
+                        tests.push(Test {
+                            effect,
+                            statistic,
+                            meaning,
+                            unit: "-",
+                            ch,
+                            band: band.clone(),
+                            parts: vec![Part::Projection {
+                                ch,
+                                bins: b.clone(),
+                                w,
+                                norm,
+                            }],
+                        });
                     }
                     let f: Vec<f64> = broad.iter().map(|k| d.y.freq(*k)).collect();
-                    let centroid = f.iter().zip(&broad).map(|(f, k)| f * y(*k).norm_sqr()).sum::<f64>() / broad_power;
+                    let centroid = f
+                        .iter()
+                        .zip(&broad)
+                        .map(|(f, k)| f * y(*k).norm_sqr())
+                        .sum::<f64>()
+                        / broad_power;
                     tests.push(Test {
                         effect: own.then_some(Effect::StructuralFrequency),
                         statistic: "peak-shift",
@@ -209,8 +276,16 @@ pub fn build_tests(
                 None => {
                     let i = Complex::new(0.0, 1.0);
                     for (statistic, meaning, w) in [
-                        ("low-band-gain-error", "Σ Re(Ŷ*R)/Σ|Ŷ|² over the low band: quasi-static gain error", bins.clone().map(y).collect::<Vec<_>>()),
-                        ("low-band-phase-error", "Σ Im(Ŷ*R)/Σ|Ŷ|² over the low band", bins.clone().map(|k| i * y(k)).collect()),
+                        (
+                            "low-band-gain-error",
+                            "Σ Re(Ŷ*R)/Σ|Ŷ|² over the low band: quasi-static gain error",
+                            bins.clone().map(y).collect::<Vec<_>>(),
+                        ),
+                        (
+                            "low-band-phase-error",
+                            "Σ Im(Ŷ*R)/Σ|Ŷ|² over the low band",
+                            bins.clone().map(|k| i * y(k)).collect(),
+                        ),
                     ] {
                         tests.push(Test {
                             effect: None,
@@ -219,13 +294,26 @@ pub fn build_tests(
                             unit: "-",
                             ch,
                             band: band.clone(),
-                            parts: vec![Part::Projection { ch, bins: bins.clone().collect(), w, norm: power }],
+                            parts: vec![Part::Projection {
+                                ch,
+                                bins: bins.clone().collect(),
+                                w,
+                                norm: power,
+                            }],
                         });
                     }
                     if candidates.contains(&Effect::StaticCoefficientNonlinearity) {
                         let q = &sig.alpha_dev_sq;
-                        let qn: f64 = bins.clone().map(|k| q.bins[k].norm_sqr()).sum::<f64>().sqrt();
-                        let rn: f64 = bins.clone().map(|k| d.r.bins[k].norm_sqr()).sum::<f64>().sqrt();
+                        let qn: f64 = bins
+                            .clone()
+                            .map(|k| q.bins[k].norm_sqr())
+                            .sum::<f64>()
+                            .sqrt();
+                        let rn: f64 = bins
+                            .clone()
+                            .map(|k| d.r.bins[k].norm_sqr())
+                            .sum::<f64>()
+                            .sqrt();
                         if qn > 0.0 && rn > 0.0 {
                             tests.push(Test {
                                 effect: Some(Effect::StaticCoefficientNonlinearity),
@@ -264,15 +352,28 @@ pub fn build_tests(
     }
     // score tests of the switches without a closed-form signature: one statistic over all channels
     for (effect, g) in sensitivities {
-        let gn: f64 = g.iter().map(|s| s.bins.iter().map(|c| c.norm_sqr()).sum::<f64>()).sum::<f64>().sqrt();
-        let rn: f64 = data.iter().map(|d| d.r.bins.iter().map(|c| c.norm_sqr()).sum::<f64>()).sum::<f64>().sqrt();
+        let gn: f64 = g
+            .iter()
+            .map(|s| s.bins.iter().map(|c| c.norm_sqr()).sum::<f64>())
+            .sum::<f64>()
+            .sqrt();
+        let rn: f64 = data
+            .iter()
+            .map(|d| d.r.bins.iter().map(|c| c.norm_sqr()).sum::<f64>())
+            .sum::<f64>()
+            .sqrt();
         if !(gn > 0.0 && rn > 0.0) {
             continue;
         }
         let parts = g
             .iter()
             .enumerate()
-            .map(|(ch, s)| Part::Projection { ch, bins: (1..s.len().div_ceil(2)).collect(), w: s.bins[1..s.len().div_ceil(2)].to_vec(), norm: gn * rn })
+            .map(|(ch, s)| Part::Projection {
+                ch,
+                bins: (1..s.len().div_ceil(2)).collect(),
+                w: s.bins[1..s.len().div_ceil(2)].to_vec(),
+                norm: gn * rn,
+            })
             .collect();
         tests.push(Test {
             effect: Some(*effect),
@@ -296,7 +397,11 @@ fn evaluate(parts: &[Part], r: &[Spectrum], y: &[&Spectrum]) -> f64 {
         .iter()
         .map(|p| match p {
             Part::Projection { ch, bins, w, norm } => {
-                bins.iter().zip(w).map(|(&k, wk)| (wk.conj() * r[*ch].bins[k]).re).sum::<f64>() / norm
+                bins.iter()
+                    .zip(w)
+                    .map(|(&k, wk)| (wk.conj() * r[*ch].bins[k]).re)
+                    .sum::<f64>()
+                    / norm
             }
             Part::Centroid { ch, bins, f, sim } => {
                 let (mut num, mut den) = (0.0, 0.0);
@@ -307,16 +412,39 @@ fn evaluate(parts: &[Part], r: &[Spectrum], y: &[&Spectrum]) -> f64 {
                 }
                 num / den - sim
             }
-            Part::Envelope { ch, hf, lf, env_sim, slow, slow_norm } => {
-                let total = Spectrum { bins: y[*ch].bins.iter().zip(&r[*ch].bins).map(|(a, b)| a + b).collect(), dt: r[*ch].dt };
+            Part::Envelope {
+                ch,
+                hf,
+                lf,
+                env_sim,
+                slow,
+                slow_norm,
+            } => {
+                let total = Spectrum {
+                    bins: y[*ch]
+                        .bins
+                        .iter()
+                        .zip(&r[*ch].bins)
+                        .map(|(a, b)| a + b)
+                        .collect(),
+                    dt: r[*ch].dt,
+                };
                 let env = analytic_envelope(&total, hf.clone());
-                let mut d: Vec<Complex<f64>> = env.iter().zip(env_sim).map(|(a, b)| Complex::new(a - b, 0.0)).collect();
+                let mut d: Vec<Complex<f64>> = env
+                    .iter()
+                    .zip(env_sim)
+                    .map(|(a, b)| Complex::new(a - b, 0.0))
+                    .collect();
                 FftPlanner::new().plan_fft_forward(d.len()).process(&mut d);
                 let dn = lf.clone().map(|k| d[k].norm_sqr()).sum::<f64>().sqrt();
                 if dn == 0.0 {
                     return 0.0;
                 }
-                lf.clone().zip(slow).map(|(k, s)| (s.conj() * d[k]).re).sum::<f64>() / (dn * slow_norm)
+                lf.clone()
+                    .zip(slow)
+                    .map(|(k, s)| (s.conj() * d[k]).re)
+                    .sum::<f64>()
+                    / (dn * slow_norm)
             }
         })
         .sum()
@@ -331,10 +459,16 @@ pub fn two_sided_p(z: f64) -> f64 {
 fn erfc(x: f64) -> f64 {
     let z = x.abs();
     let t = 1.0 / (1.0 + 0.5 * z);
-    let r = t * (-z * z - 1.26551223
-        + t * (1.00002368 + t * (0.37409196 + t * (0.09678418 + t * (-0.18628806 + t * (0.27886807
-        + t * (-1.13520398 + t * (1.48851587 + t * (-0.82215223 + t * 0.17087277)))))))))
-        .exp();
+    let r = t
+        * (-z * z - 1.26551223
+            + t * (1.00002368
+                + t * (0.37409196
+                    + t * (0.09678418
+                        + t * (-0.18628806
+                            + t * (0.27886807
+                                + t * (-1.13520398
+                                    + t * (1.48851587 + t * (-0.82215223 + t * 0.17087277)))))))))
+            .exp();
     if x >= 0.0 {
         r
     } else {
@@ -344,14 +478,23 @@ fn erfc(x: f64) -> f64 {
 
 /// Evaluate every test on the residuals and on `n_surrogates` phase-randomised surrogates
 /// (seeded), with Bonferroni's correction at family level `alpha`.
-pub fn significance(tests: &[Test], data: &[ChannelData], n_surrogates: usize, alpha: f64, seed: u64) -> Vec<Evidence> {
+pub fn significance(
+    tests: &[Test],
+    data: &[ChannelData],
+    n_surrogates: usize,
+    alpha: f64,
+    seed: u64,
+) -> Vec<Evidence> {
     let r: Vec<Spectrum> = data.iter().map(|d| d.r.clone()).collect();
     let y: Vec<&Spectrum> = data.iter().map(|d| &d.y).collect();
     let observed: Vec<f64> = tests.iter().map(|t| evaluate(&t.parts, &r, &y)).collect();
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let mut samples = vec![Vec::with_capacity(n_surrogates); tests.len()];
     for _ in 0..n_surrogates {
-        let rs: Vec<Spectrum> = data.iter().map(|d| phase_randomised(&d.r, &mut rng)).collect();
+        let rs: Vec<Spectrum> = data
+            .iter()
+            .map(|d| phase_randomised(&d.r, &mut rng))
+            .collect();
         for (t, s) in tests.iter().zip(samples.iter_mut()) {
             s.push(evaluate(&t.parts, &rs, &y));
         }
@@ -363,9 +506,13 @@ pub fn significance(tests: &[Test], data: &[ChannelData], n_surrogates: usize, a
         .zip(samples)
         .map(|((t, value), s)| {
             let m = s.iter().sum::<f64>() / s.len().max(1) as f64;
-            let sd = (s.iter().map(|v| (v - m).powi(2)).sum::<f64>() / (s.len().max(2) - 1) as f64).sqrt();
+            let sd = (s.iter().map(|v| (v - m).powi(2)).sum::<f64>() / (s.len().max(2) - 1) as f64)
+                .sqrt();
             let z = if sd > 0.0 { (value - m) / sd } else { 0.0 };
-            let extreme = s.iter().filter(|v| (*v - m).abs() >= (value - m).abs()).count();
+            let extreme = s
+                .iter()
+                .filter(|v| (*v - m).abs() >= (value - m).abs())
+                .count();
             let p = two_sided_p(z);
             let d = &data[t.ch];
             let (window, fraction) = gap_window(&d.r, &t.band, d.t0);
@@ -374,7 +521,11 @@ pub fn significance(tests: &[Test], data: &[ChannelData], n_surrogates: usize, a
                 statistic: t.statistic,
                 meaning: t.meaning,
                 record: d.record_name.clone(),
-                channel: if t.statistic == "score" { "all".into() } else { d.channel.clone() },
+                channel: if t.statistic == "score" {
+                    "all".into()
+                } else {
+                    d.channel.clone()
+                },
                 band: t.band.name.clone(),
                 f_lo_hz: t.band.f_lo_hz,
                 f_hi_hz: t.band.f_hi_hz,
@@ -401,7 +552,15 @@ fn gap_window(r: &Spectrum, band: &Band, t0: f64) -> ([f64; 2], f64) {
     let w = (n / 10).max(1);
     let energy: Vec<f64> = x.chunks(w).map(|c| c.iter().map(|v| v * v).sum()).collect();
     let total: f64 = energy.iter().sum();
-    let (i, e) = energy.iter().enumerate().max_by(|a, b| a.1.total_cmp(b.1)).map(|(i, e)| (i, *e)).unwrap_or((0, 0.0));
+    let (i, e) = energy
+        .iter()
+        .enumerate()
+        .max_by(|a, b| a.1.total_cmp(b.1))
+        .map(|(i, e)| (i, *e))
+        .unwrap_or((0, 0.0));
     let t = |k: usize| t0 + (k * w) as f64 * r.dt;
-    ([t(i), t((i + 1).min(energy.len()))], if total > 0.0 { e / total } else { 0.0 })
+    (
+        [t(i), t((i + 1).min(energy.len()))],
+        if total > 0.0 { e / total } else { 0.0 },
+    )
 }

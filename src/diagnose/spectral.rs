@@ -19,7 +19,9 @@ impl Spectrum {
     pub fn of(x: &[f64], dt: f64) -> Self {
         let mean = x.iter().sum::<f64>() / x.len().max(1) as f64;
         let mut bins: Vec<Complex<f64>> = x.iter().map(|v| Complex::new(v - mean, 0.0)).collect();
-        FftPlanner::new().plan_fft_forward(bins.len()).process(&mut bins);
+        FftPlanner::new()
+            .plan_fft_forward(bins.len())
+            .process(&mut bins);
         Self { bins, dt }
     }
 
@@ -94,5 +96,8 @@ pub fn phase_randomised(s: &Spectrum, rng: &mut impl Rng) -> Spectrum {
 
 /// Real time series of a spectrum (all bins).
 pub fn to_time(s: &Spectrum) -> Vec<f64> {
-    s.synthesize(1..s.len().div_ceil(2), false).iter().map(|c| c.re).collect()
+    s.synthesize(1..s.len().div_ceil(2), false)
+        .iter()
+        .map(|c| c.re)
+        .collect()
 }

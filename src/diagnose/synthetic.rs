@@ -81,7 +81,13 @@ fn von_karman(f: f64, sigma2: f64, length: f64, v: f64, vertical: bool) -> f64 {
 
 /// A stationary Gaussian series of n samples at interval dt with one-sided spectrum `s(f)`
 /// up to `f_max`, by the spectral representation method with random phases (periodic).
-fn spectral_series(n: usize, dt: f64, f_max: f64, s: impl Fn(f64) -> f64, rng: &mut impl Rng) -> Vec<f64> {
+fn spectral_series(
+    n: usize,
+    dt: f64,
+    f_max: f64,
+    s: impl Fn(f64) -> f64,
+    rng: &mut impl Rng,
+) -> Vec<f64> {
     let df = 1.0 / (n as f64 * dt);
     let mut buf = vec![Complex::new(0.0, 0.0); n];
     for (k, b) in buf.iter_mut().enumerate().take(n.div_ceil(2)).skip(1) {
@@ -118,16 +124,39 @@ pub fn synthesize(spec: &TruthSpec) -> Result<MeasuredRecord, DiagnoseError> {
     let fine_dt = spec.dt / spec.oversample as f64;
     let n_rec = (spec.duration / spec.dt).round() as usize + 1;
     let n_fine = (n_rec - 1) * spec.oversample + 1;
-    let (su2, sw2) = ((spec.intensity_u * v).powi(2), (spec.intensity_w * v).powi(2));
+    let (su2, sw2) = (
+        (spec.intensity_u * v).powi(2),
+        (spec.intensity_w * v).powi(2),
+    );
     let l = spec.length_scale;
     let f_max = spec.turbulence_max_frequency;
-    let u = spectral_series(n_fine, fine_dt, f_max, |f| von_karman(f, su2, l, v, false), &mut rng);
-    let turb_w = spectral_series(n_fine, fine_dt, f_max, |f| von_karman(f, sw2, l, v, true), &mut rng);
+    let u = spectral_series(
+        n_fine,
+        fine_dt,
+        f_max,
+        |f| von_karman(f, su2, l, v, false),
+        &mut rng,
+    );
+    let turb_w = spectral_series(
+        n_fine,
+        fine_dt,
+        f_max,
+        |f| von_karman(f, sw2, l, v, true),
+        &mut rng,
+    );
     let gust = HarmonicGust::from_config(&spec.truth.wind.harmonics);
     let time: Vec<f64> = (0..n_fine).map(|k| k as f64 * fine_dt).collect();
-    let w: Vec<f64> = time.iter().zip(&turb_w).map(|(t, tw)| gust.w(*t) + tw).collect();
-    let fine_wind = WindRecord::from_samples(time.clone(), vec![v; n_fine], u, w, Interpolation::Linear)
-        .map_err(|e| DiagnoseError::Invalid { path: "<synthetic>".into(), message: e.to_string() })?;
+    let w: Vec<f64> = time
+        .iter()
+        .zip(&turb_w)
+        .map(|(t, tw)| gust.w(*t) + tw)
+        .collect();
+    let fine_wind =
+        WindRecord::from_samples(time.clone(), vec![v; n_fine], u, w, Interpolation::Linear)
+            .map_err(|e| DiagnoseError::Invalid {
+                path: "<synthetic>".into(),
+                message: e.to_string(),
+            })?;
     let mut cfg = spec.truth.clone();
     cfg.wind.harmonics.clear();
     cfg.wind.turbulence = None;
@@ -135,17 +164,21 @@ pub fn synthesize(spec: &TruthSpec) -> Result<MeasuredRecord, DiagnoseError> {
     cfg.run.dt = fine_dt;
     cfg.run.substeps = 1;
     cfg.run.duration = fine_dt * (n_fine - 1) as f64;
-    let out = run_with_wind(&cfg, &fine_wind, None).map_err(|e| DiagnoseError::Model(e.to_string()))?;
+    let out =
+        run_with_wind(&cfg, &fine_wind, None).map_err(|e| DiagnoseError::Model(e.to_string()))?;
     if let Some(e) = out.diverged {
         return Err(DiagnoseError::Model(format!("truth model: {e}")));
     }
     let lag_samples = spec.sensor_lag / fine_dt;
     let mut channels = Vec::new();
     for name in &spec.channels {
-        let fine = out.series.channel(name).ok_or_else(|| DiagnoseError::Invalid {
-            path: "<synthetic>".into(),
-            message: format!("unknown channel `{name}`"),
-        })?;
+        let fine = out
+            .series
+            .channel(name)
+            .ok_or_else(|| DiagnoseError::Invalid {
+                path: "<synthetic>".into(),
+                message: format!("unknown channel `{name}`"),
+            })?;
         // delayed reading x(t − τ), linear between fine samples, held at the start
         let delayed = |k: usize| {
             let pos = (k as f64 - lag_samples).max(0.0);
@@ -157,10 +190,16 @@ pub fn synthesize(spec: &TruthSpec) -> Result<MeasuredRecord, DiagnoseError> {
         let mut x: Vec<f64> = (0..n_rec).map(|k| delayed(k * spec.oversample)).collect();
         let s = crate::signal::stats(&x).std;
         let noise = ar1(n_rec, spec.dt, spec.noise_correlation_time, &mut rng);
-        x.iter_mut().zip(noise).for_each(|(xi, e)| *xi += spec.noise_fraction * s * e);
+        x.iter_mut()
+            .zip(noise)
+            .for_each(|(xi, e)| *xi += spec.noise_fraction * s * e);
         channels.push((name.clone(), x));
     }
-    let pick = |c: &[f64]| (0..n_rec).map(|k| c[k * spec.oversample]).collect::<Vec<f64>>();
+    let pick = |c: &[f64]| {
+        (0..n_rec)
+            .map(|k| c[k * spec.oversample])
+            .collect::<Vec<f64>>()
+    };
     let wind = WindRecord::from_samples(
         (0..n_rec).map(|k| k as f64 * spec.dt).collect(),
         vec![v; n_rec],
@@ -168,8 +207,16 @@ pub fn synthesize(spec: &TruthSpec) -> Result<MeasuredRecord, DiagnoseError> {
         pick(&fine_wind.w),
         Interpolation::Linear,
     )
-    .map_err(|e| DiagnoseError::Invalid { path: "<synthetic>".into(), message: e.to_string() })?;
-    Ok(MeasuredRecord { origin: format!("synthetic (seed {})", spec.seed), dt: spec.dt, wind, channels })
+    .map_err(|e| DiagnoseError::Invalid {
+        path: "<synthetic>".into(),
+        message: e.to_string(),
+    })?;
+    Ok(MeasuredRecord {
+        origin: format!("synthetic (seed {})", spec.seed),
+        dt: spec.dt,
+        wind,
+        channels,
+    })
 }
 
 /// A test dataset with BB3-like curvature of the static coefficients and a B1_θ that grows
@@ -179,7 +226,13 @@ pub fn synthesize(spec: &TruthSpec) -> Result<MeasuredRecord, DiagnoseError> {
 /// (made for validation, not measured). Placeholder for the reconstructed bb3t dataset.
 pub fn test_dataset_toml() -> String {
     let angles: Vec<f64> = (-4..=10).map(|a| a as f64).collect();
-    let list = |f: &dyn Fn(f64) -> f64| angles.iter().map(|a| format!("{:.8}", f(a.to_radians()))).collect::<Vec<_>>().join(", ");
+    let list = |f: &dyn Fn(f64) -> f64| {
+        angles
+            .iter()
+            .map(|a| format!("{:.8}", f(a.to_radians())))
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
     let prov = vec!["\"analytic\""; angles.len()].join(", ");
     let b1_angles = [-4.0, 0.0, 3.0, 6.0, 10.0];
     let b1_theta = [0.6, 0.6, 0.8, 1.2, 1.5];
@@ -195,6 +248,6 @@ pub fn test_dataset_toml() -> String {
         prov,
         b1_angles.map(|a| format!("{a:.1}")).join(", "),
         b1_theta.map(|a| format!("{a}")).join(", "),
-        vec!["\"analytic\""; 5].join(", "),
+        ["\"analytic\""; 5].join(", "),
     )
 }

@@ -13,7 +13,9 @@
 
 use super::blocks::{bands, channel_gap, overall, Band, Blocks, Gap};
 use super::fit::{fit, simulate_all, Simulated};
-use super::signature::{build_tests, line_bins, significance, ChannelData, Evidence, RecordSignals};
+use super::signature::{
+    build_tests, line_bins, significance, ChannelData, Evidence, RecordSignals,
+};
 use super::spectral::Spectrum;
 use super::{DiagnoseError, Effect, MeasuredRecord, EFFECTS};
 use crate::config::Config;
@@ -36,7 +38,13 @@ pub struct Options {
 
 impl Default for Options {
     fn default() -> Self {
-        Self { surrogates: 199, alpha: 0.01, warmup: 0.1, train_end: 0.6, seed: 1 }
+        Self {
+            surrogates: 199,
+            alpha: 0.01,
+            warmup: 0.1,
+            train_end: 0.6,
+            seed: 1,
+        }
     }
 }
 
@@ -185,21 +193,55 @@ impl Study<'_> {
         let sims = simulate_all(cfg, self.recs, &|r| r.len())?;
         let mut channels = Vec::new();
         let (mut nh, mut nt) = (0.0, 0.0);
-        for (((rec, b), sim), bands) in self.recs.iter().zip(&self.blocks).zip(&sims).zip(&self.bands) {
+        for (((rec, b), sim), bands) in self
+            .recs
+            .iter()
+            .zip(&self.blocks)
+            .zip(&sims)
+            .zip(&self.bands)
+        {
             let (mut h, mut t) = (0.0, 0.0);
             for ((name, y), s) in rec.channels.iter().zip(&sim.channels) {
-                channels.push(channel_gap(&rec.origin, name, &y[b.held.clone()], &s[b.held.clone()], rec.dt, bands));
-                let rh: Vec<f64> = y[b.held.clone()].iter().zip(&s[b.held.clone()]).map(|(a, c)| a - c).collect();
-                let rt: Vec<f64> = y[b.train.clone()].iter().zip(&s[b.train.clone()]).map(|(a, c)| a - c).collect();
+                channels.push(channel_gap(
+                    &rec.origin,
+                    name,
+                    &y[b.held.clone()],
+                    &s[b.held.clone()],
+                    rec.dt,
+                    bands,
+                ));
+                let rh: Vec<f64> = y[b.held.clone()]
+                    .iter()
+                    .zip(&s[b.held.clone()])
+                    .map(|(a, c)| a - c)
+                    .collect();
+                let rt: Vec<f64> = y[b.train.clone()]
+                    .iter()
+                    .zip(&s[b.train.clone()])
+                    .map(|(a, c)| a - c)
+                    .collect();
                 h += n_eff(&rh, rec.dt);
                 t += n_eff(&rt, rec.dt);
             }
             nh += h / rec.channels.len() as f64;
             nt += t / rec.channels.len() as f64;
         }
-        let g2 = channels.iter().map(|c| (c.gap_percent / 100.0).powi(2)).sum::<f64>() / channels.len() as f64;
-        let gap = Gap { overall_gap_percent: overall(&channels), channels };
-        Ok(Assessed { sims, gap, g2, n_eff_held: nh, n_eff_train: nt })
+        let g2 = channels
+            .iter()
+            .map(|c| (c.gap_percent / 100.0).powi(2))
+            .sum::<f64>()
+            / channels.len() as f64;
+        let gap = Gap {
+            overall_gap_percent: overall(&channels),
+            channels,
+        };
+        Ok(Assessed {
+            sims,
+            gap,
+            g2,
+            n_eff_held: nh,
+            n_eff_train: nt,
+        })
     }
 
     fn channel_data(&self, sims: &[Simulated]) -> (Vec<ChannelData>, Vec<RecordSignals>) {
@@ -208,7 +250,11 @@ impl Study<'_> {
         for (i, ((rec, b), sim)) in self.recs.iter().zip(&self.blocks).zip(sims).enumerate() {
             let tr = b.train.clone();
             for ((name, y), s) in rec.channels.iter().zip(&sim.channels) {
-                let r: Vec<f64> = y[tr.clone()].iter().zip(&s[tr.clone()]).map(|(a, c)| a - c).collect();
+                let r: Vec<f64> = y[tr.clone()]
+                    .iter()
+                    .zip(&s[tr.clone()])
+                    .map(|(a, c)| a - c)
+                    .collect();
                 data.push(ChannelData {
                     record: i,
                     record_name: rec.origin.clone(),
@@ -218,31 +264,56 @@ impl Study<'_> {
                     t0: tr.start as f64 * rec.dt,
                 });
             }
-            let dev: Vec<f64> = sim.alpha[tr.clone()].iter().map(|a| (a - sim.static_angle).powi(2)).collect();
+            let dev: Vec<f64> = sim.alpha[tr.clone()]
+                .iter()
+                .map(|a| (a - sim.static_angle).powi(2))
+                .collect();
             signals.push(RecordSignals {
                 bands: self.bands[i].clone(),
                 alpha_dev_sq: Spectrum::of(&dev, rec.dt),
                 slow_angle: Spectrum::of(&sim.slow_angle[tr.clone()], rec.dt),
-                lines: line_bins(&Spectrum::of(&rec.wind.u[tr.clone()], rec.dt), &Spectrum::of(&rec.wind.w[tr.clone()], rec.dt)),
+                lines: line_bins(
+                    &Spectrum::of(&rec.wind.u[tr.clone()], rec.dt),
+                    &Spectrum::of(&rec.wind.w[tr.clone()], rec.dt),
+                ),
             });
         }
         (data, signals)
     }
 
     /// Every test of a round for model `cfg` with simulations `sims`.
-    fn tests(&self, cfg: &Config, sims: &[Simulated], round: usize, notes: &mut Vec<String>) -> Result<Vec<Evidence>, String> {
-        let candidates: Vec<Effect> = EFFECTS.iter().copied().filter(|e| e.is_candidate(cfg)).collect();
+    fn tests(
+        &self,
+        cfg: &Config,
+        sims: &[Simulated],
+        round: usize,
+        notes: &mut Vec<String>,
+    ) -> Result<Vec<Evidence>, String> {
+        let candidates: Vec<Effect> = EFFECTS
+            .iter()
+            .copied()
+            .filter(|e| e.is_candidate(cfg))
+            .collect();
         let (data, signals) = self.channel_data(sims);
         let mut sens = Vec::new();
         for e in candidates.iter().copied().filter(|e| {
-            matches!(e, Effect::B1RateCorrection | Effect::UnsteadySelfExcitedForces | Effect::AerodynamicAdmittance)
+            matches!(
+                e,
+                Effect::B1RateCorrection
+                    | Effect::UnsteadySelfExcitedForces
+                    | Effect::AerodynamicAdmittance
+            )
         }) {
             let on = simulate_all(&e.apply(cfg, &[]), self.recs, &|r| r.len())?;
             let mut g = Vec::new();
             let mut any = false;
             for ((b, s0), s1) in self.blocks.iter().zip(sims).zip(&on) {
                 for (c0, c1) in s0.channels.iter().zip(&s1.channels) {
-                    let d: Vec<f64> = c1[b.train.clone()].iter().zip(&c0[b.train.clone()]).map(|(a, c)| a - c).collect();
+                    let d: Vec<f64> = c1[b.train.clone()]
+                        .iter()
+                        .zip(&c0[b.train.clone()])
+                        .map(|(a, c)| a - c)
+                        .collect();
                     any |= d.iter().any(|v| *v != 0.0);
                     g.push(Spectrum::of(&d, self.recs[0].dt));
                 }
@@ -258,7 +329,13 @@ impl Study<'_> {
             }
         }
         let tests = build_tests(&data, &signals, &candidates, &sens);
-        Ok(significance(&tests, &data, self.opts.surrogates, self.opts.alpha, self.opts.seed + round as u64))
+        Ok(significance(
+            &tests,
+            &data,
+            self.opts.surrogates,
+            self.opts.alpha,
+            self.opts.seed + round as u64,
+        ))
     }
 
     fn criterion(&self, a: &Assessed, n: f64, k: usize) -> f64 {
@@ -271,16 +348,33 @@ fn param_count(e: Effect, cfg: &Config) -> usize {
 }
 
 /// Run the workflow on `records` (one per wind speed) from model `base`.
-pub fn diagnose(base: &Config, records: &[MeasuredRecord], opts: &Options) -> Result<Report, DiagnoseError> {
+pub fn diagnose(
+    base: &Config,
+    records: &[MeasuredRecord],
+    opts: &Options,
+) -> Result<Report, DiagnoseError> {
     if records.is_empty() {
-        return Err(DiagnoseError::Invalid { path: "<arguments>".into(), message: "no measured record given".into() });
+        return Err(DiagnoseError::Invalid {
+            path: "<arguments>".into(),
+            message: "no measured record given".into(),
+        });
     }
     let model_err = DiagnoseError::Model;
-    let mut study = Study { recs: records, blocks: Vec::new(), bands: Vec::new(), opts };
+    let mut study = Study {
+        recs: records,
+        blocks: Vec::new(),
+        bands: Vec::new(),
+        opts,
+    };
     for rec in records {
-        study.blocks.push(Blocks::new(rec.len(), opts.warmup, opts.train_end));
+        study
+            .blocks
+            .push(Blocks::new(rec.len(), opts.warmup, opts.train_end));
         let b = bands(base, rec.mean_speed()).map_err(model_err)?;
-        let f_min = b.iter().filter_map(|b| b.mode_frequency_hz).fold(f64::INFINITY, f64::min);
+        let f_min = b
+            .iter()
+            .filter_map(|b| b.mode_frequency_hz)
+            .fold(f64::INFINITY, f64::min);
         let train_s = (opts.train_end - opts.warmup) * rec.duration();
         if f_min.is_finite() && train_s * b[0].f_hi_hz < 4.0 {
             return Err(DiagnoseError::TooShort {
@@ -294,14 +388,20 @@ pub fn diagnose(base: &Config, records: &[MeasuredRecord], opts: &Options) -> Re
         if 0.5 / rec.dt < 1.5 * b.iter().map(|b| b.f_hi_hz).fold(0.0, f64::max) {
             return Err(DiagnoseError::Invalid {
                 path: rec.origin.clone(),
-                message: format!("sample rate {:.1} Hz is too low for the structural modes (up to {:.2} Hz)", 1.0 / rec.dt, f_min),
+                message: format!(
+                    "sample rate {:.1} Hz is too low for the structural modes (up to {:.2} Hz)",
+                    1.0 / rec.dt,
+                    f_min
+                ),
             });
         }
         study.bands.push(b);
     }
     let mut notes = Vec::new();
     let mut cfg = base.clone();
-    let start = study.assess(&cfg).map_err(|e| DiagnoseError::Model(format!("the given model: {e}")))?;
+    let start = study
+        .assess(&cfg)
+        .map_err(|e| DiagnoseError::Model(format!("the given model: {e}")))?;
     let gap_before = start.gap.clone();
     let sims_before = start.sims.clone();
     let mut current = start;
@@ -311,7 +411,9 @@ pub fn diagnose(base: &Config, records: &[MeasuredRecord], opts: &Options) -> Re
     let mut last_tests;
     let mut round = 0;
     loop {
-        let tests = study.tests(&cfg, &current.sims, round, &mut notes).map_err(model_err)?;
+        let tests = study
+            .tests(&cfg, &current.sims, round, &mut notes)
+            .map_err(model_err)?;
         if round == 0 {
             initial_tests = tests.clone();
         }
@@ -321,10 +423,25 @@ pub fn diagnose(base: &Config, records: &[MeasuredRecord], opts: &Options) -> Re
             // a gap concentrated around a mode in that mode's own channel is a case for both
             // structural explanations, whatever statistic shows it
             let own_mode = e.band.strip_prefix("mode-").is_some_and(|d| d == e.channel);
-            let named = e.effect.map(|name| EFFECTS.iter().copied().find(|x| x.name() == name).expect("library name"));
-            let structural = if own_mode { vec![Effect::StructuralDamping, Effect::StructuralFrequency] } else { vec![] };
+            let named = e.effect.map(|name| {
+                EFFECTS
+                    .iter()
+                    .copied()
+                    .find(|x| x.name() == name)
+                    .expect("library name")
+            });
+            let structural = if own_mode {
+                vec![Effect::StructuralDamping, Effect::StructuralFrequency]
+            } else {
+                vec![]
+            };
             for eff in named.into_iter().chain(structural) {
-                if !sig.contains(&eff) && eff.is_candidate(&cfg) && !added.iter().any(|a| a.effect == eff && eff.switch().is_some()) {
+                if !sig.contains(&eff)
+                    && eff.is_candidate(&cfg)
+                    && !added
+                        .iter()
+                        .any(|a| a.effect == eff && eff.switch().is_some())
+                {
                     sig.push(eff);
                 }
             }
@@ -333,7 +450,11 @@ pub fn diagnose(base: &Config, records: &[MeasuredRecord], opts: &Options) -> Re
             // a significant gap: every switch effect the model lacks is worth one
             // simulation on the held-out blocks (its signature may be weaker than the
             // structural ones it also produces, e.g. a damping change with the angle)
-            for eff in EFFECTS.iter().copied().filter(|e| e.switch().is_some() && e.is_candidate(&cfg)) {
+            for eff in EFFECTS
+                .iter()
+                .copied()
+                .filter(|e| e.switch().is_some() && e.is_candidate(&cfg))
+            {
                 if !sig.contains(&eff) {
                     sig.push(eff);
                 }
@@ -353,35 +474,65 @@ pub fn diagnose(base: &Config, records: &[MeasuredRecord], opts: &Options) -> Re
                 let start_values: Vec<f64> = params.iter().map(|p| p.1).collect();
                 let c0 = cfg.clone();
                 let make = move |v: &[f64]| eff.apply(&c0, v);
-                let f = fit(&make, &start_values, records, &study.blocks, current.n_eff_train)?;
+                let f = fit(
+                    &make,
+                    &start_values,
+                    records,
+                    &study.blocks,
+                    current.n_eff_train,
+                )?;
                 let ps = params
                     .iter()
                     .zip(f.values.iter().zip(&f.std))
-                    .map(|((key, v0, unit), (v, s))| Parameter { key: key.clone(), value: *v, std: *s, unit, start_value: *v0 })
+                    .map(|((key, v0, unit), (v, s))| Parameter {
+                        key: key.clone(),
+                        value: *v,
+                        std: *s,
+                        unit,
+                        start_value: *v0,
+                    })
                     .collect::<Vec<_>>();
                 (eff.apply(&cfg, &f.values), ps)
             };
             let Ok(a) = study.assess(&new_cfg) else {
-                notes.push(format!("round {round}: `{}` makes the model diverge; skipped", eff.name()));
+                notes.push(format!(
+                    "round {round}: `{}` makes the model diverge; skipped",
+                    eff.name()
+                ));
                 continue;
             };
             let d = study.criterion(&a, n, param_count(eff, &cfg)) - base_crit;
-            trials.push(Trial { round, name: eff.name(), parameters: fitted.clone(), held_out_gap_percent: a.gap.overall_gap_percent, delta_criterion: d });
+            trials.push(Trial {
+                round,
+                name: eff.name(),
+                parameters: fitted.clone(),
+                held_out_gap_percent: a.gap.overall_gap_percent,
+                delta_criterion: d,
+            });
             if d < 0.0 && best.as_ref().is_none_or(|b| d < b.0) {
                 best = Some((d, eff, new_cfg, a, fitted));
             }
         }
-        let Some((d, eff, new_cfg, a, fitted)) = best else { break };
+        let Some((d, eff, new_cfg, a, fitted)) = best else {
+            break;
+        };
         added.retain(|x| x.effect != eff); // a refit of the same structural effect replaces it
         added.push(AddedEffect {
             name: eff.name(),
-            kind: if eff.is_aerodynamic() { "aerodynamic" } else { "structural" },
+            kind: if eff.is_aerodynamic() {
+                "aerodynamic"
+            } else {
+                "structural"
+            },
             switch: eff.switch().map(|(k, v)| format!("{k}={v}")),
             evidence: tests
                 .iter()
                 .filter(|t| {
                     t.effect == Some(eff.name())
-                        || (t.significant && t.effect.is_none() && (eff.is_aerodynamic() || t.band.strip_prefix("mode-").is_some_and(|d| d == t.channel)))
+                        || (t.significant
+                            && t.effect.is_none()
+                            && (eff.is_aerodynamic()
+                                || t.band.strip_prefix("mode-").is_some_and(|d| d == t.channel)))
                 })
                 .cloned()
                 .collect(),
@@ -411,7 +562,9 @@ pub fn diagnose(base: &Config, records: &[MeasuredRecord], opts: &Options) -> Re
                     added.remove(i);
                     cfg = without;
                     current = a;
-                    last_tests = study.tests(&cfg, &current.sims, round + 1, &mut notes).map_err(model_err)?;
+                    last_tests = study
+                        .tests(&cfg, &current.sims, round + 1, &mut notes)
+                        .map_err(model_err)?;
                     continue;
                 }
             }
@@ -429,11 +582,16 @@ pub fn diagnose(base: &Config, records: &[MeasuredRecord], opts: &Options) -> Re
     if verdict == Verdict::Unexplained && !added.is_empty() {
         // an effect that leaves a significant signature in the bands it was added for
         // did not explain its gap: do not name it
-        let bands_left: Vec<(String, String, String)> = unexplained.iter().map(|e| (e.record.clone(), e.channel.clone(), e.band.clone())).collect();
+        let bands_left: Vec<(String, String, String)> = unexplained
+            .iter()
+            .map(|e| (e.record.clone(), e.channel.clone(), e.band.clone()))
+            .collect();
         let mut i = 0;
         while i < added.len() {
             let a = &added[i];
-            if a.evidence.iter().any(|e| bands_left.contains(&(e.record.clone(), e.channel.clone(), e.band.clone()))) {
+            if a.evidence.iter().any(|e| {
+                bands_left.contains(&(e.record.clone(), e.channel.clone(), e.band.clone()))
+            }) {
                 notes.push(format!(
                     "`{}` was added but left a significant gap in the band it was added for: it did not explain that gap, so it is not named and is taken out of the model",
                     a.name

@@ -10,15 +10,51 @@ const A: [[f64; 6]; 7] = [
     [1.0 / 5.0, 0.0, 0.0, 0.0, 0.0, 0.0],
     [3.0 / 40.0, 9.0 / 40.0, 0.0, 0.0, 0.0, 0.0],
     [44.0 / 45.0, -56.0 / 15.0, 32.0 / 9.0, 0.0, 0.0, 0.0],
-    [19372.0 / 6561.0, -25360.0 / 2187.0, 64448.0 / 6561.0, -212.0 / 729.0, 0.0, 0.0],
-    [9017.0 / 3168.0, -355.0 / 33.0, 46732.0 / 5247.0, 49.0 / 176.0, -5103.0 / 18656.0, 0.0],
-    [35.0 / 384.0, 0.0, 500.0 / 1113.0, 125.0 / 192.0, -2187.0 / 6784.0, 11.0 / 84.0],
+    [
+        19372.0 / 6561.0,
+        -25360.0 / 2187.0,
+        64448.0 / 6561.0,
+        -212.0 / 729.0,
+        0.0,
+        0.0,
+    ],
+    [
+        9017.0 / 3168.0,
+        -355.0 / 33.0,
+        46732.0 / 5247.0,
+        49.0 / 176.0,
+        -5103.0 / 18656.0,
+        0.0,
+    ],
+    [
+        35.0 / 384.0,
+        0.0,
+        500.0 / 1113.0,
+        125.0 / 192.0,
+        -2187.0 / 6784.0,
+        11.0 / 84.0,
+    ],
 ];
 /// 5th-order weights (= last row of A, FSAL).
-const B5: [f64; 7] = [35.0 / 384.0, 0.0, 500.0 / 1113.0, 125.0 / 192.0, -2187.0 / 6784.0, 11.0 / 84.0, 0.0];
+const B5: [f64; 7] = [
+    35.0 / 384.0,
+    0.0,
+    500.0 / 1113.0,
+    125.0 / 192.0,
+    -2187.0 / 6784.0,
+    11.0 / 84.0,
+    0.0,
+];
 /// Embedded 4th-order weights.
-const B4: [f64; 7] =
-    [5179.0 / 57600.0, 0.0, 7571.0 / 16695.0, 393.0 / 640.0, -92097.0 / 339200.0, 187.0 / 2100.0, 1.0 / 40.0];
+const B4: [f64; 7] = [
+    5179.0 / 57600.0,
+    0.0,
+    7571.0 / 16695.0,
+    393.0 / 640.0,
+    -92097.0 / 339200.0,
+    187.0 / 2100.0,
+    1.0 / 40.0,
+];
 
 /// Counters of one adaptive advance.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -44,12 +80,25 @@ pub struct Dopri5 {
 impl Dopri5 {
     pub fn new(dim: usize, rtol: f64, atol: f64) -> Self {
         let z = DVector::zeros(dim);
-        Self { k: std::array::from_fn(|_| z.clone()), tmp: z.clone(), err: z, rtol, atol, h: 0.0 }
+        Self {
+            k: std::array::from_fn(|_| z.clone()),
+            tmp: z.clone(),
+            err: z,
+            rtol,
+            atol,
+            h: 0.0,
+        }
     }
 
     /// Advance `x` from `t0` to `t1` with error control. Returns `None` if the step size
     /// underflows (the solution is blowing up).
-    pub fn advance<S: OdeSystem + ?Sized>(&mut self, sys: &S, t0: f64, x: &mut DVector<f64>, t1: f64) -> Option<AdaptiveStats> {
+    pub fn advance<S: OdeSystem + ?Sized>(
+        &mut self,
+        sys: &S,
+        t0: f64,
+        x: &mut DVector<f64>,
+        t1: f64,
+    ) -> Option<AdaptiveStats> {
         let mut stats = AdaptiveStats::default();
         let mut t = t0;
         let span = t1 - t0;
@@ -75,7 +124,11 @@ impl Dopri5 {
                 t = if last { t1 } else { t + h };
                 x.copy_from(&self.tmp);
                 stats.accepted += 1;
-                let factor = if err == 0.0 { 5.0 } else { (0.9 * err.powf(-0.2)).clamp(0.2, 5.0) };
+                let factor = if err == 0.0 {
+                    5.0
+                } else {
+                    (0.9 * err.powf(-0.2)).clamp(0.2, 5.0)
+                };
                 if !last {
                     self.h = h * factor;
                 } else {
@@ -93,7 +146,13 @@ impl Dopri5 {
     }
 
     /// One trial step; the 5th-order result goes to `tmp`; returns the scaled error norm.
-    fn try_step<S: OdeSystem + ?Sized>(&mut self, sys: &S, t: f64, x: &DVector<f64>, h: f64) -> f64 {
+    fn try_step<S: OdeSystem + ?Sized>(
+        &mut self,
+        sys: &S,
+        t: f64,
+        x: &DVector<f64>,
+        h: f64,
+    ) -> f64 {
         sys.rhs(t, x, &mut self.k[0]);
         for s in 1..7 {
             self.tmp.copy_from(x);

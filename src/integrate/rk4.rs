@@ -16,7 +16,13 @@ pub struct Rk4 {
 impl Rk4 {
     pub fn new(dim: usize) -> Self {
         let z = DVector::zeros(dim);
-        Self { k1: z.clone(), k2: z.clone(), k3: z.clone(), k4: z.clone(), tmp: z }
+        Self {
+            k1: z.clone(),
+            k2: z.clone(),
+            k3: z.clone(),
+            k4: z.clone(),
+            tmp: z,
+        }
     }
 
     /// Advance `x` from `t` by `h` in place.
@@ -39,7 +45,14 @@ impl Rk4 {
     }
 
     /// Advance by `n` equal sub-steps covering `span`.
-    pub fn advance<S: OdeSystem + ?Sized>(&mut self, sys: &S, t: f64, x: &mut DVector<f64>, span: f64, n: usize) {
+    pub fn advance<S: OdeSystem + ?Sized>(
+        &mut self,
+        sys: &S,
+        t: f64,
+        x: &mut DVector<f64>,
+        span: f64,
+        n: usize,
+    ) {
         let h = span / n as f64;
         for k in 0..n {
             self.step(sys, t + k as f64 * h, x, h);

@@ -15,7 +15,11 @@ pub fn write_timeseries(path: &Path, out: &RunOutput) -> std::io::Result<()> {
     let mut f = std::io::BufWriter::new(std::fs::File::create(path)?);
     let units: Vec<String> = CHANNELS.iter().map(|(n, u)| format!("{n} [{u}]")).collect();
     writeln!(f, "# units: {}", units.join(", "))?;
-    writeln!(f, "{}", CHANNELS.iter().map(|c| c.0).collect::<Vec<_>>().join(","))?;
+    writeln!(
+        f,
+        "{}",
+        CHANNELS.iter().map(|c| c.0).collect::<Vec<_>>().join(",")
+    )?;
     let cols = &out.series.columns;
     for i in 0..out.series.len() {
         let row: Vec<String> = cols.iter().map(|c| format!("{:.10e}", c[i])).collect();
@@ -29,7 +33,10 @@ pub fn summary(cfg: &Config, out: &RunOutput, dataset_source: &str) -> serde_jso
     let mut channels = serde_json::Map::new();
     for (i, (name, unit)) in CHANNELS.iter().enumerate().skip(1) {
         let s = channel_stats(&out.series.columns[i]);
-        channels.insert((*name).into(), json!({"unit": unit, "mean": s.mean, "std": s.std, "min": s.min, "max": s.max}));
+        channels.insert(
+            (*name).into(),
+            json!({"unit": unit, "mean": s.mean, "std": s.std, "min": s.min, "max": s.max}),
+        );
     }
     json!({
         "case": cfg.name,

@@ -28,7 +28,12 @@ pub struct Panel<'a> {
     pub curves: Vec<Curve<'a>>,
 }
 
-const COLORS: [RGBColor; 4] = [RGBColor(31, 119, 180), RGBColor(214, 39, 40), RGBColor(44, 160, 44), RGBColor(148, 103, 189)];
+const COLORS: [RGBColor; 4] = [
+    RGBColor(31, 119, 180),
+    RGBColor(214, 39, 40),
+    RGBColor(44, 160, 44),
+    RGBColor(148, 103, 189),
+];
 
 /// Stack `panels` vertically sharing the x label; write a PNG of `width`×(280 per panel).
 pub fn stacked(path: &Path, title: &str, x_label: &str, panels: &[Panel]) -> Result<(), String> {
@@ -36,10 +41,17 @@ pub fn stacked(path: &Path, title: &str, x_label: &str, panels: &[Panel]) -> Res
     let height = 60 + 260 * panels.len() as u32;
     let root = BitMapBackend::new(path, (1100, height)).into_drawing_area();
     root.fill(&WHITE).map_err(|e| e.to_string())?;
-    let root = root.titled(title, ("sans-serif", 22)).map_err(|e| e.to_string())?;
+    let root = root
+        .titled(title, ("sans-serif", 22))
+        .map_err(|e| e.to_string())?;
     let areas = root.split_evenly((panels.len(), 1));
     for (panel, area) in panels.iter().zip(areas.iter()) {
-        let (mut x0, mut x1, mut y0, mut y1) = (f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY, f64::NEG_INFINITY);
+        let (mut x0, mut x1, mut y0, mut y1) = (
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+        );
         for c in &panel.curves {
             for (&x, &y) in c.x.iter().zip(c.y) {
                 if x.is_finite() && y.is_finite() {
@@ -53,7 +65,11 @@ pub fn stacked(path: &Path, title: &str, x_label: &str, panels: &[Panel]) -> Res
         if !(x0 < x1) {
             x1 = x0 + 1.0;
         }
-        let pad = if y1 > y0 { 0.05 * (y1 - y0) } else { 1e-9_f64.max(y0.abs() * 0.1) };
+        let pad = if y1 > y0 {
+            0.05 * (y1 - y0)
+        } else {
+            1e-9_f64.max(y0.abs() * 0.1)
+        };
         let mut chart = ChartBuilder::on(area)
             .margin(10)
             .x_label_area_size(35)
@@ -75,7 +91,9 @@ pub fn stacked(path: &Path, title: &str, x_label: &str, panels: &[Panel]) -> Res
                 .draw_series(LineSeries::new(pts, color.stroke_width(1)))
                 .map_err(|e| e.to_string())?
                 .label(c.label)
-                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2)));
+                .legend(move |(x, y)| {
+                    PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2))
+                });
         }
         if panel.curves.len() > 1 {
             chart

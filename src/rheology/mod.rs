@@ -31,7 +31,14 @@ impl RmBank {
 
     /// RM forces [N, N, N m] (without the acceleration feed-through) and state rates.
     #[inline]
-    pub fn forces(&self, _v: f64, _slow_angle: f64, _inputs: &RmInputs, _states: &[f64], _rates: &mut [f64]) -> [f64; 3] {
+    pub fn forces(
+        &self,
+        _v: f64,
+        _slow_angle: f64,
+        _inputs: &RmInputs,
+        _states: &[f64],
+        _rates: &mut [f64],
+    ) -> [f64; 3] {
         [0.0; 3]
     }
 
@@ -41,5 +48,12 @@ impl RmBank {
     }
 
     /// States in steady state for constant inputs.
-    pub fn steady_states(&self, _v: f64, _slow_angle: f64, _inputs: &RmInputs, _states: &mut [f64]) {}
+    pub fn steady_states(
+        &self,
+        _v: f64,
+        _slow_angle: f64,
+        _inputs: &RmInputs,
+        _states: &mut [f64],
+    ) {
+    }
 }

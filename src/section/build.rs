@@ -27,7 +27,11 @@ pub fn build_with_dataset(cfg: &Config, ds: &Dataset) -> Result<SectionModel, Mo
         b1_correction: cfg.aero.qstc.b1_correction,
     };
     let structure = Structure::from_config(&cfg.structure, cfg.section.length);
-    let wind = WindSample { mean_speed: cfg.wind.mean_speed, u: 0.0, w: 0.0 };
+    let wind = WindSample {
+        mean_speed: cfg.wind.mean_speed,
+        u: 0.0,
+        w: 0.0,
+    };
     let eq = equilibrium::solve(&structure, &qstc, &wind, [0.0; 3])?;
     if cfg.aero.static_coefficients.linearized {
         qstc.coefficients.linearize_about(eq.angle);
@@ -40,6 +44,13 @@ pub fn build_with_dataset(cfg: &Config, ds: &Dataset) -> Result<SectionModel, Mo
         schedule_on_slow_angle: cfg.aero.rm.schedule_on_slow_angle,
         static_angle: eq.angle,
     };
-    let layout = StateLayout { aero: aero.n_states() };
-    Ok(SectionModel { structure, aero, layout, equilibrium: eq })
+    let layout = StateLayout {
+        aero: aero.n_states(),
+    };
+    Ok(SectionModel {
+        structure,
+        aero,
+        layout,
+        equilibrium: eq,
+    })
 }

@@ -46,7 +46,11 @@ pub fn free_decay(t: &[f64], x: &[f64]) -> Option<DecayFit> {
         if i == 0 || i + 1 >= x.len() {
             continue;
         }
-        peaks.push(parabola_vertex((t[i - 1], x[i - 1]), (t[i], x[i]), (t[i + 1], x[i + 1])));
+        peaks.push(parabola_vertex(
+            (t[i - 1], x[i - 1]),
+            (t[i], x[i]),
+            (t[i + 1], x[i + 1]),
+        ));
     }
     if peaks.len() < 4 {
         return None;
@@ -56,12 +60,23 @@ pub fn free_decay(t: &[f64], x: &[f64]) -> Option<DecayFit> {
     let times: Vec<f64> = peaks.iter().map(|p| p.0).collect();
     let half_period = slope(&index, &times);
     // Decay rate from the half-cycle amplitudes.
-    let (mid, log_amp): (Vec<f64>, Vec<f64>) =
-        peaks.windows(2).map(|p| (0.5 * (p[0].0 + p[1].0), (0.5 * (p[0].1 - p[1].1).abs()).ln())).unzip();
+    let (mid, log_amp): (Vec<f64>, Vec<f64>) = peaks
+        .windows(2)
+        .map(|p| {
+            (
+                0.5 * (p[0].0 + p[1].0),
+                (0.5 * (p[0].1 - p[1].1).abs()).ln(),
+            )
+        })
+        .unzip();
     let sigma = -slope(&mid, &log_amp);
     let omega_d = std::f64::consts::PI / half_period;
     let damping_ratio = sigma / (sigma * sigma + omega_d * omega_d).sqrt();
-    Some(DecayFit { frequency_hz: 0.5 / half_period, damping_ratio, peaks })
+    Some(DecayFit {
+        frequency_hz: 0.5 / half_period,
+        damping_ratio,
+        peaks,
+    })
 }
 
 /// Vertex of the parabola through three points (time, value).
@@ -93,11 +108,22 @@ mod tests {
     use super::*;
     use std::f64::consts::TAU;
 
-    fn decay(fn_hz: f64, xi: f64, fs: f64, duration: f64, offset: f64) -> (Vec<f64>, Vec<f64>, f64) {
+    fn decay(
+        fn_hz: f64,
+        xi: f64,
+        fs: f64,
+        duration: f64,
+        offset: f64,
+    ) -> (Vec<f64>, Vec<f64>, f64) {
         let wn = TAU * fn_hz;
         let wd = wn * (1.0 - xi * xi).sqrt();
-        let t: Vec<f64> = (0..(duration * fs) as usize).map(|i| i as f64 / fs).collect();
-        let x = t.iter().map(|&t| offset + 0.05 * (-xi * wn * t).exp() * (wd * t + 0.7).cos()).collect();
+        let t: Vec<f64> = (0..(duration * fs) as usize)
+            .map(|i| i as f64 / fs)
+            .collect();
+        let x = t
+            .iter()
+            .map(|&t| offset + 0.05 * (-xi * wn * t).exp() * (wd * t + 0.7).cos())
+            .collect();
         (t, x, wd / TAU)
     }
 
@@ -118,7 +144,11 @@ mod tests {
     fn growing_oscillation_gives_negative_damping() {
         let (t, x, fd) = decay(0.8, -0.01, 50.0, 30.0, 0.0);
         let fit = free_decay(&t, &x).unwrap();
-        assert!((fit.damping_ratio / -0.01 - 1.0).abs() < 1e-2, "{}", fit.damping_ratio);
+        assert!(
+            (fit.damping_ratio / -0.01 - 1.0).abs() < 1e-2,
+            "{}",
+            fit.damping_ratio
+        );
         assert!((fit.frequency_hz / fd - 1.0).abs() < 1e-3);
     }
 

@@ -14,16 +14,30 @@ pub struct Stats {
 /// Mean, standard deviation, minimum and maximum of `x`; all NaN for an empty slice.
 pub fn stats(x: &[f64]) -> Stats {
     if x.is_empty() {
-        return Stats { mean: f64::NAN, std: f64::NAN, min: f64::NAN, max: f64::NAN };
+        return Stats {
+            mean: f64::NAN,
+            std: f64::NAN,
+            min: f64::NAN,
+            max: f64::NAN,
+        };
     }
     let n = x.len() as f64;
     let mean = x.iter().sum::<f64>() / n;
     // Two-pass variance: exact for large offsets, unlike Σx² − n·mean².
     let ss: f64 = x.iter().map(|v| (v - mean) * (v - mean)).sum();
-    let std = if x.len() > 1 { (ss / (n - 1.0)).sqrt() } else { 0.0 };
+    let std = if x.len() > 1 {
+        (ss / (n - 1.0)).sqrt()
+    } else {
+        0.0
+    };
     let min = x.iter().copied().fold(f64::INFINITY, f64::min);
     let max = x.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-    Stats { mean, std, min, max }
+    Stats {
+        mean,
+        std,
+        min,
+        max,
+    }
 }
 
 /// Normalised-RMSE fit [%] of `simulated` ŷ to `measured` y (Ljung, *System
@@ -34,9 +48,17 @@ pub fn stats(x: &[f64]) -> Stats {
 /// # Panics
 /// If the two series differ in length.
 pub fn nrmse_fit_percent(measured: &[f64], simulated: &[f64]) -> f64 {
-    assert_eq!(measured.len(), simulated.len(), "nrmse_fit_percent: series lengths differ");
+    assert_eq!(
+        measured.len(),
+        simulated.len(),
+        "nrmse_fit_percent: series lengths differ"
+    );
     let mean = measured.iter().sum::<f64>() / measured.len() as f64;
-    let err: f64 = measured.iter().zip(simulated).map(|(y, s)| (y - s) * (y - s)).sum();
+    let err: f64 = measured
+        .iter()
+        .zip(simulated)
+        .map(|(y, s)| (y - s) * (y - s))
+        .sum();
     let dev: f64 = measured.iter().map(|y| (y - mean) * (y - mean)).sum();
     if dev == 0.0 {
         return f64::NAN;

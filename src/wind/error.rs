@@ -8,9 +8,18 @@ pub enum WindError {
     #[error("{path}: missing column `{column}` (header must name time,u,w and optionally V)")]
     MissingColumn { path: String, column: String },
     #[error("{path}:{line}: column `{column}`: {message}")]
-    BadCell { path: String, line: usize, column: String, message: String },
+    BadCell {
+        path: String,
+        line: usize,
+        column: String,
+        message: String,
+    },
     #[error("{path}:{line}: time {time} s does not increase")]
-    NonMonotonicTime { path: String, line: usize, time: f64 },
+    NonMonotonicTime {
+        path: String,
+        line: usize,
+        time: f64,
+    },
     #[error("{path}: {message}")]
     Invalid { path: String, message: String },
     #[error("turbulence: {0}")]

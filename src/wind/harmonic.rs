@@ -21,7 +21,11 @@ impl HarmonicGust {
     pub fn from_config(cfg: &[HarmonicConfig]) -> Self {
         let components = cfg
             .iter()
-            .map(|h| HarmonicComponent { amplitude: h.amplitude, frequency: h.frequency, phase: h.phase_deg.to_radians() })
+            .map(|h| HarmonicComponent {
+                amplitude: h.amplitude,
+                frequency: h.frequency,
+                phase: h.phase_deg.to_radians(),
+            })
             .collect();
         Self { components }
     }

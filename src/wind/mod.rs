@@ -45,7 +45,11 @@ impl WindField for Steady {
 /// recorded series.
 #[derive(Debug, Clone)]
 pub enum Wind {
-    Synthetic { mean_speed: f64, gust: HarmonicGust, turbulence: Option<WindRecord> },
+    Synthetic {
+        mean_speed: f64,
+        gust: HarmonicGust,
+        turbulence: Option<WindRecord>,
+    },
     Recorded(WindRecord),
 }
 
@@ -53,14 +57,22 @@ impl Wind {
     /// Build the wind of `cfg` covering `duration` [s]; turbulence is generated at `dt` [s].
     pub fn from_config(cfg: &WindConfig, duration: f64, dt: f64) -> Result<Self, WindError> {
         if let Some(path) = &cfg.csv {
-            return Ok(Wind::Recorded(WindRecord::from_csv(path, cfg.mean_speed, cfg.interpolation)?));
+            return Ok(Wind::Recorded(WindRecord::from_csv(
+                path,
+                cfg.mean_speed,
+                cfg.interpolation,
+            )?));
         }
         let gust = HarmonicGust::from_config(&cfg.harmonics);
         let turbulence = match &cfg.turbulence {
             Some(t) => Some(turbulence::generate(t, cfg.mean_speed, duration, dt)?),
             None => None,
         };
-        Ok(Wind::Synthetic { mean_speed: cfg.mean_speed, gust, turbulence })
+        Ok(Wind::Synthetic {
+            mean_speed: cfg.mean_speed,
+            gust,
+            turbulence,
+        })
     }
 }
 
@@ -68,8 +80,16 @@ impl WindField for Wind {
     fn at(&self, t: f64) -> WindSample {
         match self {
             Wind::Recorded(r) => r.at(t),
-            Wind::Synthetic { mean_speed, gust, turbulence } => {
-                let mut s = WindSample { mean_speed: *mean_speed, u: 0.0, w: gust.w(t) };
+            Wind::Synthetic {
+                mean_speed,
+                gust,
+                turbulence,
+            } => {
+                let mut s = WindSample {
+                    mean_speed: *mean_speed,
+                    u: 0.0,
+                    w: gust.w(t),
+                };
                 if let Some(turb) = turbulence {
                     let f = turb.at(t);
                     s.u += f.u;

@@ -36,9 +36,16 @@ pub struct WindRecord {
 
 impl WindRecord {
     /// Read a CSV file (format in the module docs). Errors name the file.
-    pub fn from_csv(path: &Path, default_mean_speed: f64, interpolation: Interpolation) -> Result<Self, WindError> {
+    pub fn from_csv(
+        path: &Path,
+        default_mean_speed: f64,
+        interpolation: Interpolation,
+    ) -> Result<Self, WindError> {
         let origin = path.display().to_string();
-        let file = std::fs::File::open(path).map_err(|e| WindError::Io { path: origin.clone(), message: e.to_string() })?;
+        let file = std::fs::File::open(path).map_err(|e| WindError::Io {
+            path: origin.clone(),
+            message: e.to_string(),
+        })?;
         Self::from_reader(file, &origin, default_mean_speed, interpolation)
     }
 
@@ -53,7 +60,10 @@ impl WindRecord {
     ) -> Result<Self, WindError> {
         let mut data = Vec::new();
         let mut reader = reader;
-        reader.read_to_end(&mut data).map_err(|e| WindError::Io { path: origin.to_string(), message: e.to_string() })?;
+        reader.read_to_end(&mut data).map_err(|e| WindError::Io {
+            path: origin.to_string(),
+            message: e.to_string(),
+        })?;
         let mut rdr = csv::ReaderBuilder::new()
             .comment(Some(b'#'))
             .trim(csv::Trim::All)
@@ -62,26 +72,49 @@ impl WindRecord {
         let csv_err = |e: csv::Error| {
             let message = e.to_string();
             match e.into_kind() {
-                csv::ErrorKind::Io(_) => WindError::Io { path: origin.to_string(), message },
-                _ => WindError::Invalid { path: origin.to_string(), message },
+                csv::ErrorKind::Io(_) => WindError::Io {
+                    path: origin.to_string(),
+                    message,
+                },
+                _ => WindError::Invalid {
+                    path: origin.to_string(),
+                    message,
+                },
             }
         };
         let headers = rdr.headers().map_err(csv_err)?.clone();
         let find = |name: &str| headers.iter().position(|h| h == name);
         let require = |name: &str| {
-            find(name).ok_or_else(|| WindError::MissingColumn { path: origin.to_string(), column: name.to_string() })
+            find(name).ok_or_else(|| WindError::MissingColumn {
+                path: origin.to_string(),
+                column: name.to_string(),
+            })
         };
-        let columns = [("time", require("time")?), ("u", require("u")?), ("w", require("w")?)];
+        let columns = [
+            ("time", require("time")?),
+            ("u", require("u")?),
+            ("w", require("w")?),
+        ];
         let v_col = find("V");
 
-        let (mut time, mut u, mut w, mut mean_speed) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
+        let (mut time, mut u, mut w, mut mean_speed) =
+            (Vec::new(), Vec::new(), Vec::new(), Vec::new());
         let mut record = csv::StringRecord::new();
         while rdr.read_record(&mut record).map_err(csv_err)? {
             let line = record.position().map_or(0, |p| record_line(&data, p));
             let cell = |name: &str, index: usize| -> Result<f64, WindError> {
-                let bad = |message: String| WindError::BadCell { path: origin.to_string(), line, column: name.to_string(), message };
-                let text = record.get(index).ok_or_else(|| bad("missing cell".into()))?;
-                let value: f64 = text.parse().map_err(|_| bad(format!("`{text}` is not a number")))?;
+                let bad = |message: String| WindError::BadCell {
+                    path: origin.to_string(),
+                    line,
+                    column: name.to_string(),
+                    message,
+                };
+                let text = record
+                    .get(index)
+                    .ok_or_else(|| bad("missing cell".into()))?;
+                let value: f64 = text
+                    .parse()
+                    .map_err(|_| bad(format!("`{text}` is not a number")))?;
                 if value.is_finite() {
                     Ok(value)
                 } else {
@@ -91,7 +124,11 @@ impl WindRecord {
             let t = cell(columns[0].0, columns[0].1)?;
             if let Some(&last) = time.last() {
                 if t <= last {
-                    return Err(WindError::NonMonotonicTime { path: origin.to_string(), line, time: t });
+                    return Err(WindError::NonMonotonicTime {
+                        path: origin.to_string(),
+                        line,
+                        time: t,
+                    });
                 }
             }
             time.push(t);
@@ -108,7 +145,13 @@ impl WindRecord {
                 message: format!("at least 2 samples are needed, found {}", time.len()),
             });
         }
-        Ok(Self { time, mean_speed, u, w, interpolation })
+        Ok(Self {
+            time,
+            mean_speed,
+            u,
+            w,
+            interpolation,
+        })
     }
 
     /// Build a record from sample vectors (time [s], V, u, w [m/s]), with the same checks as
@@ -134,7 +177,10 @@ impl WindRecord {
             });
         }
         if n < 2 {
-            return Err(WindError::Invalid { path: origin.into(), message: format!("at least 2 samples are needed, found {n}") });
+            return Err(WindError::Invalid {
+                path: origin.into(),
+                message: format!("at least 2 samples are needed, found {n}"),
+            });
         }
         for (name, col) in [("time", &time), ("V", &mean_speed), ("u", &u), ("w", &w)] {
             if let Some(i) = col.iter().position(|x| !x.is_finite()) {
@@ -147,27 +193,48 @@ impl WindRecord {
             }
         }
         if let Some(i) = time.windows(2).position(|p| p[1] <= p[0]) {
-            return Err(WindError::NonMonotonicTime { path: origin.into(), line: i + 2, time: time[i + 1] });
+            return Err(WindError::NonMonotonicTime {
+                path: origin.into(),
+                line: i + 2,
+                time: time[i + 1],
+            });
         }
-        Ok(Self { time, mean_speed, u, w, interpolation })
+        Ok(Self {
+            time,
+            mean_speed,
+            u,
+            w,
+            interpolation,
+        })
     }
 
     /// Write the record as CSV with header `time,u,w,V`; values are written in Rust's
     /// shortest round-trip form, so reading the file back gives identical numbers.
     pub fn write_csv(&self, path: &Path) -> Result<(), WindError> {
         let origin = path.display().to_string();
-        let io = |e: csv::Error| WindError::Io { path: origin.clone(), message: e.to_string() };
+        let io = |e: csv::Error| WindError::Io {
+            path: origin.clone(),
+            message: e.to_string(),
+        };
         let mut wtr = csv::Writer::from_path(path).map_err(io)?;
         wtr.write_record(["time", "u", "w", "V"]).map_err(io)?;
         for i in 0..self.time.len() {
-            let row = [self.time[i], self.u[i], self.w[i], self.mean_speed[i]].map(|x| x.to_string());
+            let row =
+                [self.time[i], self.u[i], self.w[i], self.mean_speed[i]].map(|x| x.to_string());
             wtr.write_record(&row).map_err(io)?;
         }
-        wtr.flush().map_err(|e| WindError::Io { path: origin.clone(), message: e.to_string() })
+        wtr.flush().map_err(|e| WindError::Io {
+            path: origin.clone(),
+            message: e.to_string(),
+        })
     }
 
     fn sample(&self, i: usize) -> WindSample {
-        WindSample { mean_speed: self.mean_speed[i], u: self.u[i], w: self.w[i] }
+        WindSample {
+            mean_speed: self.mean_speed[i],
+            u: self.u[i],
+            w: self.w[i],
+        }
     }
 }
 
@@ -179,7 +246,10 @@ fn record_line(data: &[u8], pos: &csv::Position) -> usize {
     let mut offset = pos.byte() as usize;
     while offset < data.len() && matches!(data[offset], b'#' | b'\n' | b'\r') {
         let rest = &data[offset..];
-        let eol = rest.iter().position(|&b| b == b'\n').map_or(rest.len(), |i| i + 1);
+        let eol = rest
+            .iter()
+            .position(|&b| b == b'\n')
+            .map_or(rest.len(), |i| i + 1);
         line += 1;
         offset += eol;
     }
@@ -215,7 +285,11 @@ impl WindField for WindRecord {
             Interpolation::Linear => {
                 let a = (t - t0) / (t1 - t0);
                 let lerp = |y: &[f64]| y[i] + a * (y[j] - y[i]);
-                WindSample { mean_speed: lerp(&self.mean_speed), u: lerp(&self.u), w: lerp(&self.w) }
+                WindSample {
+                    mean_speed: lerp(&self.mean_speed),
+                    u: lerp(&self.u),
+                    w: lerp(&self.w),
+                }
             }
         }
     }
@@ -237,34 +311,61 @@ mod tests {
         assert_eq!(r.w, vec![2.0, 4.0]);
         assert_eq!(r.mean_speed, vec![10.0, 11.0]);
 
-        let r = read("extra, w ,time,u\n9,2,0,1\n9,4,1,3\n", Interpolation::Linear).unwrap();
+        let r = read(
+            "extra, w ,time,u\n9,2,0,1\n9,4,1,3\n",
+            Interpolation::Linear,
+        )
+        .unwrap();
         assert_eq!(r.time, vec![0.0, 1.0]);
         assert_eq!(r.u, vec![1.0, 3.0]);
         assert_eq!(r.w, vec![2.0, 4.0]);
-        assert_eq!(r.mean_speed, vec![12.5, 12.5], "default mean speed without a V column");
+        assert_eq!(
+            r.mean_speed,
+            vec![12.5, 12.5],
+            "default mean speed without a V column"
+        );
     }
 
     #[test]
     fn comment_lines_are_skipped_and_counted_in_line_numbers() {
         let text = "# recorded 2024\ntime,u,w\n# first sample\n0,0,0\n1,1,1\n# note\n#, \"quoted\n\n2,x,2\n";
-        let r = read("# header comment\ntime,u,w\n0,0,0\n# mid\n1,1,1\n", Interpolation::Linear).unwrap();
+        let r = read(
+            "# header comment\ntime,u,w\n0,0,0\n# mid\n1,1,1\n",
+            Interpolation::Linear,
+        )
+        .unwrap();
         assert_eq!(r.time.len(), 2);
         match read(text, Interpolation::Linear) {
-            Err(WindError::BadCell { path, line, column, .. }) => {
+            Err(WindError::BadCell {
+                path, line, column, ..
+            }) => {
                 assert_eq!((path.as_str(), line, column.as_str()), ("mem.csv", 9, "u"));
             }
             other => panic!("expected BadCell, got {other:?}"),
         }
         let crlf = "time,u,w\r\n# c\r\n\r\n0,0,0\r\n1,?,0\r\n";
-        assert!(matches!(read(crlf, Interpolation::Linear), Err(WindError::BadCell { line: 5, .. })));
+        assert!(matches!(
+            read(crlf, Interpolation::Linear),
+            Err(WindError::BadCell { line: 5, .. })
+        ));
     }
 
     #[test]
     fn missing_column_is_named() {
-        for (text, col) in [("time,u\n0,0\n1,0\n", "w"), ("t,u,w\n0,0,0\n1,0,0\n", "time"), ("time,U,w\n0,0,0\n1,0,0\n", "u")] {
+        for (text, col) in [
+            ("time,u\n0,0\n1,0\n", "w"),
+            ("t,u,w\n0,0,0\n1,0,0\n", "time"),
+            ("time,U,w\n0,0,0\n1,0,0\n", "u"),
+        ] {
             match read(text, Interpolation::Linear) {
                 Err(e @ WindError::MissingColumn { .. }) => {
-                    assert_eq!(e, WindError::MissingColumn { path: "mem.csv".into(), column: col.into() });
+                    assert_eq!(
+                        e,
+                        WindError::MissingColumn {
+                            path: "mem.csv".into(),
+                            column: col.into()
+                        }
+                    );
                     assert!(e.to_string().contains("mem.csv") && e.to_string().contains(col));
                 }
                 other => panic!("expected MissingColumn {col}, got {other:?}"),
@@ -281,8 +382,17 @@ mod tests {
             ("time,u,w\n0,0,0\n,0,0\n", 3, "time"),
         ] {
             match read(text, Interpolation::Linear) {
-                Err(WindError::BadCell { path, line: l, column, .. }) => {
-                    assert_eq!((path.as_str(), l, column.as_str()), ("mem.csv", line, col), "{text}")
+                Err(WindError::BadCell {
+                    path,
+                    line: l,
+                    column,
+                    ..
+                }) => {
+                    assert_eq!(
+                        (path.as_str(), l, column.as_str()),
+                        ("mem.csv", line, col),
+                        "{text}"
+                    )
                 }
                 other => panic!("expected BadCell for {text:?}, got {other:?}"),
             }
@@ -292,33 +402,71 @@ mod tests {
     #[test]
     fn non_monotonic_time_and_too_few_rows() {
         match read("time,u,w\n0,0,0\n1,0,0\n1,0,0\n", Interpolation::Linear) {
-            Err(WindError::NonMonotonicTime { line, time, .. }) => assert_eq!((line, time), (4, 1.0)),
+            Err(WindError::NonMonotonicTime { line, time, .. }) => {
+                assert_eq!((line, time), (4, 1.0))
+            }
             other => panic!("expected NonMonotonicTime, got {other:?}"),
         }
-        assert!(matches!(read("time,u,w\n0,0,0\n", Interpolation::Linear), Err(WindError::Invalid { .. })));
         assert!(matches!(
-            WindRecord::from_samples(vec![0.0, 0.0], vec![1.0; 2], vec![0.0; 2], vec![0.0; 2], Interpolation::Linear),
+            read("time,u,w\n0,0,0\n", Interpolation::Linear),
+            Err(WindError::Invalid { .. })
+        ));
+        assert!(matches!(
+            WindRecord::from_samples(
+                vec![0.0, 0.0],
+                vec![1.0; 2],
+                vec![0.0; 2],
+                vec![0.0; 2],
+                Interpolation::Linear
+            ),
             Err(WindError::NonMonotonicTime { line: 2, .. })
         ));
         assert!(matches!(
-            WindRecord::from_samples(vec![0.0, 1.0], vec![1.0; 2], vec![0.0, f64::NAN], vec![0.0; 2], Interpolation::Linear),
+            WindRecord::from_samples(
+                vec![0.0, 1.0],
+                vec![1.0; 2],
+                vec![0.0, f64::NAN],
+                vec![0.0; 2],
+                Interpolation::Linear
+            ),
             Err(WindError::BadCell { line: 2, .. })
         ));
         assert!(matches!(
-            WindRecord::from_samples(vec![0.0, 1.0], vec![1.0; 3], vec![0.0; 2], vec![0.0; 2], Interpolation::Linear),
+            WindRecord::from_samples(
+                vec![0.0, 1.0],
+                vec![1.0; 3],
+                vec![0.0; 2],
+                vec![0.0; 2],
+                Interpolation::Linear
+            ),
             Err(WindError::Invalid { .. })
         ));
     }
 
     #[test]
     fn linear_interpolation_and_end_hold() {
-        let r = read("time,u,w,V\n0,0,10,20\n2,4,0,22\n3,4,1,22\n", Interpolation::Linear).unwrap();
+        let r = read(
+            "time,u,w,V\n0,0,10,20\n2,4,0,22\n3,4,1,22\n",
+            Interpolation::Linear,
+        )
+        .unwrap();
         let s = r.at(0.5);
-        assert!((s.u - 1.0).abs() < 1e-12 && (s.w - 7.5).abs() < 1e-12 && (s.mean_speed - 20.5).abs() < 1e-12);
+        assert!(
+            (s.u - 1.0).abs() < 1e-12
+                && (s.w - 7.5).abs() < 1e-12
+                && (s.mean_speed - 20.5).abs() < 1e-12
+        );
         assert_eq!(r.at(2.0).u, 4.0);
         assert!((r.at(2.5).w - 0.5).abs() < 1e-12);
         assert_eq!(r.at(-1.0), r.at(0.0));
-        assert_eq!(r.at(10.0), WindSample { mean_speed: 22.0, u: 4.0, w: 1.0 });
+        assert_eq!(
+            r.at(10.0),
+            WindSample {
+                mean_speed: 22.0,
+                u: 4.0,
+                w: 1.0
+            }
+        );
     }
 
     #[test]
@@ -327,7 +475,8 @@ mod tests {
         let dt = 0.1;
         let time: Vec<f64> = (0..n).map(|i| i as f64 * dt).collect();
         let u: Vec<f64> = (0..n).map(|i| i as f64).collect();
-        let r = WindRecord::from_samples(time, vec![30.0; n], u, vec![0.0; n], Interpolation::Hold).unwrap();
+        let r = WindRecord::from_samples(time, vec![30.0; n], u, vec![0.0; n], Interpolation::Hold)
+            .unwrap();
         assert_eq!(r.at(0.25).u, 2.0);
         assert_eq!(r.at(0.2999).u, 2.0);
         assert_eq!(r.at(0.3).u, 3.0);
@@ -345,8 +494,14 @@ mod tests {
     #[test]
     fn csv_round_trip_is_exact() {
         let time = vec![0.0, 0.1, 0.30000000000000004];
-        let r = WindRecord::from_samples(time, vec![30.0, 30.5, 29.9], vec![1.0 / 3.0, -2.5e-7, 0.0], vec![0.1, 0.2, -1e3], Interpolation::Linear)
-            .unwrap();
+        let r = WindRecord::from_samples(
+            time,
+            vec![30.0, 30.5, 29.9],
+            vec![1.0 / 3.0, -2.5e-7, 0.0],
+            vec![0.1, 0.2, -1e3],
+            Interpolation::Linear,
+        )
+        .unwrap();
         let dir = tempfile::tempdir().unwrap();
         let path = dir.path().join("wind.csv");
         r.write_csv(&path).unwrap();
