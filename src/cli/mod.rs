@@ -4,6 +4,7 @@
 
 mod benchmark;
 mod cases;
+mod diagnose;
 mod equilibrium;
 mod identify;
 mod flutter;
@@ -16,7 +17,11 @@ use std::path::PathBuf;
 use thiserror::Error;
 
 #[derive(Parser, Debug)]
-#[command(name = "aerodeck", version, about = "Bridge-deck section in the wind: QSTC + rheological models, one-shot time integration")]
+#[command(
+    name = "aerodeck",
+    version,
+    about = "Bridge-deck section in the wind: QSTC + rheological models, one-shot time integration"
+)]
 pub struct Cli {
     #[command(subcommand)]
     command: Option<Command>,
@@ -38,6 +43,8 @@ enum Command {
     Flutter(flutter::FlutterArgs),
     /// External benchmark (iabse-11a): modal, buffeting and flutter table.
     Benchmark(benchmark::BenchmarkArgs),
+    /// Find the effects a model misses against measured records; write report.json, report.md, model.toml, plots.
+    Diagnose(diagnose::DiagnoseArgs),
 }
 
 /// Which configuration to use: a built-in case or a file, plus `--set` overrides.
@@ -133,6 +140,7 @@ pub fn main() -> i32 {
         Some(Command::Modal(a)) => modal::run(&a),
         Some(Command::Flutter(a)) => flutter::run(&a),
         Some(Command::Benchmark(a)) => benchmark::run(&a),
+        Some(Command::Diagnose(a)) => diagnose::run(&a),
     };
     match result {
         Ok(()) => 0,

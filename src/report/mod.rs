@@ -1,6 +1,7 @@
 //! Output files of a run: `timeseries.csv` (units in a header comment), `summary.json` and
 //! PNG plots. Plotting lives in [`plot`] and is shared by every command that draws.
 
+pub mod heatmap;
 pub mod plot;
 
 use crate::config::Config;
@@ -15,7 +16,11 @@ pub fn write_timeseries(path: &Path, out: &RunOutput) -> std::io::Result<()> {
     let mut f = std::io::BufWriter::new(std::fs::File::create(path)?);
     let units: Vec<String> = CHANNELS.iter().map(|(n, u)| format!("{n} [{u}]")).collect();
     writeln!(f, "# units: {}", units.join(", "))?;
-    writeln!(f, "{}", CHANNELS.iter().map(|c| c.0).collect::<Vec<_>>().join(","))?;
+    writeln!(
+        f,
+        "{}",
+        CHANNELS.iter().map(|c| c.0).collect::<Vec<_>>().join(",")
+    )?;
     let cols = &out.series.columns;
     for i in 0..out.series.len() {
         let row: Vec<String> = cols.iter().map(|c| format!("{:.10e}", c[i])).collect();
