@@ -99,7 +99,7 @@
       <Integer/>
     </ScalarVariable>
     <ScalarVariable name="B" valueReference="18" description="Deck chord B (&gt; 0) [section.chord]" causality="parameter" variability="fixed">
-      <Real unit="m" start="1.0"/>
+      <Real unit="m" start="1.17"/>
     </ScalarVariable>
     <ScalarVariable name="L" valueReference="19" description="Section length L (&gt; 0) over which forces and masses are integrated [section.length]" causality="parameter" variability="fixed">
       <Real unit="m" start="1.0"/>

@@ -172,8 +172,8 @@ fn diverging_run_discards_cleanly() {
     let f = Fmu::Section;
     let import = import(f);
     let mut inst = import.instantiate_cs("flutter", false, false).unwrap();
-    // bb3t configuration 2 (Table 2.5) at V = 20 m/s
-    set(&mut inst, f, &["f_z", "f_theta", "zeta_z", "zeta_theta", "V"], &[1.37, 2.08, 0.0058, 0.0039, 20.0]).unwrap();
+    // bb3t configuration 2 (Table 2.5) at V = 17 m/s (above its flutter speed, 13.9 m/s with the reconstructed data; below torsional divergence, ≈ 19 m/s)
+    set(&mut inst, f, &["f_z", "f_theta", "zeta_z", "zeta_theta", "V"], &[1.37, 2.08, 0.0058, 0.0039, 17.0]).unwrap();
     initialize(&mut inst);
     set(&mut inst, f, &["w"], &[0.5]).unwrap();
     let mut t = 0.0;

@@ -48,7 +48,9 @@ fn invalid_arguments_are_errors() {
     assert!(inst.set_real(&[vr(f, "z")], &[1.0]).is_err(), "outputs cannot be set");
     assert!(inst.set_string(&[vr(f, "config_file")], &[CString::new("missing.toml").unwrap()]).is_err(), "missing config file");
     initialize(&mut inst);
-    assert_eq!(get(&mut inst, f, &["B", "V"]), vec![1.0, 13.3], "rejected sets changed nothing");
+    let chord = aerodeck::dataset::load("bb3t").unwrap().chord;
+    let speed = aerodeck::cases::get(aerodeck::cases::DEFAULT_CASE).unwrap().wind.mean_speed;
+    assert_eq!(get(&mut inst, f, &["B", "V"]), vec![chord, speed], "rejected sets changed nothing");
     for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
         assert!(set(&mut inst, f, &["w"], &[bad]).is_err(), "input {bad}");
     }

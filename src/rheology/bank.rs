@@ -211,7 +211,7 @@ mod tests {
         RmParameters {
             source: String::new(),
             terms: vec![
-                term(ForceComponent::Z, InputComponent::Z, vec![vec![one(0.3, 0.5, 1.0), two], vec![one(0.6, 0.2, 1.4), two]]),
+                term(ForceComponent::Z, InputComponent::Theta, vec![vec![one(0.3, 0.5, 1.0), two], vec![one(0.6, 0.2, 1.4), two]]),
                 term(ForceComponent::Theta, InputComponent::W, vec![vec![one(0.5, 0.0, 2.0)], vec![one(0.7, 0.0, 1.5)]]),
             ],
         }
@@ -239,13 +239,15 @@ mod tests {
         assert!(f.iter().all(|f| f.abs() < 1e-12), "{f:?}");
     }
 
-    /// Added mass of ψ = −ż/V with d1 = Σ r1 r2/R (order 1) + r1 (order 2): −½ρB²L d1.
+    /// A ψ' feed-through is refused on −ż/V (it would be an added mass, an algebraic loop
+    /// through the accelerations) and accepted on θ, where it is a damping on θ̇; so a valid
+    /// bank has no added mass.
     #[test]
-    fn added_mass_from_rate_gains() {
+    fn rate_feedthrough_only_on_rotation() {
+        let mut p = params();
+        p.terms[0].input = InputComponent::Z;
+        assert!(RmBank::new(&p, 1.2, 2.0, 3.0, true, true).is_err());
         let bank = RmBank::new(&params(), 1.2, 2.0, 3.0, true, true).unwrap();
-        let d1 = 0.5 * 1.0 / 1.5 + 0.4;
-        let m = bank.added_mass(7.0, (-2f64).to_radians());
-        assert!((m[(1, 1)] + 0.5 * 1.2 * 4.0 * 3.0 * d1).abs() < 1e-12, "{m}");
-        assert_eq!(m.iter().filter(|v| **v != 0.0).count(), 1);
+        assert_eq!(bank.added_mass(7.0, (-2f64).to_radians()), Matrix3::zeros());
     }
 }

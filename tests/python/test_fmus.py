@@ -144,8 +144,8 @@ def test_variable_communication_steps(section_fmu):
 
 
 def test_diverging_case_discards_with_last_successful_time(section_fmu):
-    """bb3t configuration 2 (Table 2.5) at V = 20 m/s, above its flutter speed."""
-    config2 = {"f_z": 1.37, "f_theta": 2.08, "zeta_z": 0.0058, "zeta_theta": 0.0039, "V": 20.0}
+    """bb3t configuration 2 (Table 2.5) at V = 17 m/s (above its flutter speed, 13.9 m/s with the reconstructed data; below torsional divergence, ≈ 19 m/s), above its flutter speed."""
+    config2 = {"f_z": 1.37, "f_theta": 2.08, "zeta_z": 0.0058, "zeta_theta": 0.0039, "V": 17.0}
     fmu, vr = slave(section_fmu, "flutter")
     fmu.setupExperiment(startTime=0.0)
     fmu.setReal([vr[k] for k in config2], list(config2.values()))
@@ -167,7 +167,7 @@ def test_diverging_case_discards_with_last_successful_time(section_fmu):
     fmu.freeInstance()
 
     # simulate_fmu stops cleanly at the last successful time
-    gust_step = np.array([(0.0, 20.0, 0.0, 0.5), (300.0, 20.0, 0.0, 0.5)],
+    gust_step = np.array([(0.0, 17.0, 0.0, 0.5), (300.0, 17.0, 0.0, 0.5)],
                          dtype=[("time", np.float64), ("V", np.float64), ("u", np.float64), ("w", np.float64)])
     result = simulate_fmu(section_fmu, stop_time=300.0, output_interval=H, start_values=config2, input=gust_step,
                           output=["theta", "status"])
