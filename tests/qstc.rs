@@ -24,7 +24,10 @@ fn numerical(q: &Qstc, theta0: f64, v: f64) -> (Matrix3<f64>, Matrix3<f64>, Matr
     let mut r = Matrix3::zeros();
     let mut a = Matrix3x2::zeros();
     for j in 0..3 {
-        let h = 1e-6;
+        // PCHIP is C¹ only: at a knot (the bb3t anchors 0°, 3°, 6° are knots) a central
+        // difference errs by O(h·|jump of C''|); h = 1e-8 keeps that ~1e-8 relative, with
+        // round-off ε/h ≈ 1e-8 as well — both far inside the 1e-6 tolerance.
+        let h = 1e-8;
         let (mut dp, mut dm) = (base, base);
         dp[j] += h;
         dm[j] -= h;
@@ -40,19 +43,19 @@ fn numerical(q: &Qstc, theta0: f64, v: f64) -> (Matrix3<f64>, Matrix3<f64>, Matr
         }
     }
     for (j, (du, dw)) in [(1.0, 0.0), (0.0, 1.0)].iter().enumerate() {
-        let h = 1e-6 * v; // b = (u/V, w/V): a step of 1e-6 in b
+        let h = 1e-8 * v; // b = (u/V, w/V): a step of 1e-8 in b (see the C¹ note above)
         let fp = f(base, [0.0; 3], du * h, dw * h);
         let fm = f(base, [0.0; 3], -du * h, -dw * h);
         for i in 0..3 {
-            a[(i, j)] = (fp[i] - fm[i]) / (2.0 * 1e-6);
+            a[(i, j)] = (fp[i] - fm[i]) / (2.0 * 1e-8);
         }
     }
     (k, r, a)
 }
 
 fn assert_close<const C: usize>(name: &str, num: &nalgebra::SMatrix<f64, 3, C>, closed: &nalgebra::SMatrix<f64, 3, C>) {
-    // 1e-6 relative to the largest entry: central differences with h = 1e-6 have truncation
-    // O(h²) ≈ 1e-12 and round-off O(ε/h) ≈ 1e-10 relative, both far inside.
+    // 1e-6 relative to the largest entry (the tolerance); the step sizes above keep
+    // truncation and round-off near 1e-8.
     let scale = closed.amax().max(1e-30);
     let err = (num - closed).amax() / scale;
     assert!(err < 1e-6, "{name}: relative error {err:e}\nnumerical {num}\nclosed form {closed}");
