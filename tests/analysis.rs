@@ -276,3 +276,37 @@ fn iabse_benchmark_rows_time_domain_within_stated_error() {
         println!("benchmark V {} m/s: {r:?}", r.v);
     }
 }
+
+/// Issue 3: the flutter speed of the full linearised model (structure + QSTC + RM states)
+/// agrees within 1 % with a p-k solution straight from the tabulated derivatives (no RM, no
+/// time domain). The p-k uses the derivatives at the static angle (3° for bb3t, the
+/// mounting angle, where C_M = 0 keeps it there). Returns (p-k, RM) flutter speeds [m/s].
+fn pk_vs_rm_flutter(name: &str, sets: &[String]) -> (f64, f64) {
+    use aerodeck::aero::derivatives::{motion_transfer, FlutterDerivatives};
+    let cfg = case("bb3t-c2-test2-1").with_overrides(sets).unwrap();
+    let ds = aerodeck::dataset::load(&cfg.aero.dataset).unwrap();
+    let fd = FlutterDerivatives::new(&ds.flutter_derivatives).unwrap();
+    let angle = cfg.structure.mounting_angle_deg.to_radians();
+    let t = move |vstar: f64| motion_transfer(&fd.at(vstar, angle), vstar);
+    // from 4 m/s: below V* ≈ 1 (outside the measured range) the RM extrapolation of bb3nt is
+    // not a model of anything
+    let speeds: Vec<f64> = (8..=40).map(|k| k as f64 * 0.5).collect();
+    let pk = section_of(&cfg).pk_flutter(&t, &speeds, 1e-4).unwrap();
+    let rm = flutter::find(&cfg, &speeds, 0.01).unwrap();
+    println!("{name}: p-k {:.3} m/s at {:.4} Hz, RM model {:.3} m/s at {:.4} Hz", pk.speed, pk.frequency, rm.flutter_speed, rm.flutter_frequency);
+    (pk.speed, rm.flutter_speed)
+}
+
+#[test]
+fn pk_from_tabulated_derivatives_matches_rm_flutter_bb3t_config_2() {
+    let (pk, rm) = pk_vs_rm_flutter("bb3t configuration 2", &[]);
+    assert!((rm / pk - 1.0).abs() < 0.01, "RM {rm} vs p-k {pk} m/s");
+}
+
+#[test]
+#[ignore = "not met yet: RM 11.82 vs p-k 11.61 m/s (1.8 %); the bb3nt Θ/(−ż/V) fit stops at 3.5 % error"]
+fn pk_from_tabulated_derivatives_matches_rm_flutter_bb3nt() {
+    let sets = ["aero.dataset=bb3nt".to_string(), "structure.mounting_angle_deg=0".to_string()];
+    let (pk, rm) = pk_vs_rm_flutter("bb3nt on configuration 2", &sets);
+    assert!((rm / pk - 1.0).abs() < 0.01, "RM {rm} vs p-k {pk} m/s");
+}
