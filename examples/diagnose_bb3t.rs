@@ -2,13 +2,18 @@
 //! test 1-3 (0.025 Hz + 2.2 Hz gusts at 13.3 m/s); the diagnose workflow names
 //! `aoa-dependent-unsteady-forces`, adds it, and the gap shrinks.
 //!
-//! The "measured" record is the full model (scheduling on the slow angle) integrated 4×
-//! finer, with turbulence and 3 % coloured sensor noise. Until the reconstructed bb3t
-//! dataset and the RM bank land, bb3t is a flat-plate placeholder whose B1 lengths do not
-//! depend on the angle, so the story is also run on the validation dataset (B1_θ grows
-//! with the angle), where angle scheduling matters with QSTC alone.
+//! The "measured" record is the truth model (scheduling on the slow angle) integrated 4×
+//! finer, with turbulence and 3 % coloured sensor noise. Two runs:
 //!
-//! (at 10 m/s, the same gusts in m/s). `cargo run --release --example diagnose_bb3t`
+//! 1. the reconstructed bb3t dataset (mounted at 3°) at **10 m/s** with the **self-excited
+//!    RMs off** in truth and model (`aero.rm.self_excited=false`; buffeting RMs on): the
+//!    full model diverges with the reconstructed data — in test 1-3 at 13.3 m/s at
+//!    t ≈ 7.7 s, and also at 4, 6 and 10 m/s within 3–8 s (`aerodeck simulate --case
+//!    bb3t-c1-test1-3 --set wind.mean_speed=10`), while with the self-excited RMs off it is
+//!    stable over 320 s at 10 m/s (not at 13.3 m/s);
+//! 2. the analytic validation dataset (B1_θ grows with the angle, no RM data) at 10 m/s.
+//!
+//! `cargo run --release --example diagnose_bb3t`
 
 use aerodeck::cases;
 use aerodeck::diagnose::synthetic::{synthesize, test_dataset_toml, TruthSpec};
@@ -53,9 +58,13 @@ fn story(label: &str, extra: &[String]) -> Result<(), Box<dyn std::error::Error>
 }
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
-    if let Err(e) = story("bb3t dataset (placeholder in this build)", &[]) {
-        println!("== bb3t dataset (placeholder in this build): cannot run the story: {e}");
-    }
+    story(
+        "bb3t dataset, V = 10 m/s, self-excited RMs off",
+        &[
+            "wind.mean_speed=10".into(),
+            "aero.rm.self_excited=false".into(),
+        ],
+    )?;
     let path = std::env::temp_dir().join("aerodeck-diagnose-validation-dataset.toml");
     std::fs::write(&path, test_dataset_toml())?;
     // at 10 m/s: with the B1 lengths frozen at the static angle the validation section

@@ -6,7 +6,7 @@
 //! time). Records are 300 s: the training block (30–180 s) then holds 7 periods of the
 //! slow gust and ~300 of the modes, enough for the surrogate tests at family level 1 %.
 //! The dataset is the analytic validation dataset (curved static coefficients, B1_θ
-//! growing with the angle) because the bb3t dataset is still a flat-plate placeholder.
+//! growing with the angle); the RM tests add the RM bank identified for bb3t.
 
 use aerodeck::cases;
 use aerodeck::config::Config;
@@ -86,6 +86,15 @@ fn show(label: &str, r: &Report) {
     }
 }
 
+/// The validation dataset has no flutter derivatives or admittances, so its own RM bank is
+/// empty: the RM tests give truth and model the bank identified for bb3t (data/rm/bb3t.toml).
+fn rm_bank() -> String {
+    format!(
+        "aero.rm.parameters={:?}",
+        concat!(env!("CARGO_MANIFEST_DIR"), "/data/rm/bb3t.toml")
+    )
+}
+
 /// Truth has the effect, the starting model lacks it: the workflow must name exactly it and
 /// the held-out gap must at least halve.
 fn names_exactly(effect: &str, v: f64, truth_sets: &[&str], model_sets: &[&str]) {
@@ -162,24 +171,29 @@ fn aoa_dependent_unsteady_forces() {
 }
 
 #[test]
-#[ignore = "needs the RM bank"]
+#[ignore = "truth model diverges: the self-excited RMs of data/rm/bb3t.toml make the section \
+            unstable (validation dataset at 10 m/s: |θ| > 0.5 rad at t ≈ 1.5–3 s; bb3t itself \
+            at 4, 6, 10, 13.3 m/s within 3–8 s; stable with aero.rm.self_excited=false)"]
 fn unsteady_self_excited_forces() {
+    let rm = rm_bank();
     names_exactly(
         "unsteady-self-excited-forces",
         10.0,
-        &[],
-        &["aero.rm.self_excited=false"],
+        &[&rm],
+        &[&rm, "aero.rm.self_excited=false"],
     );
 }
 
+/// Buffeting RMs only (the self-excited ones are off in truth and model: they diverge, see
+/// above).
 #[test]
-#[ignore = "needs the RM bank"]
 fn aerodynamic_admittance() {
+    let rm = rm_bank();
     names_exactly(
         "aerodynamic-admittance",
         10.0,
-        &[],
-        &["aero.rm.buffeting=false"],
+        &[&rm, "aero.rm.self_excited=false"],
+        &[&rm, "aero.rm.self_excited=false", "aero.rm.buffeting=false"],
     );
 }
 

@@ -4,8 +4,12 @@
 //! the record rate, optionally delayed (a sensor lag: a decoy outside the effect library),
 //! and given coloured sensor noise.
 //!
-//! The turbulence here is a private spectral-representation generator (model-spec §7):
-//! replace it by `crate::wind::turbulence::generate` once that lands (it is a stub today).
+//! The turbulence here is a private spectral-representation generator (model-spec §7),
+//! statistically the same as `crate::wind::turbulence::generate`. Swapping it in was tried:
+//! it changes the realisations (FFT length, phase streams), and with them the
+//! `aerodynamic_vs_structural_damping_at_two_speeds` test no longer finds
+//! `aoa-dependent-unsteady-forces` (its Δcriterion becomes +131.8); kept until that test
+//! is made robust to the realisation.
 
 use super::{DiagnoseError, MeasuredRecord};
 use crate::config::{Config, Interpolation};
@@ -223,7 +227,8 @@ pub fn synthesize(spec: &TruthSpec) -> Result<MeasuredRecord, DiagnoseError> {
 /// with the mean angle (so angle scheduling matters with QSTC alone), chord 1.17 m:
 /// C_L = 0.1 + 3.25α + 12α², C_M = 0.02 + 1.1α + 3.5α², C_D = 0.04 + 0.3α² (α in rad),
 /// tabulated every degree on −4°..10°; B1/B = (0, 0.5, 0.6 → 1.5). Values are analytic
-/// (made for validation, not measured). Placeholder for the reconstructed bb3t dataset.
+/// (made for validation, not measured); it has no flutter derivatives or admittances, so
+/// its own RM bank is empty.
 pub fn test_dataset_toml() -> String {
     let angles: Vec<f64> = (-4..=10).map(|a| a as f64).collect();
     let list = |f: &dyn Fn(f64) -> f64| {

@@ -304,7 +304,21 @@ impl Study<'_> {
                     | Effect::AerodynamicAdmittance
             )
         }) {
-            let on = simulate_all(&e.apply(cfg, &[]), self.recs, &|r| r.len())?;
+            // A switch that makes the model diverge cannot be given a signature (and its
+            // trial would be skipped): note it and test the rest.
+            let on = match simulate_all(&e.apply(cfg, &[]), self.recs, &|r| r.len()) {
+                Ok(on) => on,
+                Err(err) => {
+                    if round == 0 {
+                        notes.push(format!(
+                            "`{}`: setting `{}` makes the model diverge ({err}), so the effect cannot be tested",
+                            e.name(),
+                            e.switch().map(|s| s.0).unwrap_or("")
+                        ));
+                    }
+                    continue;
+                }
+            };
             let mut g = Vec::new();
             let mut any = false;
             for ((b, s0), s1) in self.blocks.iter().zip(sims).zip(&on) {
@@ -322,7 +336,7 @@ impl Study<'_> {
                 sens.push((e, g));
             } else if round == 0 {
                 notes.push(format!(
-                    "`{}`: setting `{}` changes nothing in this build (the rheological-model bank is empty), so the effect cannot be tested",
+                    "`{}`: setting `{}` changes nothing with this dataset (its rheological-model bank is empty), so the effect cannot be tested",
                     e.name(),
                     e.switch().map(|s| s.0).unwrap_or("")
                 ));
