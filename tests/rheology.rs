@@ -116,7 +116,9 @@ fn time_domain_states_reproduce_closed_form_transfer_functions() {
             // with r1 ≠ 0) is skipped.
             let e = match (input, e.order) {
                 (InputComponent::Z, Order::Zero) => continue,
-                (InputComponent::Z, _) => Element { r1: 0.0, ..e },
+                // r1 = 0 with the series dashpot kept positive: pole (k1 + k2)/r2 stable
+                (InputComponent::Z, Order::One) => Element { r1: 0.0, r2: 0.3, ..e },
+                (InputComponent::Z, Order::Two) => Element { r1: 0.0, ..e },
                 _ => e,
             };
             let bank = single_term_bank(force, input, e);
