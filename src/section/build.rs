@@ -58,8 +58,12 @@ pub fn rm_parameters(cfg: &Config, ds: &Dataset) -> Result<RmParameters, ModelEr
     if let Some(path) = &cfg.aero.rm.parameters {
         return RmParameters::load(path).map_err(|e| ModelError::Rheology(format!("{}: {e}", path.display())));
     }
-    if let Some(text) = rheology::builtin_parameters(&cfg.aero.dataset) {
-        return RmParameters::from_toml(text).map_err(|e| err(&e));
+    // the shipped parameters hold for a dataset equal to a built-in one, whether it was
+    // named or loaded from an exported file (as the FMUs do from their resources/)
+    if let Some(text) = rheology::builtin_parameters(&ds.name) {
+        if dataset::load(&ds.name).is_ok_and(|builtin| builtin == *ds) {
+            return RmParameters::from_toml(text).map_err(|e| err(&e));
+        }
     }
     rheology::from_dataset::identify_dataset(ds, &Default::default()).map(|(p, _, _)| p).map_err(|e| err(&e))
 }
