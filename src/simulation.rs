@@ -177,15 +177,14 @@ impl Simulation {
         self.advance(span, &Steady(sample))
     }
 
-    /// RK4 step [s] at mean speed `v`: `settings.max_step`, reduced when the fastest RM pole
-    /// would leave the stability region, |hλ| ≤ [`RK4_STABLE_STEP`].
+    /// RK4 step [s] at mean speed `v`: `settings.max_step`, divided by the smallest integer
+    /// that keeps the fastest RM pole inside the stability region, |hλ| ≤
+    /// [`RK4_STABLE_STEP`]. An integer fraction keeps steps that are multiples of
+    /// `max_step` on one uniform grid (variable communication steps give the same arithmetic).
     pub fn rk4_step(&self, v: f64) -> f64 {
         let rate = self.model.aero.rm.fastest_reduced_rate() * v.abs() / self.model.aero.qstc.chord;
-        if rate > 0.0 {
-            self.settings.max_step.min(RK4_STABLE_STEP / rate)
-        } else {
-            self.settings.max_step
-        }
+        let divisions = (self.settings.max_step * rate / RK4_STABLE_STEP).ceil().max(1.0);
+        self.settings.max_step / divisions
     }
 
     fn divergence_reason(&self) -> Option<String> {

@@ -18,7 +18,7 @@ from fmpy.validation import validate_fmu
 CASE = "bb3t-c1-test1-3"
 H = 0.01  # communication step [s] = CLI run.dt
 INTERNAL = 1e-3  # FMU internal_step [s] = run.dt / run.substeps
-DURATION = 8.0  # [s]: ~18 periods of the 2.2 Hz gust (the current QSTC-only model of the case diverges at 10.8 s)
+DURATION = 5.0  # [s]: 11 periods of the 2.2 Hz gust (the full model of the case with the reconstructed bb3t data diverges at t ≈ 7.7 s)
 STATES = ["z", "theta", "zdot", "thetadot", "slow_angle"]
 
 
@@ -149,9 +149,11 @@ def test_diverging_case_discards_with_last_successful_time(section_fmu):
     fmu, vr = slave(section_fmu, "flutter")
     fmu.setupExperiment(startTime=0.0)
     fmu.setReal([vr[k] for k in config2], list(config2.values()))
+    # the gust is on from the start, as simulate_fmu applies its input before initialisation
+    # (the auxiliary states start in steady state for the initial inputs)
+    fmu.setReal([vr["w"]], [0.5])
     fmu.enterInitializationMode()
     fmu.exitInitializationMode()
-    fmu.setReal([vr["w"]], [0.5])
     t = 0.0
     with pytest.raises(FMICallException) as failure:
         while t < 300.0:
