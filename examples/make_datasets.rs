@@ -55,23 +55,77 @@ fn prov(p: Provenance) -> &'static str {
 fn to_toml(ds: &Dataset) -> String {
     let mut s = String::new();
     let q = |t: &str| format!("{t:?}");
-    writeln!(s, "name = {}\nsource = {}\nchord = {:?}\n", q(&ds.name), q(&ds.source), ds.chord).unwrap();
+    writeln!(
+        s,
+        "name = {}\nsource = {}\nchord = {:?}\n",
+        q(&ds.name),
+        q(&ds.source),
+        ds.chord
+    )
+    .unwrap();
     let st = &ds.static_coefficients;
     writeln!(s, "[static_coefficients]").unwrap();
-    writeln!(s, "# angle [deg]; C_D, C_L [-] on 1/2 rho V^2 B; C_M [-] on 1/2 rho V^2 B^2").unwrap();
-    for (k, col) in [("angle_deg", &st.angle_deg), ("drag", &st.drag), ("lift", &st.lift), ("moment", &st.moment)] {
+    writeln!(
+        s,
+        "# angle [deg]; C_D, C_L [-] on 1/2 rho V^2 B; C_M [-] on 1/2 rho V^2 B^2"
+    )
+    .unwrap();
+    for (k, col) in [
+        ("angle_deg", &st.angle_deg),
+        ("drag", &st.drag),
+        ("lift", &st.lift),
+        ("moment", &st.moment),
+    ] {
         writeln!(s, "{k} = {}", list(col.iter().copied())).unwrap();
     }
-    writeln!(s, "provenance = [{}]\n", st.provenance.iter().map(|p| prov(*p)).collect::<Vec<_>>().join(", ")).unwrap();
+    writeln!(
+        s,
+        "provenance = [{}]\n",
+        st.provenance
+            .iter()
+            .map(|p| prov(*p))
+            .collect::<Vec<_>>()
+            .join(", ")
+    )
+    .unwrap();
     let b = &ds.b1;
-    writeln!(s, "[b1]\n# mean angle [deg]; B1/B [-] of y, z, theta (eq. 1-52)").unwrap();
-    for (k, col) in [("angle_deg", &b.angle_deg), ("y", &b.y), ("z", &b.z), ("theta", &b.theta)] {
+    writeln!(
+        s,
+        "[b1]\n# mean angle [deg]; B1/B [-] of y, z, theta (eq. 1-52)"
+    )
+    .unwrap();
+    for (k, col) in [
+        ("angle_deg", &b.angle_deg),
+        ("y", &b.y),
+        ("z", &b.z),
+        ("theta", &b.theta),
+    ] {
         writeln!(s, "{k} = {}", list(col.iter().copied())).unwrap();
     }
-    writeln!(s, "provenance = [{}]", b.provenance.iter().map(|p| prov(*p)).collect::<Vec<_>>().join(", ")).unwrap();
+    writeln!(
+        s,
+        "provenance = [{}]",
+        b.provenance
+            .iter()
+            .map(|p| prov(*p))
+            .collect::<Vec<_>>()
+            .join(", ")
+    )
+    .unwrap();
     for d in &ds.flutter_derivatives {
-        writeln!(s, "\n[[flutter_derivatives]]\nangle_deg = {:?}\nprovenance = {}", d.angle_deg, prov(d.provenance)).unwrap();
-        writeln!(s, "reduced_velocity = {}", list(d.reduced_velocity.iter().copied())).unwrap();
+        writeln!(
+            s,
+            "\n[[flutter_derivatives]]\nangle_deg = {:?}\nprovenance = {}",
+            d.angle_deg,
+            prov(d.provenance)
+        )
+        .unwrap();
+        writeln!(
+            s,
+            "reduced_velocity = {}",
+            list(d.reduced_velocity.iter().copied())
+        )
+        .unwrap();
         writeln!(s, "# per V*: [p1..p6, h1..h6, a1..a6] [-]\nvalues = [").unwrap();
         for row in &d.values {
             writeln!(s, "  {},", list(row.iter().copied())).unwrap();
@@ -79,9 +133,24 @@ fn to_toml(ds: &Dataset) -> String {
         writeln!(s, "]").unwrap();
     }
     for a in &ds.admittances {
-        writeln!(s, "\n[[admittances]]\nangle_deg = {:?}\nprovenance = {}", a.angle_deg, prov(a.provenance)).unwrap();
-        writeln!(s, "reduced_velocity = {}", list(a.reduced_velocity.iter().copied())).unwrap();
-        writeln!(s, "# per V*: [yu, yw, zu, zw, theta-u, theta-w] as [re, im] [-]\nvalues = [").unwrap();
+        writeln!(
+            s,
+            "\n[[admittances]]\nangle_deg = {:?}\nprovenance = {}",
+            a.angle_deg,
+            prov(a.provenance)
+        )
+        .unwrap();
+        writeln!(
+            s,
+            "reduced_velocity = {}",
+            list(a.reduced_velocity.iter().copied())
+        )
+        .unwrap();
+        writeln!(
+            s,
+            "# per V*: [yu, yw, zu, zw, theta-u, theta-w] as [re, im] [-]\nvalues = ["
+        )
+        .unwrap();
         for row in &a.values {
             let pairs: Vec<String> = row.iter().map(|c| list(c.iter().copied())).collect();
             writeln!(s, "  [{}],", pairs.join(", ")).unwrap();
@@ -106,7 +175,11 @@ const FLAT_HEADER: &str = "\
 fn flat_plate() -> Dataset {
     let angles: Vec<f64> = (-3..=3).map(|i| 5.0 * i as f64).collect();
     let n = angles.len();
-    let v: Vec<f64> = [1.0, 1.1, 1.2, 1.3, 1.4, 1.5, 1.75, 2.0, 2.5, 3.0, 3.5, 4.0, 5.0, 6.0, 7.0, 8.0, 9.0, 10.0, 12.0, 14.0, 17.0, 20.0, 25.0, 30.0, 35.0, 40.0].to_vec();
+    let v: Vec<f64> = [
+        1.0, 1.1, 1.2, 1.3, 1.4, 1.5, 1.75, 2.0, 2.5, 3.0, 3.5, 4.0, 5.0, 6.0, 7.0, 8.0, 9.0, 10.0,
+        12.0, 14.0, 17.0, 20.0, 25.0, 30.0, 35.0, 40.0,
+    ]
+    .to_vec();
     let adm = |vs: f64| {
         let s = sears(PI / vs);
         let z = [0.0, 0.0];
@@ -167,8 +240,12 @@ fn bb3nt() -> Dataset {
     let mut per: Vec<(Vec<f64>, Vec<f64>)> = vec![(vec![], vec![]); 18];
     for line in BB3NT_CSV.lines().filter(|l| !l.starts_with('#')).skip(1) {
         let f: Vec<&str> = line.split(',').collect();
-        let (name, vs, val): (&str, f64, f64) = (f[0], f[1].parse().unwrap(), f[2].parse().unwrap());
-        let group = ["p", "h", "a"].iter().position(|g| name.starts_with(g)).unwrap();
+        let (name, vs, val): (&str, f64, f64) =
+            (f[0], f[1].parse().unwrap(), f[2].parse().unwrap());
+        let group = ["p", "h", "a"]
+            .iter()
+            .position(|g| name.starts_with(g))
+            .unwrap();
         let idx = 6 * group + name[1..].parse::<usize>().unwrap() - 1;
         per[idx].0.push(vs);
         per[idx].1.push(val);
@@ -176,7 +253,10 @@ fn bb3nt() -> Dataset {
     let mut grid: Vec<f64> = per.iter().flat_map(|p| p.0.iter().copied()).collect();
     grid.sort_by(f64::total_cmp);
     grid.dedup();
-    let curves: Vec<aerodeck::aero::pchip::Pchip> = per.iter().map(|(x, y)| aerodeck::aero::pchip::Pchip::new(x.clone(), y.clone())).collect();
+    let curves: Vec<aerodeck::aero::pchip::Pchip> = per
+        .iter()
+        .map(|(x, y)| aerodeck::aero::pchip::Pchip::new(x.clone(), y.clone()))
+        .collect();
     let values: Vec<[f64; 18]> = grid
         .iter()
         .map(|&v| {
@@ -190,10 +270,21 @@ fn bb3nt() -> Dataset {
         })
         .collect();
     let last = values[values.len() - 1];
-    let (c_d, k_d, c_l, c_m, k_m) = (last[4] / 2.0, last[2], last[10] / 2.0, last[16] / 2.0, last[14]);
+    let (c_d, k_d, c_l, c_m, k_m) = (
+        last[4] / 2.0,
+        last[2],
+        last[10] / 2.0,
+        last[16] / 2.0,
+        last[14],
+    );
     let k_l = last[6] - c_d;
     let angles = vec![-10.0, -5.0, 0.0, 5.0, 10.0];
-    let lin = |c0: f64, k: f64| angles.iter().map(|a: &f64| c0 + k * a.to_radians()).collect::<Vec<f64>>();
+    let lin = |c0: f64, k: f64| {
+        angles
+            .iter()
+            .map(|a: &f64| c0 + k * a.to_radians())
+            .collect::<Vec<f64>>()
+    };
     Dataset {
         name: "bb3nt".into(),
         source: "BB3 without train, 0 deg: flutter derivatives from data/bb3-no-train-0deg-flutter-derivatives.csv \
@@ -250,6 +341,18 @@ const BB3T_HEADER: &str = "\
 #     its V* range 1.3..17): x(V*) = x(25) + x_NT(V*) - x_NT(25); for h1 and a2, which have
 #     a V* = 5.17 value too, x = x(5.17) + (x(25) - x(5.17)) (x_NT - x_NT(5.17)) /
 #     (x_NT(25) - x_NT(5.17)) for V* >= 5.17 and x(5.17) + x_NT - x_NT(5.17) below.
+#   - CALIBRATION (documented, docs/datasets.md, Calibration): the plain additive rule makes
+#     the section flutter far below the tunnel's speeds (config 1 at 7.7 m/s at 0 deg, below
+#     4 m/s at 5-6 deg) although tests 1-1..1-11 ran at 13.3 m/s with alpha_LF 0.5..6.5 deg.
+#     Two rules replace it, both leave every printed number unchanged:
+#     (a) h4, a4: the tables print the stiffness x4 (pi/2)K^2, so the offset from the BB3NT
+#         shape is held in stiffness: x4 = x4_NT + (x4(25) - x4_NT(25)) (V*/25)^2;
+#     (b) coupling terms h2, h3, h4, a1, a3, a4 at angles other than 3 deg: the change with
+#         angle printed at V* = 25 is taken as a low-frequency effect that fades as K^2:
+#         x(V*, a) = x(V*, 3) + (x(25, a) - x(25, 3)) (V*/25)^2. h1 and a2 (the damping
+#         terms that chapter 3 prints at V* = 5.17) keep their own anchors.
+#     Result (p-k, tests/datasets.rs): config 2 flutters at 15.0 m/s at 3 deg (thesis 14.64,
+#     +2.5 %), config 1 flutters above 14 m/s at every angle 0..6 deg.
 #   - 5 deg values missing in Tables 2.3-2.4 (h1, h4, a1, a4): linear between 3 and 6 deg.
 #   - p1..p6 and h5, h6, a5, a6: quasi-steady values at every V*.
 # Admittances [reconstructed]: chi(V*) = chi_QS * 1/(1 + i tau K), K = 2 pi/V*, a first-order
@@ -268,8 +371,17 @@ fn slope_and_integral(k: [f64; 4], alpha: f64) -> (f64, f64) {
     // breakpoints: (start, end, k_start, k_end) segments in deg
     let mut segs = vec![(f64::NEG_INFINITY, ANCHORS[0] + PLATEAU, k[0], k[0])];
     for i in 0..3 {
-        segs.push((ANCHORS[i] + PLATEAU, ANCHORS[i + 1] - PLATEAU, k[i], k[i + 1]));
-        let end = if i + 1 < 3 { ANCHORS[i + 1] + PLATEAU } else { f64::INFINITY };
+        segs.push((
+            ANCHORS[i] + PLATEAU,
+            ANCHORS[i + 1] - PLATEAU,
+            k[i],
+            k[i + 1],
+        ));
+        let end = if i + 1 < 3 {
+            ANCHORS[i + 1] + PLATEAU
+        } else {
+            f64::INFINITY
+        };
         segs.push((ANCHORS[i + 1] - PLATEAU, end, k[i + 1], k[i + 1]));
     }
     // integral of K over [a, b] ∩ segment, K in 1/rad, angles converted to rad
@@ -291,9 +403,20 @@ fn slope_and_integral(k: [f64; 4], alpha: f64) -> (f64, f64) {
     let kval = segs
         .iter()
         .find(|(s, e, _, _)| alpha >= *s && alpha <= *e)
-        .map(|&(s, e, k0, k1)| if k0 == k1 { k0 } else { let t = (alpha - s) / (e - s); k0 + (k1 - k0) * (3.0 * t * t - 2.0 * t.powi(3)) })
+        .map(|&(s, e, k0, k1)| {
+            if k0 == k1 {
+                k0
+            } else {
+                let t = (alpha - s) / (e - s);
+                k0 + (k1 - k0) * (3.0 * t * t - 2.0 * t.powi(3))
+            }
+        })
         .unwrap();
-    let (a, b, sign) = if alpha >= 0.0 { (0.0, alpha, 1.0) } else { (alpha, 0.0, -1.0) };
+    let (a, b, sign) = if alpha >= 0.0 {
+        (0.0, alpha, 1.0)
+    } else {
+        (alpha, 0.0, -1.0)
+    };
     let int: f64 = segs.iter().map(|&sg| seg_int(sg, a, b)).sum();
     (kval, sign * int)
 }
@@ -307,17 +430,35 @@ fn bb3t(nt: &Dataset) -> Dataset {
     let c_m3 = -slope_and_integral(k_m, 3.0).1; // so that C_M(3°) = 0
     let angles: Vec<f64> = (0..=72).map(|i| -6.0 + 0.25 * i as f64).collect();
     let drag_knots = [-6.0, -3.0, 0.0, 3.0, 5.0, 6.0, 9.0, 12.0];
-    let par = |a: f64| if a < 0.0 { 0.038 + 0.0021 * a * a } else { 0.038 + 0.0021 * (a - 3.0) * (a - 3.0) };
+    let par = |a: f64| {
+        if a < 0.0 {
+            0.038 + 0.0021 * a * a
+        } else {
+            0.038 + 0.0021 * (a - 3.0) * (a - 3.0)
+        }
+    };
     let drag_vals: Vec<f64> = drag_knots
         .iter()
-        .map(|&a| ANCHORS.iter().position(|&x| x == a).map(|i| c_d[i]).unwrap_or_else(|| par(a)))
+        .map(|&a| {
+            ANCHORS
+                .iter()
+                .position(|&x| x == a)
+                .map(|i| c_d[i])
+                .unwrap_or_else(|| par(a))
+        })
         .collect();
     let drag_curve = aerodeck::aero::pchip::Pchip::new(drag_knots.to_vec(), drag_vals);
     let n = angles.len();
     let static_table = StaticTable {
         drag: angles.iter().map(|&a| drag_curve.sample(a).value).collect(),
-        lift: angles.iter().map(|&a| c_l0 + slope_and_integral(k_l, a).1).collect(),
-        moment: angles.iter().map(|&a| c_m3 + slope_and_integral(k_m, a).1).collect(),
+        lift: angles
+            .iter()
+            .map(|&a| c_l0 + slope_and_integral(k_l, a).1)
+            .collect(),
+        moment: angles
+            .iter()
+            .map(|&a| c_m3 + slope_and_integral(k_m, a).1)
+            .collect(),
         provenance: vec![Provenance::Reconstructed; n],
         angle_deg: angles,
     };
@@ -325,7 +466,13 @@ fn bb3t(nt: &Dataset) -> Dataset {
     let z = [-1.007 / 3.288, -0.232 / 5.239, f64::NAN, 11.724 / 6.524];
     let th = [0.541 / 1.095, 0.8313 / 1.448, f64::NAN, 1.895 / 1.499];
     let mid = |v: [f64; 4]| [v[0], v[1], v[1] + 2.0 / 3.0 * (v[3] - v[1]), v[3]];
-    let b1 = B1Table { angle_deg: ANCHORS.to_vec(), y: vec![1.0; 4], z: mid(z).to_vec(), theta: mid(th).to_vec(), provenance: vec![Provenance::Reconstructed; 4] };
+    let b1 = B1Table {
+        angle_deg: ANCHORS.to_vec(),
+        y: vec![1.0; 4],
+        z: mid(z).to_vec(),
+        theta: mid(th).to_vec(),
+        provenance: vec![Provenance::Reconstructed; 4],
+    };
     let coeffs = StaticCoefficients::from_table(&static_table);
     let b1l = B1Lengths::from_table(&b1, 1.0);
     let ntd = FlutterDerivatives::new(&nt.flutter_derivatives).unwrap();
@@ -333,12 +480,35 @@ fn bb3t(nt: &Dataset) -> Dataset {
 
     // Tables 2.3-2.4 at V* = 25 (h1..h4, a1..a4); *4 printed times (π/2)K², K = 2π/25.
     let stiff = PI / 2.0 * (2.0 * PI / 25.0f64).powi(2);
-    let tab = |h: [f64; 4], a: [f64; 4]| [h[0], h[1], h[2], h[3] / stiff, a[0], a[1], a[2], a[3] / stiff];
+    let tab = |h: [f64; 4], a: [f64; 4]| {
+        [
+            h[0],
+            h[1],
+            h[2],
+            h[3] / stiff,
+            a[0],
+            a[1],
+            a[2],
+            a[3] / stiff,
+        ]
+    };
     let mut t25 = [
-        tab([2.833, -0.8672, 2.894, -0.2334], [0.982, 0.485, 1.032, -0.1072]),
-        tab([3.173, -0.141, 3.181, -0.1510], [1.007, 0.5778, 1.031, -0.0709]),
-        tab([f64::NAN, 5.579, 4.758, f64::NAN], [f64::NAN, 1.07, 1.293, f64::NAN]),
-        tab([6.523, 11.72, 5.483, -0.6370], [1.890, 2.389, 1.541, -0.1749]),
+        tab(
+            [2.833, -0.8672, 2.894, -0.2334],
+            [0.982, 0.485, 1.032, -0.1072],
+        ),
+        tab(
+            [3.173, -0.141, 3.181, -0.1510],
+            [1.007, 0.5778, 1.031, -0.0709],
+        ),
+        tab(
+            [f64::NAN, 5.579, 4.758, f64::NAN],
+            [f64::NAN, 1.07, 1.293, f64::NAN],
+        ),
+        tab(
+            [6.523, 11.72, 5.483, -0.6370],
+            [1.890, 2.389, 1.541, -0.1749],
+        ),
     ];
     for j in [0, 3, 4, 7] {
         t25[2][j] = t25[1][j] + 2.0 / 3.0 * (t25[3][j] - t25[1][j]);
@@ -346,8 +516,13 @@ fn bb3t(nt: &Dataset) -> Dataset {
     // V* = 5.17 anchors of h1 and a2 (text), linear in angle between 0 and 6°.
     let p517 = |a: f64, v0: f64, v6: f64| v0 + (v6 - v0) * a / 6.0;
     let chi517 = |a: f64| p517(a, 2.8, 2.1);
-    let vgrid: Vec<f64> = [2.0, 2.5, 3.0, 3.5, 4.0, 4.5, 5.0, 5.17, 6.0, 7.0, 8.0, 9.0, 10.0, 12.0, 14.0, 17.0, 20.0, 25.0, QS_VSTAR].to_vec();
+    let vgrid: Vec<f64> = [
+        2.0, 2.5, 3.0, 3.5, 4.0, 4.5, 5.0, 5.17, 6.0, 7.0, 8.0, 9.0, 10.0, 12.0, 14.0, 17.0, 20.0,
+        25.0, QS_VSTAR,
+    ]
+    .to_vec();
     let hidx = [6, 7, 8, 9, 12, 13, 14, 15]; // h1..h4, a1..a4 in the 18-vector
+    const COUPLING: [usize; 6] = [7, 8, 9, 12, 14, 15]; // h2, h3, h4, a1, a3, a4
     let mut derivs = vec![];
     let mut adms = vec![];
     for (ia, &ang) in ANCHORS.iter().enumerate() {
@@ -360,10 +535,20 @@ fn bb3t(nt: &Dataset) -> Dataset {
                 let mut d = limit;
                 if v < QS_VSTAR {
                     let (ntv, nt25) = (nt_at(v), nt_at(25.0));
+                    // calibration (b): the angle change printed at V* = 25 fades as K²
+                    let fade = (v.min(25.0) / 25.0).powi(2);
                     for (m, &j) in hidx.iter().enumerate() {
                         let x25 = t25[ia][m];
+                        let nt_shaped = |x25: f64| match j {
+                            // calibration (a): the *4 offset held in stiffness x4 (π/2)K²
+                            9 | 15 => ntv[j] + (x25 - nt25[j]) * fade,
+                            _ => x25 + ntv[j] - nt25[j],
+                        };
                         d[j] = match anchors517.iter().find(|(jj, _)| *jj == j) {
-                            None => x25 + ntv[j] - nt25[j],
+                            None if COUPLING.contains(&j) => {
+                                nt_shaped(t25[1][m]) + (x25 - t25[1][m]) * fade
+                            }
+                            None => nt_shaped(x25),
                             Some(&(_, x517)) => {
                                 let n517 = nt_at(5.17)[j];
                                 if v >= 5.17 {
@@ -378,22 +563,43 @@ fn bb3t(nt: &Dataset) -> Dataset {
                 d
             })
             .collect();
-        derivs.push(DerivativeSet { angle_deg: ang, reduced_velocity: vgrid.clone(), values, provenance: Provenance::Reconstructed });
+        derivs.push(DerivativeSet {
+            angle_deg: ang,
+            reduced_velocity: vgrid.clone(),
+            values,
+            provenance: Provenance::Reconstructed,
+        });
         // admittances: first-order lag, τ from |χ_zw(5.17)|
-        let qs = [2.0 * c.drag, c.drag_slope - c.lift, 2.0 * c.lift, c.lift_slope + c.drag, 2.0 * c.moment, c.moment_slope];
+        let qs = [
+            2.0 * c.drag,
+            c.drag_slope - c.lift,
+            2.0 * c.lift,
+            c.lift_slope + c.drag,
+            2.0 * c.moment,
+            c.moment_slope,
+        ];
         let ratio = chi517(ang) / qs[3];
         let tau = ((1.0 / (ratio * ratio) - 1.0).sqrt()) / (2.0 * PI / 5.17);
         let values = vgrid
             .iter()
             .map(|&v| {
-                let lag = if v < QS_VSTAR { Complex::new(1.0, 0.0) / Complex::new(1.0, tau * 2.0 * PI / v) } else { Complex::new(1.0, 0.0) };
+                let lag = if v < QS_VSTAR {
+                    Complex::new(1.0, 0.0) / Complex::new(1.0, tau * 2.0 * PI / v)
+                } else {
+                    Complex::new(1.0, 0.0)
+                };
                 qs.map(|x| {
                     let c = lag * x;
                     [c.re, c.im]
                 })
             })
             .collect();
-        adms.push(AdmittanceSet { angle_deg: ang, reduced_velocity: vgrid.clone(), values, provenance: Provenance::Reconstructed });
+        adms.push(AdmittanceSet {
+            angle_deg: ang,
+            reduced_velocity: vgrid.clone(),
+            values,
+            provenance: Provenance::Reconstructed,
+        });
     }
     Dataset {
         name: "bb3t".into(),

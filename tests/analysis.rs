@@ -19,12 +19,22 @@ fn case(name: &str) -> Config {
 
 /// The case with the RMs switched off: the QSTC-only model these checks are written for.
 fn qstc_case(name: &str) -> Config {
-    case(name).with_overrides(&["aero.rm.self_excited=false".into(), "aero.rm.buffeting=false".into()]).unwrap()
+    case(name)
+        .with_overrides(&[
+            "aero.rm.self_excited=false".into(),
+            "aero.rm.buffeting=false".into(),
+        ])
+        .unwrap()
 }
 
 fn section_of(cfg: &Config) -> FlutterSection {
     let m = model_at(cfg, 0.0).unwrap();
-    FlutterSection { structure: m.structure, chord: m.aero.qstc.chord, air_density: m.aero.qstc.air_density, length: m.aero.qstc.length }
+    FlutterSection {
+        structure: m.structure,
+        chord: m.aero.qstc.chord,
+        air_density: m.aero.qstc.air_density,
+        length: m.aero.qstc.length,
+    }
 }
 
 /// A deliberately nonlinear dataset (curved C_D, C_L, C_M; B1 varying with the angle) so
@@ -38,9 +48,18 @@ fn curved_dataset() -> Dataset {
         source: "test".into(),
         chord: 1.17,
         static_coefficients: StaticTable {
-            drag: angle_deg.iter().map(|&d| 0.8 + 3.0 * a(d) * a(d) + 0.4 * a(d)).collect(),
-            lift: angle_deg.iter().map(|&d| 0.15 + 4.5 * a(d) - 8.0 * a(d).powi(3)).collect(),
-            moment: angle_deg.iter().map(|&d| 0.1 + 1.2 * a(d) - 2.0 * a(d) * a(d)).collect(),
+            drag: angle_deg
+                .iter()
+                .map(|&d| 0.8 + 3.0 * a(d) * a(d) + 0.4 * a(d))
+                .collect(),
+            lift: angle_deg
+                .iter()
+                .map(|&d| 0.15 + 4.5 * a(d) - 8.0 * a(d).powi(3))
+                .collect(),
+            moment: angle_deg
+                .iter()
+                .map(|&d| 0.1 + 1.2 * a(d) - 2.0 * a(d) * a(d))
+                .collect(),
             angle_deg: angle_deg.clone(),
             provenance: p.clone(),
         },
@@ -58,52 +77,94 @@ fn curved_dataset() -> Dataset {
 
 #[test]
 fn jacobian_blocks_equal_closed_form_qstc_matrices() {
-    let sets = ["wind.mean_speed=12.0", "structure.restrained.y=false", "structure.frequency.y=0.9", "structure.damping_ratio.y=0.004"];
-    let cfg = qstc_case("bb3t-c1-decay").with_overrides(&sets.map(String::from)).unwrap();
+    let sets = [
+        "wind.mean_speed=12.0",
+        "structure.restrained.y=false",
+        "structure.frequency.y=0.9",
+        "structure.damping_ratio.y=0.004",
+    ];
+    let cfg = qstc_case("bb3t-c1-decay")
+        .with_overrides(&sets.map(String::from))
+        .unwrap();
     let model = build_with_dataset(&cfg, &curved_dataset()).unwrap();
     let theta0 = model.equilibrium.angle;
-    assert!(theta0.abs() > 0.01, "the test needs a non-trivial static angle, got {theta0} rad");
+    assert!(
+        theta0.abs() > 0.01,
+        "the test needs a non-trivial static angle, got {theta0} rad"
+    );
     let lin = linearize(&model);
-    assert_eq!(lin.dim(), 7, "3 displacements, 3 velocities, the slow angle");
+    assert_eq!(
+        lin.dim(),
+        7,
+        "3 displacements, 3 velocities, the slow angle"
+    );
     let exact = model.aero.qstc.linearization(theta0, 12.0);
     let s = &model.structure;
     for i in 0..3 {
         let row_vel = lin.vel_index(i).unwrap();
-        let scale_k = (0..3).map(|j| exact.stiffness[(i, j)].abs()).fold(0.0, f64::max);
-        let scale_r = (0..3).map(|j| exact.damping[(i, j)].abs()).fold(0.0, f64::max);
-        let scale_a = (0..2).map(|j| exact.admittance[(i, j)].abs()).fold(0.0, f64::max);
+        let scale_k = (0..3)
+            .map(|j| exact.stiffness[(i, j)].abs())
+            .fold(0.0, f64::max);
+        let scale_r = (0..3)
+            .map(|j| exact.damping[(i, j)].abs())
+            .fold(0.0, f64::max);
+        let scale_a = (0..2)
+            .map(|j| exact.admittance[(i, j)].abs())
+            .fold(0.0, f64::max);
         for j in 0..3 {
             // acc_i = (F_i − k_i x_i − c_i ẋ_i)/m_i, so −∂F_i/∂x_j = −(m_i A_ij + k_i δ_ij)
             let delta = if i == j { 1.0 } else { 0.0 };
-            let k_num = -(s.mass[i] * lin.a[(row_vel, lin.disp_index(j).unwrap())] + s.stiffness[i] * delta);
-            let r_num = -(s.mass[i] * lin.a[(row_vel, lin.vel_index(j).unwrap())] + s.damping[i] * delta);
+            let k_num = -(s.mass[i] * lin.a[(row_vel, lin.disp_index(j).unwrap())]
+                + s.stiffness[i] * delta);
+            let r_num =
+                -(s.mass[i] * lin.a[(row_vel, lin.vel_index(j).unwrap())] + s.damping[i] * delta);
             assert!(
                 (k_num - exact.stiffness[(i, j)]).abs() <= 1e-6 * scale_k.max(1e-300),
                 "K_aQ[{i}{j}] {k_num} vs {}",
                 exact.stiffness[(i, j)]
             );
-            assert!((r_num - exact.damping[(i, j)]).abs() <= 1e-6 * scale_r, "R_aQ[{i}{j}] {r_num} vs {}", exact.damping[(i, j)]);
+            assert!(
+                (r_num - exact.damping[(i, j)]).abs() <= 1e-6 * scale_r,
+                "R_aQ[{i}{j}] {r_num} vs {}",
+                exact.damping[(i, j)]
+            );
         }
         for k in 0..2 {
             let a_num = s.mass[i] * lin.b[(row_vel, k)];
-            assert!((a_num - exact.admittance[(i, k)]).abs() <= 1e-6 * scale_a, "A_mQ[{i}{k}] {a_num} vs {}", exact.admittance[(i, k)]);
+            assert!(
+                (a_num - exact.admittance[(i, k)]).abs() <= 1e-6 * scale_a,
+                "A_mQ[{i}{k}] {a_num} vs {}",
+                exact.admittance[(i, k)]
+            );
         }
     }
 }
 
 #[test]
 fn modal_at_zero_speed_returns_table_2_5() {
-    for (name, fz, ft, xz, xt) in [("bb3t-c1-decay", 1.92, 2.38, 0.0037, 0.0038), ("bb3t-c2-decay", 1.37, 2.08, 0.0058, 0.0039)] {
+    for (name, fz, ft, xz, xt) in [
+        ("bb3t-c1-decay", 1.92, 2.38, 0.0037, 0.0038),
+        ("bb3t-c2-decay", 1.37, 2.08, 0.0058, 0.0039),
+    ] {
         let p = modes_at(&case(name), 0.0, None).unwrap();
         assert_eq!(p.modes.len(), 2, "{name}: y restrained, z and θ free");
         let (h, t) = (&p.modes[0], &p.modes[1]);
         assert_eq!((h.dof.name(), t.dof.name()), ("heave", "torsion"));
-        for (got, want, what) in
-            [(h.frequency, fz, "f_z"), (t.frequency, ft, "f_θ"), (h.damping_ratio, xz, "ξ_z"), (t.damping_ratio, xt, "ξ_θ")]
-        {
-            assert!((got / want - 1.0).abs() < 1e-6, "{name} {what}: {got} vs {want}");
+        for (got, want, what) in [
+            (h.frequency, fz, "f_z"),
+            (t.frequency, ft, "f_θ"),
+            (h.damping_ratio, xz, "ξ_z"),
+            (t.damping_ratio, xt, "ξ_θ"),
+        ] {
+            assert!(
+                (got / want - 1.0).abs() < 1e-6,
+                "{name} {what}: {got} vs {want}"
+            );
         }
-        assert!(h.participation[1] > 1.0 - 1e-9 && t.participation[2] > 1.0 - 1e-9, "uncoupled at V = 0");
+        assert!(
+            h.participation[1] > 1.0 - 1e-9 && t.participation[2] > 1.0 - 1e-9,
+            "uncoupled at V = 0"
+        );
     }
 }
 
@@ -120,7 +181,10 @@ fn qstc_transfer(cfg: &Config) -> impl Fn(f64) -> [[Complex<f64>; 3]; 3] {
             [
                 Complex::new(lin.damping[(r, 0)] / s, 0.0),
                 Complex::new(lin.damping[(r, 1)] / s, 0.0),
-                Complex::new(-lin.stiffness[(r, 2)] / s, -TAU / (vstar * b) * lin.damping[(r, 2)] / s),
+                Complex::new(
+                    -lin.stiffness[(r, 2)] / s,
+                    -TAU / (vstar * b) * lin.damping[(r, 2)] / s,
+                ),
             ]
         })
     }
@@ -131,18 +195,53 @@ fn qstc_flutter_to_a_hundredth_consistent_with_modal_damping_and_pk() {
     let cfg = qstc_case("iabse-11a");
     let speeds: Vec<f64> = (1..=90).map(|k| k as f64).collect();
     let f = flutter::find(&cfg, &speeds, 0.01).unwrap();
-    assert!(f.bracket.1 - f.bracket.0 <= 0.01, "bracket {:?} m/s", f.bracket);
+    assert!(
+        f.bracket.1 - f.bracket.0 <= 0.01,
+        "bracket {:?} m/s",
+        f.bracket
+    );
     // the damping of the tracked critical mode changes sign across the located speed
-    let s = sweep(&cfg, &[f.flutter_speed - 2.0, f.flutter_speed - 0.01, f.flutter_speed + 0.01]).unwrap();
-    let xi = |k: usize| s.points[k].modes.iter().find(|m| m.dof == f.mode).unwrap().damping_ratio;
-    assert!(xi(0) > xi(1) && xi(1) > 0.0 && xi(2) < 0.0, "ξ {} {} {}", xi(0), xi(1), xi(2));
+    let s = sweep(
+        &cfg,
+        &[
+            f.flutter_speed - 2.0,
+            f.flutter_speed - 0.01,
+            f.flutter_speed + 0.01,
+        ],
+    )
+    .unwrap();
+    let xi = |k: usize| {
+        s.points[k]
+            .modes
+            .iter()
+            .find(|m| m.dof == f.mode)
+            .unwrap()
+            .damping_ratio
+    };
+    assert!(
+        xi(0) > xi(1) && xi(1) > 0.0 && xi(2) < 0.0,
+        "ξ {} {} {}",
+        xi(0),
+        xi(1),
+        xi(2)
+    );
     assert!(s.points[2].max_real_part > 0.0 && s.points[1].max_real_part < 0.0);
     // the same QSTC in the frequency domain: identical equations, so only the bisection
     // tolerances (0.01 and 1e-4 m/s) separate the two
     let t = qstc_transfer(&cfg);
     let pk = section_of(&cfg).pk_flutter(&t, &speeds, 1e-4).unwrap();
-    assert!((pk.speed - f.flutter_speed).abs() < 0.01, "p-k QSTC {} vs state space {} m/s", pk.speed, f.flutter_speed);
-    assert!((pk.frequency / f.flutter_frequency - 1.0).abs() < 1e-3, "{} vs {} Hz", pk.frequency, f.flutter_frequency);
+    assert!(
+        (pk.speed - f.flutter_speed).abs() < 0.01,
+        "p-k QSTC {} vs state space {} m/s",
+        pk.speed,
+        f.flutter_speed
+    );
+    assert!(
+        (pk.frequency / f.flutter_frequency - 1.0).abs() < 1e-3,
+        "{} vs {} Hz",
+        pk.frequency,
+        f.flutter_frequency
+    );
     println!(
         "IABSE 11a QSTC: flutter {:.3} m/s at {:.4} Hz ({:?}); p-k on the QSTC derivatives {:.4} m/s",
         f.flutter_speed, f.flutter_frequency, f.mode, pk.speed
@@ -153,8 +252,16 @@ fn qstc_flutter_to_a_hundredth_consistent_with_modal_damping_and_pk() {
 fn theodorsen_fallback_matches_spec_derivatives() {
     // model-spec §4: h1..h4, a1..a4 at V* = 5 and 10 (printed to 3 decimals)
     let spec = [
-        (5.0, [3.609, -1.801, 3.874, 0.572], [0.902, 0.335, 1.046, -0.107]),
-        (10.0, [4.136, -0.831, 4.311, -0.129], [1.034, 0.578, 1.097, -0.282]),
+        (
+            5.0,
+            [3.609, -1.801, 3.874, 0.572],
+            [0.902, 0.335, 1.046, -0.107],
+        ),
+        (
+            10.0,
+            [4.136, -0.831, 4.311, -0.129],
+            [1.034, 0.578, 1.097, -0.282],
+        ),
     ];
     for (vs, h, a) in spec {
         let t = support::flat_plate_transfer(vs);
@@ -162,7 +269,13 @@ fn theodorsen_fallback_matches_spec_derivatives() {
             let (tz, tt) = (t[row][1], t[row][2]);
             let got = [tz.re, -tt.im * vs / TAU, tt.re, tz.im * vs / (PI * PI)];
             for k in 0..4 {
-                assert!((got[k] - want[k]).abs() < 6e-4, "V* {vs} row {row} d{}: {} vs {}", k + 1, got[k], want[k]);
+                assert!(
+                    (got[k] - want[k]).abs() < 6e-4,
+                    "V* {vs} row {row} d{}: {} vs {}",
+                    k + 1,
+                    got[k],
+                    want[k]
+                );
             }
         }
     }
@@ -177,11 +290,25 @@ fn theodorsen_flutter_pk_vs_k_method_and_selberg() {
     let pk = sec.pk_flutter(&t, &speeds, 1e-4).unwrap();
     let vstars: Vec<f64> = (1..=400).map(|k| 0.1 * k as f64).collect();
     let km = sec.k_flutter(&t, &vstars, 1e-8).unwrap();
-    assert!((km.speed / pk.speed - 1.0).abs() < 5e-3, "k-method {} vs p-k {} m/s", km.speed, pk.speed);
-    assert!((km.frequency / pk.frequency - 1.0).abs() < 5e-3, "k-method {} vs p-k {} Hz", km.frequency, pk.frequency);
+    assert!(
+        (km.speed / pk.speed - 1.0).abs() < 5e-3,
+        "k-method {} vs p-k {} m/s",
+        km.speed,
+        pk.speed
+    );
+    assert!(
+        (km.frequency / pk.frequency - 1.0).abs() < 5e-3,
+        "k-method {} vs p-k {} Hz",
+        km.frequency,
+        pk.frequency
+    );
     // Selberg's formula is empirical: ~5-10 % on flat plates
     let sel = selberg(31.0, 22_740.0, 2.47e6, 0.10, 0.278, 1.22);
-    assert!((sel / pk.speed - 1.0).abs() < 0.10, "Selberg {sel} vs p-k {} m/s", pk.speed);
+    assert!(
+        (sel / pk.speed - 1.0).abs() < 0.10,
+        "Selberg {sel} vs p-k {} m/s",
+        pk.speed
+    );
     println!(
         "IABSE 11a Theodorsen: p-k {:.3} m/s at {:.4} Hz (V* {:.2}); k-method {:.3} m/s at {:.4} Hz; Selberg {:.2} m/s",
         pk.speed, pk.frequency, pk.vstar, km.speed, km.frequency, sel
@@ -194,7 +321,12 @@ fn theodorsen_flutter_pk_vs_k_method_and_selberg() {
         return;
     }
     let f = flutter::find(&cfg, &speeds, 0.01).unwrap();
-    assert!((f.flutter_speed / pk.speed - 1.0).abs() < 0.01, "RM model {} vs p-k {} m/s", f.flutter_speed, pk.speed);
+    assert!(
+        (f.flutter_speed / pk.speed - 1.0).abs() < 0.01,
+        "RM model {} vs p-k {} m/s",
+        f.flutter_speed,
+        pk.speed
+    );
 }
 
 #[test]
@@ -203,22 +335,38 @@ fn buffeting_time_domain_matches_frequency_domain() {
     let base = qstc_case("iabse-11a");
     // two speeds below the QSTC flutter speed of the flat-plate data (≈ 24.5 m/s)
     for v in [10.0, 20.0] {
-        let cfg = base.clone().with_overrides(&[format!("wind.mean_speed={v:?}")]).unwrap();
+        let cfg = base
+            .clone()
+            .with_overrides(&[format!("wind.mean_speed={v:?}")])
+            .unwrap();
         let model = aerodeck::section::build_model(&cfg).unwrap();
         let lin = linearize(&model);
         let (sigma_w, lw) = (0.05 * v, 20.0);
         let dt = 0.05;
         let f_max = 0.5 / dt;
-        let fd = spectral_response(&lin, &|f| [0.0, von_karman_w(f, sigma_w, lw, v) / (v * v)], f_max);
+        let fd = spectral_response(
+            &lin,
+            &|f| [0.0, von_karman_w(f, sigma_w, lw, v) / (v * v)],
+            f_max,
+        );
         // record length for a 1.5 % standard error of σ̂ on the less favourable DOF
         let target = 0.015;
         let be = fd.bandwidth[1].min(fd.bandwidth[2]);
         let duration = (1.0 / (4.0 * target * target * be)).ceil();
-        let slowest = lin.a.complex_eigenvalues().iter().filter(|l| l.im > 0.0).map(|l| -l.re).fold(f64::INFINITY, f64::min);
+        let slowest = aerodeck::analysis::eigen::eigenvalues(&lin.a)
+            .unwrap()
+            .iter()
+            .filter(|l| l.im > 0.0)
+            .map(|l| -l.re)
+            .fold(f64::INFINITY, f64::min);
         let transient = 10.0 / slowest;
         let lines = ((duration + transient) / (2.0 * dt)).log2().ceil().exp2() as usize;
         let w = support::generate_w(&|f| von_karman_w(f, sigma_w, lw, v), lines, dt, 7);
-        let wind = support::Sampled { mean_speed: v, dt, w };
+        let wind = support::Sampled {
+            mean_speed: v,
+            dt,
+            w,
+        };
         let mut run = cfg.run.clone();
         run.dt = 0.05;
         run.substeps = 2;
@@ -231,7 +379,13 @@ fn buffeting_time_domain_matches_frequency_domain() {
                 td.sigma[d], fd.sigma[d], rel, eps, fd.bandwidth[d], td.duration
             );
             // 3 standard errors: a false alarm once in ~370 runs of independent seeds
-            assert!(rel.abs() < 3.0 * eps, "V {v} m/s σ_{name}: TD {} vs FD {} (3ε = {})", td.sigma[d], fd.sigma[d], 3.0 * eps);
+            assert!(
+                rel.abs() < 3.0 * eps,
+                "V {v} m/s σ_{name}: TD {} vs FD {} (3ε = {})",
+                td.sigma[d],
+                fd.sigma[d],
+                3.0 * eps
+            );
         }
     }
 }
@@ -248,31 +402,63 @@ fn iabse_benchmark_rows_time_domain_within_stated_error() {
         let (sw, lw, dt) = (t.intensity_w * v, t.length_scale_w, c.run.dt);
         let lines = (total / (2.0 * dt)).log2().ceil().exp2() as usize;
         let w = support::generate_w(&|f| von_karman_w(f, sw, lw, v), lines, dt, t.seed);
-        Ok(Box::new(support::Sampled { mean_speed: v, dt, w }))
+        Ok(Box::new(support::Sampled {
+            mean_speed: v,
+            dt,
+            w,
+        }))
     };
     // one speed below and one above the QSTC flutter speed of the flat-plate data (≈ 24.5 m/s)
-    let settings = Settings { speeds: vec![15.0, 45.0], target_error: 0.02, max_duration: 12_000.0 };
+    let settings = Settings {
+        speeds: vec![15.0, 45.0],
+        target_error: 0.02,
+        max_duration: 12_000.0,
+    };
     let b = run(&cfg, &settings, Some(&source)).unwrap();
     // the benchmark's flutter speed is the state-space one, located to 0.01 m/s
     let f = flutter::find(&cfg, &(1..=90).map(|k| k as f64).collect::<Vec<_>>(), 0.01).unwrap();
-    assert!((b.flutter_speed - f.flutter_speed).abs() < 0.02, "benchmark {} vs flutter::find {} m/s", b.flutter_speed, f.flutter_speed);
+    assert!(
+        (b.flutter_speed - f.flutter_speed).abs() < 0.02,
+        "benchmark {} vs flutter::find {} m/s",
+        b.flutter_speed,
+        f.flutter_speed
+    );
     let text = serde_json::to_string(&b).unwrap();
     assert!(!text.contains("NaN") && !text.contains("inf"), "{text}");
     for r in &b.rows {
         if r.v > b.flutter_speed {
-            assert!(r.status.starts_with("unstable") && r.std_z_fd.is_none() && r.std_z_td.is_none(), "{r:?}");
+            assert!(
+                r.status.starts_with("unstable") && r.std_z_fd.is_none() && r.std_z_td.is_none(),
+                "{r:?}"
+            );
             continue;
         }
         assert_eq!(r.status, "stable");
         let pairs = [
-            (r.std_z_td.unwrap(), r.std_z_fd_model.unwrap(), r.td_standard_error_z.unwrap()),
-            (r.std_theta_half_b_td.unwrap(), r.std_theta_half_b_fd_model.unwrap(), r.td_standard_error_theta.unwrap()),
+            (
+                r.std_z_td.unwrap(),
+                r.std_z_fd_model.unwrap(),
+                r.td_standard_error_z.unwrap(),
+            ),
+            (
+                r.std_theta_half_b_td.unwrap(),
+                r.std_theta_half_b_fd_model.unwrap(),
+                r.td_standard_error_theta.unwrap(),
+            ),
         ];
         for (td, fd, eps) in pairs {
-            assert!((td / fd - 1.0).abs() < 3.0 * eps, "V {} m/s: TD {td} vs FD {fd} m, 3ε = {}", r.v, 3.0 * eps);
+            assert!(
+                (td / fd - 1.0).abs() < 3.0 * eps,
+                "V {} m/s: TD {td} vs FD {fd} m, 3ε = {}",
+                r.v,
+                3.0 * eps
+            );
         }
         // the Davenport admittance only removes load (|χ|² ≤ 1)
-        assert!(r.std_z_fd.unwrap() < r.std_z_fd_model.unwrap() && r.std_theta_half_b_fd.unwrap() < r.std_theta_half_b_fd_model.unwrap());
+        assert!(
+            r.std_z_fd.unwrap() < r.std_z_fd_model.unwrap()
+                && r.std_theta_half_b_fd.unwrap() < r.std_theta_half_b_fd_model.unwrap()
+        );
         println!("benchmark V {} m/s: {r:?}", r.v);
     }
 }
@@ -293,7 +479,10 @@ fn pk_vs_rm_flutter(name: &str, sets: &[String]) -> (f64, f64) {
     let speeds: Vec<f64> = (8..=40).map(|k| k as f64 * 0.5).collect();
     let pk = section_of(&cfg).pk_flutter(&t, &speeds, 1e-4).unwrap();
     let rm = flutter::find(&cfg, &speeds, 0.01).unwrap();
-    println!("{name}: p-k {:.3} m/s at {:.4} Hz, RM model {:.3} m/s at {:.4} Hz", pk.speed, pk.frequency, rm.flutter_speed, rm.flutter_frequency);
+    println!(
+        "{name}: p-k {:.3} m/s at {:.4} Hz, RM model {:.3} m/s at {:.4} Hz",
+        pk.speed, pk.frequency, rm.flutter_speed, rm.flutter_frequency
+    );
     (pk.speed, rm.flutter_speed)
 }
 
@@ -306,7 +495,10 @@ fn pk_from_tabulated_derivatives_matches_rm_flutter_bb3t_config_2() {
 #[test]
 #[ignore = "not met yet: RM 11.82 vs p-k 11.61 m/s (1.8 %); the bb3nt Θ/(−ż/V) fit stops at 3.5 % error"]
 fn pk_from_tabulated_derivatives_matches_rm_flutter_bb3nt() {
-    let sets = ["aero.dataset=bb3nt".to_string(), "structure.mounting_angle_deg=0".to_string()];
+    let sets = [
+        "aero.dataset=bb3nt".to_string(),
+        "structure.mounting_angle_deg=0".to_string(),
+    ];
     let (pk, rm) = pk_vs_rm_flutter("bb3nt on configuration 2", &sets);
     assert!((rm / pk - 1.0).abs() < 0.01, "RM {rm} vs p-k {pk} m/s");
 }

@@ -14,7 +14,10 @@ fn rad(a: f64) -> f64 {
 /// 1e-9 for the 10-decimal rounding of the files.
 fn assert_printed(x: f64, printed: f64, decimals: i32, what: &str) {
     let tol = 0.5 * 10f64.powi(-decimals) + 1e-9;
-    assert!((x - printed).abs() <= tol, "{what}: {x} vs printed {printed} (±{tol})");
+    assert!(
+        (x - printed).abs() <= tol,
+        "{what}: {x} vs printed {printed} (±{tol})"
+    );
 }
 
 #[test]
@@ -36,7 +39,12 @@ fn bb3t_static_table_honours_table_2_2() {
     let ds = load("bb3t").unwrap();
     let sc = StaticCoefficients::from_table(&ds.static_coefficients);
     // Table 2.2 at 0, 3, 5, 6°: K_L + C_D, K_L, K_M (printed decimals 3, 3/2, 3)
-    let rows = [(0.0, 3.288, 3.25, 2, 1.095), (3.0, 5.239, 5.201, 3, 1.448), (5.0, 5.993, 5.946, 3, 1.481), (6.0, 6.524, 6.467, 3, 1.499)];
+    let rows = [
+        (0.0, 3.288, 3.25, 2, 1.095),
+        (3.0, 5.239, 5.201, 3, 1.448),
+        (5.0, 5.993, 5.946, 3, 1.481),
+        (6.0, 6.524, 6.467, 3, 1.499),
+    ];
     for (a, kl_cd, kl, kl_dec, km) in rows {
         let c = sc.at(rad(a));
         assert!(!c.outside);
@@ -49,7 +57,11 @@ fn bb3t_static_table_honours_table_2_2() {
     // the table spans the gust-test angles −0.5°..7° with margin
     let (lo, hi) = sc.range();
     assert!(lo <= rad(-6.0) + 1e-12 && hi >= rad(12.0) - 1e-12);
-    assert!(ds.static_coefficients.provenance.iter().all(|p| *p == Provenance::Reconstructed));
+    assert!(ds
+        .static_coefficients
+        .provenance
+        .iter()
+        .all(|p| *p == Provenance::Reconstructed));
 }
 
 #[test]
@@ -57,12 +69,26 @@ fn bb3t_b1_honours_table_2_2_products() {
     let ds = load("bb3t").unwrap();
     let sc = StaticCoefficients::from_table(&ds.static_coefficients);
     let b1 = B1Lengths::from_table(&ds.b1, ds.chord);
-    for (a, z_prod, th_prod) in [(0.0, -1.007, 0.541), (3.0, -0.232, 0.8313), (6.0, 11.724, 1.895)] {
+    for (a, z_prod, th_prod) in [
+        (0.0, -1.007, 0.541),
+        (3.0, -0.232, 0.8313),
+        (6.0, 11.724, 1.895),
+    ] {
         let c = sc.at(rad(a));
         let [_, bz, bt] = b1.at(rad(a)).map(|x| x / ds.chord);
         let dec = if th_prod == 0.8313 { 4 } else { 3 };
-        assert_printed((c.lift_slope + c.drag) * bz, z_prod, 3, &format!("(K_L+C_D)B1z/B({a})"));
-        assert_printed(c.moment_slope * bt, th_prod, dec, &format!("K_M B1θ/B({a})"));
+        assert_printed(
+            (c.lift_slope + c.drag) * bz,
+            z_prod,
+            3,
+            &format!("(K_L+C_D)B1z/B({a})"),
+        );
+        assert_printed(
+            c.moment_slope * bt,
+            th_prod,
+            dec,
+            &format!("K_M B1θ/B({a})"),
+        );
     }
 }
 
@@ -75,10 +101,22 @@ fn bb3t_derivatives_honour_tables_2_3_2_4_and_chapter_3() {
     let nan = f64::NAN;
     // (angle, h1, h2, h3, h4·(π/2)K², a1, a2, a3, a4·(π/2)K²); NaN = "(−)" in the thesis
     let tables = [
-        (0.0, [2.833, -0.8672, 2.894, -0.2334], [0.982, 0.485, 1.032, -0.1072]),
-        (3.0, [3.173, -0.141, 3.181, -0.1510], [1.007, 0.5778, 1.031, -0.0709]),
+        (
+            0.0,
+            [2.833, -0.8672, 2.894, -0.2334],
+            [0.982, 0.485, 1.032, -0.1072],
+        ),
+        (
+            3.0,
+            [3.173, -0.141, 3.181, -0.1510],
+            [1.007, 0.5778, 1.031, -0.0709],
+        ),
         (5.0, [nan, 5.579, 4.758, nan], [nan, 1.07, 1.293, nan]),
-        (6.0, [6.523, 11.72, 5.483, -0.6370], [1.890, 2.389, 1.541, -0.1749]),
+        (
+            6.0,
+            [6.523, 11.72, 5.483, -0.6370],
+            [1.890, 2.389, 1.541, -0.1749],
+        ),
     ];
     let decimals = |x: f64| -> i32 {
         let s = format!("{x}");
@@ -86,12 +124,22 @@ fn bb3t_derivatives_honour_tables_2_3_2_4_and_chapter_3() {
     };
     for (a, h, am) in tables {
         let d = fd.at(25.0, rad(a));
-        for (i, (&printed, idx)) in h.iter().chain(am.iter()).zip([6, 7, 8, 9, 12, 13, 14, 15]).enumerate() {
+        for (i, (&printed, idx)) in h
+            .iter()
+            .chain(am.iter())
+            .zip([6, 7, 8, 9, 12, 13, 14, 15])
+            .enumerate()
+        {
             if printed.is_nan() {
                 continue;
             }
             let x = if i % 4 == 3 { d[idx] * stiff } else { d[idx] };
-            assert_printed(x, printed, decimals(printed), &format!("derivative {idx} at {a}°, V*=25"));
+            assert_printed(
+                x,
+                printed,
+                decimals(printed),
+                &format!("derivative {idx} at {a}°, V*=25"),
+            );
         }
     }
     // chapter 3 at V* = 5.17: h1 2.8 (0°) → 2.0–2.2 (6°); a2 0.35 → 0.66–0.70
@@ -120,7 +168,12 @@ fn bb3t_high_vstar_end_is_the_qstc_limit() {
         let lim = qstc_derivatives(&sc.at(rad(a)), b1.at(rad(a)));
         let d = fd.at(vmax, rad(a));
         for j in 0..18 {
-            assert!((d[j] - lim[j]).abs() < 1e-8, "{a}° derivative {j}: {} vs {}", d[j], lim[j]);
+            assert!(
+                (d[j] - lim[j]).abs() < 1e-8,
+                "{a}° derivative {j}: {} vs {}",
+                d[j],
+                lim[j]
+            );
         }
         let chi = adm.at(vmax, rad(a));
         let c = sc.at(rad(a));
@@ -145,12 +198,21 @@ fn flat_plate_matches_theodorsen_and_thin_aerofoil_theory() {
     for v in [1.05, 1.65, 4.5, 11.0, 22.5, 37.5] {
         let (d, exact) = (fd.at(v, 0.0), flat_plate_derivatives(v));
         for j in [6, 7, 8, 12, 13, 14] {
-            assert!((d[j] - exact[j]).abs() < 0.01 * exact[j].abs().max(0.1), "V*={v} [{j}]: {} vs {}", d[j], exact[j]);
+            assert!(
+                (d[j] - exact[j]).abs() < 0.01 * exact[j].abs().max(0.1),
+                "V*={v} [{j}]: {} vs {}",
+                d[j],
+                exact[j]
+            );
         }
     }
     let sc = StaticCoefficients::from_table(&ds.static_coefficients);
     let c = sc.at(rad(4.0));
-    assert!((c.lift_slope - 2.0 * PI).abs() < 1e-8 && (c.moment_slope - PI / 2.0).abs() < 1e-8 && c.drag == 0.0);
+    assert!(
+        (c.lift_slope - 2.0 * PI).abs() < 1e-8
+            && (c.moment_slope - PI / 2.0).abs() < 1e-8
+            && c.drag == 0.0
+    );
 }
 
 #[test]
@@ -162,7 +224,10 @@ fn bb3nt_derivatives_equal_the_csv() {
     let mut n = 0;
     for line in csv.lines().filter(|l| !l.starts_with('#')).skip(1) {
         let f: Vec<&str> = line.split(',').collect();
-        let group = ["p", "h", "a"].iter().position(|g| f[0].starts_with(g)).unwrap();
+        let group = ["p", "h", "a"]
+            .iter()
+            .position(|g| f[0].starts_with(g))
+            .unwrap();
         let j = 6 * group + f[0][1..].parse::<usize>().unwrap() - 1;
         let (v, val): (f64, f64) = (f[1].parse().unwrap(), f[2].parse().unwrap());
         // exact: the CSV value is a knot of the table (PCHIP reproduces knots to rounding)
@@ -185,5 +250,52 @@ fn shared_csv_copy_is_unchanged() {
     match std::fs::read_to_string("/work/shared/data/bb3-no-train-0deg-flutter-derivatives.csv") {
         Ok(shared) => assert_eq!(ours, shared),
         Err(_) => assert!(ours.starts_with("# Third Bosphorus Bridge")),
+    }
+}
+
+/// The documented bb3t calibration (docs/datasets.md, "Calibration"): p-k straight from the
+/// tabulated derivatives at fixed mean angles, the structure of the two configurations.
+/// Thesis facts it must keep: configuration 2 flutters at 14.64 m/s (§3, mean angle 3°);
+/// configuration 1 does not flutter in the tunnel (< 15 m/s) at 3°, and tests 1-1..1-11 ran
+/// at 13.3 m/s with α_LF between 0.5° and 6.5°, so no mean angle in 0..6° may flutter at or
+/// below 13.3 m/s. The 3 % band on configuration 2 is the reconstruction's stated distance
+/// (+2.5 %), not a tuning target; the speed grid is 0.1 m/s, bisected to 1 mm/s.
+#[test]
+fn bb3t_calibration_keeps_the_thesis_flutter_facts() {
+    use aerodeck::aero::derivatives::motion_transfer;
+    use aerodeck::analysis::{model_at, pk::FlutterSection};
+    let fd = FlutterDerivatives::new(&load("bb3t").unwrap().flutter_derivatives).unwrap();
+    let flutter = |case: &str, angle_deg: f64| -> Option<f64> {
+        let cfg = aerodeck::cases::get(case).unwrap();
+        let m = model_at(&cfg, 0.0).unwrap();
+        let section = FlutterSection {
+            structure: m.structure,
+            chord: m.aero.qstc.chord,
+            air_density: m.aero.qstc.air_density,
+            length: m.aero.qstc.length,
+        };
+        let t = |vstar: f64| motion_transfer(&fd.at(vstar, rad(angle_deg)), vstar);
+        let speeds: Vec<f64> = (40..=300).map(|k| k as f64 * 0.1).collect();
+        section.pk_flutter(&t, &speeds, 1e-3).ok().map(|f| f.speed)
+    };
+    let c2 = flutter("bb3t-c2-test2-1", 3.0).expect("configuration 2 flutters");
+    println!("configuration 2 at 3°: {c2:.3} m/s (thesis 14.64)");
+    assert!(
+        (c2 / 14.64 - 1.0).abs() < 0.03,
+        "configuration 2 flutter {c2} m/s"
+    );
+    for angle in [0.0, 1.0, 2.0, 3.0, 4.0, 5.0, 6.0] {
+        let c1 = flutter("bb3t-c1-test1-3", angle);
+        println!("configuration 1 at {angle}°: {c1:?} m/s");
+        assert!(
+            c1.is_none_or(|v| v > 13.3),
+            "configuration 1 flutters at {c1:?} m/s at {angle}°"
+        );
+        if angle == 3.0 {
+            assert!(
+                c1.is_none_or(|v| v > 15.0),
+                "configuration 1 at 3° flutters in the tunnel: {c1:?}"
+            );
+        }
     }
 }

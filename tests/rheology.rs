@@ -5,7 +5,9 @@
 use aerodeck::rheology::fixtures::FlatPlateTerm;
 use aerodeck::rheology::identify::{identify, identify_term, FitOptions, FitTarget, TermTargets};
 use aerodeck::rheology::parameters::{AngleParameters, TermParameters};
-use aerodeck::rheology::{Element, ForceComponent, InputComponent, Order, RmBank, RmInputs, RmParameters};
+use aerodeck::rheology::{
+    Element, ForceComponent, InputComponent, Order, RmBank, RmInputs, RmParameters,
+};
 use nalgebra::Complex;
 use std::f64::consts::TAU;
 
@@ -19,7 +21,11 @@ fn single_term_bank(force: ForceComponent, input: InputComponent, element: Eleme
         terms: vec![TermParameters {
             force,
             input,
-            angles: vec![AngleParameters { angle_deg: 0.0, fit_error: None, elements: vec![element] }],
+            angles: vec![AngleParameters {
+                angle_deg: 0.0,
+                fit_error: None,
+                elements: vec![element],
+            }],
         }],
     };
     RmBank::new(&params, RHO, CHORD, LENGTH, true, true).unwrap()
@@ -28,14 +34,23 @@ fn single_term_bank(force: ForceComponent, input: InputComponent, element: Eleme
 /// Steady harmonic force of `bank` under ψ_input = sin(ωt) at wind speed `v`, integrated with
 /// RK4 in physical time, as amplitude and phase of F_force (projection on sin/cos over an
 /// integer number of periods once the transient has decayed to e⁻²⁵).
-fn harmonic_response(bank: &RmBank, force: usize, input: usize, v: f64, omega_reduced: f64) -> (f64, f64) {
+fn harmonic_response(
+    bank: &RmBank,
+    force: usize,
+    input: usize,
+    v: f64,
+    omega_reduced: f64,
+) -> (f64, f64) {
     let omega = omega_reduced * v / CHORD;
     let period = TAU / omega;
     let realisation = bank.realisations(0.0).next().unwrap().2;
     let (slowest, fastest) = match realisation.order {
         Order::Zero => (1.0, 1.0),
         Order::One => (realisation.den[0], realisation.den[0]),
-        Order::Two => (realisation.den[1] / 2.0, realisation.den[0].sqrt().max(realisation.den[1])),
+        Order::Two => (
+            realisation.den[1] / 2.0,
+            realisation.den[0].sqrt().max(realisation.den[1]),
+        ),
     };
     let to_physical = v / CHORD;
     // 200 steps per forcing period and per fastest time constant: RK4 truncation
@@ -55,12 +70,23 @@ fn harmonic_response(bank: &RmBank, force: usize, input: usize, v: f64, omega_re
         inp
     };
     // ẍ_j for ψ_j = −ẋ_j/V = sin ωt: ẍ_j = −Vω cos ωt (enters through the added mass).
-    let acceleration = |t: f64| if input < 2 { -v * omega * (omega * t).cos() } else { 0.0 };
+    let acceleration = |t: f64| {
+        if input < 2 {
+            -v * omega * (omega * t).cos()
+        } else {
+            0.0
+        }
+    };
     let added = bank.added_mass(v, 0.0);
     let total_force = |t: f64, x: &[f64]| {
         let mut rates = vec![0.0; n];
         let f = bank.forces(v, 0.0, &inputs_at(t), x, &mut rates);
-        f[force] + if input < 2 { added[(force, input)] * acceleration(t) } else { 0.0 }
+        f[force]
+            + if input < 2 {
+                added[(force, input)] * acceleration(t)
+            } else {
+                0.0
+            }
     };
     let rhs = |t: f64, x: &[f64]| {
         let mut rates = vec![0.0; n];
@@ -104,38 +130,83 @@ fn harmonic_response(bank: &RmBank, force: usize, input: usize, v: f64, omega_re
 #[test]
 fn time_domain_states_reproduce_closed_form_transfer_functions() {
     let elements = [
-        Element { order: Order::Zero, k1: 0.7, r1: -1.3, k2: 0.0, r2: 0.0, m: 0.0 },
-        Element { order: Order::One, k1: 0.4, r1: 1.1, k2: 0.9, r2: -0.3, m: 0.0 },
-        Element { order: Order::Two, k1: 1.2, r1: -0.6, k2: 2.5, r2: 1.8, m: 0.9 },
+        Element {
+            order: Order::Zero,
+            k1: 0.7,
+            r1: -1.3,
+            k2: 0.0,
+            r2: 0.0,
+            m: 0.0,
+        },
+        Element {
+            order: Order::One,
+            k1: 0.4,
+            r1: 1.1,
+            k2: 0.9,
+            r2: -0.3,
+            m: 0.0,
+        },
+        Element {
+            order: Order::Two,
+            k1: 1.2,
+            r1: -0.6,
+            k2: 2.5,
+            r2: 1.8,
+            m: 0.9,
+        },
     ];
     let mut worst = (0.0f64, 0.0f64);
     for e in elements {
-        for (force, input) in [(ForceComponent::Z, InputComponent::Z), (ForceComponent::Theta, InputComponent::Theta)] {
+        for (force, input) in [
+            (ForceComponent::Z, InputComponent::Z),
+            (ForceComponent::Theta, InputComponent::Theta),
+        ] {
             // −ż/V allows no ψ' feed-through (no added mass): there the dashpot r1 of orders
             // 1 and 2 is removed (d1 = r1 r2/(r1 + r2), resp. r1) and order 0 (k1 + iΩ r1
             // with r1 ≠ 0) is skipped.
             let e = match (input, e.order) {
                 (InputComponent::Z, Order::Zero) => continue,
                 // r1 = 0 with the series dashpot kept positive: pole (k1 + k2)/r2 stable
-                (InputComponent::Z, Order::One) => Element { r1: 0.0, r2: 0.3, ..e },
+                (InputComponent::Z, Order::One) => Element {
+                    r1: 0.0,
+                    r2: 0.3,
+                    ..e
+                },
                 (InputComponent::Z, Order::Two) => Element { r1: 0.0, ..e },
                 _ => e,
             };
             let bank = single_term_bank(force, input, e);
             for v in [4.0, 15.0] {
                 for omega in [0.3, 1.0, 3.0] {
-                    let q = 0.5 * RHO * v * v * CHORD * LENGTH * if force == ForceComponent::Theta { CHORD } else { 1.0 };
+                    let q = 0.5
+                        * RHO
+                        * v
+                        * v
+                        * CHORD
+                        * LENGTH
+                        * if force == ForceComponent::Theta {
+                            CHORD
+                        } else {
+                            1.0
+                        };
                     let h = e.transfer(omega) * q;
-                    let (amp, phase) = harmonic_response(&bank, force.index(), input.index(), v, omega);
+                    let (amp, phase) =
+                        harmonic_response(&bank, force.index(), input.index(), v, omega);
                     let amp_err = (amp - h.norm()).abs() / h.norm();
-                    let phase_err = (Complex::from_polar(1.0, phase) / Complex::from_polar(1.0, h.arg())).arg().abs();
+                    let phase_err = (Complex::from_polar(1.0, phase)
+                        / Complex::from_polar(1.0, h.arg()))
+                    .arg()
+                    .abs();
                     worst = (worst.0.max(amp_err), worst.1.max(phase_err));
                     assert!(amp_err < 5e-3 && phase_err < 5e-3, "{e:?} {force:?}/{input:?} V={v} Ω={omega}: amplitude {amp} vs {}, phase {phase} vs {}", h.norm(), h.arg());
                 }
             }
         }
     }
-    println!("worst amplitude error {:.2e}, worst phase error {:.2e} rad", worst.0, worst.1);
+    println!(
+        "worst amplitude error {:.2e}, worst phase error {:.2e} rad",
+        worst.0, worst.1
+    );
 }
 
 fn vstar_grid() -> Vec<f64> {
@@ -145,9 +216,20 @@ fn vstar_grid() -> Vec<f64> {
 fn flat_plate_target(term: FlatPlateTerm, vstar_scale: f64, gain: f64) -> FitTarget {
     let vstar = vstar_grid();
     let vstar_high = vstar[vstar.len() - 1] * vstar_scale;
-    let measured: Vec<_> = vstar.iter().map(|v| term.theodorsen(v * vstar_scale) * gain).collect();
-    let difference = vstar.iter().zip(&measured).map(|(v, m)| m - term.qstc(v * vstar_scale, vstar_high) * gain).collect();
-    FitTarget { vstar, difference, measured }
+    let measured: Vec<_> = vstar
+        .iter()
+        .map(|v| term.theodorsen(v * vstar_scale) * gain)
+        .collect();
+    let difference = vstar
+        .iter()
+        .zip(&measured)
+        .map(|(v, m)| m - term.qstc(v * vstar_scale, vstar_high) * gain)
+        .collect();
+    FitTarget {
+        vstar,
+        difference,
+        measured,
+    }
 }
 
 fn term_components(term: FlatPlateTerm) -> (ForceComponent, InputComponent) {
@@ -168,7 +250,12 @@ fn theodorsen_flat_plate_differences_are_fitted() {
         .iter()
         .map(|&t| {
             let (force, input) = term_components(t);
-            TermTargets { force, input, angles_deg: vec![0.0], targets: vec![flat_plate_target(t, 1.0, 1.0)] }
+            TermTargets {
+                force,
+                input,
+                angles_deg: vec![0.0],
+                targets: vec![flat_plate_target(t, 1.0, 1.0)],
+            }
         })
         .collect();
     let options = FitOptions::default();
@@ -177,10 +264,22 @@ fn theodorsen_flat_plate_differences_are_fitted() {
         let a = &fit.angles[0];
         println!(
             "{:?}/{:?}: orders {:?}, error {:.3} %, |H| at V*=30 {:.3} (normalised)",
-            t.force, t.input, fit.orders, 100.0 * a.error, a.high_vstar_residual
+            t.force,
+            t.input,
+            fit.orders,
+            100.0 * a.error,
+            a.high_vstar_residual
         );
-        assert!(fit.meets_target && a.error < 0.02, "{:?}/{:?}: {fit:?}", t.force, t.input);
-        assert!(!fit.orders.is_empty(), "Theodorsen differs from QSTC: elements are needed");
+        assert!(
+            fit.meets_target && a.error < 0.02,
+            "{:?}/{:?}: {fit:?}",
+            t.force,
+            t.input
+        );
+        assert!(
+            !fit.orders.is_empty(),
+            "Theodorsen differs from QSTC: elements are needed"
+        );
         for e in &a.elements {
             assert!(e.realisation().unwrap().is_stable());
         }
@@ -194,7 +293,11 @@ fn theodorsen_flat_plate_differences_are_fitted() {
                 .filter(|(i, j, _)| *i == t.force.index() && *j == t.input.index())
                 .map(|(_, _, r)| r.transfer(omega))
                 .sum();
-            let from_fit: Complex<f64> = fit.angles[0].elements.iter().map(|e| e.transfer(omega)).sum();
+            let from_fit: Complex<f64> = fit.angles[0]
+                .elements
+                .iter()
+                .map(|e| e.transfer(omega))
+                .sum();
             assert!((from_bank - from_fit).norm() < 1e-9 * (1.0 + from_fit.norm()));
         }
     }
@@ -211,7 +314,10 @@ fn scheduling_is_continuous_and_stable_in_angle() {
     let (force, input) = term_components(term);
     let scale = |deg: f64| (1.0 + 0.03 * deg, 1.0 + 0.04 * deg);
     let angles_deg: Vec<f64> = (-2..=3).map(|i| 2.0 * i as f64).collect();
-    let targets: Vec<_> = angles_deg.iter().map(|&a| flat_plate_target(term, scale(a).0, scale(a).1)).collect();
+    let targets: Vec<_> = angles_deg
+        .iter()
+        .map(|&a| flat_plate_target(term, scale(a).0, scale(a).1))
+        .collect();
     let options = FitOptions::default();
     let fit = identify_term(&angles_deg, &targets, false, &options).unwrap();
     assert!(fit.meets_target, "{fit:?}");
@@ -220,15 +326,31 @@ fn scheduling_is_continuous_and_stable_in_angle() {
         terms: vec![TermParameters {
             force,
             input,
-            angles: fit.angles.iter().map(|a| AngleParameters { angle_deg: a.angle_deg, fit_error: Some(a.error), elements: a.elements.clone() }).collect(),
+            angles: fit
+                .angles
+                .iter()
+                .map(|a| AngleParameters {
+                    angle_deg: a.angle_deg,
+                    fit_error: Some(a.error),
+                    elements: a.elements.clone(),
+                })
+                .collect(),
         }],
     };
     let bank = RmBank::new(&params, RHO, CHORD, LENGTH, true, true).unwrap();
-    let coefficients = |deg: f64| -> Vec<[f64; 6]> { bank.realisations(deg.to_radians()).map(|(_, _, r)| r.coefficients()).collect() };
+    let coefficients = |deg: f64| -> Vec<[f64; 6]> {
+        bank.realisations(deg.to_radians())
+            .map(|(_, _, r)| r.coefficients())
+            .collect()
+    };
     // steepest knot-to-knot slope per element and coefficient [1/°]
     let knots: Vec<_> = angles_deg.iter().map(|&a| coefficients(a)).collect();
     let steepest = |e: usize, c: usize| {
-        knots.windows(2).zip(angles_deg.windows(2)).map(|(k, a)| ((k[1][e][c] - k[0][e][c]) / (a[1] - a[0])).abs()).fold(0.0, f64::max)
+        knots
+            .windows(2)
+            .zip(angles_deg.windows(2))
+            .map(|(k, a)| ((k[1][e][c] - k[0][e][c]) / (a[1] - a[0])).abs())
+            .fold(0.0, f64::max)
     };
     let step = 0.01;
     let mut previous = coefficients(-5.0);
@@ -239,7 +361,10 @@ fn scheduling_is_continuous_and_stable_in_angle() {
             assert!(r.2.is_stable(), "element {e} unstable at {deg}°: {:?}", r.2);
             for c in 0..6 {
                 let jump = (now[e][c] - previous[e][c]).abs();
-                assert!(jump <= steepest(e, c) * step * (1.0 + 1e-9) + 1e-12, "element {e} coefficient {c} jumps by {jump} at {deg}°");
+                assert!(
+                    jump <= steepest(e, c) * step * (1.0 + 1e-9) + 1e-12,
+                    "element {e} coefficient {c} jumps by {jump} at {deg}°"
+                );
             }
         }
         previous = now;
@@ -248,15 +373,80 @@ fn scheduling_is_continuous_and_stable_in_angle() {
     for w in angles_deg.windows(2) {
         let mid = 0.5 * (w[0] + w[1]);
         let target = flat_plate_target(term, scale(mid).0, scale(mid).1);
-        let realisations: Vec<_> = bank.realisations(mid.to_radians()).map(|(_, _, r)| r).collect();
+        let realisations: Vec<_> = bank
+            .realisations(mid.to_radians())
+            .map(|(_, _, r)| r)
+            .collect();
         let error = target.error(|omega| realisations.iter().map(|r| r.transfer(omega)).sum());
         worst_mid = worst_mid.max(error);
-        assert!(error < 2.0 * options.error_target, "at {mid}° the interpolated bank misses the target by {error}");
+        assert!(
+            error < 2.0 * options.error_target,
+            "at {mid}° the interpolated bank misses the target by {error}"
+        );
     }
     println!(
         "orders {:?}, knot errors {:?} %, worst mid-interval error {:.3} %",
         fit.orders,
-        fit.angles.iter().map(|a| (1e3 * a.error).round() / 10.0).collect::<Vec<_>>(),
+        fit.angles
+            .iter()
+            .map(|a| (1e3 * a.error).round() / 10.0)
+            .collect::<Vec<_>>(),
         100.0 * worst_mid
     );
+}
+
+/// Mean high-band (1.2–3.5 Hz, around both structural modes) envelope of `channel` where the
+/// slow angle is in its lowest and in its highest fifth, after a 20 s start-up transient.
+fn envelope_by_slow_angle(out: &aerodeck::run::RunOutput, channel: &str) -> (f64, f64) {
+    let s = &out.series;
+    let (time, slow) = (s.channel("time").unwrap(), s.channel("slow_angle").unwrap());
+    let dt = time[1] - time[0];
+    let env = aerodeck::diagnose::spectral::envelope(s.channel(channel).unwrap(), dt, 1.2, 3.5);
+    let kept: Vec<(f64, f64)> = time
+        .iter()
+        .zip(slow)
+        .zip(env)
+        .filter(|((t, _), _)| **t > 20.0)
+        .map(|((_, a), e)| (*a, e))
+        .collect();
+    let mut angles: Vec<f64> = kept.iter().map(|k| k.0).collect();
+    angles.sort_by(f64::total_cmp);
+    let (p20, p80) = (angles[angles.len() / 5], angles[4 * angles.len() / 5]);
+    let mean = |sel: &dyn Fn(f64) -> bool| {
+        let v: Vec<f64> = kept.iter().filter(|k| sel(k.0)).map(|k| k.1).collect();
+        v.iter().sum::<f64>() / v.len() as f64
+    };
+    (mean(&|a| a < p20), mean(&|a| a > p80))
+}
+
+/// Issue 3, must show 3 (thesis §3, test 1-3): with the RMs scheduled on the slow angle the
+/// high-frequency response is largest where the slow angle is lowest. The thesis reports
+/// θ_HF doubling and z_HF growing 2.6× from the highest to the lowest α_LF (test 1-1); here
+/// the ratio must exceed 1.5 for θ and 1.3 for z, and the frozen schedule (same QSTC
+/// nonlinearity, RMs at the static angle) must show clearly less of it (ratio smaller by more
+/// than 0.4) — the modulation is the scheduling's, not the static curves'. The run is the
+/// deterministic built-in case (no noise), so the bounds are physical margins, not statistics.
+#[test]
+fn test_1_3_high_frequency_amplitude_is_largest_at_the_lowest_slow_angle() {
+    let cfg = aerodeck::cases::get("bb3t-c1-test1-3").unwrap();
+    let scheduled = aerodeck::run::run(&cfg, None).unwrap();
+    assert!(scheduled.diverged.is_none(), "{:?}", scheduled.diverged);
+    let frozen = aerodeck::run::run(
+        &cfg.with_overrides(&["aero.rm.schedule_on_slow_angle=false".into()])
+            .unwrap(),
+        None,
+    )
+    .unwrap();
+    for (channel, minimum) in [("theta", 1.5), ("z", 1.3)] {
+        let (lo, hi) = envelope_by_slow_angle(&scheduled, channel);
+        let (flo, fhi) = envelope_by_slow_angle(&frozen, channel);
+        println!("{channel}: HF envelope {lo:.4e} at the lowest fifth of the slow angle, {hi:.4e} at the highest: ratio {:.2} (frozen schedule {:.2})", lo / hi, flo / fhi);
+        assert!(lo / hi > minimum, "{channel}: ratio {}", lo / hi);
+        assert!(
+            lo / hi > flo / fhi + 0.4,
+            "{channel}: scheduled {} vs frozen {}",
+            lo / hi,
+            flo / fhi
+        );
+    }
 }

@@ -9,7 +9,9 @@
 //! frequency-domain σ of the model exactly as simulated (no admittance added) is reported
 //! alongside, so the time-domain numbers are checked against their own linearisation.
 
-use super::buffeting::{davenport, simulate_std, spectral_response, von_karman_u, von_karman_w, SpectralStats};
+use super::buffeting::{
+    davenport, simulate_std, spectral_response, von_karman_u, von_karman_w, SpectralStats,
+};
 use super::modal::{modes_at, Dof, Mode};
 use super::{config_at, flutter, linearize, AnalysisError};
 use crate::config::Config;
@@ -33,7 +35,11 @@ pub struct Settings {
 
 impl Default for Settings {
     fn default() -> Self {
-        Self { speeds: vec![15.0, 30.0, 45.0, 60.0, 75.0], target_error: 0.02, max_duration: 36_000.0 }
+        Self {
+            speeds: vec![15.0, 30.0, 45.0, 60.0, 75.0],
+            target_error: 0.02,
+            max_duration: 36_000.0,
+        }
     }
 }
 
@@ -86,8 +92,16 @@ fn mode(modes: &[Mode], d: Dof) -> Option<&Mode> {
 
 /// Run the benchmark for `cfg` (the `iabse-11a` case or a variant); `wind` drives the time
 /// domain (None: frequency domain only).
-pub fn run(cfg: &Config, settings: &Settings, wind: Option<WindSource>) -> Result<Benchmark, AnalysisError> {
-    let turb = cfg.wind.turbulence.clone().ok_or_else(|| AnalysisError::BadInput("the benchmark needs wind.turbulence".into()))?;
+pub fn run(
+    cfg: &Config,
+    settings: &Settings,
+    wind: Option<WindSource>,
+) -> Result<Benchmark, AnalysisError> {
+    let turb = cfg
+        .wind
+        .turbulence
+        .clone()
+        .ok_or_else(|| AnalysisError::BadInput("the benchmark needs wind.turbulence".into()))?;
     let fl = flutter::find(cfg, &flutter::default_speeds(cfg)?, 0.01)?;
     let mut notes = vec![];
     let n_rm = build_model(cfg)?.aero.rm.n_states();
@@ -123,7 +137,10 @@ pub fn run(cfg: &Config, settings: &Settings, wind: Option<WindSource>) -> Resul
         };
         previous = Some(p.modes.clone());
         if v >= fl.flutter_speed || p.max_real_part >= 0.0 {
-            row.status = format!("unstable: above the flutter speed {:.2} m/s, no stationary response", fl.flutter_speed);
+            row.status = format!(
+                "unstable: above the flutter speed {:.2} m/s, no stationary response",
+                fl.flutter_speed
+            );
             rows.push(row);
             continue;
         }
@@ -133,8 +150,14 @@ pub fn run(cfg: &Config, settings: &Settings, wind: Option<WindSource>) -> Resul
         let half_b = 0.5 * model.aero.qstc.chord;
         let chord = model.aero.qstc.chord;
         let (su, sw) = (turb.intensity_u * v, turb.intensity_w * v);
-        let psd = |f: f64| [von_karman_u(f, su, turb.length_scale_u, v) / (v * v), von_karman_w(f, sw, turb.length_scale_w, v) / (v * v)];
-        let with_admittance = spectral_response(&lin, &|f| psd(f).map(|s| s * davenport(f, chord, v)), f_max);
+        let psd = |f: f64| {
+            [
+                von_karman_u(f, su, turb.length_scale_u, v) / (v * v),
+                von_karman_w(f, sw, turb.length_scale_w, v) / (v * v),
+            ]
+        };
+        let with_admittance =
+            spectral_response(&lin, &|f| psd(f).map(|s| s * davenport(f, chord, v)), f_max);
         let as_model: SpectralStats = spectral_response(&lin, &psd, f_max);
         row.std_z_fd = Some(with_admittance.sigma[1]);
         row.std_theta_half_b_fd = Some(with_admittance.sigma[2] * half_b);
@@ -142,14 +165,22 @@ pub fn run(cfg: &Config, settings: &Settings, wind: Option<WindSource>) -> Resul
         row.std_theta_half_b_fd_model = Some(as_model.sigma[2] * half_b);
         if let (Some(source), false) = (wind, td_failed) {
             let be = as_model.bandwidth[1].min(as_model.bandwidth[2]);
-            let duration = (1.0 / (4.0 * settings.target_error.powi(2) * be)).clamp(600.0, settings.max_duration).ceil();
-            let slowest = lin.a.complex_eigenvalues().iter().filter(|l| l.im > 0.0).map(|l| -l.re).fold(f64::INFINITY, f64::min);
+            let duration = (1.0 / (4.0 * settings.target_error.powi(2) * be))
+                .clamp(600.0, settings.max_duration)
+                .ceil();
+            let slowest = super::eigen::eigenvalues(&lin.a)?
+                .iter()
+                .filter(|l| l.im > 0.0)
+                .map(|l| -l.re)
+                .fold(f64::INFINITY, f64::min);
             let transient = (10.0 / slowest).ceil();
             let total = transient + duration;
             // enough frequency lines that the synthetic record does not repeat within it
             let lines = ((f_max * total).log2().ceil().exp2() as usize).max(turb.frequency_lines);
-            let cfg_td =
-                cfg_v.clone().with_overrides(&[format!("run.duration={total:?}"), format!("wind.turbulence.frequency_lines={lines}")])?;
+            let cfg_td = cfg_v.clone().with_overrides(&[
+                format!("run.duration={total:?}"),
+                format!("wind.turbulence.frequency_lines={lines}"),
+            ])?;
             match source(&cfg_td, total) {
                 Ok(w) => {
                     let rec = simulate_std(model, &cfg_td.run, w.as_ref(), transient, duration)?;
@@ -167,5 +198,11 @@ pub fn run(cfg: &Config, settings: &Settings, wind: Option<WindSource>) -> Resul
         }
         rows.push(row);
     }
-    Ok(Benchmark { flutter_speed: fl.flutter_speed, flutter_frequency: fl.flutter_frequency, flutter_mode: fl.mode, rows, notes })
+    Ok(Benchmark {
+        flutter_speed: fl.flutter_speed,
+        flutter_frequency: fl.flutter_frequency,
+        flutter_mode: fl.mode,
+        rows,
+        notes,
+    })
 }

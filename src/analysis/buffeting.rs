@@ -26,7 +26,8 @@ pub fn von_karman_u(f: f64, sigma: f64, length_scale: f64, v: f64) -> f64 {
 /// One-sided von Kármán PSD of w [(m/s)²/Hz] at frequency `f` [Hz] (model-spec §7).
 pub fn von_karman_w(f: f64, sigma: f64, length_scale: f64, v: f64) -> f64 {
     let n = f * length_scale / v;
-    sigma * sigma * 4.0 * length_scale / v * (1.0 + 755.2 * n * n) / (1.0 + 283.2 * n * n).powf(11.0 / 6.0)
+    sigma * sigma * 4.0 * length_scale / v * (1.0 + 755.2 * n * n)
+        / (1.0 + 283.2 * n * n).powf(11.0 / 6.0)
 }
 
 /// Davenport admittance |χ|² = 2(7f̂ − 1 + e^(−7f̂))/(7f̂)², f̂ = fB/V [-].
@@ -57,10 +58,19 @@ impl SpectralStats {
 
 /// Response PSD [unit²/Hz] of the free DOFs at `f` [Hz] for the input PSD `s_b` [1/Hz]
 /// of (u/V, w/V), taken uncorrelated.
-fn response_psd(lin: &LinearModel, ac: &DMatrix<Complex<f64>>, bc: &DMatrix<Complex<f64>>, f: f64, s_b: [f64; 2]) -> [f64; 3] {
+fn response_psd(
+    lin: &LinearModel,
+    ac: &DMatrix<Complex<f64>>,
+    bc: &DMatrix<Complex<f64>>,
+    f: f64,
+    s_b: [f64; 2],
+) -> [f64; 3] {
     let n = lin.dim();
     let m = DMatrix::<Complex<f64>>::identity(n, n) * Complex::new(0.0, TAU * f) - ac;
-    let h = m.lu().solve(bc).unwrap_or_else(|| DMatrix::from_element(n, 2, Complex::new(f64::INFINITY, 0.0)));
+    let h = m
+        .lu()
+        .solve(bc)
+        .unwrap_or_else(|| DMatrix::from_element(n, 2, Complex::new(f64::INFINITY, 0.0)));
     let mut g = [0.0; 3];
     for &d in &lin.dofs {
         if let Some(r) = lin.disp_index(d) {
@@ -73,7 +83,11 @@ fn response_psd(lin: &LinearModel, ac: &DMatrix<Complex<f64>>, bc: &DMatrix<Comp
 /// σ and B_e of the response of `lin` to the input PSD `s_b(f)` [1/Hz], integrated over
 /// (0, `f_max`] [Hz] by adaptive Simpson with break points around every lightly damped
 /// pole (relative accuracy ≈ 1e-8).
-pub fn spectral_response(lin: &LinearModel, s_b: &dyn Fn(f64) -> [f64; 2], f_max: f64) -> SpectralStats {
+pub fn spectral_response(
+    lin: &LinearModel,
+    s_b: &dyn Fn(f64) -> [f64; 2],
+    f_max: f64,
+) -> SpectralStats {
     let ac = lin.a.map(|x| Complex::new(x, 0.0));
     let bc = lin.b.map(|x| Complex::new(x, 0.0));
     // integrand: [G_y, G_z, G_θ, G_y², G_z², G_θ²]
@@ -82,7 +96,12 @@ pub fn spectral_response(lin: &LinearModel, s_b: &dyn Fn(f64) -> [f64; 2], f_max
         [g[0], g[1], g[2], g[0] * g[0], g[1] * g[1], g[2] * g[2]]
     };
     let mut breaks = vec![0.0, f_max];
-    for l in lin.a.complex_eigenvalues().iter().filter(|l| l.im > 0.0) {
+    // modal peaks as integration breakpoints (none if the eigenvalues fail: plain quadrature)
+    for l in super::eigen::eigenvalues(&lin.a)
+        .unwrap_or_default()
+        .iter()
+        .filter(|l| l.im > 0.0)
+    {
         let (fk, xi) = (l.norm() / TAU, (-l.re / l.norm()).abs().max(1e-4));
         for m in [-20.0, -5.0, -2.0, -1.0, -0.5, 0.0, 0.5, 1.0, 2.0, 5.0, 20.0] {
             let b = fk * (1.0 + m * xi);
@@ -93,7 +112,10 @@ pub fn spectral_response(lin: &LinearModel, s_b: &dyn Fn(f64) -> [f64; 2], f_max
     }
     breaks.sort_by(f64::total_cmp);
     breaks.dedup_by(|a, b| (*a - *b).abs() < 1e-12 * f_max);
-    let coarse: Vec<[f64; 6]> = breaks.windows(2).map(|w| simpson(&integrand, w[0], w[1]).0).collect();
+    let coarse: Vec<[f64; 6]> = breaks
+        .windows(2)
+        .map(|w| simpson(&integrand, w[0], w[1]).0)
+        .collect();
     let mut floor = [0.0; 6];
     for c in &coarse {
         for i in 0..6 {
@@ -109,7 +131,13 @@ pub fn spectral_response(lin: &LinearModel, s_b: &dyn Fn(f64) -> [f64; 2], f_max
         }
     }
     let sigma = [0, 1, 2].map(|d| total[d].max(0.0).sqrt());
-    let bandwidth = [0, 1, 2].map(|d| if total[d + 3] > 0.0 { total[d] * total[d] / total[d + 3] } else { 0.0 });
+    let bandwidth = [0, 1, 2].map(|d| {
+        if total[d + 3] > 0.0 {
+            total[d] * total[d] / total[d + 3]
+        } else {
+            0.0
+        }
+    });
     SpectralStats { sigma, bandwidth }
 }
 
@@ -122,14 +150,27 @@ fn simpson(f: &dyn Fn(f64) -> [f64; 6], a: f64, b: f64) -> ([f64; 6], Sample6) {
     (s, (fa, fm, fb))
 }
 
-fn adaptive(f: &dyn Fn(f64) -> [f64; 6], a: f64, b: f64, whole: [f64; 6], (fa, fm, fb): Sample6, floor: &[f64; 6], depth: u32) -> [f64; 6] {
+fn adaptive(
+    f: &dyn Fn(f64) -> [f64; 6],
+    a: f64,
+    b: f64,
+    whole: [f64; 6],
+    (fa, fm, fb): Sample6,
+    floor: &[f64; 6],
+    depth: u32,
+) -> [f64; 6] {
     let m = 0.5 * (a + b);
     let (fl, fr) = (f(0.5 * (a + m)), f(0.5 * (m + b)));
     let left: [f64; 6] = std::array::from_fn(|i| (m - a) / 6.0 * (fa[i] + 4.0 * fl[i] + fm[i]));
     let right: [f64; 6] = std::array::from_fn(|i| (b - m) / 6.0 * (fm[i] + 4.0 * fr[i] + fb[i]));
-    let converged = (0..6).all(|i| (left[i] + right[i] - whole[i]).abs() <= 15.0 * (1e-9 * (left[i] + right[i]).abs() + floor[i]));
+    let converged = (0..6).all(|i| {
+        (left[i] + right[i] - whole[i]).abs()
+            <= 15.0 * (1e-9 * (left[i] + right[i]).abs() + floor[i])
+    });
     if depth == 0 || converged {
-        return std::array::from_fn(|i| left[i] + right[i] + (left[i] + right[i] - whole[i]) / 15.0);
+        return std::array::from_fn(|i| {
+            left[i] + right[i] + (left[i] + right[i] - whole[i]) / 15.0
+        });
     }
     let l = adaptive(f, a, m, left, (fa, fl, fm), floor, depth - 1);
     let r = adaptive(f, m, b, right, (fm, fr, fb), floor, depth - 1);
@@ -161,7 +202,8 @@ pub fn simulate_std(
     // Welford's running mean and variance
     let (mut mean, mut m2) = ([0.0; 3], [0.0; 3]);
     for k in 0..n_skip + n {
-        sim.advance(run.dt, wind).map_err(|e| AnalysisError::Simulation(e.to_string()))?;
+        sim.advance(run.dt, wind)
+            .map_err(|e| AnalysisError::Simulation(e.to_string()))?;
         if k >= n_skip {
             let c = (k - n_skip + 1) as f64;
             for d in 0..3 {
@@ -172,5 +214,8 @@ pub fn simulate_std(
             }
         }
     }
-    Ok(RecordStats { sigma: m2.map(|s| (s / n.max(1) as f64).sqrt()), duration: n as f64 * run.dt })
+    Ok(RecordStats {
+        sigma: m2.map(|s| (s / n.max(1) as f64).sqrt()),
+        duration: n as f64 * run.dt,
+    })
 }

@@ -6,6 +6,7 @@
 
 pub mod benchmark;
 pub mod buffeting;
+pub mod eigen;
 pub mod flutter;
 pub mod linearize;
 pub mod modal;
@@ -30,7 +31,11 @@ pub enum AnalysisError {
     #[error("bad input: {0}")]
     BadInput(String),
     #[error("no flutter between {from} and {to} m/s (smallest damping ratio {min_damping:.4} at the top of the scan)")]
-    NoFlutter { from: f64, to: f64, min_damping: f64 },
+    NoFlutter {
+        from: f64,
+        to: f64,
+        min_damping: f64,
+    },
     #[error("the static equilibrium is lost (torsional divergence) between {below} and {at} m/s before any flutter: {reason}")]
     Divergence { below: f64, at: f64, reason: String },
     #[error("time-domain run: {0}")]
@@ -43,7 +48,9 @@ pub enum AnalysisError {
 
 /// `cfg` at mean wind speed `v` [m/s] (a new static equilibrium).
 pub fn config_at(cfg: &Config, v: f64) -> Result<Config, AnalysisError> {
-    Ok(cfg.clone().with_overrides(&[format!("wind.mean_speed={v:?}")])?)
+    Ok(cfg
+        .clone()
+        .with_overrides(&[format!("wind.mean_speed={v:?}")])?)
 }
 
 /// The model of `cfg` built at mean speed `v` [m/s].
@@ -53,9 +60,19 @@ pub fn model_at(cfg: &Config, v: f64) -> Result<SectionModel, AnalysisError> {
 
 /// Parse a speed range `A:STEP:B` [m/s] into the speeds A, A+STEP, …, ≤ B.
 pub fn parse_speeds(spec: &str) -> Result<Vec<f64>, AnalysisError> {
-    let bad = |why: &str| AnalysisError::BadInput(format!("speed range `{spec}`: {why} (expected A:STEP:B in m/s, e.g. 0:0.5:20)"));
-    let parts: Vec<f64> =
-        spec.split(':').map(|p| p.trim().parse::<f64>().map_err(|_| bad(&format!("`{p}` is not a number")))).collect::<Result<_, _>>()?;
+    let bad = |why: &str| {
+        AnalysisError::BadInput(format!(
+            "speed range `{spec}`: {why} (expected A:STEP:B in m/s, e.g. 0:0.5:20)"
+        ))
+    };
+    let parts: Vec<f64> = spec
+        .split(':')
+        .map(|p| {
+            p.trim()
+                .parse::<f64>()
+                .map_err(|_| bad(&format!("`{p}` is not a number")))
+        })
+        .collect::<Result<_, _>>()?;
     let [a, step, b] = parts[..] else {
         return Err(bad("three fields needed"));
     };

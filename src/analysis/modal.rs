@@ -56,11 +56,13 @@ pub struct Mode {
 }
 
 /// Eigenvalues in the closed upper half plane with their eigenvectors (inverse iteration).
-pub fn eigenpairs(a: &DMatrix<f64>) -> Vec<(Complex<f64>, DVector<Complex<f64>>)> {
+pub fn eigenpairs(
+    a: &DMatrix<f64>,
+) -> Result<Vec<(Complex<f64>, DVector<Complex<f64>>)>, AnalysisError> {
     let n = a.nrows();
     let ac: DMatrix<Complex<f64>> = a.map(|x| Complex::new(x, 0.0));
     let scale = a.amax().max(1e-300);
-    a.complex_eigenvalues()
+    Ok(super::eigen::eigenvalues(a)?
         .iter()
         .filter(|l| l.im >= 0.0)
         .map(|&l| {
@@ -79,7 +81,7 @@ pub fn eigenpairs(a: &DMatrix<f64>) -> Vec<(Complex<f64>, DVector<Complex<f64>>)
             }
             (l, v)
         })
-        .collect()
+        .collect())
 }
 
 /// Cost of assigning a candidate to a track.
@@ -91,8 +93,8 @@ struct Candidate {
     share: [f64; 3],
 }
 
-fn candidates(lin: &LinearModel, structure: &Structure) -> Vec<Candidate> {
-    eigenpairs(&lin.a)
+fn candidates(lin: &LinearModel, structure: &Structure) -> Result<Vec<Candidate>, AnalysisError> {
+    Ok(eigenpairs(&lin.a)?
         .into_iter()
         .filter(|(l, _)| l.im > 1e-9 * l.norm())
         .filter_map(|(lambda, v)| {
@@ -102,7 +104,10 @@ fn candidates(lin: &LinearModel, structure: &Structure) -> Vec<Candidate> {
             for &d in &lin.dofs {
                 let (x, xd) = (v[lin.disp_index(d)?], v[lin.vel_index(d)?]);
                 structural += x.norm_sqr() + xd.norm_sqr();
-                let (sx, sv) = (x * structure.stiffness[d].sqrt(), xd * structure.mass[d].sqrt());
+                let (sx, sv) = (
+                    x * structure.stiffness[d].sqrt(),
+                    xd * structure.mass[d].sqrt(),
+                );
                 share[d] = sx.norm_sqr() + sv.norm_sqr();
                 shape.extend([sx, sv]);
             }
@@ -112,9 +117,13 @@ fn candidates(lin: &LinearModel, structure: &Structure) -> Vec<Candidate> {
                 return None;
             }
             share.iter_mut().for_each(|s| *s /= total);
-            Some(Candidate { lambda, shape, share })
+            Some(Candidate {
+                lambda,
+                shape,
+                share,
+            })
         })
-        .collect()
+        .collect())
 }
 
 fn mac(a: &[Complex<f64>], b: &[Complex<f64>]) -> f64 {
@@ -126,26 +135,36 @@ fn mac(a: &[Complex<f64>], b: &[Complex<f64>]) -> f64 {
 
 /// The structural modes of `lin`, one per free DOF where one can be identified. Without
 /// `previous`, each DOF takes the oscillatory mode with the largest energy share on it and a
-/// frequency close to its still-air one; with `previous` (the modes at a nearby speed), each
+/// damped frequency close to its still-air one and light damping (a heavily damped RM-state
+/// mode that moves the deck can have |λ| near it and most of its deck motion on one DOF); with `previous` (the modes at a nearby speed), each
 /// track takes the mode closest in eigenvalue and shape (MAC).
-pub fn structural_modes(lin: &LinearModel, structure: &Structure, previous: Option<&[Mode]>) -> Vec<Mode> {
-    let mut cands = candidates(lin, structure);
+pub fn structural_modes(
+    lin: &LinearModel,
+    structure: &Structure,
+    previous: Option<&[Mode]>,
+) -> Result<Vec<Mode>, AnalysisError> {
+    let mut cands = candidates(lin, structure)?;
     let tracks: Vec<(Dof, Cost)> = match previous {
         None => lin
             .dofs
             .iter()
             .map(|&d| {
                 let wn = (structure.stiffness[d] / structure.mass[d]).sqrt();
-                let cost: Box<dyn Fn(&Candidate) -> f64> =
-                    Box::new(move |c: &Candidate| (1.0 - c.share[d]) + (c.lambda.norm() - wn).abs() / wn);
+                let cost: Box<dyn Fn(&Candidate) -> f64> = Box::new(move |c: &Candidate| {
+                    (1.0 - c.share[d])
+                        + (c.lambda.im.abs() - wn).abs() / wn
+                        + (-c.lambda.re / c.lambda.norm()).max(0.0)
+                });
                 (Dof::from_index(d), cost)
             })
             .collect(),
         Some(prev) => prev
             .iter()
             .map(|p| {
-                let cost: Box<dyn Fn(&Candidate) -> f64> =
-                    Box::new(move |c: &Candidate| (c.lambda - p.eigenvalue).norm() / p.eigenvalue.norm() + (1.0 - mac(&c.shape, &p.shape)));
+                let cost: Box<dyn Fn(&Candidate) -> f64> = Box::new(move |c: &Candidate| {
+                    (c.lambda - p.eigenvalue).norm() / p.eigenvalue.norm()
+                        + (1.0 - mac(&c.shape, &p.shape))
+                });
                 (p.dof, cost)
             })
             .collect(),
@@ -177,7 +196,7 @@ pub fn structural_modes(lin: &LinearModel, structure: &Structure, previous: Opti
         });
     }
     modes.sort_by_key(|m| m.dof.index());
-    modes
+    Ok(modes)
 }
 
 /// Modes at one speed of a sweep.
@@ -201,15 +220,27 @@ pub struct Sweep {
 }
 
 /// Modes at speed `v` [m/s], tracked from `previous`.
-pub fn modes_at(cfg: &Config, v: f64, previous: Option<&[Mode]>) -> Result<ModalPoint, AnalysisError> {
+pub fn modes_at(
+    cfg: &Config,
+    v: f64,
+    previous: Option<&[Mode]>,
+) -> Result<ModalPoint, AnalysisError> {
     let model = model_at(cfg, v)?;
     let lin = super::linearize(&model);
-    let modes = structural_modes(&lin, &model.structure, previous);
+    let modes = structural_modes(&lin, &model.structure, previous)?;
     if modes.is_empty() && !lin.dofs.is_empty() {
         return Err(AnalysisError::NoModes(v));
     }
-    let max_real_part = lin.a.complex_eigenvalues().iter().map(|l| l.re).fold(f64::NEG_INFINITY, f64::max);
-    Ok(ModalPoint { speed: v, static_angle: model.equilibrium.angle, modes, max_real_part })
+    let max_real_part = super::eigen::eigenvalues(&lin.a)?
+        .iter()
+        .map(|l| l.re)
+        .fold(f64::NEG_INFINITY, f64::max);
+    Ok(ModalPoint {
+        speed: v,
+        static_angle: model.equilibrium.angle,
+        modes,
+        max_real_part,
+    })
 }
 
 /// Modes at each of `speeds` [m/s] (increasing), tracked by continuity.
@@ -218,9 +249,17 @@ pub fn sweep(cfg: &Config, speeds: &[f64]) -> Result<Sweep, AnalysisError> {
     for &v in speeds {
         match modes_at(cfg, v, points.last().map(|p| p.modes.as_slice())) {
             Ok(p) => points.push(p),
-            Err(AnalysisError::Model(e)) if !points.is_empty() => return Ok(Sweep { points, stopped: Some((v, e.to_string())) }),
+            Err(AnalysisError::Model(e)) if !points.is_empty() => {
+                return Ok(Sweep {
+                    points,
+                    stopped: Some((v, e.to_string())),
+                })
+            }
             Err(e) => return Err(e),
         }
     }
-    Ok(Sweep { points, stopped: None })
+    Ok(Sweep {
+        points,
+        stopped: None,
+    })
 }

@@ -1,47 +1,56 @@
 //! The bank of RM elements of a section: 9 motion-induced and 6 buffeting terms, each a
 //! parallel sum of elements whose realisations are scheduled on the mean (slow) angle.
 
-use super::element::{Order, Realisation, N_COEFFICIENTS};
+use super::element::Realisation;
 use super::parameters::{ParameterError, RmParameters};
 use super::RmInputs;
 use nalgebra::Matrix3;
 
-/// One element with its realisation coefficients tabulated against the mean angle.
+/// Most terms a bank can hold: 3 forces × 5 inputs.
+const MAX_TERMS: usize = 15;
+
+/// One element of one term at one tabulated mean angle (a knot), with its own states.
 #[derive(Debug, Clone, PartialEq)]
-struct ScheduledElement {
+struct KnotElement {
     /// Force row 0..3 (y, z, θ).
     force: usize,
     /// Input column 0..5 of ψ.
     input: usize,
-    order: Order,
+    /// Index of the term in [`RmBank::term_angles`].
+    term: usize,
+    /// Index of the knot in the term's angles.
+    knot: usize,
     /// Offset of the element's first state in the bank's states.
     state: usize,
-    /// Mean angles [rad], strictly increasing.
-    angles: Vec<f64>,
-    /// [`Realisation::coefficients`] at each angle.
-    coefficients: Vec<[f64; N_COEFFICIENTS]>,
+    realisation: Realisation,
 }
 
-impl ScheduledElement {
-    /// Realisation at `angle` [rad]: linear interpolation of the coefficients (continuous in
-    /// angle; a0, a1 stay positive, so the poles stay stable); held constant outside the
-    /// table (extrapolation could leave the stable region).
-    #[inline]
-    fn at(&self, angle: f64) -> Realisation {
-        let n = self.angles.len();
-        // `!(angle > first)` also catches a NaN angle (a diverging state): no panic, the caller
-        // detects the divergence after the step.
-        let c = if n == 1 || !(angle > self.angles[0]) {
-            self.coefficients[0]
-        } else if angle >= self.angles[n - 1] {
-            self.coefficients[n - 1]
-        } else {
-            let i = self.angles.partition_point(|&a| a <= angle) - 1;
-            let t = (angle - self.angles[i]) / (self.angles[i + 1] - self.angles[i]);
-            let (lo, hi) = (&self.coefficients[i], &self.coefficients[i + 1]);
-            std::array::from_fn(|k| lo[k] + t * (hi[k] - lo[k]))
-        };
-        Realisation::from_coefficients(self.order, &c)
+/// Interpolation bracket of `angle` [rad] in `angles` (strictly increasing): the lower knot
+/// and the weight t ∈ [0, 1] of the upper one; held at the ends. `!(angle > first)` also
+/// catches a NaN angle (a diverging state): no panic, the caller detects the divergence
+/// after the step.
+#[inline]
+fn bracket(angles: &[f64], angle: f64) -> (usize, f64) {
+    let n = angles.len();
+    if n == 1 || !(angle > angles[0]) {
+        (0, 0.0)
+    } else if angle >= angles[n - 1] {
+        (n - 1, 0.0)
+    } else {
+        let i = angles.partition_point(|&a| a <= angle) - 1;
+        (i, (angle - angles[i]) / (angles[i + 1] - angles[i]))
+    }
+}
+
+/// Weight [-] of knot `knot` in the bracket `(lower, t)`.
+#[inline]
+fn weight((lower, t): (usize, f64), knot: usize) -> f64 {
+    if knot == lower {
+        1.0 - t
+    } else if knot == lower + 1 {
+        t
+    } else {
+        0.0
     }
 }
 
@@ -50,6 +59,15 @@ impl ScheduledElement {
 /// Forces F_i = ½ρV²BL·(B for the moment)·Σ_elements f, the element outputs f being
 /// non-dimensional functions of ψ in reduced time s = Vt/B; the states obey
 /// dx/dt = (V/B)(A x + Bψ) with the instantaneous V.
+///
+/// Scheduling blends outputs, not parameters: every element of every tabulated angle (knot)
+/// keeps its own states, all driven by the same ψ, and a term's force is the linear
+/// interpolation in the schedule angle of its knots' outputs. At a frozen angle the transfer
+/// function is therefore exactly the linear interpolation of the knots' (as the tabulated
+/// derivatives are interpolated), the poles are the knots' (stable whatever the fit), and
+/// the force is continuous in angle. Interpolating the parameters instead is stable element by
+/// element but not for the section: identified elements can cancel each other with large
+/// gains at a knot, and the interpolated ones then do not.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct RmBank {
     /// Air density ρ [kg/m³].
@@ -58,7 +76,9 @@ pub struct RmBank {
     chord: f64,
     /// Section length L [m].
     length: f64,
-    elements: Vec<ScheduledElement>,
+    /// Tabulated mean angles [rad] of each term, strictly increasing.
+    term_angles: Vec<Vec<f64>>,
+    elements: Vec<KnotElement>,
     n_states: usize,
 }
 
@@ -79,39 +99,60 @@ impl RmBank {
         buffeting: bool,
     ) -> Result<Self, ParameterError> {
         params.validate()?;
-        let mut bank = Self { air_density, chord, length, elements: Vec::new(), n_states: 0 };
+        let mut bank = Self {
+            air_density,
+            chord,
+            length,
+            term_angles: Vec::new(),
+            elements: Vec::new(),
+            n_states: 0,
+        };
         for term in &params.terms {
-            let wanted = if term.input.is_turbulence() { buffeting } else { self_excited };
+            let wanted = if term.input.is_turbulence() {
+                buffeting
+            } else {
+                self_excited
+            };
             if !wanted {
                 continue;
             }
-            let angles: Vec<f64> = term.angles.iter().map(|a| a.angle_deg.to_radians()).collect();
-            for (k, order) in term.orders().into_iter().enumerate() {
-                let coefficients = term
-                    .angles
+            let index = bank.term_angles.len();
+            bank.term_angles.push(
+                term.angles
                     .iter()
-                    .map(|a| {
-                        a.elements[k].realisation().map_err(ParameterError).map(|r| {
-                            let mut c = r.coefficients();
-                            if !term.input.allows_rate_feedthrough() {
-                                c[0] = 0.0; // no ψ' feed-through (validated to round-off)
-                            }
-                            c
-                        })
-                    })
-                    .collect::<Result<Vec<_>, _>>()?;
-                bank.elements.push(ScheduledElement {
-                    force: term.force.index(),
-                    input: term.input.index(),
-                    order,
-                    state: bank.n_states,
-                    angles: angles.clone(),
-                    coefficients,
-                });
-                bank.n_states += order.n_states();
+                    .map(|a| a.angle_deg.to_radians())
+                    .collect(),
+            );
+            for (knot, at_angle) in term.angles.iter().enumerate() {
+                for element in &at_angle.elements {
+                    let mut realisation = element.realisation().map_err(ParameterError)?;
+                    if !term.input.allows_rate_feedthrough() {
+                        realisation.rate_gain = 0.0; // no ψ' feed-through (validated to round-off)
+                    }
+                    bank.elements.push(KnotElement {
+                        force: term.force.index(),
+                        input: term.input.index(),
+                        term: index,
+                        knot,
+                        state: bank.n_states,
+                        realisation,
+                    });
+                    bank.n_states += realisation.order.n_states();
+                }
             }
         }
+        debug_assert!(bank.term_angles.len() <= MAX_TERMS);
         Ok(bank)
+    }
+
+    /// Interpolation brackets of every term at `angle` [rad].
+    #[inline]
+    fn brackets(&self, angle: f64) -> [(usize, f64); MAX_TERMS] {
+        let mut out = [(0, 0.0); MAX_TERMS];
+        for (b, angles) in out.iter_mut().zip(&self.term_angles) {
+            *b = bracket(angles, angle);
+        }
+        out
     }
 
     /// Number of auxiliary states.
@@ -119,25 +160,44 @@ impl RmBank {
         self.n_states
     }
 
-    /// Upper bound of the pole magnitudes [-] (reduced time) over every element and angle:
-    /// a0 for a first-order pole, max(a1, √a0) for s² + a1 s + a0. Interpolation in angle is
-    /// linear in (a0, a1), so the tabulated angles bound every angle. Explicit integrators
-    /// need |h λ| = h·bound·V/B inside their stability region.
+    /// Upper bound of the pole magnitudes [-] (reduced time) over every element: a0 for a
+    /// first-order pole, max(a1, √a0) for s² + a1 s + a0 (the knots' poles are the bank's
+    /// at every angle). Explicit integrators need |h λ| = h·bound·V/B inside their
+    /// stability region.
     pub fn fastest_reduced_rate(&self) -> f64 {
         self.elements
             .iter()
-            .flat_map(|e| e.coefficients.iter().map(move |c| (e.order, c)))
-            .map(|(order, c)| match order.n_states() {
-                0 => 0.0,
-                1 => c[3].abs(),
-                _ => c[4].abs().max(c[3].abs().sqrt()),
+            .map(|e| {
+                let r = &e.realisation;
+                match r.order.n_states() {
+                    0 => 0.0,
+                    1 => r.den[0].abs(),
+                    _ => r.den[1].abs().max(r.den[0].abs().sqrt()),
+                }
             })
             .fold(0.0, f64::max)
     }
 
-    /// Realisations of every element at `angle` [rad] as (force row, input column, realisation).
-    pub fn realisations(&self, angle: f64) -> impl Iterator<Item = (usize, usize, Realisation)> + '_ {
-        self.elements.iter().map(move |e| (e.force, e.input, e.at(angle)))
+    /// Every element at `angle` [rad] as (force row, input column, realisation with its
+    /// output gains scaled by the knot's weight): their transfer functions sum to the
+    /// bank's at that angle.
+    pub fn realisations(
+        &self,
+        angle: f64,
+    ) -> impl Iterator<Item = (usize, usize, Realisation)> + '_ {
+        let brackets = self.brackets(angle);
+        self.elements.iter().map(move |e| {
+            let w = weight(brackets[e.term], e.knot);
+            let r = e.realisation;
+            let scaled = Realisation {
+                rate_gain: w * r.rate_gain,
+                direct_gain: w * r.direct_gain,
+                static_gain: w * r.static_gain,
+                c1: w * r.c1,
+                ..r
+            };
+            (e.force, e.input, scaled)
+        })
     }
 
     #[inline]
@@ -150,15 +210,30 @@ impl RmBank {
     /// `v` mean wind speed [m/s] (> 0), `slow_angle` schedule angle [rad]. The ψ' feed-through
     /// uses `inputs.psi_rate` (d/dt, converted here to d/ds = (B/V) d/dt).
     #[inline]
-    pub fn forces(&self, v: f64, slow_angle: f64, inputs: &RmInputs, states: &[f64], rates: &mut [f64]) -> [f64; 3] {
+    pub fn forces(
+        &self,
+        v: f64,
+        slow_angle: f64,
+        inputs: &RmInputs,
+        states: &[f64],
+        rates: &mut [f64],
+    ) -> [f64; 3] {
         let to_reduced = self.chord / v;
+        let brackets = self.brackets(slow_angle);
         let mut f = [0.0; 3];
         for e in &self.elements {
-            let r = e.at(slow_angle);
-            let n = e.order.n_states();
-            let (x, dx) = (&states[e.state..e.state + n], &mut rates[e.state..e.state + n]);
+            let r = &e.realisation;
+            let n = r.order.n_states();
+            let (x, dx) = (
+                &states[e.state..e.state + n],
+                &mut rates[e.state..e.state + n],
+            );
             let psi = inputs.psi[e.input];
-            f[e.force] += r.output(x, psi) + r.rate_gain * inputs.psi_rate[e.input] * to_reduced;
+            let w = weight(brackets[e.term], e.knot);
+            if w != 0.0 {
+                f[e.force] +=
+                    w * (r.output(x, psi) + r.rate_gain * inputs.psi_rate[e.input] * to_reduced);
+            }
             r.reduced_rates(x, psi, dx);
             dx.iter_mut().for_each(|d| *d /= to_reduced);
         }
@@ -171,18 +246,22 @@ impl RmBank {
     pub fn added_mass(&self, v: f64, slow_angle: f64) -> Matrix3<f64> {
         let q = self.dynamic_pressure_scale(v);
         let per_d1 = -self.chord / (v * v);
+        let brackets = self.brackets(slow_angle);
         let mut m = Matrix3::zeros();
         for e in self.elements.iter().filter(|e| e.input < 2) {
-            m[(e.force, e.input)] += q[e.force] * per_d1 * e.at(slow_angle).rate_gain;
+            m[(e.force, e.input)] +=
+                q[e.force] * per_d1 * weight(brackets[e.term], e.knot) * e.realisation.rate_gain;
         }
         m
     }
 
-    /// States in steady state for constant inputs (x = −A⁻¹Bψ, independent of V).
-    pub fn steady_states(&self, _v: f64, slow_angle: f64, inputs: &RmInputs, states: &mut [f64]) {
+    /// States in steady state for constant inputs (x = −A⁻¹Bψ, independent of V and of the
+    /// schedule angle: every knot's states follow ψ).
+    pub fn steady_states(&self, _v: f64, _slow_angle: f64, inputs: &RmInputs, states: &mut [f64]) {
         for e in &self.elements {
-            let n = e.order.n_states();
-            e.at(slow_angle).steady_states(inputs.psi[e.input], &mut states[e.state..e.state + n]);
+            let n = e.realisation.order.n_states();
+            e.realisation
+                .steady_states(inputs.psi[e.input], &mut states[e.state..e.state + n]);
         }
     }
 }
@@ -190,39 +269,126 @@ impl RmBank {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::rheology::element::Element;
-    use crate::rheology::parameters::{AngleParameters, ForceComponent, InputComponent, TermParameters};
+    use crate::rheology::element::{Element, Order};
+    use crate::rheology::parameters::{
+        AngleParameters, ForceComponent, InputComponent, TermParameters,
+    };
 
-    fn term(force: ForceComponent, input: InputComponent, elements: Vec<Vec<Element>>) -> TermParameters {
+    fn term(
+        force: ForceComponent,
+        input: InputComponent,
+        elements: Vec<Vec<Element>>,
+    ) -> TermParameters {
         let angles = elements
             .into_iter()
             .enumerate()
-            .map(|(i, elements)| AngleParameters { angle_deg: -2.0 + 4.0 * i as f64, fit_error: None, elements })
+            .map(|(i, elements)| AngleParameters {
+                angle_deg: -2.0 + 4.0 * i as f64,
+                fit_error: None,
+                elements,
+            })
             .collect();
-        TermParameters { force, input, angles }
+        TermParameters {
+            force,
+            input,
+            angles,
+        }
     }
 
     fn one(k1: f64, r1: f64, r2: f64) -> Element {
-        Element { order: Order::One, k1, r1, k2: 0.0, r2, m: 0.0 }
+        Element {
+            order: Order::One,
+            k1,
+            r1,
+            k2: 0.0,
+            r2,
+            m: 0.0,
+        }
     }
 
     fn params() -> RmParameters {
-        let two = Element { order: Order::Two, k1: 1.5, r1: 0.4, k2: 0.0, r2: 0.6, m: 0.8 };
+        let two = Element {
+            order: Order::Two,
+            k1: 1.5,
+            r1: 0.4,
+            k2: 0.0,
+            r2: 0.6,
+            m: 0.8,
+        };
         RmParameters {
             source: String::new(),
             terms: vec![
-                term(ForceComponent::Z, InputComponent::Theta, vec![vec![one(0.3, 0.5, 1.0), two], vec![one(0.6, 0.2, 1.4), two]]),
-                term(ForceComponent::Theta, InputComponent::W, vec![vec![one(0.5, 0.0, 2.0)], vec![one(0.7, 0.0, 1.5)]]),
+                term(
+                    ForceComponent::Z,
+                    InputComponent::Theta,
+                    vec![vec![one(0.3, 0.5, 1.0), two], vec![one(0.6, 0.2, 1.4), two]],
+                ),
+                term(
+                    ForceComponent::Theta,
+                    InputComponent::W,
+                    vec![vec![one(0.5, 0.0, 2.0)], vec![one(0.7, 0.0, 1.5)]],
+                ),
             ],
         }
     }
 
+    /// Every knot (tabulated angle) keeps its own states: 2 knots × (1 + 2) for Z/Θ, 2 × 1
+    /// for Θ/W.
     #[test]
     fn switches_select_terms_and_states() {
         let p = params();
-        assert_eq!(RmBank::new(&p, 1.2, 2.0, 1.0, true, true).unwrap().n_states(), 4);
-        assert_eq!(RmBank::new(&p, 1.2, 2.0, 1.0, true, false).unwrap().n_states(), 3);
-        assert_eq!(RmBank::new(&p, 1.2, 2.0, 1.0, false, true).unwrap().n_states(), 1);
+        assert_eq!(
+            RmBank::new(&p, 1.2, 2.0, 1.0, true, true)
+                .unwrap()
+                .n_states(),
+            8
+        );
+        assert_eq!(
+            RmBank::new(&p, 1.2, 2.0, 1.0, true, false)
+                .unwrap()
+                .n_states(),
+            6
+        );
+        assert_eq!(
+            RmBank::new(&p, 1.2, 2.0, 1.0, false, true)
+                .unwrap()
+                .n_states(),
+            2
+        );
+    }
+
+    /// Between two knots the bank's transfer function is the linear interpolation of the
+    /// knots' (output blending), with the knots' poles; at a knot it is that knot's alone.
+    #[test]
+    fn transfer_function_interpolates_linearly_between_knots() {
+        let p = params();
+        let bank = RmBank::new(&p, 1.2, 2.0, 1.0, true, false).unwrap();
+        let knot = |k: usize, w: f64| -> nalgebra::Complex<f64> {
+            p.terms[0].angles[k]
+                .elements
+                .iter()
+                .map(|e| e.transfer(w))
+                .sum()
+        };
+        for (deg, t) in [
+            (-2.0, 0.0),
+            (-1.0, 0.25),
+            (0.0, 0.5),
+            (2.0, 1.0),
+            (5.0, 1.0),
+        ] {
+            for omega in [0.1, 1.0, 4.0] {
+                let h: nalgebra::Complex<f64> = bank
+                    .realisations(f64::to_radians(deg))
+                    .map(|(_, _, r)| r.transfer(omega))
+                    .sum();
+                let expected = knot(0, omega) * (1.0 - t) + knot(1, omega) * t;
+                assert!(
+                    (h - expected).norm() < 1e-12 * (1.0 + expected.norm()),
+                    "{deg}°, Ω {omega}: {h} vs {expected}"
+                );
+            }
+        }
     }
 
     /// Constant inputs at the steady states: zero rates, and (zero static gain elements) zero
@@ -230,7 +396,10 @@ mod tests {
     #[test]
     fn steady_states_are_equilibria_with_zero_static_force() {
         let bank = RmBank::new(&params(), 1.2, 2.0, 1.0, true, true).unwrap();
-        let inputs = RmInputs { psi: [0.01, -0.02, 0.05, 0.1, 0.03], psi_rate: [0.0; 5] };
+        let inputs = RmInputs {
+            psi: [0.01, -0.02, 0.05, 0.1, 0.03],
+            psi_rate: [0.0; 5],
+        };
         let mut x = vec![0.0; bank.n_states()];
         let mut dx = vec![1.0; bank.n_states()];
         bank.steady_states(12.0, 0.01, &inputs, &mut x);

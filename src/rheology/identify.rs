@@ -21,7 +21,9 @@
 //! continuation from the angle nearest 0°, each starting from its neighbour's parameters.
 
 use super::element::{Element, Order};
-use super::parameters::{AngleParameters, ForceComponent, InputComponent, RmParameters, TermParameters};
+use super::parameters::{
+    AngleParameters, ForceComponent, InputComponent, RmParameters, TermParameters,
+};
 use nalgebra::{Complex, DMatrix, DVector};
 use thiserror::Error;
 
@@ -52,7 +54,12 @@ impl FitTarget {
         if !self.vstar.iter().all(|v| *v > 0.0 && v.is_finite()) {
             return Err("V* must be positive".into());
         }
-        if !self.difference.iter().chain(&self.measured).all(|c| c.re.is_finite() && c.im.is_finite()) {
+        if !self
+            .difference
+            .iter()
+            .chain(&self.measured)
+            .all(|c| c.re.is_finite() && c.im.is_finite())
+        {
             return Err("non-finite transfer function".into());
         }
         Ok(())
@@ -64,11 +71,32 @@ impl FitTarget {
 
     /// Eq. 4-34, mean |H − D| over the points, divided by the mean |measured| [-].
     pub fn error(&self, h: impl Fn(f64) -> Complex<f64>) -> f64 {
-        let residual: f64 = self.omegas().zip(&self.difference).map(|(w, d)| (h(w) - d).norm()).sum();
-        let scale: f64 = self.measured.iter().map(|m| m.norm()).sum();
-        residual / scale.max(f64::MIN_POSITIVE)
+        self.error_with_floor(h, f64::MIN_POSITIVE)
+    }
+
+    /// Mean |measured| over the points [-].
+    fn mean_modulus(&self) -> f64 {
+        self.measured.iter().map(|m| m.norm()).sum::<f64>() / self.measured.len() as f64
+    }
+
+    /// [`Self::error`] with the normalising mean modulus floored at `floor` [-]: an angle
+    /// where the measured function vanishes (Θ/U of bb3t at 3°, where C_M = 0) is judged
+    /// on the term's scale instead of dividing a round-off residual by zero.
+    fn error_with_floor(&self, h: impl Fn(f64) -> Complex<f64>, floor: f64) -> f64 {
+        let residual: f64 = self
+            .omegas()
+            .zip(&self.difference)
+            .map(|(w, d)| (h(w) - d).norm())
+            .sum::<f64>()
+            / self.vstar.len() as f64;
+        residual / self.mean_modulus().max(floor)
     }
 }
+
+/// Fraction of a term's mean modulus over all angles below which one angle's own mean
+/// modulus no longer normalises its error [-] (a vanishing measured function, e.g. a
+/// moment coefficient through zero).
+const NORMALISATION_FLOOR: f64 = 0.1;
 
 /// Settings of the identification.
 #[derive(Debug, Clone, PartialEq)]
@@ -83,7 +111,11 @@ pub struct FitOptions {
 
 impl Default for FitOptions {
     fn default() -> Self {
-        Self { error_target: 0.02, max_states: 6, max_iterations: 500 }
+        Self {
+            error_target: 0.02,
+            max_states: 6,
+            max_iterations: 500,
+        }
     }
 }
 
@@ -146,6 +178,16 @@ impl Model<'_> {
         (self.bounds.ln_lo + (self.bounds.ln_hi - self.bounds.ln_lo) * logistic(p)).exp()
     }
 
+    /// ln ζ bounds of an order-2 element of natural frequency `omega`: ζ ∈ [0.02, 20] and
+    /// 2ζω within the pole bound, so the fast real pole of an overdamped pair (≈ −2ζω) stays
+    /// in the band too — it, not ω, sets the explicit integrator's step.
+    fn ln_zeta_bounds(&self, omega: f64) -> (f64, f64) {
+        (
+            LN_ZETA.0,
+            LN_ZETA.1.min(self.bounds.ln_hi - (2.0 * omega).ln()),
+        )
+    }
+
     fn pole_param(&self, pole: f64) -> f64 {
         let t = (pole.ln() - self.bounds.ln_lo) / (self.bounds.ln_hi - self.bounds.ln_lo);
         logit(t.clamp(1e-6, 1.0 - 1e-6))
@@ -157,13 +199,22 @@ impl Model<'_> {
         match self.orders[k] {
             Order::Zero => [p[0], 0.0, 0.0, 0.0],
             Order::One => {
-                let (d1, rest) = if self.carries_rate(k) { (p[0], &p[1..]) } else { (0.0, p) };
+                let (d1, rest) = if self.carries_rate(k) {
+                    (p[0], &p[1..])
+                } else {
+                    (0.0, p)
+                };
                 [d1, rest[0], self.pole(rest[1]), 0.0]
             }
             Order::Two => {
-                let (m, rho, rest) = if self.turbulence { (p[0], 0.0, &p[1..]) } else { (p[0], p[1], &p[2..]) };
+                let (m, rho, rest) = if self.turbulence {
+                    (p[0], 0.0, &p[1..])
+                } else {
+                    (p[0], p[1], &p[2..])
+                };
                 let omega = self.pole(rest[0]);
-                let zeta = (LN_ZETA.0 + (LN_ZETA.1 - LN_ZETA.0) * logistic(rest[1])).exp();
+                let (lo, hi) = self.ln_zeta_bounds(omega);
+                let zeta = (lo + (hi - lo) * logistic(rest[1])).exp();
                 [m, rho, omega * omega, 2.0 * zeta * omega]
             }
         }
@@ -202,7 +253,14 @@ impl Model<'_> {
             .map(|(k, pk)| {
                 let q = self.natural(k, pk);
                 match self.orders[k] {
-                    Order::Zero => Element { order: Order::Zero, k1: 0.0, r1: q[0], k2: 0.0, r2: 0.0, m: 0.0 },
+                    Order::Zero => Element {
+                        order: Order::Zero,
+                        k1: 0.0,
+                        r1: q[0],
+                        k2: 0.0,
+                        r2: 0.0,
+                        m: 0.0,
+                    },
                     Order::One => {
                         // d1 = r1 r2/R, g = k1 r2²/R², λ = k1/R with R = r1 + r2 (k2 = 0):
                         // a = g/λ = r2²/R and r2 = a + d1.
@@ -210,11 +268,25 @@ impl Model<'_> {
                         let a = g / lambda;
                         let r2 = a + d1;
                         let r = r2 * r2 / a;
-                        Element { order: Order::One, k1: lambda * r, r1: r - r2, k2: 0.0, r2, m: 0.0 }
+                        Element {
+                            order: Order::One,
+                            k1: lambda * r,
+                            r1: r - r2,
+                            k2: 0.0,
+                            r2,
+                            m: 0.0,
+                        }
                     }
                     Order::Two => {
                         let (m, rho, a0, a1) = (q[0], q[1], q[2], q[3]);
-                        Element { order: Order::Two, k1: a0 * m, r1: m * rho, k2: 0.0, r2: m * (a1 - rho), m }
+                        Element {
+                            order: Order::Two,
+                            k1: a0 * m,
+                            r1: m * rho,
+                            k2: 0.0,
+                            r2: m * (a1 - rho),
+                            m,
+                        }
                     }
                 }
             })
@@ -242,11 +314,18 @@ impl Model<'_> {
     }
 
     /// Starting points: poles spread over the measured band (shifted per start, in both
-    /// orders of the elements), ζ = 0.7,
+    /// orders of the elements), ζ = 0.7 (or its bound),
     /// ρ = 0, linear gains by least squares.
     fn starts(&self, target: &FitTarget) -> Vec<Vec<f64>> {
-        let (w_lo, w_hi) = target.omegas().fold((f64::INFINITY, 0.0f64), |(a, b), w| (a.min(w), b.max(w)));
-        let n_dyn = self.orders.iter().filter(|o| **o != Order::Zero).count().max(1);
+        let (w_lo, w_hi) = target
+            .omegas()
+            .fold((f64::INFINITY, 0.0f64), |(a, b), w| (a.min(w), b.max(w)));
+        let n_dyn = self
+            .orders
+            .iter()
+            .filter(|o| **o != Order::Zero)
+            .count()
+            .max(1);
         let linear = self.linear_indices();
         let shifts = [-0.6, -0.3, 0.0, 0.3, 0.6, 1.0];
         shifts
@@ -259,14 +338,20 @@ impl Model<'_> {
                 for k in 0..self.orders.len() {
                     let n = self.n_params_of(k);
                     if self.orders[k] != Order::Zero {
-                        let slot = if reversed { n_dyn - 1 - dyn_index } else { dyn_index };
+                        let slot = if reversed {
+                            n_dyn - 1 - dyn_index
+                        } else {
+                            dyn_index
+                        };
                         let t = ((slot as f64 + 0.5 + shift) / n_dyn as f64).clamp(-0.5, 1.5);
                         let pole = (w_lo.ln() + t * (w_hi.ln() - w_lo.ln())).exp();
                         match self.orders[k] {
                             Order::One => p[start + n - 1] = self.pole_param(pole),
                             _ => {
                                 p[start + n - 2] = self.pole_param(pole);
-                                p[start + n - 1] = logit((0.7f64.ln() - LN_ZETA.0) / (LN_ZETA.1 - LN_ZETA.0));
+                                let (lo, hi) = self.ln_zeta_bounds(pole);
+                                p[start + n - 1] =
+                                    logit(((0.7f64.ln() - lo) / (hi - lo)).clamp(1e-6, 1.0 - 1e-6));
                             }
                         }
                         dyn_index += 1;
@@ -295,7 +380,14 @@ impl Model<'_> {
             }
             p[i] = 0.0;
         }
-        let b = DVector::from_iterator(2 * n, target.difference.iter().map(|d| d.re).chain(target.difference.iter().map(|d| d.im)));
+        let b = DVector::from_iterator(
+            2 * n,
+            target
+                .difference
+                .iter()
+                .map(|d| d.re)
+                .chain(target.difference.iter().map(|d| d.im)),
+        );
         if let Ok(x) = a.svd(true, true).solve(&b, 1e-12) {
             for (c, &i) in linear.iter().enumerate() {
                 p[i] = x[c];
@@ -320,7 +412,8 @@ impl Model<'_> {
         self.residuals(p.as_slice(), target, &mut r);
         let mut cost = r.norm_squared();
         let mut mu = 1e-3;
-        let (mut rp, mut rm, mut trial_r) = (DVector::zeros(m), DVector::zeros(m), DVector::zeros(m));
+        let (mut rp, mut rm, mut trial_r) =
+            (DVector::zeros(m), DVector::zeros(m), DVector::zeros(m));
         let mut jac = DMatrix::zeros(m, n);
         for _ in 0..max_iterations {
             for j in 0..n {
@@ -397,7 +490,12 @@ impl TermFit {
 /// Fit one term at every mean angle (`angles_deg` strictly increasing, one target each).
 /// `turbulence`: buffeting term (no ψ' feed-through). Returns the smallest structure meeting
 /// `options.error_target` at every angle, or the best tried if none does.
-pub fn identify_term(angles_deg: &[f64], targets: &[FitTarget], turbulence: bool, options: &FitOptions) -> Result<TermFit, String> {
+pub fn identify_term(
+    angles_deg: &[f64],
+    targets: &[FitTarget],
+    turbulence: bool,
+    options: &FitOptions,
+) -> Result<TermFit, String> {
     if angles_deg.is_empty() || angles_deg.len() != targets.len() {
         return Err("one target per angle, at least one angle".into());
     }
@@ -411,29 +509,57 @@ pub fn identify_term(angles_deg: &[f64], targets: &[FitTarget], turbulence: bool
         .iter()
         .flat_map(|t| t.omegas())
         .fold((f64::INFINITY, 0.0f64), |(a, b), w| (a.min(w), b.max(w)));
-    let bounds = PoleBounds { ln_lo: (w_lo / 30.0).ln(), ln_hi: (w_hi * 30.0).ln() };
+    let bounds = PoleBounds {
+        ln_lo: (w_lo / 30.0).ln(),
+        ln_hi: (w_hi * 30.0).ln(),
+    };
+    let floor = NORMALISATION_FLOOR * targets.iter().map(FitTarget::mean_modulus).sum::<f64>()
+        / targets.len() as f64;
+    let error_of = |t: &FitTarget, h: &dyn Fn(f64) -> Complex<f64>| {
+        t.error_with_floor(h, floor.max(f64::MIN_POSITIVE))
+    };
     let none = TermFit {
         orders: Vec::new(),
         angles: angles_deg
             .iter()
             .zip(targets)
-            .map(|(&angle_deg, t)| AngleFit { angle_deg, elements: Vec::new(), error: t.error(|_| Complex::new(0.0, 0.0)), high_vstar_residual: 0.0 })
+            .map(|(&angle_deg, t)| AngleFit {
+                angle_deg,
+                elements: Vec::new(),
+                error: error_of(t, &|_| Complex::new(0.0, 0.0)),
+                high_vstar_residual: 0.0,
+            })
             .collect(),
         meets_target: false,
     };
     if none.max_error() <= options.error_target {
-        return Ok(TermFit { meets_target: true, ..none });
+        return Ok(TermFit {
+            meets_target: true,
+            ..none
+        });
     }
-    let reference = (0..angles_deg.len()).min_by(|&a, &b| angles_deg[a].abs().total_cmp(&angles_deg[b].abs())).unwrap_or(0);
+    let reference = (0..angles_deg.len())
+        .min_by(|&a, &b| angles_deg[a].abs().total_cmp(&angles_deg[b].abs()))
+        .unwrap_or(0);
     let mut best = none;
-    for orders in STRUCTURES.iter().filter(|o| o.iter().map(|x| x.n_states()).sum::<usize>() <= options.max_states) {
-        let model = Model { orders, turbulence, bounds };
+    for orders in STRUCTURES
+        .iter()
+        .filter(|o| o.iter().map(|x| x.n_states()).sum::<usize>() <= options.max_states)
+    {
+        let model = Model {
+            orders,
+            turbulence,
+            bounds,
+        };
         let fit = |p0: &[f64], t: &FitTarget| model.least_squares(p0, t, options.max_iterations);
         let at_reference = model
             .starts(&targets[reference])
             .iter()
             .map(|p0| fit(p0, &targets[reference]))
-            .min_by(|a, b| targets[reference].error(|w| model.transfer(a, w)).total_cmp(&targets[reference].error(|w| model.transfer(b, w))))
+            .min_by(|a, b| {
+                error_of(&targets[reference], &|w| model.transfer(a, w))
+                    .total_cmp(&error_of(&targets[reference], &|w| model.transfer(b, w)))
+            })
             .expect("at least one start");
         let mut params = vec![Vec::new(); angles_deg.len()];
         params[reference] = at_reference;
@@ -448,20 +574,27 @@ pub fn identify_term(angles_deg: &[f64], targets: &[FitTarget], turbulence: bool
             .zip(targets)
             .zip(&params)
             .map(|((&angle_deg, t), p)| {
-                let scale = t.measured.iter().map(|m| m.norm()).sum::<f64>() / t.measured.len() as f64;
                 let w_min = t.omegas().fold(f64::INFINITY, f64::min);
                 AngleFit {
                     angle_deg,
                     elements: model.elements(p),
-                    error: t.error(|w| model.transfer(p, w)),
-                    high_vstar_residual: model.transfer(p, w_min).norm() / scale,
+                    error: error_of(t, &|w| model.transfer(p, w)),
+                    high_vstar_residual: model.transfer(p, w_min).norm()
+                        / t.mean_modulus().max(floor),
                 }
             })
             .collect();
-        let candidate = TermFit { orders: orders.to_vec(), angles, meets_target: false };
+        let candidate = TermFit {
+            orders: orders.to_vec(),
+            angles,
+            meets_target: false,
+        };
         let meets = candidate.max_error() <= options.error_target;
         if meets {
-            return Ok(TermFit { meets_target: true, ..candidate });
+            return Ok(TermFit {
+                meets_target: true,
+                ..candidate
+            });
         }
         if candidate.max_error() < best.max_error() {
             best = candidate;
@@ -482,13 +615,25 @@ pub struct TermTargets {
 
 /// Identify every term; terms the QSTC already fits (no elements) are left out of the file.
 /// Returns the parameters and the fit of each term (in the order given).
-pub fn identify(terms: &[TermTargets], options: &FitOptions, source: &str) -> Result<(RmParameters, Vec<TermFit>), IdentifyError> {
-    let mut params = RmParameters { source: source.to_string(), terms: Vec::new() };
+pub fn identify(
+    terms: &[TermTargets],
+    options: &FitOptions,
+    source: &str,
+) -> Result<(RmParameters, Vec<TermFit>), IdentifyError> {
+    let mut params = RmParameters {
+        source: source.to_string(),
+        terms: Vec::new(),
+    };
     let mut fits = Vec::new();
     for t in terms {
         let name = format!("{:?}/{:?}", t.force, t.input);
-        let fit = identify_term(&t.angles_deg, &t.targets, !t.input.allows_rate_feedthrough(), options)
-            .map_err(|e| IdentifyError::BadTarget(name, e))?;
+        let fit = identify_term(
+            &t.angles_deg,
+            &t.targets,
+            !t.input.allows_rate_feedthrough(),
+            options,
+        )
+        .map_err(|e| IdentifyError::BadTarget(name, e))?;
         if !fit.orders.is_empty() {
             params.terms.push(TermParameters {
                 force: t.force,
@@ -496,7 +641,11 @@ pub fn identify(terms: &[TermTargets], options: &FitOptions, source: &str) -> Re
                 angles: fit
                     .angles
                     .iter()
-                    .map(|a| AngleParameters { angle_deg: a.angle_deg, fit_error: Some(a.error), elements: a.elements.clone() })
+                    .map(|a| AngleParameters {
+                        angle_deg: a.angle_deg,
+                        fit_error: Some(a.error),
+                        elements: a.elements.clone(),
+                    })
                     .collect(),
             });
         }
@@ -510,7 +659,14 @@ mod tests {
     use super::*;
 
     fn model(orders: &[Order], turbulence: bool) -> Model<'_> {
-        Model { orders, turbulence, bounds: PoleBounds { ln_lo: (0.01f64).ln(), ln_hi: (100.0f64).ln() } }
+        Model {
+            orders,
+            turbulence,
+            bounds: PoleBounds {
+                ln_lo: (0.01f64).ln(),
+                ln_hi: (100.0f64).ln(),
+            },
+        }
     }
 
     /// The identification parametrisation and the mechanical elements it writes have the
@@ -521,7 +677,9 @@ mod tests {
         let orders = [Order::One, Order::One, Order::Two, Order::Two];
         for turbulence in [false, true] {
             let m = model(&orders, turbulence);
-            let p: Vec<f64> = (0..m.n_params()).map(|i| 0.7 * ((i as f64) * 1.3).sin() - 0.2).collect();
+            let p: Vec<f64> = (0..m.n_params())
+                .map(|i| 0.7 * ((i as f64) * 1.3).sin() - 0.2)
+                .collect();
             let elements = m.elements(&p);
             for &w in &[0.05, 0.4, 2.0, 9.0] {
                 let h: Complex<f64> = elements.iter().map(|e| e.transfer(w)).sum();
@@ -546,10 +704,26 @@ mod tests {
         let truth = model(&orders, true);
         let p_true = [-0.8, 0.4, 1.1, -0.3, 0.2];
         let vstar: Vec<f64> = (0..40).map(|i| 2.0 + 0.7 * i as f64).collect();
-        let difference: Vec<_> = vstar.iter().map(|v| truth.transfer(&p_true, std::f64::consts::TAU / v)).collect();
+        let difference: Vec<_> = vstar
+            .iter()
+            .map(|v| truth.transfer(&p_true, std::f64::consts::TAU / v))
+            .collect();
         let measured = difference.iter().map(|d| d + 2.0).collect();
-        let target = FitTarget { vstar, difference, measured };
-        let fit = identify_term(&[0.0], &[target], true, &FitOptions { error_target: 1e-8, ..Default::default() }).unwrap();
+        let target = FitTarget {
+            vstar,
+            difference,
+            measured,
+        };
+        let fit = identify_term(
+            &[0.0],
+            &[target],
+            true,
+            &FitOptions {
+                error_target: 1e-8,
+                ..Default::default()
+            },
+        )
+        .unwrap();
         assert!(fit.meets_target, "{fit:?}");
         assert!(fit.orders.iter().map(|o| o.n_states()).sum::<usize>() <= 3);
     }
