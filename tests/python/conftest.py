@@ -45,3 +45,7 @@ def forces_fmu(built):
 @pytest.fixture(scope="session")
 def cli(built):
     return str(built["cli"])
+
+
+def pytest_configure(config):
+    config.addinivalue_line("markers", "slow: long co-simulation (the full-bridge flutter search, minutes)")

@@ -1,0 +1,65 @@
+"""Full-bridge co-simulation (examples/python/full_bridge_coupling.py) at reduced cost:
+20 AeroDeckForces instances on a 40 m modal span (2 vertical + 2 torsional modes), 12 s
+records, H = 5 ms, a coarse bracket bisected to 0.5 %. The coupled flutter speed must agree
+within 2 % with the section-level flutter speed of the generalised section (``aerodeck
+flutter --case bb3t-c2-test2-1``, ≈ 13.93 m/s with the reconstructed bb3t data).
+
+Slow (≈ 1-3 min on 2 cores): marked ``slow``; deselect with ``-m "not slow"``.
+"""
+
+import importlib.util
+import sys
+
+import numpy as np
+import pytest
+
+from conftest import ROOT
+
+spec = importlib.util.spec_from_file_location("full_bridge_coupling", ROOT / "examples" / "python" / "full_bridge_coupling.py")
+fbc = importlib.util.module_from_spec(spec)
+sys.modules["full_bridge_coupling"] = fbc
+spec.loader.exec_module(fbc)
+
+pytestmark = pytest.mark.slow
+
+
+def test_modal_projection_is_the_generalised_section():
+    """Midpoint sums: Σ L φ_n φ_m = ℓ/2 δ_nm, so M_n = m ℓ/2 and the modes decouple."""
+    bridge = fbc.Bridge(n_segments=20, n_modes=3)
+    phi = bridge.shapes()
+    gram = bridge.seg_length * phi @ phi.T
+    assert np.allclose(gram, 0.5 * bridge.span * np.eye(3), atol=1e-12)
+    for kind, n, f, zeta, m in bridge.modes():
+        mu = bridge.mass if kind == "z" else bridge.inertia
+        assert m == pytest.approx(0.5 * mu * bridge.span, rel=1e-12)
+
+
+def test_zoh_oscillator_is_exact():
+    f, zeta, m, h = 2.08, 0.0039, 51.8, 5e-3
+    phi, gamma = fbc.zoh_oscillator(f, zeta, m, h)
+    w = 2 * np.pi * f
+    wd = w * np.sqrt(1 - zeta ** 2)
+    x = np.array([1.0, 0.0])
+    for _ in range(200):
+        x = phi @ x
+    t = 200 * h
+    exact = np.exp(-zeta * w * t) * (np.cos(wd * t) + zeta * w / wd * np.sin(wd * t))
+    assert x[0] == pytest.approx(exact, rel=1e-9)
+    # a held force gives the static deflection Q/K in the limit
+    x = np.zeros(2)
+    for _ in range(200000):
+        x = phi @ x + gamma * 1.0
+    assert x[0] == pytest.approx(1.0 / (m * w * w), rel=1e-3)
+
+
+def test_full_bridge_flutter_agrees_with_the_section(forces_fmu, cli):
+    bridge = fbc.Bridge(n_segments=20, n_modes=2)
+    ref = fbc.section_flutter(cli=cli, sets=fbc.section_sets(bridge))["flutter_speed"]
+    vf, runs, (lo, hi) = fbc.find_flutter(bridge, [0.95 * ref, 1.05 * ref], tol=0.005, duration=12.0, h=5e-3,
+                                          fmu_path=forces_fmu)
+    assert (hi[0] - lo[0]) / vf <= 0.005 + 1e-12
+    assert lo[1] < 0 < hi[1]
+    assert abs(vf - ref) / ref < 0.02, f"coupled {vf:.4f} m/s against the section's {ref:.4f} m/s"
+    # the first torsional mode is the one that flutters, near the section's flutter frequency
+    assert runs[hi[0]].frequency == pytest.approx(
+        fbc.section_flutter(cli=cli, sets=fbc.section_sets(bridge))["flutter_frequency"], rel=0.03)
