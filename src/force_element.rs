@@ -47,6 +47,10 @@ pub struct ForceElement {
 struct Held<'a> {
     model: &'a AeroModel,
     inputs: AeroInputs,
+    /// Start of the advance: the motion is extrapolated from it.
+    t0: f64,
+    /// Accelerations the velocities move with over the advance.
+    acc: [f64; 3],
 }
 
 impl OdeSystem for Held<'_> {
@@ -54,8 +58,15 @@ impl OdeSystem for Held<'_> {
         self.model.n_states()
     }
     #[inline]
-    fn rhs(&self, _t: f64, x: &DVector<f64>, dx: &mut DVector<f64>) {
-        self.model.evaluate(&self.inputs, x.as_slice(), dx.as_mut_slice());
+    fn rhs(&self, t: f64, x: &DVector<f64>, dx: &mut DVector<f64>) {
+        let mut inputs = self.inputs;
+        let m = &mut inputs.motion;
+        let s = t - self.t0;
+        for i in 0..3 {
+            m.disp[i] += (m.vel[i] + 0.5 * self.acc[i] * s) * s;
+            m.vel[i] += self.acc[i] * s;
+        }
+        self.model.evaluate(&inputs, x.as_slice(), dx.as_mut_slice());
     }
 }
 
@@ -88,9 +99,27 @@ impl ForceElement {
         self.aux.as_slice()
     }
 
-    /// Advance by `span` [s] with wind and motion held at `inputs`, in
-    /// n = ⌈span / max_step⌉ equal RK4 steps (the rule of [`crate::simulation::Simulation`]).
+    /// Advance by `span` [s] from the motion and wind `inputs`, in n = ⌈span / max_step⌉
+    /// equal RK4 steps (the rule of [`crate::simulation::Simulation`]). The wind and the
+    /// velocities are held; the displacements move with the velocities,
+    /// disp(t) = disp + vel·(t − t0), so the RM input θ and its rate θ̇ stay consistent: with
+    /// θ held while θ̇ ≠ 0 the large, nearly cancelling d1·θ̇ feed-through and fast θ-state
+    /// parts of the fitted RMs no longer cancel, and an explicit coupling to a structure
+    /// turns unstable at any practical step.
     pub fn advance_held(&mut self, span: f64, inputs: &AeroInputs) -> Result<(), SimError> {
+        self.advance(span, inputs, [0.0; 3])
+    }
+
+    /// [`Self::advance_held`] with the motion extrapolated to second order with the
+    /// accelerations `inputs.acc` (vel(t) = vel + acc·(t − t0), disp(t) = disp + vel·(t − t0)
+    /// + ½acc·(t − t0)²); the wind is held. The FMU uses this: a master that gives the
+    /// accelerations gets the RM inputs −ż/V, −ẏ/V ramped instead of stepped (the fitted
+    /// bb3t RMs have fast poles, with a step they need communication steps ≪ 1 ms).
+    pub fn advance_extrapolated(&mut self, span: f64, inputs: &ElementInputs) -> Result<(), SimError> {
+        self.advance(span, &inputs.aero, inputs.acc)
+    }
+
+    fn advance(&mut self, span: f64, inputs: &AeroInputs, acc: [f64; 3]) -> Result<(), SimError> {
         if !(span.is_finite() && span > 0.0) {
             return Err(SimError::InvalidStep(format!("step size {span} s must be finite and > 0")));
         }
@@ -103,7 +132,7 @@ impl ForceElement {
         } else {
             self.backup.copy_from(&self.aux);
             let n = (span / self.max_step - 1e-9).ceil().max(1.0) as usize;
-            let sys = Held { model: &self.model, inputs: *inputs };
+            let sys = Held { model: &self.model, inputs: *inputs, t0: self.time, acc };
             self.rk4.advance(&sys, self.time, &mut self.aux, span, n);
             self.steps += n as u64;
             self.aux.iter().position(|v| !v.is_finite()).map(|i| format!("auxiliary state {i} is not finite"))

@@ -225,7 +225,7 @@ fn force_element_equals_library() {
             acc: [x[9], x[10], x[11]],
         };
         inst.do_step(t, H, true).unwrap();
-        el.advance_held(H, &inputs.aero).unwrap();
+        el.advance_extrapolated(H, &inputs).unwrap();
         let o = el.outputs(&inputs);
         assert_eq!(get(&mut inst, f, &["Fy", "Fz", "Ftheta", "alpha", "slow_angle"]), vec![o.force[0], o.force[1], o.force[2], o.alpha, o.slow_angle]);
     }

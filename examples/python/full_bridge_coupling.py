@@ -31,15 +31,18 @@ internal_step = 1 ms (the FMU default). Inputs per segment: V (uniform), u = w =
 y = ẏ = 0, z_k = Σ φ_n(x_k) q_zn, θ_k = 3° + Σ φ_n(x_k) q_θn and the rates; ÿ, z̈, θ̈ = 0
 (the bb3t RM bank has no added mass).
 
-Coupling scheme (explicit, forces held over the communication step H, default 5 ms)
-------------------------------------------------------------------------------------
-At t_k: motion from q(t_k) → set the inputs of every instance → read F_k(t_k) (outputs
-reflect the inputs just set: the feed-through is consistent at t_k) → fmi2DoStep(t_k, H)
-on every instance (its RM/slow-angle states advance with the motion held) → generalised
-forces Q_n = Σ_k φ_n(x_k) F_k held over [t_k, t_k + H] → exact (zero-order-hold
-discretisation, matrix exponential) advance of every modal oscillator
-q̈ + 2ζω q̇ + ω² q = Q / M. The only coupling error is the hold of the motion seen by the
-FMUs and of the forces seen by the structure, O(H); halving H checks it.
+Coupling scheme (explicit, non-iterative predictor-corrector; default H = 1 ms)
+-------------------------------------------------------------------------------
+At t_k: motion from q(t_k) → set the inputs of every instance → read F_k (the outputs
+reflect the inputs just set) → predictor: the modal advance with the generalised forces
+Q_n = Σ_k φ_n(x_k) F_k held, exact (matrix exponential) for q̈ + 2ζω q̇ + ω² q = Q/M →
+set (z, θ, ż, θ̇) at t_k and the mean accelerations of the prediction (z̈, θ̈ inputs, which
+the FMU uses to extrapolate the motion over the step) → fmi2DoStep(t_k, H) on every
+instance → set the predicted motion at t_k+1 → read F_k+1 → corrector: the modal advance
+with the forces linear from Q(t_k) to Q(t_k+1) (exact first-order-hold discretisation).
+``--coupling hold`` is the plain scheme (inputs and forces held, zero accelerations): with
+the fitted bb3t RMs it needs H ≪ 1 ms (their −ż/V channel has a fast pole with a large,
+nearly cancelled feed-through, so a stepped ż produces a large spurious force).
 
 Mean state: the deck starts at the static modal equilibrium q_s = Q_s / K of the forces at
 rest (exact for the bb3t data, whose moment vanishes at the 3° mounting angle, so the mean
@@ -184,14 +187,36 @@ class Bridge:
         return out
 
 
-def zoh_oscillator(f, zeta, mass, h):
-    """Exact discretisation of q̈ + 2ζω q̇ + ω² q = Q/M with Q held: x⁺ = Φ x + Γ Q."""
+def expm(m, terms=24):
+    """Matrix exponential (scaling and squaring of the Taylor series; small matrices)."""
+    k = max(0, int(np.ceil(np.log2(max(np.abs(m).sum(axis=1).max(), 1e-300)))) + 1)
+    a = m / 2.0 ** k
+    out, term = np.eye(len(m)), np.eye(len(m))
+    for j in range(1, terms):
+        term = term @ a / j
+        out = out + term
+    for _ in range(k):
+        out = out @ out
+    return out
+
+
+def oscillator_discretisation(f, zeta, mass, h):
+    """Exact discretisation of q̈ + 2ζω q̇ + ω² q = Q(t)/M over a step h for a force Q
+    linear in time from Q0 to Q1: x⁺ = Φ x + Γ0 Q0 + Γ1 (Q1 − Q0), x = (q, q̇).
+    (Γ1 = 0 contribution: the force held at Q0.)"""
     w = 2 * np.pi * f
-    a = np.array([[0.0, 1.0], [-w * w, -2 * zeta * w]])
-    lam, vec = np.linalg.eig(a)
-    phi = (vec @ np.diag(np.exp(lam * h)) @ np.linalg.inv(vec)).real
-    gamma = np.linalg.solve(a, (phi - np.eye(2)) @ np.array([0.0, 1.0 / mass]))
-    return phi, gamma
+    aug = np.zeros((4, 4))
+    aug[:2, :2] = [[0.0, 1.0], [-w * w, -2 * zeta * w]]
+    aug[1, 2] = 1.0 / mass
+    aug[2, 3] = 1.0 / h
+    e = expm(aug * h)
+    return e[:2, :2], e[:2, 2], e[:2, 3]
+
+
+def zoh_oscillator(f, zeta, mass, h):
+    """Φ, Γ0 of `oscillator_discretisation` (force held)."""
+    phi, g0, _ = oscillator_discretisation(f, zeta, mass, h)
+    return phi, g0
 
 
 class ForceSegments:
@@ -199,7 +224,7 @@ class ForceSegments:
     ctypes arrays: the Python overhead per call is what bounds the run time)."""
 
     IN = ["V", "u", "w", "y", "z", "theta", "ydot", "zdot", "thetadot", "ydd", "zdd", "thetadd"]
-    MOTION = ["z", "theta", "zdot", "thetadot"]
+    MOTION = ["z", "theta", "zdot", "thetadot", "zdd", "thetadd"]
     OUT = ["Fz", "Ftheta", "status"]
 
     def __init__(self, fmu_path, n, seg_length, speed, internal_step=1e-3, t0=0.0):
@@ -218,17 +243,17 @@ class ForceSegments:
             fmu.setReal([self.vr["L"], self.vr["internal_step"], self.vr["V"]], [seg_length, internal_step, speed])
             fmu.enterInitializationMode()
             self.insts.append(fmu)
-        self.motion_vr = (ctypes.c_uint * 4)(*[self.vr[k] for k in self.MOTION])
+        self.motion_vr = (ctypes.c_uint * 6)(*[self.vr[k] for k in self.MOTION])
         self.force_vr = (ctypes.c_uint * 2)(self.vr["Fz"], self.vr["Ftheta"])
-        self.motion_buf = (ctypes.c_double * 4)()
+        self.motion_buf = (ctypes.c_double * 6)()
         self.force_buf = (ctypes.c_double * 2)()
 
     def set_motion(self, motion):
-        """motion[k] = (z, θ, ż, θ̇) of segment k."""
+        """motion[k] = (z, θ, ż, θ̇, z̈, θ̈) of segment k."""
         buf, vr, fn = self.motion_buf, self.motion_vr, self.insts[0]._functions["fmi2SetReal"]
         for fmu, m in zip(self.insts, motion.tolist()):
-            buf[0], buf[1], buf[2], buf[3] = m
-            status = fn(fmu.component, vr, 4, buf)
+            buf[0], buf[1], buf[2], buf[3], buf[4], buf[5] = m
+            status = fn(fmu.component, vr, 6, buf)
             if status > 1:
                 raise RuntimeError(f"fmi2SetReal: status {status}")
 
@@ -277,19 +302,22 @@ class Record:
 
 
 def simulate(bridge, speed, duration=25.0, h=5e-3, theta0_deg=0.1, z0=0.0, fmu_path=FORCES_FMU,
-             internal_step=1e-3):
+             internal_step=1e-3, coupling="predictor"):
     """One coupled run at mean speed `speed` from the static equilibrium plus an initial
     displacement of the first torsional (θ0 at mid-span) and vertical (z0) modes."""
     modes = bridge.modes()
     nm = bridge.n_modes
     phi = bridge.shapes()                        # (nm, N)
     mount = math.radians(bridge.mounting_angle_deg)
-    disc = [zoh_oscillator(f, zeta, m, h) for (_, _, f, zeta, m) in modes]
+    disc = [oscillator_discretisation(f, zeta, m, h) for (_, _, f, zeta, m) in modes]
+    big_phi = np.array([d[0] for d in disc])
+    gamma0 = np.array([d[1] for d in disc])
+    gamma1 = np.array([d[2] for d in disc])
     kmod = np.array([m * (2 * np.pi * f) ** 2 for (_, _, f, _, m) in modes])
 
     seg = ForceSegments(fmu_path, bridge.n_segments, bridge.seg_length, speed, internal_step)
     # static equilibrium: the forces at rest (θ = mounting angle) projected onto the modes
-    rest = np.zeros((bridge.n_segments, 4))
+    rest = np.zeros((bridge.n_segments, 6))
     rest[:, 1] = mount
     seg.set_motion(rest)
     f_rest = seg.forces()
@@ -299,11 +327,16 @@ def simulate(bridge, speed, duration=25.0, h=5e-3, theta0_deg=0.1, z0=0.0, fmu_p
     x[0, 0] += z0
     x[nm, 0] += math.radians(theta0_deg)
 
-    def motion():
+    def motion(x, acc=None):
         qz, qt = x[:nm], x[nm:]
-        return np.column_stack([phi.T @ qz[:, 0], mount + phi.T @ qt[:, 0], phi.T @ qz[:, 1], phi.T @ qt[:, 1]])
+        az, at = (np.zeros(nm), np.zeros(nm)) if acc is None else (acc[:nm], acc[nm:])
+        return np.column_stack([phi.T @ qz[:, 0], mount + phi.T @ qt[:, 0], phi.T @ qz[:, 1], phi.T @ qt[:, 1],
+                                phi.T @ az, phi.T @ at])
 
-    seg.set_motion(motion())                     # the RM states start in steady state here
+    def project(f):
+        return np.concatenate([phi @ f[:, 0], phi @ f[:, 1]])
+
+    seg.set_motion(motion(x))                    # the RM states start in steady state here
     seg.exit_init()
     steps = int(round(duration / h))
     qz = np.empty((steps + 1, nm))
@@ -313,26 +346,37 @@ def simulate(bridge, speed, duration=25.0, h=5e-3, theta0_deg=0.1, z0=0.0, fmu_p
     k = 0
     for k in range(steps):
         qz[k], qt[k] = x[:nm, 0], x[nm:, 0]
-        seg.set_motion(motion())
-        f = seg.forces()
-        if not np.all(np.isfinite(f)):
+        seg.set_motion(motion(x))
+        q0 = project(seg.forces())
+        if not np.all(np.isfinite(q0)):
             status = "non-finite forces"
             break
+        free = np.einsum("mij,mj->mi", big_phi, x)
+        pred = free + gamma0 * q0[:, None]      # predictor: the structure with q0 held
+        if coupling == "hold":
+            step_motion = None
+        else:                                    # the FMUs step along the predicted motion
+            step_motion = motion(x, (pred[:, 1] - x[:, 1]) / h)
+            seg.set_motion(step_motion)
         try:
             seg.do_step(t, h)
         except Exception as exc:                 # fmi2Discard: |θ| above divergence_angle
             status = f"stopped: {exc}"
             break
-        q_gen = np.concatenate([phi @ f[:, 0], phi @ f[:, 1]])
-        for i, (p, g) in enumerate(disc):
-            x[i] = p @ x[i] + g * q_gen[i]
+        if coupling == "hold":
+            x = pred
+        else:                                    # corrector: forces linear from q0 to q1
+            seg.set_motion(motion(pred))
+            q1 = project(seg.forces())
+            x = pred + gamma1 * (q1 - q0)[:, None]
         t += h
     else:
         k = steps
     qz[k], qt[k] = x[:nm, 0], x[nm:, 0]
     seg.free()
     rec = Record(speed, np.arange(k + 1) * h, qz[:k + 1] - q_static[:nm], qt[:k + 1] - q_static[nm:],
-                 bridge.x, phi, info={"status": status, "h": h, "internal_step": internal_step})
+                 bridge.x, phi, info={"status": status, "h": h, "internal_step": internal_step,
+                                       "coupling": coupling})
     rec.sigma, rec.frequency = growth_rate(rec.t, rec.qt[:, 0])
     return rec
 
@@ -450,9 +494,10 @@ def main(argv=None):
     p.add_argument("--segments", type=int, default=20, help="number of segments / FMU instances N (>= 20)")
     p.add_argument("--modes", type=int, default=3, help="vertical and torsional modes n = 1..M (default 3)")
     p.add_argument("--span", type=float, default=40.0, help="main span ℓ [m]")
-    p.add_argument("--step", type=float, default=5e-3, help="communication step H [s] (default 5 ms)")
-    p.add_argument("--duration", type=float, default=20.0, help="record length per speed [s]")
+    p.add_argument("--step", type=float, default=1e-3, help="communication step H [s] (default 1 ms)")
+    p.add_argument("--duration", type=float, default=12.0, help="record length per speed [s]")
     p.add_argument("--speeds", default="12.5:15.5:1.0", help="coarse scan A:B:STEP [m/s]")
+    p.add_argument("--coupling", choices=["predictor", "hold"], default="predictor", help="coupling scheme")
     p.add_argument("--no-halving", action="store_true", help="skip the H/2 check")
     a = p.parse_args(argv)
 
@@ -472,8 +517,8 @@ def main(argv=None):
               f"{ref['flutter_frequency']:.4f} Hz ({ref['mode']})")
 
     t0 = time.time()
-    print(f"coupled model, H = {1e3 * a.step:g} ms, records {a.duration:g} s:")
-    vf, runs, bracket = find_flutter(bridge, speeds, duration=a.duration, h=a.step)
+    print(f"coupled model ({a.coupling}), H = {1e3 * a.step:g} ms, records {a.duration:g} s:")
+    vf, runs, bracket = find_flutter(bridge, speeds, duration=a.duration, h=a.step, coupling=a.coupling)
     print(f"coupled flutter speed {vf:.4f} m/s (bracket {bracket[0][0]:.4f}..{bracket[1][0]:.4f}), {time.time() - t0:.0f} s")
     result = {"flutter_speed": vf, "bracket": [bracket[0][0], bracket[1][0]], "step": a.step,
               "duration": a.duration, "segments": bridge.n_segments, "modes": bridge.n_modes, "span": bridge.span,
@@ -484,7 +529,7 @@ def main(argv=None):
         lo_v, hi_v = bracket[0][0], bracket[1][0]
         half = {}
         for v in (lo_v, hi_v):
-            r = simulate(bridge, v, duration=a.duration, h=0.5 * a.step)
+            r = simulate(bridge, v, duration=a.duration, h=0.5 * a.step, coupling=a.coupling)
             half[v] = r.sigma
             print(f"  V = {v:7.4f} m/s: sigma = {r.sigma:+.5f} 1/s")
         vf2 = lo_v - half[lo_v] * (hi_v - lo_v) / (half[hi_v] - half[lo_v])
@@ -497,7 +542,7 @@ def main(argv=None):
         result["section_flutter_speed"] = ref["flutter_speed"]
         result["relative_difference"] = err
 
-    near = simulate(bridge, round(bracket[1][0] * 1.02, 4), duration=a.duration, h=a.step)
+    near = simulate(bridge, round(bracket[1][0] * 1.02, 4), duration=a.duration, h=a.step, coupling=a.coupling)
     plot(near, bridge, out / "response_near_flutter.png",
          f"full bridge, {bridge.n_segments} AeroDeckForces segments, V = {near.speed:g} m/s "
          f"(flutter {vf:.3f} m/s), sigma = {near.sigma:+.4f} 1/s")

@@ -538,11 +538,11 @@ impl Instance {
         if !t.is_finite() || (t - now).abs() > 1e-9 * now.abs().max(1.0) {
             return Err(FmuError::Step(format!("currentCommunicationPoint {t} s is not the current time {now} s")));
         }
-        let (wind, inputs) = (self.wind(), self.element_inputs().aero);
+        let (wind, inputs) = (self.wind(), self.element_inputs());
         let engine = self.engine.as_mut().ok_or_else(|| FmuError::Step("the instance has no model (not initialised)".into()))?;
         let result = match &mut engine.model {
             Model::Section(sim) => sim.advance_held(h, wind),
-            Model::Forces(el) => el.advance_held(h, &inputs),
+            Model::Forces(el) => el.advance_extrapolated(h, &inputs),
         };
         match result {
             Ok(()) => {

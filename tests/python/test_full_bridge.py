@@ -55,7 +55,7 @@ def test_zoh_oscillator_is_exact():
 def test_full_bridge_flutter_agrees_with_the_section(forces_fmu, cli):
     bridge = fbc.Bridge(n_segments=20, n_modes=2)
     ref = fbc.section_flutter(cli=cli, sets=fbc.section_sets(bridge))["flutter_speed"]
-    vf, runs, (lo, hi) = fbc.find_flutter(bridge, [0.95 * ref, 1.05 * ref], tol=0.005, duration=12.0, h=5e-3,
+    vf, runs, (lo, hi) = fbc.find_flutter(bridge, [0.95 * ref, 1.05 * ref], tol=0.005, duration=10.0, h=1e-3,
                                           fmu_path=forces_fmu)
     assert (hi[0] - lo[0]) / vf <= 0.005 + 1e-12
     assert lo[1] < 0 < hi[1]
