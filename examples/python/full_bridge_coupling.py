@@ -11,7 +11,7 @@ Structure ("wind-tunnel-scale bridge", so the FMU's default bb3t dataset applies
 Main span ℓ = 40 m, pinned-pinned, uniform, with the per-length properties of the bb3t
 configuration-2 section (case ``bb3t-c2-test2-1``): chord B = 1.17 m (ℓ/B ≈ 34, a 1:34 model
 of a ≈ 1.4 km suspension span with a 40 m deck), m = 17.42 kg/m, I = 2.59 kg m²/m, mounting
-angle 3°. Mode shapes φ_n(x) = sin(nπx/ℓ), for n = 1..n_modes (default 3), both vertical
+angle 3°. Mode shapes φ_n(x) = sin(nπx/ℓ), for n = 1..n_modes (default 2), both vertical
 (z) and torsional (θ); lateral motion y is not modelled (held 0, as the section's
 restrained y).
 
@@ -43,6 +43,13 @@ with the forces linear from Q(t_k) to Q(t_k+1) (exact first-order-hold discretis
 ``--coupling hold`` is the plain scheme (inputs and forces held, zero accelerations): with
 the fitted bb3t RMs it needs H ≪ 1 ms (their −ż/V channel has a fast pole with a large,
 nearly cancelled feed-through, so a stepped ż produces a large spurious force).
+
+Known limitation (open): above the flutter speed (e.g. 14.09 m/s, 2 % above it, with 2 or
+3 modes per kind) the coupled run grows at the fitted rate for ≈ 11 s and then blows up
+within about a second, far faster than the flutter growth rate, at only ≈ 0.1° of rotation;
+the mid-span z also oscillates about a mean ≈ 0.4 mm off the computed static deflection.
+Neither has been analysed yet. The flutter search uses the runs close to the crossing and
+12 s records, so it is unaffected.
 
 Mean state: the deck starts at the static modal equilibrium q_s = Q_s / K of the forces at
 rest (exact for the bb3t data, whose moment vanishes at the 3° mounting angle, so the mean
@@ -152,7 +159,7 @@ class Bridge:
     """Uniform pinned-pinned span with sinusoidal modes (see the module docstring)."""
     span: float = 40.0                # ℓ [m]
     n_segments: int = 20              # N
-    n_modes: int = 3                  # vertical and torsional modes n = 1..n_modes
+    n_modes: int = 2                  # vertical and torsional modes n = 1..n_modes
     mass: float = 17.42               # m [kg/m]
     inertia: float = 2.59             # I [kg m²/m]
     f_z1: float = 1.37                # [Hz]
@@ -492,7 +499,7 @@ def main(argv=None):
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0], formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--out", default="out/full_bridge", help="output directory (default out/full_bridge)")
     p.add_argument("--segments", type=int, default=20, help="number of segments / FMU instances N (>= 20)")
-    p.add_argument("--modes", type=int, default=3, help="vertical and torsional modes n = 1..M (default 3)")
+    p.add_argument("--modes", type=int, default=2, help="vertical and torsional modes n = 1..M (default 2; see the note on 3)")
     p.add_argument("--span", type=float, default=40.0, help="main span ℓ [m]")
     p.add_argument("--step", type=float, default=1e-3, help="communication step H [s] (default 1 ms)")
     p.add_argument("--duration", type=float, default=12.0, help="record length per speed [s]")
