@@ -3,20 +3,15 @@
 //! `aoa-dependent-unsteady-forces`, adds it, and the gap shrinks.
 //!
 //! The "measured" record is the truth model (scheduling on the slow angle) integrated 4×
-//! finer, with turbulence and 3 % coloured sensor noise. Two runs:
-//!
-//! 1. the reconstructed bb3t dataset (mounted at 3°) at **10 m/s** with the **self-excited
-//!    RMs off** in truth and model (`aero.rm.self_excited=false`; buffeting RMs on): the
-//!    full model diverges with the reconstructed data — in test 1-3 at 13.3 m/s at
-//!    t ≈ 7.7 s, and also at 4, 6 and 10 m/s within 3–8 s (`aerodeck simulate --case
-//!    bb3t-c1-test1-3 --set wind.mean_speed=10`), while with the self-excited RMs off it is
-//!    stable over 320 s at 10 m/s (not at 13.3 m/s);
-//! 2. the analytic validation dataset (B1_θ grows with the angle, no RM data) at 10 m/s.
+//! finer (400 Hz against the workflow's 100 Hz), with turbulence and 3 % coloured sensor
+//! noise. The case is the thesis's own: the reconstructed bb3t dataset (mounted at 3°), full
+//! model (self-excited and buffeting RMs) at 13.3 m/s; the starting model has the RMs frozen
+//! at the static angle (`aero.rm.schedule_on_slow_angle=false`).
 //!
 //! `cargo run --release --example diagnose_bb3t`
 
 use aerodeck::cases;
-use aerodeck::diagnose::synthetic::{synthesize, test_dataset_toml, TruthSpec};
+use aerodeck::diagnose::synthetic::{synthesize, TruthSpec};
 use aerodeck::diagnose::{diagnose, Options};
 
 fn story(label: &str, extra: &[String]) -> Result<(), Box<dyn std::error::Error>> {
@@ -58,24 +53,6 @@ fn story(label: &str, extra: &[String]) -> Result<(), Box<dyn std::error::Error>
 }
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
-    story(
-        "bb3t dataset, V = 10 m/s, self-excited RMs off",
-        &[
-            "wind.mean_speed=10".into(),
-            "aero.rm.self_excited=false".into(),
-        ],
-    )?;
-    let path = std::env::temp_dir().join("aerodeck-diagnose-validation-dataset.toml");
-    std::fs::write(&path, test_dataset_toml())?;
-    // at 10 m/s: with the B1 lengths frozen at the static angle the validation section
-    // flutters above about 13 m/s
-    story(
-        "validation dataset, V = 10 m/s",
-        &[
-            format!("aero.dataset={:?}", path.display().to_string()),
-            "section.chord=1.17".into(),
-            "wind.mean_speed=10".into(),
-        ],
-    )?;
+    story("bb3t test 1-3, V = 13.3 m/s, full model", &[])?;
     Ok(())
 }

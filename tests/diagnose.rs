@@ -171,9 +171,6 @@ fn aoa_dependent_unsteady_forces() {
 }
 
 #[test]
-#[ignore = "truth model diverges: the self-excited RMs of data/rm/bb3t.toml make the section \
-            unstable (validation dataset at 10 m/s: |θ| > 0.5 rad at t ≈ 1.5–3 s; bb3t itself \
-            at 4, 6, 10, 13.3 m/s within 3–8 s; stable with aero.rm.self_excited=false)"]
 fn unsteady_self_excited_forces() {
     let rm = rm_bank();
     names_exactly(
@@ -184,8 +181,8 @@ fn unsteady_self_excited_forces() {
     );
 }
 
-/// Buffeting RMs only (the self-excited ones are off in truth and model: they diverge, see
-/// above).
+/// Buffeting RMs only (the self-excited ones off in truth and model, so the admittance is the
+/// only difference).
 #[test]
 fn aerodynamic_admittance() {
     let rm = rm_bank();
