@@ -6,15 +6,15 @@
 use crate::aero::{AeroInputs, AeroModel, AeroOutputs};
 use crate::integrate::{OdeSystem, Rk4};
 use crate::simulation::SimError;
-use nalgebra::{DVector, Vector3};
+use nalgebra::DVector;
 use serde::{Deserialize, Serialize};
 
 /// Inputs of the element at one instant: wind, motion and accelerations.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct ElementInputs {
     pub aero: AeroInputs,
-    /// Accelerations (ÿ [m/s²], z̈ [m/s²], θ̈ [rad/s²]); they only enter the RM added-mass
-    /// feed-through of the forces, not the state rates.
+    /// Accelerations (ÿ [m/s²], z̈ [m/s²], θ̈ [rad/s²]); they extrapolate the motion over
+    /// an advance ([`ForceElement::advance_extrapolated`]).
     pub acc: [f64; 3],
 }
 
@@ -146,15 +146,10 @@ impl ForceElement {
         Ok(())
     }
 
-    /// Forces (including the RM added-mass feed-through of `inputs.acc`), angle of attack
-    /// and slow angle at the current state.
+    /// Forces, angle of attack and slow angle at the current state (the accelerations only
+    /// extrapolate the motion over an advance: the RMs have no added mass).
     pub fn outputs(&mut self, inputs: &ElementInputs) -> AeroOutputs {
-        let mut out = self.model.evaluate(&inputs.aero, self.aux.as_slice(), &mut self.scratch);
-        let feed = self.model.added_mass(inputs.aero.wind.mean_speed, self.aux.as_slice()) * Vector3::from(inputs.acc);
-        for i in 0..3 {
-            out.force[i] += feed[i];
-        }
-        out
+        self.model.evaluate(&inputs.aero, self.aux.as_slice(), &mut self.scratch)
     }
 
     /// Time at which divergence was detected, if it was.

@@ -1,8 +1,8 @@
 //! The assembled deck-section model: structure + aerodynamic state model.
 //!
-//! State layout `x = [y, z, θ, ẏ, ż, θ̇, α_s, rm…]` (see [`StateLayout`]); the right-hand
-//! side solves the accelerations with the RM added mass, so every RM element enters the
-//! one-shot integration.
+//! State layout `x = [y, z, θ, ẏ, ż, θ̇, α_s, rm…]` (see [`StateLayout`]); the structure,
+//! the QSTC and every RM state enter one right-hand side (the one-shot integration). The
+//! RMs carry no added mass, so the accelerations are explicit.
 
 mod build;
 mod equilibrium;
@@ -14,7 +14,7 @@ use crate::aero::{AeroInputs, AeroModel, AeroOutputs, Motion};
 use crate::integrate::OdeSystem;
 use crate::structure::Structure;
 use crate::wind::{WindField, WindSample};
-use nalgebra::{DVector, Matrix3, Vector3};
+use nalgebra::DVector;
 use thiserror::Error;
 
 /// Errors of the model layer.
@@ -98,34 +98,17 @@ impl SectionModel {
         let (_, rates) = dx.as_mut_slice().split_at_mut(StateLayout::AERO);
         let aero: AeroOutputs = self.aero.evaluate(&inp, aux, rates);
         let restoring = self.structure.restoring(&motion.disp, &motion.vel);
-        let added = self.aero.added_mass(wind.mean_speed, aux);
-        let mut lhs = Matrix3::from_diagonal(&Vector3::from(self.structure.mass)) - added;
-        let mut rhs = Vector3::from([0, 1, 2].map(|i| aero.force[i] - restoring[i]));
-        for i in 0..3 {
-            if self.structure.restrained[i] {
-                lhs.row_mut(i).fill(0.0);
-                lhs.column_mut(i).fill(0.0);
-                lhs[(i, i)] = 1.0;
-                rhs[i] = 0.0;
-            }
-        }
-        let acc = if added == Matrix3::zeros() {
-            Vector3::from([0, 1, 2].map(|i| rhs[i] / lhs[(i, i)]))
-        } else {
-            lhs.lu().solve(&rhs).unwrap_or_else(|| Vector3::repeat(f64::NAN))
-        };
+        let acc = [0, 1, 2].map(|i| if self.structure.restrained[i] { 0.0 } else { (aero.force[i] - restoring[i]) / self.structure.mass[i] });
         for i in 0..3 {
             dx[StateLayout::DISP + i] = if self.structure.restrained[i] { 0.0 } else { motion.vel[i] };
             dx[StateLayout::VEL + i] = acc[i];
         }
-        let acc = [acc[0], acc[1], acc[2]];
-        let feed = added * Vector3::from(acc);
         SectionOutputs {
             wind: *wind,
             disp: motion.disp,
             vel: motion.vel,
             acc,
-            force: [0, 1, 2].map(|i| aero.force[i] + feed[i]),
+            force: aero.force,
             alpha: aero.alpha,
             slow_angle: aero.slow_angle,
             outside_table: aero.outside,

@@ -69,24 +69,10 @@ fn harmonic_response(
         }
         inp
     };
-    // ẍ_j for ψ_j = −ẋ_j/V = sin ωt: ẍ_j = −Vω cos ωt (enters through the added mass).
-    let acceleration = |t: f64| {
-        if input < 2 {
-            -v * omega * (omega * t).cos()
-        } else {
-            0.0
-        }
-    };
-    let added = bank.added_mass(v, 0.0);
+    // no acceleration term: the bank refuses a ψ' feed-through on −ż/V, −ẏ/V (no added mass)
     let total_force = |t: f64, x: &[f64]| {
         let mut rates = vec![0.0; n];
-        let f = bank.forces(v, 0.0, &inputs_at(t), x, &mut rates);
-        f[force]
-            + if input < 2 {
-                added[(force, input)] * acceleration(t)
-            } else {
-                0.0
-            }
+        bank.forces(v, 0.0, &inputs_at(t), x, &mut rates)[force]
     };
     let rhs = |t: f64, x: &[f64]| {
         let mut rates = vec![0.0; n];

@@ -5,7 +5,6 @@
 use super::{Motion, Qstc};
 use crate::rheology::{RmBank, RmInputs};
 use crate::wind::WindSample;
-use nalgebra::Matrix3;
 
 /// Below this mean speed [m/s] the air is taken as still: no aerodynamic force, the
 /// slow-angle filter frozen, the RMs inactive. Reduced time and the RM inputs ψ = −ẋ/V are
@@ -23,8 +22,7 @@ pub struct AeroInputs {
 /// Outputs at one instant.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct AeroOutputs {
-    /// Total aerodynamic force [F_y N, F_z N, F_θ N m] on length L, without the RM
-    /// acceleration feed-through (see [`AeroModel::added_mass`]).
+    /// Total aerodynamic force [F_y N, F_z N, F_θ N m] on length L.
     pub force: [f64; 3],
     /// Kinematic angle of attack α = θ + atan2(w − ż, V + u − ẏ) [rad].
     pub alpha: f64,
@@ -108,15 +106,6 @@ impl AeroModel {
             }
         }
         AeroOutputs { force, alpha, slow_angle, outside: q.outside }
-    }
-
-    /// Force per unit acceleration of (y, z, θ) from the RM feed-through.
-    pub fn added_mass(&self, v: f64, aux: &[f64]) -> Matrix3<f64> {
-        if v > STILL_AIR_SPEED {
-            self.rm.added_mass(v, self.schedule_angle(aux[Self::SLOW_ANGLE]))
-        } else {
-            Matrix3::zeros()
-        }
     }
 
     /// Auxiliary states in steady state at rest at angle `theta0` in mean wind `v`.

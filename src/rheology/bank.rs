@@ -4,7 +4,6 @@
 use super::element::Realisation;
 use super::parameters::{ParameterError, RmParameters};
 use super::RmInputs;
-use nalgebra::Matrix3;
 
 /// Most terms a bank can hold: 3 forces × 5 inputs.
 const MAX_TERMS: usize = 15;
@@ -206,7 +205,7 @@ impl RmBank {
         [q, q, q * self.chord]
     }
 
-    /// RM forces [N, N, N m] (without the acceleration feed-through) and state rates [1/s].
+    /// RM forces [N, N, N m] and state rates [1/s].
     /// `v` mean wind speed [m/s] (> 0), `slow_angle` schedule angle [rad]. The ψ' feed-through
     /// uses `inputs.psi_rate` (d/dt, converted here to d/ds = (B/V) d/dt).
     #[inline]
@@ -239,20 +238,6 @@ impl RmBank {
         }
         let q = self.dynamic_pressure_scale(v);
         [q[0] * f[0], q[1] * f[1], q[2] * f[2]]
-    }
-
-    /// Force per unit acceleration dF/dẍ [kg, kg m, kg m²] at wind speed `v`: for ψ_j = −ẋ_j/V,
-    /// ψ_j' = −(B/V²)ẍ_j, so dF_i/dẍ_j = −½ρB²L(·B)·Σd1 (independent of V; θ has no θ̈ term).
-    pub fn added_mass(&self, v: f64, slow_angle: f64) -> Matrix3<f64> {
-        let q = self.dynamic_pressure_scale(v);
-        let per_d1 = -self.chord / (v * v);
-        let brackets = self.brackets(slow_angle);
-        let mut m = Matrix3::zeros();
-        for e in self.elements.iter().filter(|e| e.input < 2) {
-            m[(e.force, e.input)] +=
-                q[e.force] * per_d1 * weight(brackets[e.term], e.knot) * e.realisation.rate_gain;
-        }
-        m
     }
 
     /// States in steady state for constant inputs (x = −A⁻¹Bψ, independent of V and of the
@@ -417,6 +402,5 @@ mod tests {
         p.terms[0].input = InputComponent::Z;
         assert!(RmBank::new(&p, 1.2, 2.0, 3.0, true, true).is_err());
         let bank = RmBank::new(&params(), 1.2, 2.0, 3.0, true, true).unwrap();
-        assert_eq!(bank.added_mass(7.0, (-2f64).to_radians()), Matrix3::zeros());
     }
 }

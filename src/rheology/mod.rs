@@ -21,9 +21,9 @@ pub use bank::RmBank;
 pub use element::{Element, Order, Realisation};
 pub use parameters::{ForceComponent, InputComponent, ParameterError, RmParameters};
 
-/// Inputs of the RMs: ψ = [−ẏ/V, −ż/V, θ, u/V, w/V] and the parts of their rates that do
-/// not involve accelerations (θ̇ for the θ input; zero for the others — the acceleration
-/// parts enter through [`RmBank::added_mass`]).
+/// Inputs of the RMs: ψ = [−ẏ/V, −ż/V, θ, u/V, w/V] and the rates the RMs use: θ̇ for the
+/// θ input (its ψ' feed-through, a damping); zero for the others, whose elements carry no
+/// ψ' feed-through (it would be an added mass, validated away).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct RmInputs {
     pub psi: [f64; 5],
