@@ -72,14 +72,17 @@ impl Qstc {
             let vr2 = horizontal * horizontal + vertical * vertical;
             let psi = vertical.atan2(horizontal);
             let alpha = m.disp[2] + psi;
-            let c = self.coefficients.at(alpha);
             out.alpha[i] = alpha;
-            out.outside |= c.outside;
-            out.force[i] = match i {
-                0 => q * vr2 * (c.drag * psi.cos() - c.lift * psi.sin()),
-                1 => q * vr2 * (c.drag * psi.sin() + c.lift * psi.cos()),
-                _ => q * self.chord * vr2 * c.moment,
+            let (force, outside) = if i < 2 {
+                let (drag, lift, outside) = self.coefficients.drag_lift(alpha);
+                let (sin, cos) = psi.sin_cos();
+                (q * vr2 * if i == 0 { drag * cos - lift * sin } else { drag * sin + lift * cos }, outside)
+            } else {
+                let (moment, outside) = self.coefficients.moment(alpha);
+                (q * self.chord * vr2 * moment, outside)
             };
+            out.force[i] = force;
+            out.outside |= outside;
         }
         out
     }

@@ -59,6 +59,28 @@ impl StaticCoefficients {
         self.linear_about.is_some()
     }
 
+    /// (C_D, C_L, outside the table) at `alpha` [rad]: the force components' share of
+    /// [`Self::at`], two curve look-ups instead of three.
+    #[inline]
+    pub fn drag_lift(&self, alpha: f64) -> (f64, f64, bool) {
+        if let Some((a0, c0)) = self.linear_about {
+            let d = alpha - a0;
+            return (c0.drag + c0.drag_slope * d, c0.lift + c0.lift_slope * d, alpha < self.range.0 || alpha > self.range.1);
+        }
+        let d = self.drag.sample(alpha);
+        (d.value, self.lift.sample(alpha).value, d.outside)
+    }
+
+    /// (C_M, outside the table) at `alpha` [rad]: one curve look-up.
+    #[inline]
+    pub fn moment(&self, alpha: f64) -> (f64, bool) {
+        if let Some((a0, c0)) = self.linear_about {
+            return (c0.moment + c0.moment_slope * (alpha - a0), alpha < self.range.0 || alpha > self.range.1);
+        }
+        let m = self.moment.sample(alpha);
+        (m.value, m.outside)
+    }
+
     /// Coefficients at angle of attack `alpha` [rad].
     #[inline]
     pub fn at(&self, alpha: f64) -> Coefficients {

@@ -217,7 +217,7 @@ impl RmBank {
         states: &[f64],
         rates: &mut [f64],
     ) -> [f64; 3] {
-        let to_reduced = self.chord / v;
+        let (to_reduced, to_physical) = (self.chord / v, v / self.chord);
         let brackets = self.brackets(slow_angle);
         let mut f = [0.0; 3];
         for e in &self.elements {
@@ -234,7 +234,7 @@ impl RmBank {
                     w * (r.output(x, psi) + r.rate_gain * inputs.psi_rate[e.input] * to_reduced);
             }
             r.reduced_rates(x, psi, dx);
-            dx.iter_mut().for_each(|d| *d /= to_reduced);
+            dx.iter_mut().for_each(|d| *d *= to_physical);
         }
         let q = self.dynamic_pressure_scale(v);
         [q[0] * f[0], q[1] * f[1], q[2] * f[2]]
