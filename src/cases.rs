@@ -211,7 +211,8 @@ fn iabse_case() -> Case {
             mounting_angle_deg: 0.0,
         },
         aero: AeroConfig {
-            dataset: "flat-plate".into(),
+            // Theodorsen self-excited RMs + Davenport admittance (minimum-phase RM) on w
+            dataset: "flat-plate-davenport".into(),
             variant: None,
             qstc: QstcConfig::default(),
             static_coefficients: StaticConfig::default(),

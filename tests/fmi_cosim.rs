@@ -172,8 +172,11 @@ fn diverging_run_discards_cleanly() {
     let f = Fmu::Section;
     let import = import(f);
     let mut inst = import.instantiate_cs("flutter", false, false).unwrap();
-    // bb3t configuration 2 (Table 2.5) at V = 17 m/s (above its flutter speed, 13.9 m/s with the reconstructed data; below torsional divergence, ≈ 19 m/s)
-    set(&mut inst, f, &["f_z", "f_theta", "zeta_z", "zeta_theta", "V"], &[1.37, 2.08, 0.0058, 0.0039, 17.0]).unwrap();
+    // bb3t configuration 2 (Table 2.5) at V = 17 m/s: above its flutter speed (14.9 m/s with
+    // the calibrated reconstructed data), below torsional divergence. The flutter grows into a
+    // limit cycle of |θ| ≈ 0.5 rad (the RMs at high angles are stabilising), so the run is
+    // declared diverging at 0.3 rad.
+    set(&mut inst, f, &["f_z", "f_theta", "zeta_z", "zeta_theta", "V", "divergence_angle"], &[1.37, 2.08, 0.0058, 0.0039, 17.0, 0.3]).unwrap();
     initialize(&mut inst);
     set(&mut inst, f, &["w"], &[0.5]).unwrap();
     let mut t = 0.0;
@@ -192,7 +195,7 @@ fn diverging_run_discards_cleanly() {
     assert_eq!(status, [1]);
     let out = get(&mut inst, f, &["theta", "z", "Fz", "alpha"]);
     assert!(out.iter().all(|v| v.is_finite()), "{out:?}");
-    assert!(out[0].abs() <= 0.5, "theta kept at the last successful state");
+    assert!(out[0].abs() <= 0.3, "theta kept at the last successful state");
     assert!(inst.do_step(t, H, true).is_err(), "no step after a discard");
     Common::terminate(&mut inst).unwrap();
 }

@@ -2,6 +2,7 @@
 //! adds the slow angle of attack and the rheological-model states.
 
 mod b1;
+pub mod admittance;
 pub mod derivatives;
 pub mod model;
 pub mod pchip;

@@ -156,8 +156,12 @@ pub fn run(
                 von_karman_w(f, sw, turb.length_scale_w, v) / (v * v),
             ]
         };
+        // the reference: quasi-steady buffeting (buffeting RMs off) times the exact Davenport
+        // |χ|²; the time domain applies Davenport through its minimum-phase buffeting RM, so
+        // the model's own spectrum (`as_model`) carries the fitted one
+        let quasi_steady = linearize(&build_model(&cfg_v.clone().with_overrides(&["aero.rm.buffeting=false".into()])?)?);
         let with_admittance =
-            spectral_response(&lin, &|f| psd(f).map(|s| s * davenport(f, chord, v)), f_max);
+            spectral_response(&quasi_steady, &|f| psd(f).map(|s| s * davenport(f, chord, v)), f_max);
         let as_model: SpectralStats = spectral_response(&lin, &psd, f_max);
         row.std_z_fd = Some(with_admittance.sigma[1]);
         row.std_theta_half_b_fd = Some(with_admittance.sigma[2] * half_b);
@@ -182,14 +186,21 @@ pub fn run(
                 format!("wind.turbulence.frequency_lines={lines}"),
             ])?;
             match source(&cfg_td, total) {
-                Ok(w) => {
-                    let rec = simulate_std(model, &cfg_td.run, w.as_ref(), transient, duration)?;
-                    row.std_z_td = Some(rec.sigma[1]);
-                    row.std_theta_half_b_td = Some(rec.sigma[2] * half_b);
-                    row.td_standard_error_z = Some(as_model.sigma_error(1, rec.duration));
-                    row.td_standard_error_theta = Some(as_model.sigma_error(2, rec.duration));
-                    row.td_duration = Some(rec.duration);
-                }
+                Ok(w) => match simulate_std(model, &cfg_td.run, w.as_ref(), transient, duration) {
+                    Ok(rec) => {
+                        row.std_z_td = Some(rec.sigma[1]);
+                        row.std_theta_half_b_td = Some(rec.sigma[2] * half_b);
+                        row.td_standard_error_z = Some(as_model.sigma_error(1, rec.duration));
+                        row.td_standard_error_theta = Some(as_model.sigma_error(2, rec.duration));
+                        row.td_duration = Some(rec.duration);
+                    }
+                    // linearly stable but the nonlinear, turbulent run diverges (close to
+                    // flutter): the row says so, the other speeds still run
+                    Err(AnalysisError::Simulation(e)) => {
+                        row.status = format!("time domain diverged: {e}");
+                    }
+                    Err(e) => return Err(e),
+                },
                 Err(e) => {
                     notes.push(format!("time domain not run: {e}"));
                     td_failed = true;

@@ -30,15 +30,7 @@ pub fn von_karman_w(f: f64, sigma: f64, length_scale: f64, v: f64) -> f64 {
         / (1.0 + 283.2 * n * n).powf(11.0 / 6.0)
 }
 
-/// Davenport admittance |χ|² = 2(7f̂ − 1 + e^(−7f̂))/(7f̂)², f̂ = fB/V [-].
-pub fn davenport(f: f64, chord: f64, v: f64) -> f64 {
-    let x = 7.0 * f * chord / v;
-    if x < 1e-4 {
-        1.0 - x / 3.0
-    } else {
-        2.0 * (x - 1.0 + (-x).exp()) / (x * x)
-    }
-}
+pub use crate::aero::admittance::davenport;
 
 /// Frequency-domain response statistics per DOF (y, z, θ); zero on restrained DOFs.
 #[derive(Debug, Clone, Copy, PartialEq)]

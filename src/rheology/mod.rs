@@ -37,6 +37,7 @@ pub fn builtin_parameters(dataset: &str) -> Option<&'static str> {
         "bb3t" => Some(include_str!("../../data/rm/bb3t.toml")),
         "bb3nt" => Some(include_str!("../../data/rm/bb3nt.toml")),
         "flat-plate" => Some(include_str!("../../data/rm/flat-plate.toml")),
+        "flat-plate-davenport" => Some(include_str!("../../data/rm/flat-plate-davenport.toml")),
         _ => None,
     }
 }

@@ -18,7 +18,7 @@ from fmpy.validation import validate_fmu
 CASE = "bb3t-c1-test1-3"
 H = 0.01  # communication step [s] = CLI run.dt
 INTERNAL = 1e-3  # FMU internal_step [s] = run.dt / run.substeps
-DURATION = 5.0  # [s]: 11 periods of the 2.2 Hz gust (the full model of the case with the reconstructed bb3t data diverges at t ≈ 7.7 s)
+DURATION = 5.0  # [s]: 11 periods of the 2.2 Hz gust (enough for the equality checks; the CLI runs the whole 80 s)
 STATES = ["z", "theta", "zdot", "thetadot", "slow_angle"]
 
 
@@ -144,8 +144,12 @@ def test_variable_communication_steps(section_fmu):
 
 
 def test_diverging_case_discards_with_last_successful_time(section_fmu):
-    """bb3t configuration 2 (Table 2.5) at V = 17 m/s (above its flutter speed, 13.9 m/s with the reconstructed data; below torsional divergence, ≈ 19 m/s), above its flutter speed."""
-    config2 = {"f_z": 1.37, "f_theta": 2.08, "zeta_z": 0.0058, "zeta_theta": 0.0039, "V": 17.0}
+    """bb3t configuration 2 (Table 2.5) at V = 17 m/s: above its flutter speed (14.9 m/s with the
+    calibrated reconstructed data), below torsional divergence. The flutter grows into a limit
+    cycle of |θ| ≈ 0.5 rad (the RMs at high angles are stabilising), so the run is declared
+    diverging at 0.3 rad."""
+    config2 = {"f_z": 1.37, "f_theta": 2.08, "zeta_z": 0.0058, "zeta_theta": 0.0039, "V": 17.0,
+               "divergence_angle": 0.3}
     fmu, vr = slave(section_fmu, "flutter")
     fmu.setupExperiment(startTime=0.0)
     fmu.setReal([vr[k] for k in config2], list(config2.values()))
@@ -164,7 +168,7 @@ def test_diverging_case_discards_with_last_successful_time(section_fmu):
     assert fmu.getRealStatus(fmi2LastSuccessfulTime) == pytest.approx(t, abs=1e-9)
     assert fmu.getInteger([vr["status"]]) == [1]
     theta, fz = fmu.getReal([vr["theta"], vr["Fz"]])
-    assert math.isfinite(theta) and math.isfinite(fz) and abs(theta) <= 0.5
+    assert math.isfinite(theta) and math.isfinite(fz) and abs(theta) <= 0.3
     fmu.terminate()
     fmu.freeInstance()
 

@@ -1,0 +1,120 @@
+//! Davenport's aerodynamic admittance (model-spec §7) and the minimum-phase filter that
+//! applies it in the time domain.
+//!
+//! |χ|² = 2(x − 1 + e^(−x))/x², x = 7f̂, f̂ = fB/V, is a power ratio with no phase. A time
+//! domain needs a causal filter: H(s) = Π_k (1 + s/z_k)/(1 + s/p_k) in the reduced Laplace
+//! variable s (Ω = ωB/V = 2πf̂), with 0 < p_k < z_k, so every pole and zero is in the left
+//! half-plane (minimum phase: the phase is the one the magnitude implies), H(0) = 1 (the
+//! quasi-steady limit), and |H(iΩ)|² is fitted to |χ|² in log magnitude. Scaled by the
+//! quasi-steady admittance χ_QS, χ_QS·H is the buffeting transfer function the RMs then
+//! reproduce (the buffeting RMs realise χ_QS(H − 1), which vanishes at low frequency).
+
+use nalgebra::{Complex, DMatrix, DVector};
+use std::f64::consts::TAU;
+
+/// Davenport |χ|² [-] at frequency `f` [Hz] for chord `chord` [m] and mean speed `v` [m/s].
+pub fn davenport(f: f64, chord: f64, v: f64) -> f64 {
+    let x = 7.0 * f * chord / v;
+    if x < 1e-4 {
+        1.0 - x / 3.0
+    } else {
+        2.0 * (x - 1.0 + (-x).exp()) / (x * x)
+    }
+}
+
+/// Band of the fit in f̂ = fB/V [-]: from the quasi-steady end to f̂ = 20 (x = 140, |χ|² ≈
+/// 0.014; IABSE 11a reaches f̂ ≈ 1 at 15 m/s with 0.5 Hz).
+pub const FIT_BAND: (f64, f64) = (1e-3, 20.0);
+const FIT_POINTS: usize = 160;
+
+/// Lag–lead pairs of the shipped fit (flat-plate-davenport dataset): 4 keep |H|² within
+/// 2.4 % of Davenport over [`FIT_BAND`].
+pub const DAVENPORT_PAIRS: usize = 4;
+
+/// A minimum-phase lag–lead cascade in reduced frequency.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MinimumPhase {
+    /// (pole p_k, zero z_k) [-] (reduced angular frequency), 0 < p_k < z_k.
+    pub pairs: Vec<(f64, f64)>,
+}
+
+impl MinimumPhase {
+    /// H(iΩ) at reduced angular frequency Ω = 2π/V* [-].
+    pub fn transfer(&self, omega: f64) -> Complex<f64> {
+        let s = Complex::new(0.0, omega);
+        self.pairs.iter().map(|&(p, z)| (1.0 + s / z) / (1.0 + s / p)).product()
+    }
+
+    /// Least-squares fit of ln|H|² to ln|χ|² of Davenport with `n_pairs` lag–lead pairs
+    /// (Levenberg–Marquardt on ln p, ln z; pairs started one decade apart).
+    pub fn fit_davenport(n_pairs: usize) -> Self {
+        let grid: Vec<f64> = (0..FIT_POINTS)
+            .map(|j| (FIT_BAND.0.ln() + (FIT_BAND.1 / FIT_BAND.0).ln() * j as f64 / (FIT_POINTS - 1) as f64).exp())
+            .collect();
+        let target: Vec<f64> = grid.iter().map(|&fh| davenport(fh, 1.0, 1.0).ln()).collect();
+        let of = |q: &DVector<f64>| Self { pairs: (0..n_pairs).map(|k| (q[2 * k].exp(), q[2 * k + 1].exp())).collect() };
+        let residuals = |q: &DVector<f64>| {
+            let h = of(q);
+            DVector::from_iterator(grid.len(), grid.iter().zip(&target).map(|(&fh, t)| h.transfer(TAU * fh).norm_sqr().ln() - t))
+        };
+        // poles spread log-uniformly over Ω = 0.5…100 (the roll-off starts near x = 7f̂ = 1),
+        // zeros 2.5× above them
+        let start = |k: usize| 0.5 * 200f64.powf(k as f64 / (n_pairs.max(2) - 1) as f64);
+        let mut q = DVector::from_iterator(2 * n_pairs, (0..n_pairs).flat_map(|k| [start(k).ln(), (2.5 * start(k)).ln()]));
+        let mut r = residuals(&q);
+        let mut lambda = 1e-3;
+        for _ in 0..500 {
+            let mut jac = DMatrix::zeros(grid.len(), q.len());
+            for c in 0..q.len() {
+                let mut qp = q.clone();
+                qp[c] += 1e-7;
+                jac.set_column(c, &((residuals(&qp) - &r) / 1e-7));
+            }
+            let jtj = jac.transpose() * &jac;
+            let g = jac.transpose() * &r;
+            let damped = &jtj + DMatrix::from_diagonal(&jtj.diagonal()) * lambda;
+            let Some(step) = damped.lu().solve(&(-g)) else { break };
+            let trial = &q + &step;
+            let rt = residuals(&trial);
+            if rt.norm_squared() < r.norm_squared() {
+                let done = r.norm_squared() - rt.norm_squared() < 1e-15 * r.norm_squared().max(1e-300);
+                (q, r, lambda) = (trial, rt, lambda * 0.3);
+                if done {
+                    break;
+                }
+            } else {
+                lambda *= 10.0;
+            }
+        }
+        let mut fit = of(&q);
+        // a pair may have swapped (p > z is a lead, still minimum phase); keep them sorted
+        fit.pairs.sort_by(|a, b| a.0.total_cmp(&b.0));
+        fit
+    }
+
+    /// Largest relative error of |H|² against Davenport's |χ|² over `band` (f̂) [-].
+    pub fn max_relative_error(&self, band: (f64, f64)) -> f64 {
+        (0..400)
+            .map(|j| (band.0.ln() + (band.1 / band.0).ln() * j as f64 / 399.0).exp())
+            .map(|fh| (self.transfer(TAU * fh).norm_sqr() / davenport(fh, 1.0, 1.0) - 1.0).abs())
+            .fold(0.0, f64::max)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Four pairs fit Davenport's |χ|² within 2 % up to f̂ = 2 and 3 % up to f̂ = 20 (the fit
+    /// reaches 1.4 % and 2.4 %; three pairs: 3.7 %, 6.8 %; five: 0.6 %, 1.0 %); every pole
+    /// and zero is in the left half-plane and H(0) = 1.
+    #[test]
+    fn four_pairs_fit_davenport() {
+        let h = MinimumPhase::fit_davenport(DAVENPORT_PAIRS);
+        let (near, far) = (h.max_relative_error((1e-3, 2.0)), h.max_relative_error(FIT_BAND));
+        println!("{:?}: max |H|²/|χ|² − 1 = {near:.4} (f̂ ≤ 2), {far:.4} (f̂ ≤ 20)", h.pairs);
+        assert!(h.pairs.iter().all(|&(p, z)| p > 0.0 && z > 0.0));
+        assert!((h.transfer(0.0) - Complex::new(1.0, 0.0)).norm() < 1e-15);
+        assert!(near < 0.02 && far < 0.03, "{near} {far}");
+    }
+}
