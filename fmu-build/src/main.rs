@@ -124,7 +124,9 @@ fn run() -> Result<(), Error> {
             section = Some(path);
         }
     }
-    smoke_run(&section.expect("the section FMU is packed"), 5.0)
+    // the whole default case (80 s; a second or two)
+    let duration = aerodeck::cases::get(aerodeck::cases::DEFAULT_CASE).map(|c| c.run.duration).unwrap_or(80.0);
+    smoke_run(&section.expect("the section FMU is packed"), duration)
 }
 
 fn main() -> ExitCode {
