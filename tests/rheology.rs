@@ -309,19 +309,7 @@ fn scheduling_is_continuous_and_stable_in_angle() {
     assert!(fit.meets_target, "{fit:?}");
     let params = RmParameters {
         source: "test".into(),
-        terms: vec![TermParameters {
-            force,
-            input,
-            angles: fit
-                .angles
-                .iter()
-                .map(|a| AngleParameters {
-                    angle_deg: a.angle_deg,
-                    fit_error: Some(a.error),
-                    elements: a.elements.clone(),
-                })
-                .collect(),
-        }],
+        terms: vec![fit.parameters(force, input)],
     };
     let bank = RmBank::new(&params, RHO, CHORD, LENGTH, true, true).unwrap();
     let coefficients = |deg: f64| -> Vec<[f64; 6]> {

@@ -485,6 +485,15 @@ impl TermFit {
     pub fn max_error(&self) -> f64 {
         self.angles.iter().map(|a| a.error).fold(0.0, f64::max)
     }
+
+    /// The fit as the parameter-file term F_`force`/`input` (fit errors kept).
+    pub fn parameters(&self, force: ForceComponent, input: InputComponent) -> TermParameters {
+        TermParameters {
+            force,
+            input,
+            angles: self.angles.iter().map(|a| AngleParameters { angle_deg: a.angle_deg, fit_error: Some(a.error), elements: a.elements.clone() }).collect(),
+        }
+    }
 }
 
 /// Fit one term at every mean angle (`angles_deg` strictly increasing, one target each).
@@ -635,19 +644,7 @@ pub fn identify(
         )
         .map_err(|e| IdentifyError::BadTarget(name, e))?;
         if !fit.orders.is_empty() {
-            params.terms.push(TermParameters {
-                force: t.force,
-                input: t.input,
-                angles: fit
-                    .angles
-                    .iter()
-                    .map(|a| AngleParameters {
-                        angle_deg: a.angle_deg,
-                        fit_error: Some(a.error),
-                        elements: a.elements.clone(),
-                    })
-                    .collect(),
-            });
+            params.terms.push(fit.parameters(t.force, t.input));
         }
         fits.push(fit);
     }
