@@ -154,15 +154,19 @@ def test_diverging_case_discards_with_last_successful_time(section_fmu):
     fmu.setupExperiment(startTime=0.0)
     fmu.setReal([vr[k] for k in config2], list(config2.values()))
     # the gust is on from the start, as simulate_fmu applies its input before initialisation
-    # (the auxiliary states start in steady state for the initial inputs)
+    # (the auxiliary states start in steady state for the initial inputs), and off after the
+    # first step: the perturbation the flutter grows from (a steady start alone would only
+    # grow from round-off)
     fmu.setReal([vr["w"]], [0.5])
     fmu.enterInitializationMode()
     fmu.exitInitializationMode()
-    t = 0.0
+    t, k = 0.0, 0
     with pytest.raises(FMICallException) as failure:
         while t < 300.0:
+            if k == 1:
+                fmu.setReal([vr["w"]], [0.0])
             fmu.doStep(currentCommunicationPoint=t, communicationStepSize=H)
-            t += H
+            t, k = t + H, k + 1
     assert failure.value.status == fmi2Discard
     assert fmu.getBooleanStatus(fmi2Terminated)
     assert fmu.getRealStatus(fmi2LastSuccessfulTime) == pytest.approx(t, abs=1e-9)
@@ -173,7 +177,7 @@ def test_diverging_case_discards_with_last_successful_time(section_fmu):
     fmu.freeInstance()
 
     # simulate_fmu stops cleanly at the last successful time
-    gust_step = np.array([(0.0, 17.0, 0.0, 0.5), (300.0, 17.0, 0.0, 0.5)],
+    gust_step = np.array([(0.0, 17.0, 0.0, 0.5), (H, 17.0, 0.0, 0.0), (300.0, 17.0, 0.0, 0.0)],
                          dtype=[("time", np.float64), ("V", np.float64), ("u", np.float64), ("w", np.float64)])
     result = simulate_fmu(section_fmu, stop_time=300.0, output_interval=H, start_values=config2, input=gust_step,
                           output=["theta", "status"])
