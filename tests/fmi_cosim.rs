@@ -178,10 +178,16 @@ fn diverging_run_discards_cleanly() {
     // declared diverging at 0.3 rad.
     set(&mut inst, f, &["f_z", "f_theta", "zeta_z", "zeta_theta", "V", "divergence_angle"], &[1.37, 2.08, 0.0058, 0.0039, 17.0, 0.3]).unwrap();
     initialize(&mut inst);
+    // a one-step gust: the perturbation the flutter grows from (a steady w would move the
+    // slow angle towards 5°, where the RMs of the calibrated data hold the limit cycle lower)
     set(&mut inst, f, &["w"], &[0.5]).unwrap();
     let mut t = 0.0;
     let outcome = loop {
-        match inst.do_step(t, H, true) {
+        let step = inst.do_step(t, H, true);
+        if t == 0.0 {
+            set(&mut inst, f, &["w"], &[0.0]).unwrap();
+        }
+        match step {
             Ok(_) => t += H,
             Err(e) => break e,
         }
