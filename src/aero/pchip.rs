@@ -1,14 +1,13 @@
 //! Monotone piecewise-cubic Hermite interpolation (PCHIP, Fritsch–Carlson slopes) with
 //! analytic derivatives. Outside the table the end slope is held (linear extrapolation) and
 //! the caller is told, so runs can count excursions.
-
-/// A PCHIP interpolant of y(x) on strictly increasing knots.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Pchip {
-    x: Vec<f64>,
-    y: Vec<f64>,
-    slope: Vec<f64>,
-}
+//!
+//! [`PchipSet`] holds several curves on shared knots (C_D, C_L, C_M; the three B1 ratios):
+//! one interval search serves them all, and each interval stores its cubic in Horner form
+//! about its left knot, so a value costs three multiply–adds. The two extrapolation lines
+//! are stored as two more "intervals" (cubic and quadratic terms zero), so evaluation has no
+//! branch on the side. Uniform knots (every static table of the datasets) are located by
+//! one division instead of a binary search.
 
 /// Value, slope and whether the abscissa was outside the table.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -18,86 +17,154 @@ pub struct Sample {
     pub outside: bool,
 }
 
-impl Pchip {
-    /// Build from knots (strictly increasing, checked by the dataset layer) and values.
-    pub fn new(x: Vec<f64>, y: Vec<f64>) -> Self {
+/// Where an abscissa falls: the coefficient row (0 = left extrapolation, 1..n−1 = the
+/// intervals, n = right extrapolation) and the offset from the row's anchor knot.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Location {
+    row: usize,
+    offset: f64,
+    /// The abscissa was outside the table (or NaN).
+    pub outside: bool,
+}
+
+/// `N` PCHIP curves y_k(x) on the same strictly increasing knots.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PchipSet<const N: usize> {
+    knots: Vec<f64>,
+    /// (first knot, 1/spacing) when the knots are uniform to round-off.
+    uniform: Option<(f64, f64)>,
+    /// Anchor abscissa of every row.
+    anchors: Vec<f64>,
+    /// Horner coefficients [c0, c1, c2, c3] of every curve on every row:
+    /// y = c0 + d(c1 + d(c2 + d c3)), d = x − anchor.
+    rows: Vec<[[f64; 4]; N]>,
+}
+
+impl<const N: usize> PchipSet<N> {
+    /// Build from knots (strictly increasing, checked by the dataset layer) and the values
+    /// of each curve.
+    pub fn new(x: Vec<f64>, ys: [Vec<f64>; N]) -> Self {
         assert!(
-            x.len() == y.len() && x.len() >= 2,
+            x.len() >= 2 && ys.iter().all(|y| y.len() == x.len()),
             "PCHIP needs matching knots and values, at least 2"
         );
         let n = x.len();
-        let h: Vec<f64> = x.windows(2).map(|w| w[1] - w[0]).collect();
-        let delta: Vec<f64> = (0..n - 1).map(|i| (y[i + 1] - y[i]) / h[i]).collect();
-        let mut slope = vec![0.0; n];
-        if n == 2 {
-            slope = vec![delta[0]; 2];
-        } else {
-            for i in 1..n - 1 {
-                if delta[i - 1] * delta[i] > 0.0 {
-                    let w1 = 2.0 * h[i] + h[i - 1];
-                    let w2 = h[i] + 2.0 * h[i - 1];
-                    slope[i] = (w1 + w2) / (w1 / delta[i - 1] + w2 / delta[i]);
-                }
-            }
-            slope[0] = end_slope(h[0], h[1], delta[0], delta[1]);
-            slope[n - 1] = end_slope(h[n - 2], h[n - 3], delta[n - 2], delta[n - 3]);
+        let slopes = ys.each_ref().map(|y| fritsch_carlson_slopes(&x, y));
+        let mut anchors = Vec::with_capacity(n + 1);
+        let mut rows = Vec::with_capacity(n + 1);
+        anchors.push(x[0]);
+        rows.push(std::array::from_fn(|k| [ys[k][0], slopes[k][0], 0.0, 0.0]));
+        for i in 0..n - 1 {
+            let h = x[i + 1] - x[i];
+            anchors.push(x[i]);
+            rows.push(std::array::from_fn(|k| {
+                let (y0, y1, m0, m1) = (ys[k][i], ys[k][i + 1], slopes[k][i], slopes[k][i + 1]);
+                let delta = (y1 - y0) / h;
+                [y0, m0, (3.0 * delta - 2.0 * m0 - m1) / h, (m0 + m1 - 2.0 * delta) / (h * h)]
+            }));
         }
-        Self { x, y, slope }
+        anchors.push(x[n - 1]);
+        rows.push(std::array::from_fn(|k| [ys[k][n - 1], slopes[k][n - 1], 0.0, 0.0]));
+        let spacing = (x[n - 1] - x[0]) / (n - 1) as f64;
+        let is_uniform = x
+            .iter()
+            .enumerate()
+            .all(|(i, &xi)| (xi - (x[0] + i as f64 * spacing)).abs() <= 1e-9 * spacing);
+        Self {
+            uniform: is_uniform.then(|| (x[0], 1.0 / spacing)),
+            knots: x,
+            anchors,
+            rows,
+        }
     }
 
     /// Knots of the table.
     pub fn knots(&self) -> &[f64] {
-        &self.x
+        &self.knots
+    }
+
+    /// Locate `x` once for every curve. A NaN lands outside (left row), no panic.
+    #[inline]
+    pub fn locate(&self, x: f64) -> Location {
+        let n = self.knots.len();
+        let (first, last) = (self.knots[0], self.knots[n - 1]);
+        let outside = !(x >= first && x <= last);
+        let row = if !(x >= first) {
+            0
+        } else if x >= last {
+            n
+        } else if let Some((x0, inv_h)) = self.uniform {
+            // round-off may put x one interval off near a knot: the cubic is C¹ there
+            (((x - x0) * inv_h) as usize).min(n - 2) + 1
+        } else {
+            self.knots.partition_point(|&k| k <= x)
+        };
+        Location { row, offset: x - self.anchors[row], outside }
+    }
+
+    /// Value of curve `curve` at a located abscissa.
+    #[inline]
+    pub fn value_at(&self, at: &Location, curve: usize) -> f64 {
+        let [c0, c1, c2, c3] = self.rows[at.row][curve];
+        let d = at.offset;
+        c0 + d * (c1 + d * (c2 + d * c3))
+    }
+
+    /// Value and slope of curve `curve` at `x`.
+    pub fn sample(&self, x: f64, curve: usize) -> Sample {
+        let at = self.locate(x);
+        let [_, c1, c2, c3] = self.rows[at.row][curve];
+        let d = at.offset;
+        Sample {
+            value: self.value_at(&at, curve),
+            slope: c1 + d * (2.0 * c2 + 3.0 * d * c3),
+            outside: at.outside,
+        }
+    }
+}
+
+/// A single PCHIP curve.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Pchip(PchipSet<1>);
+
+impl Pchip {
+    /// Build from knots (strictly increasing, checked by the dataset layer) and values.
+    pub fn new(x: Vec<f64>, y: Vec<f64>) -> Self {
+        Self(PchipSet::new(x, [y]))
+    }
+
+    /// Knots of the table.
+    pub fn knots(&self) -> &[f64] {
+        self.0.knots()
     }
 
     /// Evaluate value and slope at `xq`.
     #[inline]
     pub fn sample(&self, xq: f64) -> Sample {
-        let n = self.x.len();
-        if xq < self.x[0] {
-            return Sample {
-                value: self.y[0] + self.slope[0] * (xq - self.x[0]),
-                slope: self.slope[0],
-                outside: true,
-            };
-        }
-        if xq > self.x[n - 1] {
-            let s = self.slope[n - 1];
-            return Sample {
-                value: self.y[n - 1] + s * (xq - self.x[n - 1]),
-                slope: s,
-                outside: true,
-            };
-        }
-        // binary search for the interval
-        let i = match self
-            .x
-            .binary_search_by(|v| v.partial_cmp(&xq).unwrap_or(std::cmp::Ordering::Less))
-        {
-            Ok(k) => k.min(n - 2),
-            Err(k) => (k - 1).min(n - 2),
-        };
-        let h = self.x[i + 1] - self.x[i];
-        let t = (xq - self.x[i]) / h;
-        let (y0, y1, m0, m1) = (self.y[i], self.y[i + 1], self.slope[i], self.slope[i + 1]);
-        let t2 = t * t;
-        let t3 = t2 * t;
-        let h00 = 2.0 * t3 - 3.0 * t2 + 1.0;
-        let h10 = t3 - 2.0 * t2 + t;
-        let h01 = -2.0 * t3 + 3.0 * t2;
-        let h11 = t3 - t2;
-        let value = h00 * y0 + h10 * h * m0 + h01 * y1 + h11 * h * m1;
-        let d00 = 6.0 * t2 - 6.0 * t;
-        let d10 = 3.0 * t2 - 4.0 * t + 1.0;
-        let d01 = -6.0 * t2 + 6.0 * t;
-        let d11 = 3.0 * t2 - 2.0 * t;
-        let slope = (d00 * y0 + d01 * y1) / h + d10 * m0 + d11 * m1;
-        Sample {
-            value,
-            slope,
-            outside: false,
+        self.0.sample(xq, 0)
+    }
+}
+
+/// Fritsch–Carlson knot slopes (weighted harmonic mean, zero at a local extremum) with
+/// shape-preserving three-point end slopes.
+fn fritsch_carlson_slopes(x: &[f64], y: &[f64]) -> Vec<f64> {
+    let n = x.len();
+    let h: Vec<f64> = x.windows(2).map(|w| w[1] - w[0]).collect();
+    let delta: Vec<f64> = (0..n - 1).map(|i| (y[i + 1] - y[i]) / h[i]).collect();
+    if n == 2 {
+        return vec![delta[0]; 2];
+    }
+    let mut slope = vec![0.0; n];
+    for i in 1..n - 1 {
+        if delta[i - 1] * delta[i] > 0.0 {
+            let w1 = 2.0 * h[i] + h[i - 1];
+            let w2 = h[i] + 2.0 * h[i - 1];
+            slope[i] = (w1 + w2) / (w1 / delta[i - 1] + w2 / delta[i]);
         }
     }
+    slope[0] = end_slope(h[0], h[1], delta[0], delta[1]);
+    slope[n - 1] = end_slope(h[n - 2], h[n - 3], delta[n - 2], delta[n - 3]);
+    slope
 }
 
 /// Three-point end slope, limited to keep the shape (Fritsch–Carlson / scipy's rule).
@@ -128,6 +195,24 @@ mod tests {
             let fd = (p.sample(x + h).value - p.sample(x - h).value) / (2.0 * h);
             assert!((fd - p.sample(x).slope).abs() < 1e-7, "x={x}");
         }
+    }
+
+    /// The one-division location of uniform knots picks the same interval (or its neighbour
+    /// at a knot, where the cubic is C¹) as the search: values agree to round-off.
+    #[test]
+    fn uniform_knots_locate_like_the_search() {
+        let x: Vec<f64> = (0..41).map(|i| -0.1 + 0.005 * i as f64).collect();
+        let y: Vec<f64> = x.iter().map(|v| (7.0 * v).sin() + 3.0 * v * v).collect();
+        let fast = PchipSet::new(x.clone(), [y]);
+        assert!(fast.uniform.is_some());
+        let searched = PchipSet { uniform: None, ..fast.clone() };
+        for k in 0..=1000 {
+            let xq = -0.12 + 0.24 * k as f64 / 1000.0;
+            let (a, b) = (fast.sample(xq, 0), searched.sample(xq, 0));
+            assert!((a.value - b.value).abs() < 1e-14 && (a.slope - b.slope).abs() < 1e-12, "x={xq}");
+            assert_eq!(a.outside, b.outside);
+        }
+        assert!(fast.locate(f64::NAN).outside);
     }
 
     #[test]

@@ -70,13 +70,14 @@ impl Qstc {
         for (i, b1_i) in b1.iter().enumerate() {
             let vertical = wind.w - m.vel[1] - b1_i * m.vel[2];
             let vr2 = horizontal * horizontal + vertical * vertical;
-            let psi = vertical.atan2(horizontal);
-            let alpha = m.disp[2] + psi;
+            let alpha = m.disp[2] + vertical.atan2(horizontal);
             out.alpha[i] = alpha;
             let (force, outside) = if i < 2 {
                 let (drag, lift, outside) = self.coefficients.drag_lift(alpha);
-                let (sin, cos) = psi.sin_cos();
-                (q * vr2 * if i == 0 { drag * cos - lift * sin } else { drag * sin + lift * cos }, outside)
+                // V_r²(C_D cos ψ − C_L sin ψ) with cos ψ, sin ψ = (horizontal, vertical)/V_r:
+                // exact, no trigonometric call and no division at zero relative wind
+                let speed = vr2.sqrt();
+                (q * speed * if i == 0 { drag * horizontal - lift * vertical } else { drag * vertical + lift * horizontal }, outside)
             } else {
                 let (moment, outside) = self.coefficients.moment(alpha);
                 (q * self.chord * vr2 * moment, outside)

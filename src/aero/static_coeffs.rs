@@ -1,7 +1,7 @@
 //! Static coefficients C_D, C_L, C_M(α) [-] and their slopes K_D, K_L, K_M [1/rad], from a
 //! dataset table by PCHIP; optionally linearised about one angle (`aero.static.linearized`).
 
-use super::pchip::Pchip;
+use super::pchip::PchipSet;
 use crate::dataset::StaticTable;
 
 /// Coefficients and slopes at one angle.
@@ -20,12 +20,15 @@ pub struct Coefficients {
     pub outside: bool,
 }
 
+const DRAG: usize = 0;
+const LIFT: usize = 1;
+const MOMENT: usize = 2;
+
 /// Static coefficient curves against the angle of attack [rad].
 #[derive(Debug, Clone, PartialEq)]
 pub struct StaticCoefficients {
-    drag: Pchip,
-    lift: Pchip,
-    moment: Pchip,
+    /// C_D, C_L, C_M on the table's angles.
+    curves: PchipSet<3>,
     /// When set, the curves are replaced by their tangents at this angle [rad].
     linear_about: Option<(f64, Coefficients)>,
     range: (f64, f64),
@@ -36,9 +39,7 @@ impl StaticCoefficients {
         let x: Vec<f64> = t.angle_deg.iter().map(|a| a.to_radians()).collect();
         let range = (x[0], x[x.len() - 1]);
         Self {
-            drag: Pchip::new(x.clone(), t.drag.clone()),
-            lift: Pchip::new(x.clone(), t.lift.clone()),
-            moment: Pchip::new(x, t.moment.clone()),
+            curves: PchipSet::new(x, [t.drag.clone(), t.lift.clone(), t.moment.clone()]),
             linear_about: None,
             range,
         }
@@ -67,8 +68,8 @@ impl StaticCoefficients {
             let d = alpha - a0;
             return (c0.drag + c0.drag_slope * d, c0.lift + c0.lift_slope * d, alpha < self.range.0 || alpha > self.range.1);
         }
-        let d = self.drag.sample(alpha);
-        (d.value, self.lift.sample(alpha).value, d.outside)
+        let at = self.curves.locate(alpha);
+        (self.curves.value_at(&at, DRAG), self.curves.value_at(&at, LIFT), at.outside)
     }
 
     /// (C_M, outside the table) at `alpha` [rad]: one curve look-up.
@@ -77,8 +78,8 @@ impl StaticCoefficients {
         if let Some((a0, c0)) = self.linear_about {
             return (c0.moment + c0.moment_slope * (alpha - a0), alpha < self.range.0 || alpha > self.range.1);
         }
-        let m = self.moment.sample(alpha);
-        (m.value, m.outside)
+        let at = self.curves.locate(alpha);
+        (self.curves.value_at(&at, MOMENT), at.outside)
     }
 
     /// Coefficients at angle of attack `alpha` [rad].
@@ -94,11 +95,7 @@ impl StaticCoefficients {
                 ..c0
             };
         }
-        let (d, l, m) = (
-            self.drag.sample(alpha),
-            self.lift.sample(alpha),
-            self.moment.sample(alpha),
-        );
+        let [d, l, m] = [DRAG, LIFT, MOMENT].map(|k| self.curves.sample(alpha, k));
         Coefficients {
             drag: d.value,
             lift: l.value,

@@ -29,19 +29,18 @@ impl Rk4 {
     #[inline]
     pub fn step<S: OdeSystem + ?Sized>(&mut self, sys: &S, t: f64, x: &mut DVector<f64>, h: f64) {
         sys.rhs(t, x, &mut self.k1);
-        self.tmp.copy_from(x);
-        self.tmp.axpy(0.5 * h, &self.k1, 1.0);
+        stage(&mut self.tmp, x, 0.5 * h, &self.k1);
         sys.rhs(t + 0.5 * h, &self.tmp, &mut self.k2);
-        self.tmp.copy_from(x);
-        self.tmp.axpy(0.5 * h, &self.k2, 1.0);
+        stage(&mut self.tmp, x, 0.5 * h, &self.k2);
         sys.rhs(t + 0.5 * h, &self.tmp, &mut self.k3);
-        self.tmp.copy_from(x);
-        self.tmp.axpy(h, &self.k3, 1.0);
+        stage(&mut self.tmp, x, h, &self.k3);
         sys.rhs(t + h, &self.tmp, &mut self.k4);
-        x.axpy(h / 6.0, &self.k1, 1.0);
-        x.axpy(h / 3.0, &self.k2, 1.0);
-        x.axpy(h / 3.0, &self.k3, 1.0);
-        x.axpy(h / 6.0, &self.k4, 1.0);
+        let (a, b) = (h / 6.0, h / 3.0);
+        let (k1, k2, k3, k4) = (self.k1.as_slice(), self.k2.as_slice(), self.k3.as_slice(), self.k4.as_slice());
+        let stages = k1.iter().zip(k2).zip(k3.iter().zip(k4));
+        for (xi, ((k1, k2), (k3, k4))) in x.as_mut_slice().iter_mut().zip(stages) {
+            *xi += a * (k1 + k4) + b * (k2 + k3);
+        }
     }
 
     /// Advance by `n` equal sub-steps covering `span`.
@@ -57,5 +56,13 @@ impl Rk4 {
         for k in 0..n {
             self.step(sys, t + k as f64 * h, x, h);
         }
+    }
+}
+
+/// `stage = x + c·k` in one pass.
+#[inline]
+fn stage(stage: &mut DVector<f64>, x: &DVector<f64>, c: f64, k: &DVector<f64>) {
+    for (s, (x, k)) in stage.as_mut_slice().iter_mut().zip(x.as_slice().iter().zip(k.as_slice())) {
+        *s = x + c * k;
     }
 }
