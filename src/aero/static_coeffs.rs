@@ -64,9 +64,8 @@ impl StaticCoefficients {
     /// [`Self::at`], two curve look-ups instead of three.
     #[inline]
     pub fn drag_lift(&self, alpha: f64) -> (f64, f64, bool) {
-        if let Some((a0, c0)) = self.linear_about {
-            let d = alpha - a0;
-            return (c0.drag + c0.drag_slope * d, c0.lift + c0.lift_slope * d, alpha < self.range.0 || alpha > self.range.1);
+        if let Some(c) = self.tangent(alpha) {
+            return (c.drag, c.lift, c.outside);
         }
         let at = self.curves.locate(alpha);
         (self.curves.value_at(&at, DRAG), self.curves.value_at(&at, LIFT), at.outside)
@@ -75,25 +74,33 @@ impl StaticCoefficients {
     /// (C_M, outside the table) at `alpha` [rad]: one curve look-up.
     #[inline]
     pub fn moment(&self, alpha: f64) -> (f64, bool) {
-        if let Some((a0, c0)) = self.linear_about {
-            return (c0.moment + c0.moment_slope * (alpha - a0), alpha < self.range.0 || alpha > self.range.1);
+        if let Some(c) = self.tangent(alpha) {
+            return (c.moment, c.outside);
         }
         let at = self.curves.locate(alpha);
         (self.curves.value_at(&at, MOMENT), at.outside)
     }
 
-    /// Coefficients at angle of attack `alpha` [rad].
+    /// The tangents' coefficients at `alpha` [rad] when the curves are linearised.
     #[inline]
-    pub fn at(&self, alpha: f64) -> Coefficients {
-        if let Some((a0, c0)) = self.linear_about {
+    fn tangent(&self, alpha: f64) -> Option<Coefficients> {
+        self.linear_about.map(|(a0, c0)| {
             let d = alpha - a0;
-            return Coefficients {
+            Coefficients {
                 drag: c0.drag + c0.drag_slope * d,
                 lift: c0.lift + c0.lift_slope * d,
                 moment: c0.moment + c0.moment_slope * d,
                 outside: alpha < self.range.0 || alpha > self.range.1,
                 ..c0
-            };
+            }
+        })
+    }
+
+    /// Coefficients at angle of attack `alpha` [rad].
+    #[inline]
+    pub fn at(&self, alpha: f64) -> Coefficients {
+        if let Some(c) = self.tangent(alpha) {
+            return c;
         }
         let [d, l, m] = [DRAG, LIFT, MOMENT].map(|k| self.curves.sample(alpha, k));
         Coefficients {

@@ -55,10 +55,11 @@ pub struct Mode {
     shape: Vec<Complex<f64>>,
 }
 
+/// An eigenvalue [1/s] with its eigenvector.
+pub type EigenPair = (Complex<f64>, DVector<Complex<f64>>);
+
 /// Eigenvalues in the closed upper half plane with their eigenvectors (inverse iteration).
-pub fn eigenpairs(
-    a: &DMatrix<f64>,
-) -> Result<Vec<(Complex<f64>, DVector<Complex<f64>>)>, AnalysisError> {
+pub fn eigenpairs(a: &DMatrix<f64>) -> Result<Vec<EigenPair>, AnalysisError> {
     let n = a.nrows();
     let ac: DMatrix<Complex<f64>> = a.map(|x| Complex::new(x, 0.0));
     let scale = a.amax().max(1e-300);
@@ -93,11 +94,11 @@ struct Candidate {
     share: [f64; 3],
 }
 
-fn candidates(lin: &LinearModel, structure: &Structure) -> Result<Vec<Candidate>, AnalysisError> {
-    Ok(eigenpairs(&lin.a)?
-        .into_iter()
+fn candidates(pairs: &[EigenPair], lin: &LinearModel, structure: &Structure) -> Result<Vec<Candidate>, AnalysisError> {
+    Ok(pairs
+        .iter()
         .filter(|(l, _)| l.im > 1e-9 * l.norm())
-        .filter_map(|(lambda, v)| {
+        .filter_map(|&(lambda, ref v)| {
             let mut shape = Vec::with_capacity(2 * lin.dofs.len());
             let mut share = [0.0; 3];
             let mut structural = 0.0;
@@ -139,11 +140,12 @@ fn mac(a: &[Complex<f64>], b: &[Complex<f64>]) -> f64 {
 /// mode that moves the deck can have |λ| near it and most of its deck motion on one DOF); with `previous` (the modes at a nearby speed), each
 /// track takes the mode closest in eigenvalue and shape (MAC).
 pub fn structural_modes(
+    pairs: &[EigenPair],
     lin: &LinearModel,
     structure: &Structure,
     previous: Option<&[Mode]>,
 ) -> Result<Vec<Mode>, AnalysisError> {
-    let mut cands = candidates(lin, structure)?;
+    let mut cands = candidates(pairs, lin, structure)?;
     let tracks: Vec<(Dof, Cost)> = match previous {
         None => lin
             .dofs
@@ -227,14 +229,13 @@ pub fn modes_at(
 ) -> Result<ModalPoint, AnalysisError> {
     let model = model_at(cfg, v)?;
     let lin = super::linearize(&model);
-    let modes = structural_modes(&lin, &model.structure, previous)?;
+    let pairs = eigenpairs(&lin.a)?;
+    let modes = structural_modes(&pairs, &lin, &model.structure, previous)?;
     if modes.is_empty() && !lin.dofs.is_empty() {
         return Err(AnalysisError::NoModes(v));
     }
-    let max_real_part = super::eigen::eigenvalues(&lin.a)?
-        .iter()
-        .map(|l| l.re)
-        .fold(f64::NEG_INFINITY, f64::max);
+    // the pairs hold one of each conjugate pair: the same real parts as all eigenvalues
+    let max_real_part = pairs.iter().map(|(l, _)| l.re).fold(f64::NEG_INFINITY, f64::max);
     Ok(ModalPoint {
         speed: v,
         static_angle: model.equilibrium.angle,

@@ -20,12 +20,15 @@ pub struct IdentifyArgs {
     /// Error target of the normalised eq. 4-34 error [-].
     #[arg(long, default_value_t = 0.02)]
     error_target: f64,
+    /// Most states per term (and angle) the structure search may use.
+    #[arg(long, default_value_t = FitOptions::default().max_states)]
+    max_states: usize,
 }
 
 pub fn run(a: &IdentifyArgs) -> Result<(), CliError> {
     let cfg = a.case.load()?;
     let ds = crate::dataset::load(&cfg.aero.dataset).map_err(|e| CliError::BadInput(e.to_string()))?;
-    let options = FitOptions { error_target: a.error_target, ..FitOptions::default() };
+    let options = FitOptions { error_target: a.error_target, max_states: a.max_states, ..FitOptions::default() };
     let (params, terms, fits) = identify_dataset(&ds, &options).map_err(|e| CliError::Failed(e.to_string()))?;
     if let Some(dir) = a.out.parent().filter(|d| !d.as_os_str().is_empty()) {
         std::fs::create_dir_all(dir).map_err(|e| io_error(dir, e))?;

@@ -548,5 +548,6 @@ mod tests {
         p.terms[0].input = InputComponent::Z;
         assert!(RmBank::new(&p, 1.2, 2.0, 3.0, true, true).is_err());
         let bank = RmBank::new(&params(), 1.2, 2.0, 3.0, true, true).unwrap();
+        assert!(bank.slots.iter().any(|s| s.input == InputComponent::Theta.index() && s.rate_gain != 0.0));
     }
 }

@@ -120,7 +120,7 @@ impl Default for FitOptions {
 }
 
 /// Structures tried, smallest first (states, then elements).
-const STRUCTURES: [&[Order]; 10] = [
+const STRUCTURES: [&[Order]; 13] = [
     &[Order::One],
     &[Order::One, Order::One],
     &[Order::Two],
@@ -131,6 +131,9 @@ const STRUCTURES: [&[Order]; 10] = [
     &[Order::Two, Order::Two],
     &[Order::One, Order::Two, Order::Two],
     &[Order::Two, Order::Two, Order::Two],
+    &[Order::One, Order::Two, Order::Two, Order::Two],
+    &[Order::Two, Order::Two, Order::Two, Order::Two],
+    &[Order::One, Order::One, Order::Two, Order::Two, Order::Two],
 ];
 
 /// Bounds of the poles of the fit, from the measured band.
