@@ -493,7 +493,7 @@ fn pk_from_tabulated_derivatives_matches_rm_flutter_bb3t_config_2() {
 }
 
 #[test]
-#[ignore = "not met yet: RM 11.82 vs p-k 11.61 m/s (1.8 %); the bb3nt Θ/(−ż/V) fit stops at 3.5 % error"]
+#[ignore = "not met yet: RM 11.82 vs p-k 11.61 m/s (1.8 %) with the shipped 6-state fits (Θ/(−ż/V) at 3.5 %); with up to 8 states (`identify --max-states 8`) RM gives 11.72 m/s at a 2 % error target but 11.47 m/s at 1.5 %: the misfit sits at the high-V* end, where the measured difference does not vanish"]
 fn pk_from_tabulated_derivatives_matches_rm_flutter_bb3nt() {
     let sets = [
         "aero.dataset=bb3nt".to_string(),
