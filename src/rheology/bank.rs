@@ -56,6 +56,8 @@ struct Kernel {
     second_a1: Vec<f64>,
     second_c0: Vec<f64>,
     second_c1: Vec<f64>,
+    /// [`RmBank::fastest_reduced_rate`], computed once (every integrator step asks for it).
+    fastest_rate: f64,
 }
 
 impl Kernel {
@@ -222,6 +224,9 @@ impl RmBank {
             k.first_of_input[input] = span(|s| &s.first, f);
             k.second_of_input[input] = span(|s| &s.second, s);
         }
+        let first = k.first_pole.iter().map(|a| a.abs());
+        let second = k.second_a0.iter().zip(&k.second_a1).map(|(a0, a1)| a1.abs().max(a0.abs().sqrt()));
+        k.fastest_rate = first.chain(second).fold(0.0, f64::max);
         self.slots = slots;
         self.kernel = k;
     }
@@ -246,10 +251,7 @@ impl RmBank {
     /// at every angle). Explicit integrators need |h λ| = h·bound·V/B inside their
     /// stability region.
     pub fn fastest_reduced_rate(&self) -> f64 {
-        let k = &self.kernel;
-        let first = k.first_pole.iter().map(|a| a.abs());
-        let second = k.second_a0.iter().zip(&k.second_a1).map(|(a0, a1)| a1.abs().max(a0.abs().sqrt()));
-        first.chain(second).fold(0.0, f64::max)
+        self.kernel.fastest_rate
     }
 
     /// Every element at `angle` [rad] as (force row, input column, realisation with its
