@@ -80,13 +80,13 @@
     <ScalarVariable name="thetadd" valueReference="11" description="Angular acceleration (only for the RM added-mass term of the forces; default 0)" causality="input" variability="continuous">
       <Real unit="rad/s2" displayUnit="deg/s2" start="0.0"/>
     </ScalarVariable>
-    <ScalarVariable name="Fy" valueReference="12" description="Aerodynamic drag force F_y on the section length L (incl. RM added-mass terms)" causality="output" variability="continuous">
+    <ScalarVariable name="Fy" valueReference="12" description="Aerodynamic drag force F_y on the section length L (QSTC + RM)" causality="output" variability="continuous">
       <Real unit="N"/>
     </ScalarVariable>
-    <ScalarVariable name="Fz" valueReference="13" description="Aerodynamic lift force F_z on the section length L (incl. RM added-mass terms)" causality="output" variability="continuous">
+    <ScalarVariable name="Fz" valueReference="13" description="Aerodynamic lift force F_z on the section length L (QSTC + RM)" causality="output" variability="continuous">
       <Real unit="N"/>
     </ScalarVariable>
-    <ScalarVariable name="Ftheta" valueReference="14" description="Aerodynamic moment F_theta on the section length L (incl. RM added-mass terms)" causality="output" variability="continuous">
+    <ScalarVariable name="Ftheta" valueReference="14" description="Aerodynamic moment F_theta on the section length L (QSTC + RM)" causality="output" variability="continuous">
       <Real unit="N.m"/>
     </ScalarVariable>
     <ScalarVariable name="alpha" valueReference="15" description="Kinematic angle of attack alpha = theta + atan2(w - zdot, V + u - ydot)" causality="output" variability="continuous">

@@ -73,13 +73,13 @@
     <ScalarVariable name="thetadot" valueReference="8" description="Angular velocity" causality="output" variability="continuous">
       <Real unit="rad/s" displayUnit="deg/s"/>
     </ScalarVariable>
-    <ScalarVariable name="Fy" valueReference="9" description="Aerodynamic drag force F_y on the section length L (incl. RM added-mass terms)" causality="output" variability="continuous">
+    <ScalarVariable name="Fy" valueReference="9" description="Aerodynamic drag force F_y on the section length L (QSTC + RM)" causality="output" variability="continuous">
       <Real unit="N"/>
     </ScalarVariable>
-    <ScalarVariable name="Fz" valueReference="10" description="Aerodynamic lift force F_z on the section length L (incl. RM added-mass terms)" causality="output" variability="continuous">
+    <ScalarVariable name="Fz" valueReference="10" description="Aerodynamic lift force F_z on the section length L (QSTC + RM)" causality="output" variability="continuous">
       <Real unit="N"/>
     </ScalarVariable>
-    <ScalarVariable name="Ftheta" valueReference="11" description="Aerodynamic moment F_theta on the section length L (incl. RM added-mass terms)" causality="output" variability="continuous">
+    <ScalarVariable name="Ftheta" valueReference="11" description="Aerodynamic moment F_theta on the section length L (QSTC + RM)" causality="output" variability="continuous">
       <Real unit="N.m"/>
     </ScalarVariable>
     <ScalarVariable name="alpha" valueReference="12" description="Kinematic angle of attack alpha = theta + atan2(w - zdot, V + u - ydot)" causality="output" variability="continuous">

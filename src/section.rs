@@ -53,7 +53,7 @@ pub struct SectionOutputs {
     pub vel: [f64; 3],
     /// Accelerations [m/s², m/s², rad/s²].
     pub acc: [f64; 3],
-    /// Aerodynamic forces including the RM acceleration terms [N, N, N m].
+    /// Aerodynamic forces, QSTC + RM [N, N, N m].
     pub force: [f64; 3],
     pub alpha: f64,
     pub slow_angle: f64,

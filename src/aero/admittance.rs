@@ -12,13 +12,18 @@
 use nalgebra::{Complex, DMatrix, DVector};
 use std::f64::consts::TAU;
 
-/// Davenport |χ|² [-] at frequency `f` [Hz] for chord `chord` [m] and mean speed `v` [m/s].
+/// Davenport's aerodynamic admittance |χ(f)|² [-] of a section of chord B [m] in a mean
+/// wind V [m/s] at frequency f [Hz] (A. G. Davenport, "Buffeting of a suspension bridge by
+/// storm winds", J. Struct. Div. ASCE 88(ST3), 1962; model-spec §7):
+/// |χ|² = 2(7f̂ − 1 + e^(−7f̂)) / (7f̂)², f̂ = fB/V. It tends to 1 as f → 0 and to
+/// 2/(7f̂) for large f̂.
 pub fn davenport(f: f64, chord: f64, v: f64) -> f64 {
     let x = 7.0 * f * chord / v;
-    if x < 1e-4 {
-        1.0 - x / 3.0
+    if x.abs() < 1e-4 {
+        // Taylor series 1 − x/3 + x²/12: the closed form cancels catastrophically here.
+        1.0 - x / 3.0 + x * x / 12.0
     } else {
-        2.0 * (x - 1.0 + (-x).exp()) / (x * x)
+        2.0 * (x + (-x).exp_m1()) / (x * x)
     }
 }
 
@@ -116,5 +121,28 @@ mod tests {
         assert!(h.pairs.iter().all(|&(p, z)| p > 0.0 && z > 0.0));
         assert!((h.transfer(0.0) - Complex::new(1.0, 0.0)).norm() < 1e-15);
         assert!(near < 0.02 && far < 0.03, "{near} {far}");
+    }
+
+    #[test]
+    fn davenport_admittance_limits_and_known_value() {
+        let (b, v) = (0.3, 10.0);
+        assert_eq!(davenport(0.0, b, v), 1.0);
+        assert!((davenport(1e-9, b, v) - 1.0).abs() < 1e-9);
+        // Continuity across the series/closed-form switch at 7f̂ = 1e-4.
+        let f_switch = 1e-4 * v / (7.0 * b);
+        let (below, above) = (davenport(f_switch * 0.999, b, v), davenport(f_switch * 1.001, b, v));
+        assert!((below - above).abs() < 1e-7);
+        // f̂ = 1: 2(6 + e^−7)/49 = 0.2449352 (hand value).
+        let f1 = v / b;
+        assert!((davenport(f1, b, v) - 0.244_935_18).abs() < 1e-8);
+        // Large f̂: → 2/(7f̂).
+        assert!((davenport(1e3 * f1, b, v) * 7e3 / 2.0 - 1.0).abs() < 2e-3);
+        // Monotone decreasing.
+        let mut prev = 1.0;
+        for i in 1..200 {
+            let x = davenport(i as f64 * 0.05 * f1, b, v);
+            assert!(x < prev);
+            prev = x;
+        }
     }
 }

@@ -9,8 +9,9 @@
 //! frequency-domain σ of the model exactly as simulated (no admittance added) is reported
 //! alongside, so the time-domain numbers are checked against their own linearisation.
 
+use crate::aero::admittance::davenport;
 use super::buffeting::{
-    davenport, simulate_std, spectral_response, von_karman_u, von_karman_w, SpectralStats,
+    simulate_std, spectral_response, von_karman_u, von_karman_w, SpectralStats,
 };
 use super::modal::{modes_at, Dof, Mode};
 use super::{config_at, flutter, linearize, AnalysisError};

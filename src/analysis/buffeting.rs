@@ -30,8 +30,6 @@ pub fn von_karman_w(f: f64, sigma: f64, length_scale: f64, v: f64) -> f64 {
         / (1.0 + 283.2 * n * n).powf(11.0 / 6.0)
 }
 
-pub use crate::aero::admittance::davenport;
-
 /// Frequency-domain response statistics per DOF (y, z, θ); zero on restrained DOFs.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SpectralStats {

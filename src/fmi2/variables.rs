@@ -295,9 +295,9 @@ const V_IN: Variable = input("V", "m/s", "Mean wind speed V (the static equilibr
 const U_IN: Variable = input("u", "m/s", "Along-wind fluctuation u", In::U, Range::Finite);
 const W_IN: Variable = input("w", "m/s", "Vertical wind fluctuation w, up positive", In::W, Range::Finite);
 
-const FY: Variable = output("Fy", "N", "Aerodynamic drag force F_y on the section length L (incl. RM added-mass terms)", Out::Fy);
-const FZ: Variable = output("Fz", "N", "Aerodynamic lift force F_z on the section length L (incl. RM added-mass terms)", Out::Fz);
-const FTHETA: Variable = output("Ftheta", "N.m", "Aerodynamic moment F_theta on the section length L (incl. RM added-mass terms)", Out::Ftheta);
+const FY: Variable = output("Fy", "N", "Aerodynamic drag force F_y on the section length L (QSTC + RM)", Out::Fy);
+const FZ: Variable = output("Fz", "N", "Aerodynamic lift force F_z on the section length L (QSTC + RM)", Out::Fz);
+const FTHETA: Variable = output("Ftheta", "N.m", "Aerodynamic moment F_theta on the section length L (QSTC + RM)", Out::Ftheta);
 const ALPHA: Variable = output("alpha", "rad", "Kinematic angle of attack alpha = theta + atan2(w - zdot, V + u - ydot)", Out::Alpha);
 const SLOW: Variable = output("slow_angle", "rad", "Slow angle of attack alpha_s (low-pass filtered alpha, cut-off V/(B V*_LF))", Out::SlowAngle);
 const STATUS: Variable = Variable {

@@ -214,15 +214,13 @@ impl RmBank {
                 }
             }
         }
+        // the sort made each input's elements one run of each block
+        let (mut f, mut s) = (0, 0);
         for input in 0..5 {
-            let of_input = || slots.iter().filter(|s| s.input == input);
-            let span = |range: fn(&Slot) -> &std::ops::Range<usize>, fallback: usize| {
-                let start = of_input().map(|s| range(s).start).min().unwrap_or(fallback);
-                start..of_input().map(|s| range(s).end).max().unwrap_or(fallback)
-            };
-            let (f, s) = (k.n_first(), k.n_second());
-            k.first_of_input[input] = span(|s| &s.first, f);
-            k.second_of_input[input] = span(|s| &s.second, s);
+            let count = |order| self.elements.iter().filter(|e| e.input == input && e.realisation.order == order).count();
+            k.first_of_input[input] = f..f + count(Order::One);
+            k.second_of_input[input] = s..s + count(Order::Two);
+            (f, s) = (k.first_of_input[input].end, k.second_of_input[input].end);
         }
         let first = k.first_pole.iter().map(|a| a.abs());
         let second = k.second_a0.iter().zip(&k.second_a1).map(|(a0, a1)| a1.abs().max(a0.abs().sqrt()));
@@ -331,12 +329,11 @@ impl RmBank {
     pub fn steady_states(&self, _v: f64, _slow_angle: f64, inputs: &RmInputs, states: &mut [f64]) {
         let k = &self.kernel;
         let (n1, n2) = (k.n_first(), k.n_second());
-        for slot in &self.slots {
-            let psi = inputs.psi[slot.input];
-            for j in slot.first.clone() {
+        for (input, psi) in inputs.psi.iter().enumerate() {
+            for j in k.first_of_input[input].clone() {
                 states[j] = psi / k.first_pole[j];
             }
-            for j in slot.second.clone() {
+            for j in k.second_of_input[input].clone() {
                 states[n1 + j] = psi / k.second_a0[j];
                 states[n1 + n2 + j] = 0.0;
             }

@@ -48,21 +48,6 @@ pub fn von_karman_w(f: f64, sigma: f64, l: f64, v: f64) -> f64 {
     sigma * sigma * 4.0 * (l / v) * (1.0 + 755.2 * f2) / (1.0 + 283.2 * f2).powf(11.0 / 6.0)
 }
 
-/// Davenport's aerodynamic admittance |χ(f)|² [-] of a section of chord B [m] in a mean
-/// wind V [m/s] at frequency f [Hz] (A. G. Davenport, "Buffeting of a suspension bridge by
-/// storm winds", J. Struct. Div. ASCE 88(ST3), 1962; model-spec §7):
-/// |χ|² = 2(7f̂ − 1 + e^(−7f̂)) / (7f̂)², f̂ = fB/V. It tends to 1 as f → 0 and to
-/// 2/(7f̂) for large f̂.
-pub fn davenport_admittance_sq(f: f64, chord: f64, v: f64) -> f64 {
-    let x = 7.0 * f * chord / v;
-    if x.abs() < 1e-4 {
-        // Taylor series 1 − x/3 + x²/12: the closed form cancels catastrophically here.
-        1.0 - x / 3.0 + x * x / 12.0
-    } else {
-        2.0 * (x + (-x).exp_m1()) / (x * x)
-    }
-}
-
 /// The frequency grid of a generated record.
 ///
 /// For `n` output intervals of `dt` (n = duration/dt, rounded up unless within 1e-9 of an
@@ -199,29 +184,6 @@ mod tests {
         let rw = f1 * von_karman_w(f1, sigma, l, v) / (sigma * sigma);
         assert!((ru - 4.0 / 71.8f64.powf(5.0 / 6.0)).abs() < 1e-12);
         assert!((rw - 4.0 * 756.2 / 284.2f64.powf(11.0 / 6.0)).abs() < 1e-12);
-    }
-
-    #[test]
-    fn davenport_admittance_limits_and_known_value() {
-        let (b, v) = (0.3, 10.0);
-        assert_eq!(davenport_admittance_sq(0.0, b, v), 1.0);
-        assert!((davenport_admittance_sq(1e-9, b, v) - 1.0).abs() < 1e-9);
-        // Continuity across the series/closed-form switch at 7f̂ = 1e-4.
-        let f_switch = 1e-4 * v / (7.0 * b);
-        let (below, above) = (davenport_admittance_sq(f_switch * 0.999, b, v), davenport_admittance_sq(f_switch * 1.001, b, v));
-        assert!((below - above).abs() < 1e-7);
-        // f̂ = 1: 2(6 + e^−7)/49 = 0.2449352 (hand value).
-        let f1 = v / b;
-        assert!((davenport_admittance_sq(f1, b, v) - 0.244_935_18).abs() < 1e-8);
-        // Large f̂: → 2/(7f̂).
-        assert!((davenport_admittance_sq(1e3 * f1, b, v) * 7e3 / 2.0 - 1.0).abs() < 2e-3);
-        // Monotone decreasing.
-        let mut prev = 1.0;
-        for i in 1..200 {
-            let x = davenport_admittance_sq(i as f64 * 0.05 * f1, b, v);
-            assert!(x < prev);
-            prev = x;
-        }
     }
 
     fn cfg(seed: u64) -> TurbulenceConfig {
