@@ -492,8 +492,11 @@ fn pk_from_tabulated_derivatives_matches_rm_flutter_bb3t_config_2() {
     assert!((rm / pk - 1.0).abs() < 0.01, "RM {rm} vs p-k {pk} m/s");
 }
 
+/// bb3nt (0°, the measured PoliMi derivatives) on configuration 2: RM 11.72 m/s against p-k
+/// 11.61 m/s (0.9 %) with the 8-state fits. The margin is thin because the flutter sits at
+/// V* ≈ 5.4, between the measured points 4.5 and 5.7, where the PCHIP of the table (p-k)
+/// and the rational fit (RM) may differ; the 6-state fits shipped before gave 1.8 %.
 #[test]
-#[ignore = "not met yet: RM 11.82 vs p-k 11.61 m/s (1.8 %) with the shipped 6-state fits (Θ/(−ż/V) at 3.5 %); with up to 8 states (`identify --max-states 8`) RM gives 11.72 m/s at a 2 % error target but 11.47 m/s at 1.5 %: the misfit sits at the high-V* end, where the measured difference does not vanish"]
 fn pk_from_tabulated_derivatives_matches_rm_flutter_bb3nt() {
     let sets = [
         "aero.dataset=bb3nt".to_string(),

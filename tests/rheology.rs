@@ -305,7 +305,7 @@ fn scheduling_is_continuous_and_stable_in_angle() {
         .map(|&a| flat_plate_target(term, scale(a).0, scale(a).1))
         .collect();
     let options = FitOptions::default();
-    let fit = identify_term(&angles_deg, &targets, false, &options).unwrap();
+    let fit = identify_term(&angles_deg, &targets, input, &options).unwrap();
     assert!(fit.meets_target, "{fit:?}");
     let params = RmParameters {
         source: "test".into(),
@@ -422,5 +422,42 @@ fn test_1_3_high_frequency_amplitude_is_largest_at_the_lowest_slow_angle() {
             lo / hi,
             flo / fhi
         );
+    }
+}
+
+/// The shipped bb3t parameters share their poles across the four tabulated angles (the
+/// joint fit), so the bank runs one set of states per element, not one per element and
+/// angle: its state count is at most that of one angle's elements summed over the terms.
+#[test]
+fn shipped_bb3t_elements_share_their_states_across_angles() {
+    let params = RmParameters::from_toml(aerodeck::rheology::builtin_parameters("bb3t").unwrap()).unwrap();
+    let one_angle: usize = params.terms.iter().map(|t| t.orders().iter().map(|o| o.n_states()).sum::<usize>()).sum();
+    assert!(params.terms.iter().all(|t| t.angles.len() == 4));
+    let bank = RmBank::new(&params, RHO, CHORD, LENGTH, true, true).unwrap();
+    println!("bb3t: {} RM states for {} terms at 4 angles ({one_angle} per angle)", bank.n_states(), params.terms.len());
+    assert!(bank.n_states() <= one_angle, "{} states, {one_angle} per angle", bank.n_states());
+}
+
+/// The shipped parameters of the single-angle datasets are what the identification writes
+/// today: the same element orders per term and the same transfer functions, to 1e-6 of the
+/// term's largest modulus over Ω 0.1–5 (Levenberg–Marquardt stops at a relative cost change
+/// of 1e-12, so two runs of the same code agree far closer; a change of the fit shows up at
+/// the percent level).
+#[test]
+fn shipped_single_angle_parameters_are_reproducible() {
+    for name in ["bb3nt", "flat-plate", "flat-plate-davenport"] {
+        let ds = aerodeck::dataset::load(name).unwrap();
+        let shipped = RmParameters::from_toml(aerodeck::rheology::builtin_parameters(name).unwrap()).unwrap();
+        let (now, _, _) = aerodeck::rheology::from_dataset::identify_dataset(&ds, &FitOptions::default(), &mut |_, _| {}).unwrap();
+        assert_eq!(now.terms.len(), shipped.terms.len(), "{name}: terms");
+        for (a, b) in now.terms.iter().zip(&shipped.terms) {
+            assert_eq!((a.force, a.input, a.orders()), (b.force, b.input, b.orders()), "{name}");
+            let h = |t: &TermParameters, omega: f64| -> Complex<f64> { t.angles[0].elements.iter().map(|e| e.transfer(omega)).sum() };
+            let omegas: Vec<f64> = (0..50).map(|i| 0.1 * 1.083f64.powi(i)).collect();
+            let scale = omegas.iter().map(|&w| h(b, w).norm()).fold(0.0, f64::max);
+            for &w in &omegas {
+                assert!((h(a, w) - h(b, w)).norm() <= 1e-6 * scale, "{name} {:?}/{:?} at Ω {w}: {} vs {}", a.force, a.input, h(a, w), h(b, w));
+            }
+        }
     }
 }

@@ -62,7 +62,7 @@ transient; the speed where σ crosses zero is bracketed on a coarse scan and bis
 0.5 % (the final value interpolates σ linearly in the last bracket). For sin(πx/ℓ) shapes
 and uniform properties the generalised section of modes (z1, θ1) IS the section with the
 same mass, frequencies and damping, so the result must agree with
-``aerodeck flutter --case bb3t-c2-test2-1`` (≈ 14.95 m/s with the calibrated reconstructed bb3t data).
+``aerodeck flutter --case bb3t-c2-test2-1`` (≈ 15.07 m/s with the calibrated reconstructed bb3t data).
 """
 
 import argparse

@@ -5,6 +5,7 @@
 use super::{io_error, CaseArgs, CliError};
 use crate::report::plot::{self, Curve, Panel};
 use crate::rheology::from_dataset::identify_dataset;
+use indicatif::{ProgressBar, ProgressStyle};
 use crate::rheology::identify::{FitOptions, TermFit, TermTargets};
 use clap::Args;
 use nalgebra::Complex;
@@ -20,7 +21,7 @@ pub struct IdentifyArgs {
     /// Error target of the normalised eq. 4-34 error [-].
     #[arg(long, default_value_t = 0.02)]
     error_target: f64,
-    /// Most states per term (and angle) the structure search may use.
+    /// Most states per term the structure search may use (its angles share them: the poles are shared).
     #[arg(long, default_value_t = FitOptions::default().max_states)]
     max_states: usize,
 }
@@ -29,7 +30,14 @@ pub fn run(a: &IdentifyArgs) -> Result<(), CliError> {
     let cfg = a.case.load()?;
     let ds = crate::dataset::load(&cfg.aero.dataset).map_err(|e| CliError::BadInput(e.to_string()))?;
     let options = FitOptions { error_target: a.error_target, max_states: a.max_states, ..FitOptions::default() };
-    let (params, terms, fits) = identify_dataset(&ds, &options).map_err(|e| CliError::Failed(e.to_string()))?;
+    let bar = ProgressBar::new(1).with_style(ProgressStyle::with_template("{msg} [{bar:40}] {pos}/{len} terms, eta {eta}").expect("static template"));
+    bar.set_message(format!("identifying {}", ds.name));
+    let mut done = |k: usize, n: usize| {
+        bar.set_length(n as u64);
+        bar.set_position(k as u64);
+    };
+    let (params, terms, fits) = identify_dataset(&ds, &options, &mut done).map_err(|e| CliError::Failed(e.to_string()))?;
+    bar.finish_and_clear();
     if let Some(dir) = a.out.parent().filter(|d| !d.as_os_str().is_empty()) {
         std::fs::create_dir_all(dir).map_err(|e| io_error(dir, e))?;
     }

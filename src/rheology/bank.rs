@@ -9,53 +9,64 @@ use super::RmInputs;
 const MAX_TERMS: usize = 15;
 
 /// One element of one term at one tabulated mean angle (a knot): the catalogue entry that
-/// [`RmBank::realisations`] reports. The hot path uses [`Slot`]s instead.
+/// [`RmBank::realisations`] reports. The hot path uses [`KnotOutputs`] instead.
 #[derive(Debug, Clone, PartialEq)]
 struct KnotElement {
     /// Force row 0..3 (y, z, θ).
     force: usize,
     /// Input column 0..5 of ψ.
     input: usize,
-    /// Index of the term in [`RmBank::term_angles`].
+    /// Index of the term in [`RmBank::term_table`].
     term: usize,
     /// Index of the knot in the term's angles.
     knot: usize,
     realisation: Realisation,
 }
 
-/// The elements of one term at one knot, as the right-hand side walks them: one input, one
-/// force, one schedule weight, the summed feed-throughs, and contiguous ranges of its
-/// first- and second-order elements in [`Kernel`].
+/// The outputs of every term of one angle table at one of its knots, in the form the
+/// right-hand side uses: dense weights over the bank's states, so that each force is one dot
+/// product (blending the knots' outputs is then blending these rows).
 #[derive(Debug, Clone, PartialEq, Default)]
-struct Slot {
-    force: usize,
-    input: usize,
-    term: usize,
-    knot: usize,
-    /// Σ d0 [-] of the slot's elements.
-    direct_gain: f64,
-    /// Σ d1 [-] of the slot's elements.
-    rate_gain: f64,
-    first: std::ops::Range<usize>,
-    second: std::ops::Range<usize>,
+struct KnotOutputs {
+    /// Output weights [-] of every state (layout `[first | x1 | x2]`) in F_y, F_z, F_θ.
+    states: [Vec<f64>; 3],
+    /// Σ d0 [-] of the elements per force row and ψ input.
+    direct: [[f64; 5]; 3],
+    /// Σ d1 [-] of the elements per force row and ψ input.
+    rate: [[f64; 5]; 3],
 }
 
-/// Structure-of-arrays coefficients of every element with states. States are laid out as
-/// `[first-order x | second-order x1 | second-order x2]`, each block in slot order, slots
-/// sorted by input so that one ψ drives a contiguous run of every block.
+/// Terms tabulated at the same mean angles: the angles and each knot's outputs.
+#[derive(Debug, Clone, PartialEq, Default)]
+struct Table {
+    /// Mean angles [rad], strictly increasing.
+    angles: Vec<f64>,
+    knots: Vec<KnotOutputs>,
+}
+
+/// Relative difference [-] below which two poles of the same input are one: their elements
+/// share states. Poles that the identification shares across angles come back from the
+/// mechanical parameters with rounding, amplified where r1 + r2 cancels: up to 1.4e-7 for
+/// the slowest pair of bb3t Θ/Θ (a1 = 1.7e-4). Sharing at 1e-6 changes a transfer function
+/// by about that, relative (δH/H ≈ δa1/a1 at a light resonance), far below any fit error.
+const SHARED_POLE_TOLERANCE: f64 = 1e-6;
+
+/// Structure-of-arrays states. An element's states x' = A x + bψ depend only on its input
+/// and its poles, so elements of one input with the same poles (the same element at every
+/// angle when the identification shares poles across angles, or two terms of one input)
+/// share one set of states and differ only in their output weights. States are laid out as
+/// `[first-order x | second-order x1 | second-order x2]`, each block sorted by input so that
+/// one ψ drives a contiguous run.
 #[derive(Debug, Clone, PartialEq, Default)]
 struct Kernel {
-    /// Elements of each ψ input in the first- and in the second-order block.
+    /// States of each ψ input in the first- and in the second-order block.
     first_of_input: [std::ops::Range<usize>; 5],
     second_of_input: [std::ops::Range<usize>; 5],
-    /// First order: pole a0 [-] and output weight c0 [-].
+    /// First-order states: pole a0 [-].
     first_pole: Vec<f64>,
-    first_out: Vec<f64>,
-    /// Second order: denominator s² + a1 s + a0 [-] and output weights c0, c1 [-].
+    /// Second-order state pairs: denominator s² + a1 s + a0 [-].
     second_a0: Vec<f64>,
     second_a1: Vec<f64>,
-    second_c0: Vec<f64>,
-    second_c1: Vec<f64>,
     /// [`RmBank::fastest_reduced_rate`], computed once (every integrator step asks for it).
     fastest_rate: f64,
 }
@@ -70,12 +81,48 @@ impl Kernel {
     fn n_states(&self) -> usize {
         self.n_first() + 2 * self.n_second()
     }
+
+    /// Index of the state (pair) of `input` with denominator `den`, added if none has it.
+    fn state_of(&mut self, input: usize, order: Order, den: [f64; 2]) -> usize {
+        let same = |a: f64, b: f64| (a - b).abs() <= SHARED_POLE_TOLERANCE * a.abs().max(b.abs());
+        match order {
+            Order::Zero => unreachable!("order 0 has no state"),
+            Order::One => {
+                let run = self.first_of_input[input].clone();
+                let found = run.clone().find(|&j| same(self.first_pole[j], den[0]));
+                found.unwrap_or_else(|| {
+                    self.first_pole.push(den[0]);
+                    self.first_of_input[input].end += 1;
+                    run.end
+                })
+            }
+            Order::Two => {
+                let run = self.second_of_input[input].clone();
+                let found = run.clone().find(|&j| same(self.second_a0[j], den[0]) && same(self.second_a1[j], den[1]));
+                found.unwrap_or_else(|| {
+                    self.second_a0.push(den[0]);
+                    self.second_a1.push(den[1]);
+                    self.second_of_input[input].end += 1;
+                    run.end
+                })
+            }
+        }
+    }
 }
 
-/// Σ aᵢbᵢ over equal-length slices.
+/// Σ aᵢbᵢ over equal-length slices, in four independent partial sums (one running sum
+/// would chain every addition on the previous one).
 #[inline]
 fn dot(a: &[f64], b: &[f64]) -> f64 {
-    a.iter().zip(b).map(|(a, b)| a * b).sum()
+    let (a4, b4) = (a.chunks_exact(4), b.chunks_exact(4));
+    let tail: f64 = a4.remainder().iter().zip(b4.remainder()).map(|(a, b)| a * b).sum();
+    let mut sums = [0.0; 4];
+    for (a, b) in a4.zip(b4) {
+        for l in 0..4 {
+            sums[l] += a[l] * b[l];
+        }
+    }
+    (sums[0] + sums[1]) + (sums[2] + sums[3]) + tail
 }
 
 /// Interpolation bracket of `angle` [rad] in `angles` (strictly increasing): the lower knot
@@ -113,14 +160,16 @@ fn weight((lower, t): (usize, f64), knot: usize) -> f64 {
 /// non-dimensional functions of ψ in reduced time s = Vt/B; the states obey
 /// dx/dt = (V/B)(A x + Bψ) with the instantaneous V.
 ///
-/// Scheduling blends outputs, not parameters: every element of every tabulated angle (knot)
-/// keeps its own states, all driven by the same ψ, and a term's force is the linear
-/// interpolation in the schedule angle of its knots' outputs. At a frozen angle the transfer
-/// function is therefore exactly the linear interpolation of the knots' (as the tabulated
-/// derivatives are interpolated), the poles are the knots' (stable whatever the fit), and
-/// the force is continuous in angle. Interpolating the parameters instead is stable element by
-/// element but not for the section: identified elements can cancel each other with large
-/// gains at a knot, and the interpolated ones then do not.
+/// Scheduling blends outputs, not poles: a term's force is the linear interpolation in the
+/// schedule angle of its knots' (tabulated angles') element outputs, all driven by the same
+/// ψ. At a frozen angle the transfer function is therefore exactly the linear interpolation
+/// of the knots' (as the tabulated derivatives are interpolated), the poles are the knots'
+/// (stable whatever the fit), and the force is continuous in angle. Knots whose elements have
+/// the same poles (the identification shares them across angles) share the states, so that
+/// blending their outputs is interpolating their gains; knots with poles of their own keep
+/// their own states. Interpolating the poles instead is stable element by element but not
+/// for the section: identified elements can cancel each other with large gains at a knot,
+/// and interpolated ones then do not.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct RmBank {
     /// Air density ρ [kg/m³].
@@ -129,10 +178,12 @@ pub struct RmBank {
     chord: f64,
     /// Section length L [m].
     length: f64,
-    /// Tabulated mean angles [rad] of each term, strictly increasing.
-    term_angles: Vec<Vec<f64>>,
+    /// The distinct angle tables of the terms: usually one, every term tabulated at the same
+    /// angles, so one bracket serves every term.
+    tables: Vec<Table>,
+    /// Index in `tables` of each term's angles.
+    term_table: Vec<usize>,
     elements: Vec<KnotElement>,
-    slots: Vec<Slot>,
     kernel: Kernel,
 }
 
@@ -159,8 +210,14 @@ impl RmBank {
             if !wanted {
                 continue;
             }
-            let index = bank.term_angles.len();
-            bank.term_angles.push(term.angles.iter().map(|a| a.angle_deg.to_radians()).collect());
+            let index = bank.term_table.len();
+            let angles: Vec<f64> = term.angles.iter().map(|a| a.angle_deg.to_radians()).collect();
+            let table = bank.tables.iter().position(|t| t.angles == angles).unwrap_or_else(|| {
+                let knots = vec![KnotOutputs::default(); angles.len()];
+                bank.tables.push(Table { angles, knots });
+                bank.tables.len() - 1
+            });
+            bank.term_table.push(table);
             for (knot, at_angle) in term.angles.iter().enumerate() {
                 for element in &at_angle.elements {
                     let mut realisation = element.realisation().map_err(ParameterError)?;
@@ -177,64 +234,66 @@ impl RmBank {
                 }
             }
         }
-        debug_assert!(bank.term_angles.len() <= MAX_TERMS);
+        debug_assert!(bank.term_table.len() <= MAX_TERMS);
         bank.build_kernel();
         Ok(bank)
     }
 
-    /// Slots and structure-of-arrays coefficients from the catalogue (elements are pushed
-    /// term by term, knot by knot, so each slot's elements are consecutive, and stay so
-    /// under a stable sort by input).
+    /// Shared states and the knots' output rows from the catalogue. The states of an input
+    /// are created while its elements are walked in input order, so they form one run.
     fn build_kernel(&mut self) {
-        let mut order: Vec<&KnotElement> = self.elements.iter().collect();
-        order.sort_by_key(|e| e.input);
-        let (mut slots, mut k) = (Vec::<Slot>::new(), Kernel::default());
-        for e in order {
-            if slots.last().is_none_or(|s| (s.term, s.knot) != (e.term, e.knot)) {
+        let mut k = Kernel::default();
+        let mut order: Vec<usize> = (0..self.elements.len()).collect();
+        order.sort_by_key(|&i| self.elements[i].input);
+        let mut state = vec![0; self.elements.len()];
+        let mut previous_input = None;
+        for i in order {
+            let e = &self.elements[i];
+            if previous_input != Some(e.input) {
                 let (f, s) = (k.n_first(), k.n_second());
-                slots.push(Slot { force: e.force, input: e.input, term: e.term, knot: e.knot, first: f..f, second: s..s, ..Slot::default() });
+                (k.first_of_input[e.input], k.second_of_input[e.input]) = (f..f, s..s);
+                previous_input = Some(e.input);
             }
-            let slot = slots.last_mut().expect("pushed above");
-            let r = &e.realisation;
-            slot.direct_gain += r.direct_gain;
-            slot.rate_gain += r.rate_gain;
-            match r.order {
-                Order::Zero => {}
-                Order::One => {
-                    k.first_pole.push(r.den[0]);
-                    k.first_out.push(r.c0());
-                    slot.first.end += 1;
-                }
-                Order::Two => {
-                    k.second_a0.push(r.den[0]);
-                    k.second_a1.push(r.den[1]);
-                    k.second_c0.push(r.c0());
-                    k.second_c1.push(r.c1);
-                    slot.second.end += 1;
-                }
+            if e.realisation.order != Order::Zero {
+                state[i] = k.state_of(e.input, e.realisation.order, e.realisation.den);
             }
         }
-        // the sort made each input's elements one run of each block
-        let (mut f, mut s) = (0, 0);
-        for input in 0..5 {
-            let count = |order| self.elements.iter().filter(|e| e.input == input && e.realisation.order == order).count();
-            k.first_of_input[input] = f..f + count(Order::One);
-            k.second_of_input[input] = s..s + count(Order::Two);
-            (f, s) = (k.first_of_input[input].end, k.second_of_input[input].end);
+        let (n1, n2) = (k.n_first(), k.n_second());
+        for table in &mut self.tables {
+            for knot in &mut table.knots {
+                knot.states = std::array::from_fn(|_| vec![0.0; n1 + 2 * n2]);
+            }
+        }
+        for (e, &j) in self.elements.iter().zip(&state) {
+            let knot = &mut self.tables[self.term_table[e.term]].knots[e.knot];
+            let (r, row) = (&e.realisation, &mut knot.states[e.force]);
+            knot.direct[e.force][e.input] += r.direct_gain;
+            knot.rate[e.force][e.input] += r.rate_gain;
+            match r.order {
+                Order::Zero => {}
+                Order::One => row[j] += r.c0(),
+                Order::Two => {
+                    row[n1 + j] += r.c0();
+                    row[n1 + n2 + j] += r.c1;
+                }
+            }
         }
         let first = k.first_pole.iter().map(|a| a.abs());
         let second = k.second_a0.iter().zip(&k.second_a1).map(|(a0, a1)| a1.abs().max(a0.abs().sqrt()));
         k.fastest_rate = first.chain(second).fold(0.0, f64::max);
-        self.slots = slots;
         self.kernel = k;
     }
 
     /// Interpolation brackets of every term at `angle` [rad].
     #[inline]
     fn brackets(&self, angle: f64) -> [(usize, f64); MAX_TERMS] {
+        let mut per_table = [(0, 0.0); MAX_TERMS];
+        for (b, table) in per_table.iter_mut().zip(&self.tables) {
+            *b = bracket(&table.angles, angle);
+        }
         let mut out = [(0, 0.0); MAX_TERMS];
-        for (b, angles) in out.iter_mut().zip(&self.term_angles) {
-            *b = bracket(angles, angle);
+        for (b, &table) in out.iter_mut().zip(&self.term_table) {
+            *b = per_table[table];
         }
         out
     }
@@ -283,7 +342,6 @@ impl RmBank {
     #[inline]
     pub fn forces(&self, v: f64, slow_angle: f64, inputs: &RmInputs, states: &[f64], rates: &mut [f64]) -> [f64; 3] {
         let (to_reduced, to_physical) = (self.chord / v, v / self.chord);
-        let brackets = self.brackets(slow_angle);
         let k = &self.kernel;
         let (n1, n2) = (k.n_first(), k.n_second());
         let (x_first, x_second) = states[..k.n_states()].split_at(n1);
@@ -305,27 +363,26 @@ impl RmBank {
                 *d2 = to_physical * (psi - a0 * p - a1 * v_);
             }
         }
-        // outputs of the knots the schedule weights (at most two per term)
+        // outputs of the two knots of each table that the schedule weights
+        let x = &states[..k.n_states()];
         let mut f = [0.0; 3];
-        for slot in &self.slots {
-            let w = weight(brackets[slot.term], slot.knot);
-            if w == 0.0 {
-                continue;
+        for table in &self.tables {
+            let (lower, t) = bracket(&table.angles, slow_angle);
+            let weighted = [(lower, 1.0 - t), (lower + 1, t)];
+            for (knot, w) in weighted.into_iter().filter(|(_, w)| *w != 0.0) {
+                let knot = &table.knots[knot];
+                for (i, f) in f.iter_mut().enumerate() {
+                    let direct = dot(&knot.direct[i], &inputs.psi) + to_reduced * dot(&knot.rate[i], &inputs.psi_rate);
+                    *f += w * (direct + dot(&knot.states[i], x));
+                }
             }
-            let psi = inputs.psi[slot.input];
-            let mut out = slot.direct_gain * psi + slot.rate_gain * inputs.psi_rate[slot.input] * to_reduced;
-            let r = slot.first.clone();
-            out += dot(&k.first_out[r.clone()], &x_first[r]);
-            let r = slot.second.clone();
-            out += dot(&k.second_c0[r.clone()], &x1[r.clone()]) + dot(&k.second_c1[r.clone()], &x2[r]);
-            f[slot.force] += w * out;
         }
         let q = self.dynamic_pressure_scale(v);
         [q[0] * f[0], q[1] * f[1], q[2] * f[2]]
     }
 
     /// States in steady state for constant inputs (x = −A⁻¹Bψ, independent of V and of the
-    /// schedule angle: every knot's states follow ψ).
+    /// schedule angle: every state follows ψ alone).
     pub fn steady_states(&self, _v: f64, _slow_angle: f64, inputs: &RmInputs, states: &mut [f64]) {
         let k = &self.kernel;
         let (n1, n2) = (k.n_first(), k.n_second());
@@ -381,6 +438,11 @@ mod tests {
         }
     }
 
+    /// Every mechanical parameter × `factor`: same poles, transfer function × `factor`.
+    fn scaled(e: Element, factor: f64) -> Element {
+        Element { k1: factor * e.k1, r1: factor * e.r1, k2: factor * e.k2, r2: factor * e.r2, m: factor * e.m, ..e }
+    }
+
     fn params() -> RmParameters {
         let two = Element {
             order: Order::Two,
@@ -396,7 +458,9 @@ mod tests {
                 term(
                     ForceComponent::Z,
                     InputComponent::Theta,
-                    vec![vec![one(0.3, 0.5, 1.0), two], vec![one(0.6, 0.2, 1.4), two]],
+                    // the pair's poles k1/m and (r1 + r2)/m are the same at both knots, its
+                    // gains 1.7× (a shared state pair with knot-dependent taps)
+                    vec![vec![one(0.3, 0.5, 1.0), two], vec![one(0.6, 0.2, 1.4), scaled(two, 1.7)]],
                 ),
                 term(
                     ForceComponent::Theta,
@@ -407,8 +471,9 @@ mod tests {
         }
     }
 
-    /// Every knot (tabulated angle) keeps its own states: 2 knots × (1 + 2) for Z/Θ, 2 × 1
-    /// for Θ/W.
+    /// A knot (tabulated angle) keeps its own states for poles of its own and shares them
+    /// where the poles are the same: Z/Θ has 2 first-order poles and one second-order pair
+    /// common to both knots (1 + 1 + 2 states), Θ/W two first-order poles.
     #[test]
     fn switches_select_terms_and_states() {
         let p = params();
@@ -416,13 +481,13 @@ mod tests {
             RmBank::new(&p, 1.2, 2.0, 1.0, true, true)
                 .unwrap()
                 .n_states(),
-            8
+            6
         );
         assert_eq!(
             RmBank::new(&p, 1.2, 2.0, 1.0, true, false)
                 .unwrap()
                 .n_states(),
-            6
+            4
         );
         assert_eq!(
             RmBank::new(&p, 1.2, 2.0, 1.0, false, true)
@@ -547,6 +612,7 @@ mod tests {
         p.terms[0].input = InputComponent::Z;
         assert!(RmBank::new(&p, 1.2, 2.0, 3.0, true, true).is_err());
         let bank = RmBank::new(&params(), 1.2, 2.0, 3.0, true, true).unwrap();
-        assert!(bank.slots.iter().any(|s| s.input == InputComponent::Theta.index() && s.rate_gain != 0.0));
+        let theta = InputComponent::Theta.index();
+        assert!(bank.tables.iter().flat_map(|t| &t.knots).any(|k| k.rate.iter().any(|row| row[theta] != 0.0)));
     }
 }

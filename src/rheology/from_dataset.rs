@@ -60,9 +60,14 @@ pub fn targets(ds: &Dataset) -> Vec<TermTargets> {
     out
 }
 
-/// Identify the RM parameters of a dataset.
-pub fn identify_dataset(ds: &Dataset, options: &FitOptions) -> Result<(RmParameters, Vec<TermTargets>, Vec<TermFit>), IdentifyError> {
+/// Identify the RM parameters of a dataset; `done(k, n)` after the k-th of n terms.
+pub fn identify_dataset(
+    ds: &Dataset,
+    options: &FitOptions,
+    done: &mut dyn FnMut(usize, usize),
+) -> Result<(RmParameters, Vec<TermTargets>, Vec<TermFit>), IdentifyError> {
     let terms = targets(ds);
-    let (params, fits) = identify::identify(&terms, options, &format!("identified from dataset {} ({})", ds.name, ds.source))?;
+    let source = format!("identified from dataset {} ({})", ds.name, ds.source);
+    let (params, fits) = identify::identify_reporting(&terms, options, &source, &mut |k| done(k, terms.len()))?;
     Ok((params, terms, fits))
 }

@@ -15,10 +15,14 @@
 //!   parameters (m, ρ, p_ω, p_ζ); ρ = 0 (no feed-through) on turbulence terms;
 //!
 //! with λ, ω mapped from p by a logistic function onto [Ω_min/30, 30 Ω_max] of the data and
-//! ζ onto [0.02, 20] (poles comparable with the measured band, thesis §4.3). The cost
+//! ζ onto [0.02, 20], no pole decaying slower than the lower bound (poles comparable with the
+//! measured band, thesis §4.3). The cost
 //! Σ|H − D|² is minimised by Levenberg–Marquardt; structures are tried from the smallest
 //! ([1], [1,1], [2], …) until every angle meets the error target; angles are fitted by
 //! continuation from the angle nearest 0°, each starting from its neighbour's parameters.
+//! With several angles, a joint fit then shares the poles across the angles (only the gains
+//! change with the angle), starting from those continuation fits: the bank runs one set of
+//! states per element instead of one per element and angle.
 
 use super::element::{Element, Order};
 use super::parameters::{
@@ -98,12 +102,16 @@ impl FitTarget {
 /// moment coefficient through zero).
 const NORMALISATION_FLOOR: f64 = 0.1;
 
+/// Fraction of the largest mean modulus of a section's terms [-] below which a term's own
+/// no longer normalises its error (its measured function vanishes at every angle).
+const NEGLIGIBLE_FRACTION: f64 = 1e-3;
+
 /// Settings of the identification.
 #[derive(Debug, Clone, PartialEq)]
 pub struct FitOptions {
     /// Error target of eq. 4-34 normalised [-] (0.02 = 2 %).
     pub error_target: f64,
-    /// Largest number of states per term tried.
+    /// Largest number of states per term tried (shared by all its angles: the poles are).
     pub max_states: usize,
     /// Levenberg–Marquardt iterations per fit.
     pub max_iterations: usize,
@@ -113,7 +121,7 @@ impl Default for FitOptions {
     fn default() -> Self {
         Self {
             error_target: 0.02,
-            max_states: 6,
+            max_states: 8,
             max_iterations: 500,
         }
     }
@@ -181,13 +189,20 @@ impl Model<'_> {
         (self.bounds.ln_lo + (self.bounds.ln_hi - self.bounds.ln_lo) * logistic(p)).exp()
     }
 
-    /// ln ζ bounds of an order-2 element of natural frequency `omega`: ζ ∈ [0.02, 20] and
-    /// 2ζω within the pole bound, so the fast real pole of an overdamped pair (≈ −2ζω) stays
-    /// in the band too — it, not ω, sets the explicit integrator's step.
+    /// ln ζ bounds of an order-2 element of natural frequency `omega`: ζ ∈ [0.02, 20], 2ζω
+    /// within the upper pole bound, so the fast real pole of an overdamped pair (≈ −2ζω)
+    /// stays in the band too — it, not ω, sets the explicit integrator's step — and the
+    /// slowest pole decaying no slower than the lower pole bound b: ζω ≥ b for a light
+    /// pair, ω(ζ − √(ζ² − 1)) ≥ b, i.e. ζ ≤ (ω/b + b/ω)/2, for an overdamped one. Without
+    /// the last two, the joint bb3t fit put a pair at ω = b with ζ = 0.02 (a 120 s period at
+    /// 14 m/s) and an overdamped one with a pole at b/40: they carry the step force of an
+    /// initial offset for minutes, and the full-bridge growth rates drifted with it.
     fn ln_zeta_bounds(&self, omega: f64) -> (f64, f64) {
+        let (ln_w, ln_b) = (omega.ln(), self.bounds.ln_lo);
+        let overdamped_slowest = (0.5 * ((ln_w - ln_b).exp() + (ln_b - ln_w).exp())).ln();
         (
-            LN_ZETA.0,
-            LN_ZETA.1.min(self.bounds.ln_hi - (2.0 * omega).ln()),
+            LN_ZETA.0.max(ln_b - ln_w),
+            LN_ZETA.1.min(self.bounds.ln_hi - (2.0 * omega).ln()).min(overdamped_slowest),
         )
     }
 
@@ -250,6 +265,20 @@ impl Model<'_> {
             .sum()
     }
 
+    /// Every element's high-frequency gains [d0, d1] (H → d1 s + d0 as s → ∞).
+    fn high_frequency_gains(&self, p: &[f64]) -> Vec<[f64; 2]> {
+        self.slices(p)
+            .map(|(k, pk)| {
+                let q = self.natural(k, pk);
+                match self.orders[k] {
+                    Order::Zero => [0.0, q[0]],
+                    Order::One => [q[1], q[0]],
+                    Order::Two => [q[0] * (q[2] - q[1] * q[1]), q[0] * q[1]],
+                }
+            })
+            .collect()
+    }
+
     /// Mechanical elements (k1, r1, k2 = 0, r2, m) with the same transfer function.
     fn elements(&self, p: &[f64]) -> Vec<Element> {
         self.slices(p)
@@ -268,6 +297,9 @@ impl Model<'_> {
                         // d1 = r1 r2/R, g = k1 r2²/R², λ = k1/R with R = r1 + r2 (k2 = 0):
                         // a = g/λ = r2²/R and r2 = a + d1.
                         let (d1, g, lambda) = (q[0], q[1], q[2]);
+                        if g == 0.0 && d1 == 0.0 {
+                            return disconnected(Order::One, [lambda, 1.0]);
+                        }
                         let a = g / lambda;
                         let r2 = a + d1;
                         let r = r2 * r2 / a;
@@ -282,6 +314,9 @@ impl Model<'_> {
                     }
                     Order::Two => {
                         let (m, rho, a0, a1) = (q[0], q[1], q[2], q[3]);
+                        if m == 0.0 {
+                            return disconnected(Order::Two, [a0, a1]);
+                        }
                         Element {
                             order: Order::Two,
                             k1: a0 * m,
@@ -407,58 +442,203 @@ impl Model<'_> {
         }
     }
 
-    /// Levenberg–Marquardt (Marquardt's diagonal scaling, central-difference Jacobian).
     fn least_squares(&self, p0: &[f64], target: &FitTarget, max_iterations: usize) -> Vec<f64> {
-        let (m, n) = (2 * target.vstar.len(), p0.len());
-        let mut p = DVector::from_column_slice(p0);
-        let mut r = DVector::zeros(m);
-        self.residuals(p.as_slice(), target, &mut r);
-        let mut cost = r.norm_squared();
-        let mut mu = 1e-3;
-        let (mut rp, mut rm, mut trial_r) =
-            (DVector::zeros(m), DVector::zeros(m), DVector::zeros(m));
-        let mut jac = DMatrix::zeros(m, n);
-        for _ in 0..max_iterations {
+        let residuals = |p: &[f64], out: &mut DVector<f64>| self.residuals(p, target, out);
+        levenberg_marquardt(p0, 2 * target.vstar.len(), &residuals, max_iterations)
+    }
+
+    /// Indices of the pole parameters in an element-by-element parameter vector (p_λ of an
+    /// order-1 element, p_ω and p_ζ of an order-2 one: the last of each element's slice).
+    fn pole_indices(&self) -> Vec<usize> {
+        let mut out = Vec::new();
+        let mut start = 0;
+        for k in 0..self.orders.len() {
+            let n = self.n_params_of(k);
+            let poles = match self.orders[k] {
+                Order::Zero => 0,
+                Order::One => 1,
+                Order::Two => 2,
+            };
+            out.extend(start + n - poles..start + n);
+            start += n;
+        }
+        out
+    }
+}
+
+/// Weight [-] of the gains in the joint fit's cost, relative to the normalised residuals
+/// (whose squares sum to about the squared error, 1e-4 at 1 %): Σ μ (d/scale)² over every
+/// element's high-frequency gains d0 and Ω_max·d1, d/scale measured against the term's
+/// error normalisation. With μ = 1e-9 a gain of 10⁴ times the scale costs 0.1 and one of
+/// 10² costs 10⁻⁵, below any fit error that matters; without it the joint fit of bb3t
+/// F_z/(−ż/V) paired two resonances with cancelling gains of ±4·10⁵.
+const GAIN_WEIGHT: f64 = 1e-9;
+
+/// [`GAIN_WEIGHT`] for the inputs −ẏ/V, −ż/V [-]. There a large high-frequency gain is an
+/// aerodynamic added mass in disguise (the ψ' feed-through the bank refuses): with
+/// μ = 1e-9, bb3t F_z/(−ż/V) kept a pair of resonances at Ω ≈ 9 with gains ∓370, +440 that
+/// coupled with the heave into an unstable eigenvalue (+11 ± 87i 1/s at 13.3 m/s). At
+/// μ = 1e-5 (a gain of 10 times the scale costs 10⁻³) its gains stay below 30 and the
+/// section is stable, for a fit error 0.2–0.6 points higher (12.9, 7.2, 11.4, 16.0 % at
+/// 0, 3, 5, 6° against 12.3, 7.4, 10.6, 14.8 %).
+const MOTION_GAIN_WEIGHT: f64 = 1e-5;
+
+/// A joint fit of one structure at every angle with the poles shared across angles: the
+/// parameter vector is [pole parameters | gains at angle 0 | gains at angle 1 | …]. Only the
+/// gains then change with the angle, so the bank runs one set of states per element instead
+/// of one per element and angle (it shares states of equal poles), and blending the angles'
+/// outputs is interpolating their gains.
+struct SharedPoles<'a> {
+    model: &'a Model<'a>,
+    poles: Vec<usize>,
+    gains: Vec<usize>,
+    /// [`GAIN_WEIGHT`] or [`MOTION_GAIN_WEIGHT`] [-].
+    gain_weight: f64,
+}
+
+impl<'a> SharedPoles<'a> {
+    fn new(model: &'a Model<'a>, gain_weight: f64) -> Self {
+        let poles = model.pole_indices();
+        let gains = (0..model.n_params()).filter(|i| !poles.contains(i)).collect();
+        Self { model, poles, gains, gain_weight }
+    }
+
+    /// The element-by-element parameters of angle `i`.
+    fn at_angle(&self, q: &[f64], i: usize) -> Vec<f64> {
+        let mut p = vec![0.0; self.model.n_params()];
+        for (k, &j) in self.poles.iter().enumerate() {
+            p[j] = q[k];
+        }
+        let gains = &q[self.poles.len() + i * self.gains.len()..];
+        for (k, &j) in self.gains.iter().enumerate() {
+            p[j] = gains[k];
+        }
+        p
+    }
+
+    /// Joint vector with the poles of `per_angle[reference]` (their mean parameters over the
+    /// angles if `reference` is past the last angle) and every angle's gains re-solved by
+    /// linear least squares for those poles (ρ kept).
+    fn start(&self, per_angle: &[Vec<f64>], reference: usize, targets: &[FitTarget]) -> Vec<f64> {
+        let linear = self.model.linear_indices();
+        let mut q: Vec<f64> = if reference < per_angle.len() {
+            self.poles.iter().map(|&j| per_angle[reference][j]).collect()
+        } else {
+            // the mean pole parameter over the angles (continuation keeps element k on one branch)
+            self.poles.iter().map(|&j| per_angle.iter().map(|p| p[j]).sum::<f64>() / per_angle.len() as f64).collect()
+        };
+        for (p, target) in per_angle.iter().zip(targets) {
+            let mut p = p.clone();
+            for (k, &j) in self.poles.iter().enumerate() {
+                p[j] = q[k];
+            }
+            self.model.solve_linear(&mut p, &linear, target);
+            q.extend(self.gains.iter().map(|&j| p[j]));
+        }
+        q
+    }
+
+    /// Residuals of every angle, each scaled by 1/(its error normalisation · √points) so
+    /// that the angles weigh as in the error of eq. 4-34, then the gain rows of every angle
+    /// ([`GAIN_WEIGHT`]).
+    fn residuals(&self, q: &[f64], targets: &[FitTarget], scales: &[f64], out: &mut DVector<f64>) {
+        let mut row = 0;
+        let n_elements = self.model.orders.len();
+        for (i, (target, scale)) in targets.iter().zip(scales).enumerate() {
+            let p = self.at_angle(q, i);
+            let n = target.vstar.len();
+            let weight = 1.0 / (scale * (n as f64).sqrt());
+            for (r, (w, d)) in target.omegas().zip(&target.difference).enumerate() {
+                let e = (self.model.transfer(&p, w) - d) * weight;
+                out[row + r] = e.re;
+                out[row + n + r] = e.im;
+            }
+            row += 2 * n;
+            let w_max = target.omegas().fold(0.0, f64::max);
+            for (k, gains) in self.model.high_frequency_gains(&p).into_iter().enumerate() {
+                out[row + k] = self.gain_weight.sqrt() * gains[0] / scale;
+                out[row + n_elements + k] = self.gain_weight.sqrt() * w_max * gains[1] / scale;
+            }
+            row += 2 * n_elements;
+        }
+    }
+
+    /// Levenberg–Marquardt from `q0`.
+    fn fit(&self, q0: &[f64], targets: &[FitTarget], scales: &[f64], max_iterations: usize) -> Vec<f64> {
+        let m = targets.iter().map(|t| 2 * (t.vstar.len() + self.model.orders.len())).sum();
+        let residuals = |q: &[f64], out: &mut DVector<f64>| self.residuals(q, targets, scales, out);
+        levenberg_marquardt(q0, m, &residuals, max_iterations)
+    }
+}
+
+/// Levenberg–Marquardt (Marquardt's diagonal scaling, central-difference Jacobian) on the
+/// `m` residuals that `residuals` writes, from `p0`.
+fn levenberg_marquardt(
+    p0: &[f64],
+    m: usize,
+    residuals: &dyn Fn(&[f64], &mut DVector<f64>),
+    max_iterations: usize,
+) -> Vec<f64> {
+    let n = p0.len();
+    let mut p = DVector::from_column_slice(p0);
+    let mut r = DVector::zeros(m);
+    residuals(p.as_slice(), &mut r);
+    let mut cost = r.norm_squared();
+    let mut mu = 1e-3;
+    let (mut rp, mut rm, mut trial_r) = (DVector::zeros(m), DVector::zeros(m), DVector::zeros(m));
+    let mut jac = DMatrix::zeros(m, n);
+    for _ in 0..max_iterations {
+        for j in 0..n {
+            let h = 1e-6 * (1.0 + p[j].abs());
+            let mut q = p.clone();
+            q[j] += h;
+            residuals(q.as_slice(), &mut rp);
+            q[j] -= 2.0 * h;
+            residuals(q.as_slice(), &mut rm);
+            jac.set_column(j, &((&rp - &rm) / (2.0 * h)));
+        }
+        let jtj = jac.transpose() * &jac;
+        let grad = jac.transpose() * &r;
+        let mut improved = false;
+        while mu < 1e12 {
+            let mut lhs = jtj.clone();
             for j in 0..n {
-                let h = 1e-6 * (1.0 + p[j].abs());
-                let mut q = p.clone();
-                q[j] += h;
-                self.residuals(q.as_slice(), target, &mut rp);
-                q[j] -= 2.0 * h;
-                self.residuals(q.as_slice(), target, &mut rm);
-                jac.set_column(j, &((&rp - &rm) / (2.0 * h)));
+                lhs[(j, j)] += mu * jtj[(j, j)].max(1e-12);
             }
-            let jtj = jac.transpose() * &jac;
-            let grad = jac.transpose() * &r;
-            let mut improved = false;
-            while mu < 1e12 {
-                let mut lhs = jtj.clone();
-                for j in 0..n {
-                    lhs[(j, j)] += mu * jtj[(j, j)].max(1e-12);
-                }
-                let Some(step) = lhs.cholesky().map(|c| c.solve(&(-&grad))) else {
-                    mu *= 4.0;
-                    continue;
-                };
-                let trial = &p + &step;
-                self.residuals(trial.as_slice(), target, &mut trial_r);
-                let trial_cost = trial_r.norm_squared();
-                if trial_cost.is_finite() && trial_cost < cost {
-                    let relative = (cost - trial_cost) / cost.max(f64::MIN_POSITIVE);
-                    p = trial;
-                    std::mem::swap(&mut r, &mut trial_r);
-                    cost = trial_cost;
-                    mu = (mu / 3.0).max(1e-12);
-                    improved = relative > 1e-12;
-                    break;
-                }
+            let Some(step) = lhs.cholesky().map(|c| c.solve(&(-&grad))) else {
                 mu *= 4.0;
-            }
-            if !improved {
+                continue;
+            };
+            let trial = &p + &step;
+            residuals(trial.as_slice(), &mut trial_r);
+            let trial_cost = trial_r.norm_squared();
+            if trial_cost.is_finite() && trial_cost < cost {
+                let relative = (cost - trial_cost) / cost.max(f64::MIN_POSITIVE);
+                p = trial;
+                std::mem::swap(&mut r, &mut trial_r);
+                cost = trial_cost;
+                mu = (mu / 3.0).max(1e-12);
+                improved = relative > 1e-12;
                 break;
             }
+            mu *= 4.0;
         }
-        p.as_slice().to_vec()
+        if !improved {
+            break;
+        }
+    }
+    p.as_slice().to_vec()
+}
+
+/// An element of zero transfer function that keeps its poles (so that it shares the states
+/// of the same element at other angles): the deck-side pair is cut (k1 = r1 = 0) and the
+/// ground side holds the poles, s + a0 (k2 = a0, r2 = 1) or s² + a1 s + a0 (m = 1, r2 = a1,
+/// k2 = a0). A gain that the linear least squares solves to exactly zero (a measured
+/// function that vanishes at one angle, Θ/U of bb3t at 3°) gives one.
+fn disconnected(order: Order, den: [f64; 2]) -> Element {
+    match order {
+        Order::Two => Element { order, k1: 0.0, r1: 0.0, k2: den[0], r2: den[1], m: 1.0 },
+        _ => Element { order, k1: 0.0, r1: 0.0, k2: den[0], r2: 1.0, m: 0.0 },
     }
 }
 
@@ -500,14 +680,28 @@ impl TermFit {
 }
 
 /// Fit one term at every mean angle (`angles_deg` strictly increasing, one target each).
-/// `turbulence`: buffeting term (no ψ' feed-through). Returns the smallest structure meeting
+/// `input`: the term's input (no ψ' feed-through but on θ). Returns the smallest structure meeting
 /// `options.error_target` at every angle, or the best tried if none does.
 pub fn identify_term(
     angles_deg: &[f64],
     targets: &[FitTarget],
-    turbulence: bool,
+    input: InputComponent,
     options: &FitOptions,
 ) -> Result<TermFit, String> {
+    identify_term_on_scale(angles_deg, targets, input, options, 0.0)
+}
+
+/// [`identify_term`] with the error normalisation floored at `scale_floor` [-] as well: a
+/// term whose measured function is zero at every angle (drag under heave of a flat plate),
+/// with a difference of round-off, is judged on the section's scale.
+fn identify_term_on_scale(
+    angles_deg: &[f64],
+    targets: &[FitTarget],
+    input: InputComponent,
+    options: &FitOptions,
+    scale_floor: f64,
+) -> Result<TermFit, String> {
+    let turbulence = !input.allows_rate_feedthrough();
     if angles_deg.is_empty() || angles_deg.len() != targets.len() {
         return Err("one target per angle, at least one angle".into());
     }
@@ -525,8 +719,9 @@ pub fn identify_term(
         ln_lo: (w_lo / 30.0).ln(),
         ln_hi: (w_hi * 30.0).ln(),
     };
-    let floor = NORMALISATION_FLOOR * targets.iter().map(FitTarget::mean_modulus).sum::<f64>()
-        / targets.len() as f64;
+    let floor = (NORMALISATION_FLOOR * targets.iter().map(FitTarget::mean_modulus).sum::<f64>()
+        / targets.len() as f64)
+        .max(scale_floor);
     let error_of = |t: &FitTarget, h: &dyn Fn(f64) -> Complex<f64>| {
         t.error_with_floor(h, floor.max(f64::MIN_POSITIVE))
     };
@@ -581,6 +776,23 @@ pub fn identify_term(
         for i in (0..reference).rev() {
             params[i] = fit(&params[i + 1], &targets[i]);
         }
+        if angles_deg.len() > 1 {
+            // poles shared across angles: joint fits from the poles of each angle's
+            // continuation fit and from their mean, the best (smallest worst-angle error) kept
+            let motion = matches!(input, InputComponent::Y | InputComponent::Z);
+            let shared = SharedPoles::new(&model, if motion { MOTION_GAIN_WEIGHT } else { GAIN_WEIGHT });
+            let scales: Vec<f64> = targets.iter().map(|t| t.mean_modulus().max(floor).max(f64::MIN_POSITIVE)).collect();
+            let worst = |q: &[f64]| {
+                (0..targets.len()).map(|i| error_of(&targets[i], &|w| model.transfer(&shared.at_angle(q, i), w))).fold(0.0, f64::max)
+            };
+            let best_joint = (0..=angles_deg.len())
+                .map(|j| shared.fit(&shared.start(&params, j, targets), targets, &scales, options.max_iterations))
+                .min_by(|a, b| worst(a).total_cmp(&worst(b)))
+                .expect("at least two angles");
+            for (i, p) in params.iter_mut().enumerate() {
+                *p = shared.at_angle(&best_joint, i);
+            }
+        }
         let angles: Vec<AngleFit> = angles_deg
             .iter()
             .zip(targets)
@@ -632,24 +844,37 @@ pub fn identify(
     options: &FitOptions,
     source: &str,
 ) -> Result<(RmParameters, Vec<TermFit>), IdentifyError> {
+    identify_reporting(terms, options, source, &mut |_| {})
+}
+
+/// [`identify`], calling `done(k)` after the k-th term (1-based) is fitted (a progress bar).
+pub fn identify_reporting(
+    terms: &[TermTargets],
+    options: &FitOptions,
+    source: &str,
+    done: &mut dyn FnMut(usize),
+) -> Result<(RmParameters, Vec<TermFit>), IdentifyError> {
     let mut params = RmParameters {
         source: source.to_string(),
         terms: Vec::new(),
     };
     let mut fits = Vec::new();
+    let section_scale = terms.iter().flat_map(|t| &t.targets).map(FitTarget::mean_modulus).fold(0.0, f64::max);
     for t in terms {
         let name = format!("{:?}/{:?}", t.force, t.input);
-        let fit = identify_term(
+        let fit = identify_term_on_scale(
             &t.angles_deg,
             &t.targets,
-            !t.input.allows_rate_feedthrough(),
+            t.input,
             options,
+            NEGLIGIBLE_FRACTION * section_scale,
         )
         .map_err(|e| IdentifyError::BadTarget(name, e))?;
         if !fit.orders.is_empty() {
             params.terms.push(fit.parameters(t.force, t.input));
         }
         fits.push(fit);
+        done(fits.len());
     }
     Ok((params, fits))
 }
@@ -696,6 +921,23 @@ mod tests {
         }
     }
 
+    /// A disconnected element (a gain solved to exactly zero) has a zero transfer function
+    /// and keeps its poles, so it shares the states of the same element at other angles.
+    #[test]
+    fn zero_gain_elements_keep_their_poles() {
+        for (order, den) in [(Order::One, [0.7, 0.0]), (Order::Two, [2.5, 0.4])] {
+            let e = disconnected(order, den);
+            let r = e.realisation().unwrap();
+            assert_eq!(r.den[0], den[0]);
+            if order == Order::Two {
+                assert_eq!(r.den[1], den[1]);
+            }
+            for w in [0.1, 1.0, 10.0] {
+                assert_eq!(e.transfer(w).norm(), 0.0, "{e:?}");
+            }
+        }
+    }
+
     /// A target made of known elements (one order-1, one order-2 buffeting element) is
     /// recovered: normalised error ≤ 1e-8 with no more than their 3 states.
     #[test]
@@ -717,7 +959,7 @@ mod tests {
         let fit = identify_term(
             &[0.0],
             &[target],
-            true,
+            InputComponent::W,
             &FitOptions {
                 error_target: 1e-8,
                 ..Default::default()

@@ -65,5 +65,5 @@ pub fn rm_parameters(cfg: &Config, ds: &Dataset) -> Result<RmParameters, ModelEr
             return RmParameters::from_toml(text).map_err(|e| err(&e));
         }
     }
-    rheology::from_dataset::identify_dataset(ds, &Default::default()).map(|(p, _, _)| p).map_err(|e| err(&e))
+    rheology::from_dataset::identify_dataset(ds, &Default::default(), &mut |_, _| {}).map(|(p, _, _)| p).map_err(|e| err(&e))
 }

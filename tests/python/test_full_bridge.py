@@ -2,7 +2,7 @@
 20 AeroDeckForces instances on a 40 m modal span (2 vertical + 2 torsional modes), 12 s
 records, H = 5 ms, a coarse bracket bisected to 0.5 %. The coupled flutter speed must agree
 within 2 % with the section-level flutter speed of the generalised section (``aerodeck
-flutter --case bb3t-c2-test2-1``, ≈ 14.95 m/s with the calibrated reconstructed bb3t data).
+flutter --case bb3t-c2-test2-1``, ≈ 15.07 m/s with the calibrated reconstructed bb3t data).
 
 Slow (≈ 1-3 min on 2 cores): marked ``slow``; deselect with ``-m "not slow"``.
 """
