@@ -298,7 +298,7 @@ impl Model<'_> {
                         // a = g/λ = r2²/R and r2 = a + d1.
                         let (d1, g, lambda) = (q[0], q[1], q[2]);
                         if g == 0.0 && d1 == 0.0 {
-                            return disconnected(Order::One, [lambda, 1.0]);
+                            return disconnected(Order::One, [lambda, 0.0]);
                         }
                         let a = g / lambda;
                         let r2 = a + d1;
@@ -479,8 +479,8 @@ const GAIN_WEIGHT: f64 = 1e-9;
 /// μ = 1e-9, bb3t F_z/(−ż/V) kept a pair of resonances at Ω ≈ 9 with gains ∓370, +440 that
 /// coupled with the heave into an unstable eigenvalue (+11 ± 87i 1/s at 13.3 m/s). At
 /// μ = 1e-5 (a gain of 10 times the scale costs 10⁻³) its gains stay below 30 and the
-/// section is stable, for a fit error 0.2–0.6 points higher (12.9, 7.2, 11.4, 16.0 % at
-/// 0, 3, 5, 6° against 12.3, 7.4, 10.6, 14.8 %).
+/// section is stable, for a fit error 0.2–1.2 points higher (the shipped fit: 13.0, 7.2,
+/// 11.4, 16.0 % at 0, 3, 5, 6°, against 12.3, 7.4, 10.6, 14.8 % at μ = 1e-9).
 const MOTION_GAIN_WEIGHT: f64 = 1e-5;
 
 /// A joint fit of one structure at every angle with the poles shared across angles: the
