@@ -65,7 +65,7 @@ fn harmonic_response(
         let mut inp = RmInputs::default();
         inp.psi[input] = (omega * t).sin();
         if input == 2 {
-            inp.psi_rate[2] = omega * (omega * t).cos();
+            inp.rotation_rate = omega * (omega * t).cos();
         }
         inp
     };

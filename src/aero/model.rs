@@ -58,7 +58,7 @@ impl AeroModel {
     #[inline]
     pub fn kinematic_angle(inp: &AeroInputs) -> f64 {
         let m = &inp.motion;
-        m.disp[2] + (inp.wind.w - m.vel[1]).atan2(inp.wind.mean_speed + inp.wind.u - m.vel[0])
+        m.disp[2] + super::qstc::flow_angle(inp.wind.w - m.vel[1], inp.wind.mean_speed + inp.wind.u - m.vel[0])
     }
 
     #[inline]
@@ -79,7 +79,7 @@ impl AeroModel {
         let m = &inp.motion;
         RmInputs {
             psi: [-m.vel[0] / v, -m.vel[1] / v, m.disp[2] - self.static_angle, inp.wind.u / v, inp.wind.w / v],
-            psi_rate: [0.0, 0.0, m.vel[2], 0.0, 0.0],
+            rotation_rate: m.vel[2],
         }
     }
 

@@ -24,16 +24,18 @@ struct KnotElement {
 }
 
 /// The outputs of every term of one angle table at one of its knots, in the form the
-/// right-hand side uses: dense weights over the bank's states, so that each force is one dot
-/// product (blending the knots' outputs is then blending these rows).
+/// right-hand side uses: weights over the bank's states, so that each force is one dot
+/// product over its run of states ([`Kernel::runs`]; blending the knots' outputs is then
+/// blending these rows).
 #[derive(Debug, Clone, PartialEq, Default)]
 struct KnotOutputs {
-    /// Output weights [-] of every state (layout `[first | x1 | x2]`) in F_y, F_z, F_θ.
+    /// Output weights [-] of every state (in the [`Block`] layout) in F_y, F_z, F_θ.
     states: [Vec<f64>; 3],
     /// Σ d0 [-] of the elements per force row and ψ input.
     direct: [[f64; 5]; 3],
-    /// Σ d1 [-] of the elements per force row and ψ input.
-    rate: [[f64; 5]; 3],
+    /// Σ d1 [-] of the θ input's elements per force row (the only input with a ψ'
+    /// feed-through, `InputComponent::allows_rate_feedthrough`).
+    rate: [f64; 3],
 }
 
 /// Terms tabulated at the same mean angles: the angles and each knot's outputs.
@@ -51,67 +53,158 @@ struct Table {
 /// by about that, relative (δH/H ≈ δa1/a1 at a light resonance), far below any fit error.
 const SHARED_POLE_TOLERANCE: f64 = 1e-6;
 
+/// The states created for one force row's terms, contiguous from `start`:
+/// `[first-order x | second-order x1 | second-order x2]`, the pairs whose x2 is weighted
+/// in some knot first.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+struct Block {
+    start: usize,
+    /// Number of first-order states.
+    first: usize,
+    /// Number of second-order state pairs.
+    pairs: usize,
+}
+
 /// Structure-of-arrays states. An element's states x' = A x + bψ depend only on its input
 /// and its poles, so elements of one input with the same poles (the same element at every
 /// angle when the identification shares poles across angles, or two terms of one input)
-/// share one set of states and differ only in their output weights. States are laid out as
-/// `[first-order x | second-order x1 | second-order x2]`, each block sorted by input so that
-/// one ψ drives a contiguous run.
+/// share one set of states and differ only in their output weights. The states are laid
+/// out in one [`Block`] per force row, so that each force's outputs are one dot product
+/// over one run of states (plus the few it shares with another force's terms).
 #[derive(Debug, Clone, PartialEq, Default)]
 struct Kernel {
-    /// States of each ψ input in the first- and in the second-order block.
-    first_of_input: [std::ops::Range<usize>; 5],
-    second_of_input: [std::ops::Range<usize>; 5],
-    /// First-order states: pole a0 [-].
-    first_pole: Vec<f64>,
-    /// Second-order state pairs: denominator s² + a1 s + a0 [-].
-    second_a0: Vec<f64>,
-    second_a1: Vec<f64>,
+    blocks: Vec<Block>,
+    /// Per state: a0 [-] of a first-order state (s + a0), a0 at x1 and a1 at x2 of a
+    /// second-order pair (s² + a1 s + a0).
+    coefficient: Vec<f64>,
+    /// Per state: its ψ column (as an index into [`Columns`]).
+    input: Vec<u8>,
+    /// Per force row: the run of states from the first to the last that its outputs weight
+    /// in some knot (its block, and any state it shares with another force's terms).
+    runs: [std::ops::Range<usize>; 3],
     /// [`RmBank::fastest_reduced_rate`], computed once (every integrator step asks for it).
     fastest_rate: f64,
 }
 
+/// The ψ columns padded to 8, so that a state's column indexes them with a mask and no
+/// bounds check.
+type Columns = [f64; 8];
+
+/// One element's view for [`Kernel::layout`]: force row, ψ column, realisation.
+type Placed<'a> = (usize, usize, &'a Realisation);
+
 impl Kernel {
-    fn n_first(&self) -> usize {
-        self.first_pole.len()
-    }
-    fn n_second(&self) -> usize {
-        self.second_a0.len()
-    }
     fn n_states(&self) -> usize {
-        self.n_first() + 2 * self.n_second()
+        self.coefficient.len()
     }
 
-    /// Index of the state (pair) of `input` with denominator `den`, added if none has it.
-    fn state_of(&mut self, input: usize, order: Order, den: [f64; 2]) -> usize {
+    /// Lays out the states of `elements`, returning for each element the index of its
+    /// first-order state or of x1 of its pair (x2 is its block's `pairs` further on), and
+    /// that block's `pairs`; `None` for order 0. Elements of one input with the same
+    /// denominator, within [`SHARED_POLE_TOLERANCE`], share states.
+    fn layout(elements: &[Placed]) -> (Self, Vec<Option<(usize, usize)>>) {
         let same = |a: f64, b: f64| (a - b).abs() <= SHARED_POLE_TOLERANCE * a.abs().max(b.abs());
-        match order {
-            Order::Zero => unreachable!("order 0 has no state"),
-            Order::One => {
-                let run = self.first_of_input[input].clone();
-                let found = run.clone().find(|&j| same(self.first_pole[j], den[0]));
-                found.unwrap_or_else(|| {
-                    self.first_pole.push(den[0]);
-                    self.first_of_input[input].end += 1;
-                    run.end
-                })
+        // per force: distinct (input, a0) first-order states and (input, [a0, a1], x2 used) pairs
+        let mut firsts: [Vec<(usize, f64)>; 3] = Default::default();
+        let mut pairs: [Vec<(usize, [f64; 2], bool)>; 3] = Default::default();
+        let mut slots = vec![None; elements.len()];
+        for (i, &(force, input, r)) in elements.iter().enumerate() {
+            slots[i] = match r.order {
+                Order::Zero => None,
+                Order::One => {
+                    let found = (0..3).find_map(|f| firsts[f].iter().position(|s| s.0 == input && same(s.1, r.den[0])).map(|k| (f, k)));
+                    Some((Order::One, found.unwrap_or_else(|| (firsts[force].push((input, r.den[0])), (force, firsts[force].len() - 1)).1)))
+                }
+                Order::Two => {
+                    let found = (0..3).find_map(|f| {
+                        pairs[f].iter().position(|s| s.0 == input && same(s.1[0], r.den[0]) && same(s.1[1], r.den[1])).map(|k| (f, k))
+                    });
+                    let (f, k) = found.unwrap_or_else(|| (pairs[force].push((input, r.den, false)), (force, pairs[force].len() - 1)).1);
+                    pairs[f][k].2 |= r.c1 != 0.0;
+                    Some((Order::Two, (f, k)))
+                }
+            };
+        }
+        let mut k = Kernel::default();
+        let mut pair_position = [vec![], vec![], vec![]];
+        for force in 0..3 {
+            let (first, pairs) = (&firsts[force], &pairs[force]);
+            let block = Block { start: k.n_states(), first: first.len(), pairs: pairs.len() };
+            // the pairs with a weighted x2 first: the force's run then ends with them
+            let mut sorted: Vec<usize> = (0..pairs.len()).collect();
+            sorted.sort_by_key(|&p| !pairs[p].2);
+            pair_position[force] = vec![0; pairs.len()];
+            for (position, &p) in sorted.iter().enumerate() {
+                pair_position[force][p] = position;
             }
-            Order::Two => {
-                let run = self.second_of_input[input].clone();
-                let found = run.clone().find(|&j| same(self.second_a0[j], den[0]) && same(self.second_a1[j], den[1]));
-                found.unwrap_or_else(|| {
-                    self.second_a0.push(den[0]);
-                    self.second_a1.push(den[1]);
-                    self.second_of_input[input].end += 1;
-                    run.end
-                })
+            k.coefficient.extend(first.iter().map(|s| s.1));
+            k.coefficient.extend(sorted.iter().map(|&p| pairs[p].1[0]));
+            k.coefficient.extend(sorted.iter().map(|&p| pairs[p].1[1]));
+            k.input.extend(first.iter().map(|s| s.0 as u8));
+            k.input.extend(sorted.iter().chain(&sorted).map(|&p| pairs[p].0 as u8));
+            k.blocks.push(block);
+            let first = first.iter().map(|s| s.1.abs());
+            let second = pairs.iter().map(|s| s.1[1].abs().max(s.1[0].abs().sqrt()));
+            k.fastest_rate = first.chain(second).fold(k.fastest_rate, f64::max);
+        }
+        let state = |(order, (f, index)): (Order, (usize, usize))| {
+            let b = &k.blocks[f];
+            match order {
+                Order::One => (b.start + index, b.pairs),
+                _ => (b.start + b.first + pair_position[f][index], b.pairs),
             }
+        };
+        let slots = slots.into_iter().map(|s| s.map(state)).collect();
+        (k, slots)
+    }
+
+    /// State rates dx [1/s] = (V/B)(ψ − A x) at states `x`; `to_physical` = V/B [1/s].
+    #[inline]
+    fn rates(&self, to_physical: f64, inputs: &[f64; 5], x: &[f64], dx: &mut [f64]) {
+        let k = self;
+        let mut psi: Columns = [0.0; 8];
+        for (p, input) in psi.iter_mut().zip(inputs) {
+            *p = to_physical * input;
+        }
+        // one pass per block; ψ per state by its column (a block mixes inputs)
+        for b in &k.blocks {
+            let (first, pairs) = (b.start..b.start + b.first, b.start + b.first..b.start + b.first + 2 * b.pairs);
+            let columns = k.input[first.clone()].iter().zip(&k.coefficient[first.clone()]);
+            for ((dx, x), (input, a0)) in dx[first.clone()].iter_mut().zip(&x[first]).zip(columns) {
+                *dx = psi[*input as usize & 7] - to_physical * a0 * x;
+            }
+            let (x1, x2) = x[pairs.clone()].split_at(b.pairs);
+            let (dx1, dx2) = dx[pairs.clone()].split_at_mut(b.pairs);
+            let (a0, a1) = k.coefficient[pairs.clone()].split_at(b.pairs);
+            let columns = k.input[pairs].iter().zip(a0.iter().zip(a1));
+            for (((d1, d2), (p, v_)), (input, (a0, a1))) in dx1.iter_mut().zip(dx2).zip(x1.iter().zip(x2)).zip(columns) {
+                *d1 = to_physical * v_;
+                *d2 = psi[*input as usize & 7] - to_physical * (a0 * p + a1 * v_);
+            }
+        }
+    }
+
+    /// The run of `rows` (every knot's row of one force) from the first to the last
+    /// non-zero weight (empty if none).
+    fn run<'a>(rows: impl Iterator<Item = &'a [f64]>) -> std::ops::Range<usize> {
+        let (mut first, mut last) = (usize::MAX, 0);
+        for row in rows {
+            if let Some(j) = row.iter().position(|w| *w != 0.0) {
+                first = first.min(j);
+                last = last.max(row.iter().rposition(|w| *w != 0.0).unwrap_or(j) + 1);
+            }
+        }
+        if first == usize::MAX {
+            0..0
+        } else {
+            first..last
         }
     }
 }
 
 /// Σ aᵢbᵢ over equal-length slices, in four independent partial sums (one running sum
-/// would chain every addition on the previous one).
+/// would chain every addition on the previous one), reduced as (s0 + s2) + (s1 + s3): the
+/// order in which two 2-lane (or one 4-lane) vector registers reduce.
 #[inline]
 fn dot(a: &[f64], b: &[f64]) -> f64 {
     let (a4, b4) = (a.chunks_exact(4), b.chunks_exact(4));
@@ -122,7 +215,13 @@ fn dot(a: &[f64], b: &[f64]) -> f64 {
             sums[l] += a[l] * b[l];
         }
     }
-    (sums[0] + sums[1]) + (sums[2] + sums[3]) + tail
+    ((sums[0] + sums[2]) + (sums[1] + sums[3])) + tail
+}
+
+/// Σ aᵢbᵢ over the five ψ columns.
+#[inline]
+fn dot5(a: &[f64; 5], b: &[f64; 5]) -> f64 {
+    (a[0] * b[0] + a[1] * b[1]) + (a[2] * b[2] + a[3] * b[3]) + a[4] * b[4]
 }
 
 /// Interpolation bracket of `angle` [rad] in `angles` (strictly increasing): the lower knot
@@ -239,48 +338,31 @@ impl RmBank {
         Ok(bank)
     }
 
-    /// Shared states and the knots' output rows from the catalogue. The states of an input
-    /// are created while its elements are walked in input order, so they form one run.
+    /// Shared states ([`Kernel::layout`]), the knots' output rows from the catalogue and
+    /// each force's runs of states.
     fn build_kernel(&mut self) {
-        let mut k = Kernel::default();
-        let mut order: Vec<usize> = (0..self.elements.len()).collect();
-        order.sort_by_key(|&i| self.elements[i].input);
-        let mut state = vec![0; self.elements.len()];
-        let mut previous_input = None;
-        for i in order {
-            let e = &self.elements[i];
-            if previous_input != Some(e.input) {
-                let (f, s) = (k.n_first(), k.n_second());
-                (k.first_of_input[e.input], k.second_of_input[e.input]) = (f..f, s..s);
-                previous_input = Some(e.input);
-            }
-            if e.realisation.order != Order::Zero {
-                state[i] = k.state_of(e.input, e.realisation.order, e.realisation.den);
-            }
-        }
-        let (n1, n2) = (k.n_first(), k.n_second());
+        let placed: Vec<Placed> = self.elements.iter().map(|e| (e.force, e.input, &e.realisation)).collect();
+        let (mut k, slots) = Kernel::layout(&placed);
+        let n = k.n_states();
         for table in &mut self.tables {
             for knot in &mut table.knots {
-                knot.states = std::array::from_fn(|_| vec![0.0; n1 + 2 * n2]);
+                knot.states = std::array::from_fn(|_| vec![0.0; n]);
             }
         }
-        for (e, &j) in self.elements.iter().zip(&state) {
+        for (e, slot) in self.elements.iter().zip(slots) {
             let knot = &mut self.tables[self.term_table[e.term]].knots[e.knot];
             let (r, row) = (&e.realisation, &mut knot.states[e.force]);
             knot.direct[e.force][e.input] += r.direct_gain;
-            knot.rate[e.force][e.input] += r.rate_gain;
-            match r.order {
-                Order::Zero => {}
-                Order::One => row[j] += r.c0(),
-                Order::Two => {
-                    row[n1 + j] += r.c0();
-                    row[n1 + n2 + j] += r.c1;
+            knot.rate[e.force] += r.rate_gain; // zero on every input but θ (set in `new`)
+            if let Some((j, pairs)) = slot {
+                row[j] += r.c0();
+                if r.order == Order::Two {
+                    row[j + pairs] += r.c1;
                 }
             }
         }
-        let first = k.first_pole.iter().map(|a| a.abs());
-        let second = k.second_a0.iter().zip(&k.second_a1).map(|(a0, a1)| a1.abs().max(a0.abs().sqrt()));
-        k.fastest_rate = first.chain(second).fold(0.0, f64::max);
+        let knots = || self.tables.iter().flat_map(|t| &t.knots);
+        k.runs = std::array::from_fn(|i| Kernel::run(knots().map(|knot| knot.states[i].as_slice())));
         self.kernel = k;
     }
 
@@ -338,61 +420,62 @@ impl RmBank {
 
     /// RM forces [N, N, N m] and state rates [1/s].
     /// `v` mean wind speed [m/s] (> 0), `slow_angle` schedule angle [rad]. The ψ' feed-through
-    /// uses `inputs.psi_rate` (d/dt, converted here to d/ds = (B/V) d/dt).
+    /// uses `inputs.rotation_rate` (d/dt, converted here to d/ds = (B/V) d/dt).
     #[inline]
     pub fn forces(&self, v: f64, slow_angle: f64, inputs: &RmInputs, states: &[f64], rates: &mut [f64]) -> [f64; 3] {
-        let (to_reduced, to_physical) = (self.chord / v, v / self.chord);
-        let k = &self.kernel;
-        let (n1, n2) = (k.n_first(), k.n_second());
-        let (x_first, x_second) = states[..k.n_states()].split_at(n1);
-        let (x1, x2) = x_second.split_at(n2);
-        let (dx_first, dx_second) = rates[..k.n_states()].split_at_mut(n1);
-        let (dx1, dx2) = dx_second.split_at_mut(n2);
-        // rates, one input at a time: ψ is constant over each run (vectorisable)
-        for input in 0..5 {
-            let psi = inputs.psi[input];
-            let r = k.first_of_input[input].clone();
-            for ((dx, x), a0) in dx_first[r.clone()].iter_mut().zip(&x_first[r.clone()]).zip(&k.first_pole[r]) {
-                *dx = to_physical * (psi - a0 * x);
-            }
-            let r = k.second_of_input[input].clone();
-            let coefficients = k.second_a0[r.clone()].iter().zip(&k.second_a1[r.clone()]);
-            let motion = x1[r.clone()].iter().zip(&x2[r.clone()]).zip(dx1[r.clone()].iter_mut().zip(&mut dx2[r]));
-            for (((p, v_), (d1, d2)), (a0, a1)) in motion.zip(coefficients) {
-                *d1 = to_physical * v_;
-                *d2 = to_physical * (psi - a0 * p - a1 * v_);
-            }
-        }
-        // outputs of the two knots of each table that the schedule weights
-        let x = &states[..k.n_states()];
+        let n = self.kernel.n_states();
+        let (x, dx) = (&states[..n], &mut rates[..n]);
+        self.kernel.rates(v / self.chord, &inputs.psi, x, dx);
+        let f = self.outputs(self.chord / v, slow_angle, inputs, x);
+        let q = self.dynamic_pressure_scale(v);
+        [q[0] * f[0], q[1] * f[1], q[2] * f[2]]
+    }
+
+    /// Non-dimensional outputs Σ f of every force row: the two knots of each table that
+    /// the schedule weights. `to_reduced` = B/V [s].
+    #[inline]
+    fn outputs(&self, to_reduced: f64, slow_angle: f64, inputs: &RmInputs, x: &[f64]) -> [f64; 3] {
         let mut f = [0.0; 3];
         for table in &self.tables {
             let (lower, t) = bracket(&table.angles, slow_angle);
-            let weighted = [(lower, 1.0 - t), (lower + 1, t)];
-            for (knot, w) in weighted.into_iter().filter(|(_, w)| *w != 0.0) {
-                let knot = &table.knots[knot];
-                for (i, f) in f.iter_mut().enumerate() {
-                    let direct = dot(&knot.direct[i], &inputs.psi) + to_reduced * dot(&knot.rate[i], &inputs.psi_rate);
-                    *f += w * (direct + dot(&knot.states[i], x));
+            let at_lower = self.knot_outputs(&table.knots[lower], to_reduced, inputs, x);
+            for (f, lower) in f.iter_mut().zip(at_lower) {
+                *f += (1.0 - t) * lower;
+            }
+            if t != 0.0 {
+                let at_upper = self.knot_outputs(&table.knots[lower + 1], to_reduced, inputs, x);
+                for (f, upper) in f.iter_mut().zip(at_upper) {
+                    *f += t * upper;
                 }
             }
         }
-        let q = self.dynamic_pressure_scale(v);
-        [q[0] * f[0], q[1] * f[1], q[2] * f[2]]
+        f
+    }
+
+    /// One knot's outputs f of every force row; each force weights its run of states.
+    #[inline]
+    fn knot_outputs(&self, knot: &KnotOutputs, to_reduced: f64, inputs: &RmInputs, x: &[f64]) -> [f64; 3] {
+        let mut f = [0.0; 3];
+        for (i, f) in f.iter_mut().enumerate() {
+            let run = self.kernel.runs[i].clone();
+            let direct = dot5(&knot.direct[i], &inputs.psi) + to_reduced * knot.rate[i] * inputs.rotation_rate;
+            *f = direct + dot(&knot.states[i][run.clone()], &x[run]);
+        }
+        f
     }
 
     /// States in steady state for constant inputs (x = −A⁻¹Bψ, independent of V and of the
     /// schedule angle: every state follows ψ alone).
     pub fn steady_states(&self, _v: f64, _slow_angle: f64, inputs: &RmInputs, states: &mut [f64]) {
         let k = &self.kernel;
-        let (n1, n2) = (k.n_first(), k.n_second());
-        for (input, psi) in inputs.psi.iter().enumerate() {
-            for j in k.first_of_input[input].clone() {
-                states[j] = psi / k.first_pole[j];
+        for b in &k.blocks {
+            let psi = |j: usize| inputs.psi[k.input[j] as usize];
+            for j in b.start..b.start + b.first {
+                states[j] = psi(j) / k.coefficient[j];
             }
-            for j in k.second_of_input[input].clone() {
-                states[n1 + j] = psi / k.second_a0[j];
-                states[n1 + n2 + j] = 0.0;
+            for j in b.start + b.first..b.start + b.first + b.pairs {
+                states[j] = psi(j) / k.coefficient[j];
+                states[j + b.pairs] = 0.0;
             }
         }
     }
@@ -541,7 +624,9 @@ mod tests {
         let eval = |x: &[f64], psi_value: f64, psi_rate: f64| {
             let mut inputs = RmInputs::default();
             inputs.psi[input] = psi_value;
-            inputs.psi_rate[input] = psi_rate;
+            if input == InputComponent::Theta.index() {
+                inputs.rotation_rate = psi_rate; // d/dt = d/ds at V = B
+            }
             let mut dx = vec![0.0; n];
             let f = bank.forces(chord, angle, &inputs, x, &mut dx);
             (f[force] / q, dx)
@@ -593,7 +678,7 @@ mod tests {
         let bank = RmBank::new(&params(), 1.2, 2.0, 1.0, true, true).unwrap();
         let inputs = RmInputs {
             psi: [0.01, -0.02, 0.05, 0.1, 0.03],
-            psi_rate: [0.0; 5],
+            rotation_rate: 0.0,
         };
         let mut x = vec![0.0; bank.n_states()];
         let mut dx = vec![1.0; bank.n_states()];
@@ -612,7 +697,6 @@ mod tests {
         p.terms[0].input = InputComponent::Z;
         assert!(RmBank::new(&p, 1.2, 2.0, 3.0, true, true).is_err());
         let bank = RmBank::new(&params(), 1.2, 2.0, 3.0, true, true).unwrap();
-        let theta = InputComponent::Theta.index();
-        assert!(bank.tables.iter().flat_map(|t| &t.knots).any(|k| k.rate.iter().any(|row| row[theta] != 0.0)));
+        assert!(bank.tables.iter().flat_map(|t| &t.knots).any(|k| k.rate.iter().any(|d1| *d1 != 0.0)));
     }
 }

@@ -21,13 +21,14 @@ pub use bank::RmBank;
 pub use element::{Element, Order, Realisation};
 pub use parameters::{ForceComponent, InputComponent, ParameterError, RmParameters};
 
-/// Inputs of the RMs: ψ = [−ẏ/V, −ż/V, θ, u/V, w/V] and the rates the RMs use: θ̇ for the
-/// θ input (its ψ' feed-through, a damping); zero for the others, whose elements carry no
-/// ψ' feed-through (it would be an added mass, validated away).
+/// Inputs of the RMs: ψ = [−ẏ/V, −ż/V, θ, u/V, w/V] and the one rate the RMs use, θ̇ for
+/// the θ input's ψ' feed-through (a damping). The other inputs' elements carry no ψ'
+/// feed-through: it would be an added mass, and the parameters are validated against it.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct RmInputs {
     pub psi: [f64; 5],
-    pub psi_rate: [f64; 5],
+    /// θ̇ [rad/s] (d/dt; the bank converts to d/ds = (B/V) d/dt).
+    pub rotation_rate: f64,
 }
 
 /// Identified parameters shipped for the built-in datasets (written by `aerodeck identify`
