@@ -113,13 +113,20 @@ impl Kernel {
                 Order::Zero => None,
                 Order::One => {
                     let found = (0..3).find_map(|f| firsts[f].iter().position(|s| s.0 == input && same(s.1, r.den[0])).map(|k| (f, k)));
-                    Some((Order::One, found.unwrap_or_else(|| (firsts[force].push((input, r.den[0])), (force, firsts[force].len() - 1)).1)))
+                    let slot = found.unwrap_or_else(|| {
+                        firsts[force].push((input, r.den[0]));
+                        (force, firsts[force].len() - 1)
+                    });
+                    Some((Order::One, slot))
                 }
                 Order::Two => {
                     let found = (0..3).find_map(|f| {
                         pairs[f].iter().position(|s| s.0 == input && same(s.1[0], r.den[0]) && same(s.1[1], r.den[1])).map(|k| (f, k))
                     });
-                    let (f, k) = found.unwrap_or_else(|| (pairs[force].push((input, r.den, false)), (force, pairs[force].len() - 1)).1);
+                    let (f, k) = found.unwrap_or_else(|| {
+                        pairs[force].push((input, r.den, false));
+                        (force, pairs[force].len() - 1)
+                    });
                     pairs[f][k].2 |= r.c1 != 0.0;
                     Some((Order::Two, (f, k)))
                 }
@@ -667,6 +674,35 @@ mod tests {
                     let h = kernel_transfer(&bank, angle, force, input, omega);
                     assert!((h - expected).norm() < 1e-12 * (1.0 + expected.norm()), "{deg}° {force}/{input} Ω {omega}: {h} vs {expected}");
                 }
+            }
+        }
+    }
+
+    /// Terms of two force rows on one input with the same pole share its state: the state
+    /// lives in the first force's block, the second force's run widens to reach it, and the
+    /// right-hand side still realises the catalogue of both terms.
+    #[test]
+    fn forces_of_one_input_share_equal_poles() {
+        let mut p = params();
+        let mut lift = p.terms[1].clone();
+        lift.force = ForceComponent::Z;
+        for a in &mut lift.angles {
+            for e in &mut a.elements {
+                *e = scaled(*e, -0.5);
+            }
+        }
+        p.terms.push(lift);
+        let bank = RmBank::new(&p, 1.2, 2.0, 1.0, true, true).unwrap();
+        assert_eq!(bank.n_states(), 6, "Θ/W and Z/W share their two first-order states");
+        let (z, theta) = (bank.kernel.runs[1].clone(), bank.kernel.blocks[2]);
+        assert!(z.end > theta.start, "the Z run {z:?} reaches the shared states of the Θ block {theta:?}");
+        for deg in [-2.0, 0.5] {
+            let angle = f64::to_radians(deg);
+            for omega in [0.2, 1.0, 5.0] {
+                let expected: nalgebra::Complex<f64> =
+                    bank.realisations(angle).filter(|(f, i, _)| (*f, *i) == (1, 4)).map(|(_, _, r)| r.transfer(omega)).sum();
+                let h = kernel_transfer(&bank, angle, 1, 4, omega);
+                assert!((h - expected).norm() < 1e-12 * (1.0 + expected.norm()), "{deg}° Ω {omega}: {h} vs {expected}");
             }
         }
     }
