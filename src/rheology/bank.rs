@@ -168,22 +168,21 @@ impl Kernel {
     /// State rates dx [1/s] = (V/B)(ψ − A x) at states `x`; `to_physical` = V/B [1/s].
     #[inline]
     fn rates(&self, to_physical: f64, inputs: &[f64; 5], x: &[f64], dx: &mut [f64]) {
-        let k = self;
         let mut psi: Columns = [0.0; 8];
         for (p, input) in psi.iter_mut().zip(inputs) {
             *p = to_physical * input;
         }
         // one pass per block; ψ per state by its column (a block mixes inputs)
-        for b in &k.blocks {
+        for b in &self.blocks {
             let (first, pairs) = (b.start..b.start + b.first, b.start + b.first..b.start + b.first + 2 * b.pairs);
-            let columns = k.input[first.clone()].iter().zip(&k.coefficient[first.clone()]);
+            let columns = self.input[first.clone()].iter().zip(&self.coefficient[first.clone()]);
             for ((dx, x), (input, a0)) in dx[first.clone()].iter_mut().zip(&x[first]).zip(columns) {
                 *dx = psi[*input as usize & 7] - to_physical * a0 * x;
             }
             let (x1, x2) = x[pairs.clone()].split_at(b.pairs);
             let (dx1, dx2) = dx[pairs.clone()].split_at_mut(b.pairs);
-            let (a0, a1) = k.coefficient[pairs.clone()].split_at(b.pairs);
-            let columns = k.input[pairs].iter().zip(a0.iter().zip(a1));
+            let (a0, a1) = self.coefficient[pairs.clone()].split_at(b.pairs);
+            let columns = self.input[pairs].iter().zip(a0.iter().zip(a1));
             for (((d1, d2), (p, v_)), (input, (a0, a1))) in dx1.iter_mut().zip(dx2).zip(x1.iter().zip(x2)).zip(columns) {
                 *d1 = to_physical * v_;
                 *d2 = psi[*input as usize & 7] - to_physical * (a0 * p + a1 * v_);
