@@ -454,11 +454,8 @@ impl Model<'_> {
         let mut start = 0;
         for k in 0..self.orders.len() {
             let n = self.n_params_of(k);
-            let poles = match self.orders[k] {
-                Order::Zero => 0,
-                Order::One => 1,
-                Order::Two => 2,
-            };
+            // as many pole parameters as states: none, λ, or ω and ζ
+            let poles = self.orders[k].n_states();
             out.extend(start + n - poles..start + n);
             start += n;
         }
