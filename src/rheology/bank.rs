@@ -5,11 +5,8 @@ use super::element::{Order, Realisation};
 use super::parameters::{ParameterError, RmParameters};
 use super::RmInputs;
 
-/// Most terms a bank can hold: 3 forces × 5 inputs.
-const MAX_TERMS: usize = 15;
-
 /// One element of one term at one tabulated mean angle (a knot): the catalogue entry that
-/// [`RmBank::realisations`] reports. The hot path uses [`KnotOutputs`] instead.
+/// [`RmBank::realisations`] reports. The hot path uses [`Interval`] instead.
 #[derive(Debug, Clone, PartialEq)]
 struct KnotElement {
     /// Force row 0..3 (y, z, θ).
@@ -23,10 +20,8 @@ struct KnotElement {
     realisation: Realisation,
 }
 
-/// The outputs of every term of one angle table at one of its knots, in the form the
-/// right-hand side uses: weights over the bank's states, so that each force is one dot
-/// product over its run of states ([`Kernel::runs`]; blending the knots' outputs is then
-/// blending these rows).
+/// The outputs of every term of one angle table at one of its knots, as weights over the
+/// bank's states: the rows that [`Interval`] pairs for the right-hand side.
 #[derive(Debug, Clone, PartialEq, Default)]
 struct KnotOutputs {
     /// Output weights [-] of every state (in the [`Block`] layout) in F_y, F_z, F_θ.
@@ -38,12 +33,38 @@ struct KnotOutputs {
     rate: [f64; 3],
 }
 
-/// Terms tabulated at the same mean angles: the angles and each knot's outputs.
+/// The outputs of the two knots of one interval of a table, paired lane by lane as
+/// [at the lower knot, at the upper knot]: one pass over a force's run of states sums both
+/// knots' outputs (a 2-lane multiply-add per state), and the schedule weight then blends
+/// the two sums. Blending the knots' outputs is what [`RmBank`] schedules.
+#[derive(Debug, Clone, PartialEq, Default)]
+struct Interval {
+    /// Per force row: the paired output weights [-] over its run of states ([`Kernel::runs`]).
+    states: [Vec<[f64; 2]>; 3],
+    /// Per force row: the paired Σ d0 [-] per ψ column, then the paired Σ d1 [-] of the θ
+    /// input (the only one with a ψ' feed-through).
+    direct: [[[f64; 2]; 6]; 3],
+}
+
+impl Interval {
+    /// `lower` and `upper` paired over each force's run in `runs`.
+    fn pair(lower: &KnotOutputs, upper: &KnotOutputs, runs: &[std::ops::Range<usize>; 3]) -> Self {
+        Self {
+            states: std::array::from_fn(|i| runs[i].clone().map(|j| [lower.states[i][j], upper.states[i][j]]).collect()),
+            direct: std::array::from_fn(|i| {
+                std::array::from_fn(|c| if c < 5 { [lower.direct[i][c], upper.direct[i][c]] } else { [lower.rate[i], upper.rate[i]] })
+            }),
+        }
+    }
+}
+
+/// Terms tabulated at the same mean angles: the angles and the outputs of each interval
+/// between adjacent angles (one interval pairing the only knot with itself when there is one).
 #[derive(Debug, Clone, PartialEq, Default)]
 struct Table {
     /// Mean angles [rad], strictly increasing.
     angles: Vec<f64>,
-    knots: Vec<KnotOutputs>,
+    intervals: Vec<Interval>,
 }
 
 /// Relative difference [-] below which two poles of the same input are one: their elements
@@ -208,39 +229,35 @@ impl Kernel {
     }
 }
 
-/// Σ aᵢbᵢ over equal-length slices, in four independent partial sums (one running sum
-/// would chain every addition on the previous one), reduced as (s0 + s2) + (s1 + s3): the
-/// order in which two 2-lane (or one 4-lane) vector registers reduce.
+/// The paired sums Σ wᵢxᵢ of both lanes of `w` over equal-length slices, in two
+/// independent partial sums per lane (even and odd i; one running sum would chain every
+/// addition on the previous one).
 #[inline]
-fn dot(a: &[f64], b: &[f64]) -> f64 {
-    let (a4, b4) = (a.chunks_exact(4), b.chunks_exact(4));
-    let tail: f64 = a4.remainder().iter().zip(b4.remainder()).map(|(a, b)| a * b).sum();
-    let mut sums = [0.0; 4];
-    for (a, b) in a4.zip(b4) {
-        for l in 0..4 {
-            sums[l] += a[l] * b[l];
-        }
+fn paired_dot(w: &[[f64; 2]], x: &[f64]) -> [f64; 2] {
+    let (w2, x2) = (w.chunks_exact(2), x.chunks_exact(2));
+    let mut tail = [0.0; 2];
+    for (w, x) in w2.remainder().iter().zip(x2.remainder()) {
+        tail = [tail[0] + w[0] * x, tail[1] + w[1] * x];
     }
-    ((sums[0] + sums[2]) + (sums[1] + sums[3])) + tail
+    let (mut even, mut odd) = ([0.0; 2], [0.0; 2]);
+    for (w, x) in w2.zip(x2) {
+        even = [even[0] + w[0][0] * x[0], even[1] + w[0][1] * x[0]];
+        odd = [odd[0] + w[1][0] * x[1], odd[1] + w[1][1] * x[1]];
+    }
+    [(even[0] + odd[0]) + tail[0], (even[1] + odd[1]) + tail[1]]
 }
 
-/// Σ aᵢbᵢ over the five ψ columns.
-#[inline]
-fn dot5(a: &[f64; 5], b: &[f64; 5]) -> f64 {
-    (a[0] * b[0] + a[1] * b[1]) + (a[2] * b[2] + a[3] * b[3]) + a[4] * b[4]
-}
-
-/// Interpolation bracket of `angle` [rad] in `angles` (strictly increasing): the lower knot
-/// and the weight t ∈ [0, 1] of the upper one; held at the ends. `!(angle > first)` also
-/// catches a NaN angle (a diverging state): no panic, the caller detects the divergence
-/// after the step.
+/// Interpolation bracket of `angle` [rad] in `angles` (strictly increasing): the interval
+/// (its lower knot) and the weight t ∈ [0, 1] of its upper knot; held at the ends (t = 0 in
+/// the first interval, t = 1 in the last). `!(angle > first)` also catches a NaN angle (a
+/// diverging state): no panic, the caller detects the divergence after the step.
 #[inline]
 fn bracket(angles: &[f64], angle: f64) -> (usize, f64) {
     let n = angles.len();
     if n == 1 || !(angle > angles[0]) {
         (0, 0.0)
     } else if angle >= angles[n - 1] {
-        (n - 1, 0.0)
+        (n - 2, 1.0)
     } else {
         let i = angles.partition_point(|&a| a <= angle) - 1;
         (i, (angle - angles[i]) / (angles[i + 1] - angles[i]))
@@ -318,8 +335,7 @@ impl RmBank {
             let index = bank.term_table.len();
             let angles: Vec<f64> = term.angles.iter().map(|a| a.angle_deg.to_radians()).collect();
             let table = bank.tables.iter().position(|t| t.angles == angles).unwrap_or_else(|| {
-                let knots = vec![KnotOutputs::default(); angles.len()];
-                bank.tables.push(Table { angles, knots });
+                bank.tables.push(Table { angles, intervals: vec![] });
                 bank.tables.len() - 1
             });
             bank.term_table.push(table);
@@ -339,24 +355,20 @@ impl RmBank {
                 }
             }
         }
-        debug_assert!(bank.term_table.len() <= MAX_TERMS);
         bank.build_kernel();
         Ok(bank)
     }
 
-    /// Shared states ([`Kernel::layout`]), the knots' output rows from the catalogue and
-    /// each force's runs of states.
+    /// Shared states ([`Kernel::layout`]), the knots' output rows from the catalogue, each
+    /// force's runs of states and the tables' paired intervals.
     fn build_kernel(&mut self) {
         let placed: Vec<Placed> = self.elements.iter().map(|e| (e.force, e.input, &e.realisation)).collect();
         let (mut k, slots) = Kernel::layout(&placed);
         let n = k.n_states();
-        for table in &mut self.tables {
-            for knot in &mut table.knots {
-                knot.states = std::array::from_fn(|_| vec![0.0; n]);
-            }
-        }
+        let blank = KnotOutputs { states: std::array::from_fn(|_| vec![0.0; n]), ..KnotOutputs::default() };
+        let mut knots: Vec<Vec<KnotOutputs>> = self.tables.iter().map(|t| vec![blank.clone(); t.angles.len()]).collect();
         for (e, slot) in self.elements.iter().zip(slots) {
-            let knot = &mut self.tables[self.term_table[e.term]].knots[e.knot];
+            let knot = &mut knots[self.term_table[e.term]][e.knot];
             let (r, row) = (&e.realisation, &mut knot.states[e.force]);
             knot.direct[e.force][e.input] += r.direct_gain;
             knot.rate[e.force] += r.rate_gain; // zero on every input but θ (set in `new`)
@@ -367,23 +379,12 @@ impl RmBank {
                 }
             }
         }
-        let knots = || self.tables.iter().flat_map(|t| &t.knots);
-        k.runs = std::array::from_fn(|i| Kernel::run(knots().map(|knot| knot.states[i].as_slice())));
+        k.runs = std::array::from_fn(|i| Kernel::run(knots.iter().flatten().map(|knot| knot.states[i].as_slice())));
+        for (table, knots) in self.tables.iter_mut().zip(&knots) {
+            let upper = &knots[knots.len().clamp(1, 2) - 1..];
+            table.intervals = knots.iter().zip(upper).map(|(lower, upper)| Interval::pair(lower, upper, &k.runs)).collect();
+        }
         self.kernel = k;
-    }
-
-    /// Interpolation brackets of every term at `angle` [rad].
-    #[inline]
-    fn brackets(&self, angle: f64) -> [(usize, f64); MAX_TERMS] {
-        let mut per_table = [(0, 0.0); MAX_TERMS];
-        for (b, table) in per_table.iter_mut().zip(&self.tables) {
-            *b = bracket(&table.angles, angle);
-        }
-        let mut out = [(0, 0.0); MAX_TERMS];
-        for (b, &table) in out.iter_mut().zip(&self.term_table) {
-            *b = per_table[table];
-        }
-        out
     }
 
     /// Number of auxiliary states.
@@ -403,9 +404,9 @@ impl RmBank {
     /// output gains scaled by the knot's weight): their transfer functions sum to the
     /// bank's at that angle.
     pub fn realisations(&self, angle: f64) -> impl Iterator<Item = (usize, usize, Realisation)> + '_ {
-        let brackets = self.brackets(angle);
+        let brackets: Vec<(usize, f64)> = self.tables.iter().map(|t| bracket(&t.angles, angle)).collect();
         self.elements.iter().map(move |e| {
-            let w = weight(brackets[e.term], e.knot);
+            let w = weight(brackets[self.term_table[e.term]], e.knot);
             let r = e.realisation;
             let scaled = Realisation {
                 rate_gain: w * r.rate_gain,
@@ -437,35 +438,22 @@ impl RmBank {
         [q[0] * f[0], q[1] * f[1], q[2] * f[2]]
     }
 
-    /// Non-dimensional outputs Σ f of every force row: the two knots of each table that
-    /// the schedule weights. `to_reduced` = B/V [s].
+    /// Non-dimensional outputs Σ f of every force row: the two knots of each table's
+    /// interval that the schedule weights, summed in one pass ([`Interval`]) and blended.
+    /// `to_reduced` = B/V [s].
     #[inline]
     fn outputs(&self, to_reduced: f64, slow_angle: f64, inputs: &RmInputs, x: &[f64]) -> [f64; 3] {
+        let [y, z, theta, u, w] = inputs.psi;
+        let direct_inputs = [y, z, theta, u, w, to_reduced * inputs.rotation_rate];
         let mut f = [0.0; 3];
         for table in &self.tables {
             let (lower, t) = bracket(&table.angles, slow_angle);
-            let at_lower = self.knot_outputs(&table.knots[lower], to_reduced, inputs, x);
-            for (f, lower) in f.iter_mut().zip(at_lower) {
-                *f += (1.0 - t) * lower;
+            let interval = &table.intervals[lower];
+            for (i, f) in f.iter_mut().enumerate() {
+                let [direct_lower, direct_upper] = paired_dot(&interval.direct[i], &direct_inputs);
+                let [at_lower, at_upper] = paired_dot(&interval.states[i], &x[self.kernel.runs[i].clone()]);
+                *f += (1.0 - t) * (direct_lower + at_lower) + t * (direct_upper + at_upper);
             }
-            if t != 0.0 {
-                let at_upper = self.knot_outputs(&table.knots[lower + 1], to_reduced, inputs, x);
-                for (f, upper) in f.iter_mut().zip(at_upper) {
-                    *f += t * upper;
-                }
-            }
-        }
-        f
-    }
-
-    /// One knot's outputs f of every force row; each force weights its run of states.
-    #[inline]
-    fn knot_outputs(&self, knot: &KnotOutputs, to_reduced: f64, inputs: &RmInputs, x: &[f64]) -> [f64; 3] {
-        let mut f = [0.0; 3];
-        for (i, f) in f.iter_mut().enumerate() {
-            let run = self.kernel.runs[i].clone();
-            let direct = dot5(&knot.direct[i], &inputs.psi) + to_reduced * knot.rate[i] * inputs.rotation_rate;
-            *f = direct + dot(&knot.states[i][run.clone()], &x[run]);
         }
         f
     }
@@ -732,6 +720,7 @@ mod tests {
         p.terms[0].input = InputComponent::Z;
         assert!(RmBank::new(&p, 1.2, 2.0, 3.0, true, true).is_err());
         let bank = RmBank::new(&params(), 1.2, 2.0, 3.0, true, true).unwrap();
-        assert!(bank.tables.iter().flat_map(|t| &t.knots).any(|k| k.rate.iter().any(|d1| *d1 != 0.0)));
+        let rates = bank.tables.iter().flat_map(|t| &t.intervals).flat_map(|i| i.direct.iter().map(|d| d[5]));
+        assert!(rates.flatten().any(|d1| d1 != 0.0));
     }
 }
