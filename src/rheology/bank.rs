@@ -26,12 +26,14 @@ struct KnotElement {
 struct KnotOutputs {
     /// Output weights [-] of every state (in the [`Block`] layout) in F_y, F_z, F_θ.
     states: [Vec<f64>; 3],
-    /// Σ d0 [-] of the elements per force row and ψ input.
-    direct: [[f64; 5]; 3],
-    /// Σ d1 [-] of the θ input's elements per force row (the only input with a ψ'
-    /// feed-through, `InputComponent::allows_rate_feedthrough`).
-    rate: [f64; 3],
+    /// Per force row: Σ d0 [-] of the elements per ψ column, then at [`RATE_COLUMN`] Σ d1 [-]
+    /// of the θ input's elements.
+    direct: [[f64; RATE_COLUMN + 1]; 3],
 }
+
+/// Column of the feed-throughs after the five ψ columns: the θ input's ψ' feed-through, the
+/// only input that may have one (`InputComponent::allows_rate_feedthrough`).
+const RATE_COLUMN: usize = 5;
 
 /// The outputs of the two knots of one interval of a table, paired lane by lane as
 /// [at the lower knot, at the upper knot]: one pass over a force's run of states sums both
@@ -41,9 +43,8 @@ struct KnotOutputs {
 struct Interval {
     /// Per force row: the paired output weights [-] over its run of states ([`Kernel::runs`]).
     states: [Vec<[f64; 2]>; 3],
-    /// Per force row: the paired Σ d0 [-] per ψ column, then the paired Σ d1 [-] of the θ
-    /// input (the only one with a ψ' feed-through).
-    direct: [[[f64; 2]; 6]; 3],
+    /// Per force row: the paired feed-throughs [`KnotOutputs::direct`].
+    direct: [[[f64; 2]; RATE_COLUMN + 1]; 3],
 }
 
 impl Interval {
@@ -51,9 +52,7 @@ impl Interval {
     fn pair(lower: &KnotOutputs, upper: &KnotOutputs, runs: &[std::ops::Range<usize>; 3]) -> Self {
         Self {
             states: std::array::from_fn(|i| runs[i].clone().map(|j| [lower.states[i][j], upper.states[i][j]]).collect()),
-            direct: std::array::from_fn(|i| {
-                std::array::from_fn(|c| if c < 5 { [lower.direct[i][c], upper.direct[i][c]] } else { [lower.rate[i], upper.rate[i]] })
-            }),
+            direct: std::array::from_fn(|i| std::array::from_fn(|c| [lower.direct[i][c], upper.direct[i][c]])),
         }
     }
 }
@@ -90,8 +89,8 @@ struct Block {
 /// and its poles, so elements of one input with the same poles (the same element at every
 /// angle when the identification shares poles across angles, or two terms of one input)
 /// share one set of states and differ only in their output weights. The states are laid
-/// out in one [`Block`] per force row, so that each force's outputs are one dot product
-/// over one run of states (plus the few it shares with another force's terms).
+/// out in one [`Block`] per force row, so that each force's outputs are one pass over one
+/// run of states (plus the few it shares with another force's terms).
 #[derive(Debug, Clone, PartialEq, Default)]
 struct Kernel {
     blocks: Vec<Block>,
@@ -204,9 +203,9 @@ impl Kernel {
             let (dx1, dx2) = dx[pairs.clone()].split_at_mut(b.pairs);
             let (a0, a1) = self.coefficient[pairs.clone()].split_at(b.pairs);
             let columns = self.input[pairs].iter().zip(a0.iter().zip(a1));
-            for (((d1, d2), (p, v_)), (input, (a0, a1))) in dx1.iter_mut().zip(dx2).zip(x1.iter().zip(x2)).zip(columns) {
-                *d1 = to_physical * v_;
-                *d2 = psi[*input as usize & 7] - to_physical * (a0 * p + a1 * v_);
+            for (((d1, d2), (x1j, x2j)), (input, (a0, a1))) in dx1.iter_mut().zip(dx2).zip(x1.iter().zip(x2)).zip(columns) {
+                *d1 = to_physical * x2j;
+                *d2 = psi[*input as usize & 7] - to_physical * (a0 * x1j + a1 * x2j);
             }
         }
     }
@@ -371,7 +370,7 @@ impl RmBank {
             let knot = &mut knots[self.term_table[e.term]][e.knot];
             let (r, row) = (&e.realisation, &mut knot.states[e.force]);
             knot.direct[e.force][e.input] += r.direct_gain;
-            knot.rate[e.force] += r.rate_gain; // zero on every input but θ (set in `new`)
+            knot.direct[e.force][RATE_COLUMN] += r.rate_gain; // zero on every input but θ (set in `new`)
             if let Some((j, pairs)) = slot {
                 row[j] += r.c0();
                 if r.order == Order::Two {
@@ -443,8 +442,9 @@ impl RmBank {
     /// `to_reduced` = B/V [s].
     #[inline]
     fn outputs(&self, to_reduced: f64, slow_angle: f64, inputs: &RmInputs, x: &[f64]) -> [f64; 3] {
-        let [y, z, theta, u, w] = inputs.psi;
-        let direct_inputs = [y, z, theta, u, w, to_reduced * inputs.rotation_rate];
+        let mut direct_inputs = [0.0; RATE_COLUMN + 1];
+        direct_inputs[..RATE_COLUMN].copy_from_slice(&inputs.psi);
+        direct_inputs[RATE_COLUMN] = to_reduced * inputs.rotation_rate;
         let mut f = [0.0; 3];
         for table in &self.tables {
             let (lower, t) = bracket(&table.angles, slow_angle);
@@ -720,7 +720,7 @@ mod tests {
         p.terms[0].input = InputComponent::Z;
         assert!(RmBank::new(&p, 1.2, 2.0, 3.0, true, true).is_err());
         let bank = RmBank::new(&params(), 1.2, 2.0, 3.0, true, true).unwrap();
-        let rates = bank.tables.iter().flat_map(|t| &t.intervals).flat_map(|i| i.direct.iter().map(|d| d[5]));
+        let rates = bank.tables.iter().flat_map(|t| &t.intervals).flat_map(|i| i.direct.iter().map(|d| d[RATE_COLUMN]));
         assert!(rates.flatten().any(|d1| d1 != 0.0));
     }
 }
