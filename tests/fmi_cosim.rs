@@ -49,6 +49,35 @@ fn section_equals_library_run_with_held_inputs() {
     Common::terminate(&mut inst).unwrap();
 }
 
+/// Outputs read from the state alone (motion, slow angle) skip the right-hand side that the
+/// forces need: read alone they must equal, bit for bit, the same outputs read together with
+/// a force (the same state; tolerance 0), in both FMUs, and never come back NaN.
+#[test]
+fn state_outputs_read_alone_equal_those_read_with_forces() {
+    let state = ["y", "z", "theta", "ydot", "zdot", "thetadot", "slow_angle"];
+    let with_force = ["y", "z", "theta", "ydot", "zdot", "thetadot", "slow_angle", "Fz"];
+    for f in [Fmu::Section, Fmu::Forces] {
+        let import = import(f);
+        let mut inst = import.instantiate_cs("state-outputs", false, false).unwrap();
+        initialize(&mut inst);
+        for k in 0..100 {
+            let t = k as f64 * H;
+            set(&mut inst, f, &["w"], &[gust(t)]).unwrap();
+            if f == Fmu::Forces {
+                let s = (std::f64::consts::TAU * 2.0 * t).sin();
+                set(&mut inst, f, &["z", "theta", "zdot", "thetadot"], &[0.01 * s, 0.02 * s, 0.05 * s, 0.1 * s]).unwrap();
+            }
+            inst.do_step(t, H, true).unwrap();
+            let alone = get(&mut inst, f, &state);
+            let together = get(&mut inst, f, &with_force);
+            assert!(alone.iter().all(|v| v.is_finite()), "{f:?} step {k}: {alone:?}");
+            assert_eq!(alone.as_slice(), &together[..state.len()], "{f:?} step {k}");
+        }
+        let slow_angle = get(&mut inst, f, &["slow_angle"])[0];
+        assert!(slow_angle != 0.0, "{f:?}: the slow angle follows the flow ({slow_angle} rad)");
+    }
+}
+
 /// Parameters set through the FMI reach the model (read back after initialisation).
 #[test]
 fn parameters_apply_and_read_back() {

@@ -4,10 +4,10 @@
 
 use super::state_machine::{check, Function, State};
 use super::variables::{config_value, Causality, Fmu, In, Out, Param, Role, Type, Value, Variability, Variable};
-use crate::aero::{AeroInputs, Motion};
+use crate::aero::{AeroInputs, AeroModel, Motion};
 use crate::config::{Config, ConfigError, IntegratorKind};
 use crate::force_element::{ElementInputs, ElementSnapshot, ForceElement};
-use crate::section::{build_model, ModelError};
+use crate::section::{build_model, ModelError, StateLayout};
 use crate::simulation::{SimError, Simulation, Snapshot, StepSettings};
 use crate::wind::WindSample;
 use serde::{Deserialize, Serialize};
@@ -192,8 +192,16 @@ impl SavedState {
 
 /// Values of the outputs at one instant.
 struct Outputs {
+    /// In the order of [`Out`]: y, z, θ, their rates, F_y, F_z, F_θ, α, α_s.
     real: [f64; 11],
     status: i32,
+}
+
+impl Outputs {
+    fn new(disp: [f64; 3], vel: [f64; 3], force: [f64; 3], alpha: f64, slow_angle: f64, status: i32) -> Self {
+        let ([y, z, th], [yd, zd, thd], [fy, fz, ft]) = (disp, vel, force);
+        Self { real: [y, z, th, yd, zd, thd, fy, fz, ft, alpha, slow_angle], status }
+    }
 }
 
 /// One instance of either FMU.
@@ -338,11 +346,17 @@ impl Instance {
         Ok(v)
     }
 
-    /// Values of `vrs` of type `ty`; outputs are evaluated once for the whole call.
+    /// Values of `vrs` of type `ty`; outputs are evaluated once for the whole call, with the
+    /// right-hand side only when a force or α is asked for.
     pub fn get(&mut self, vrs: &[u32], ty: Type) -> Result<Vec<Value>, FmuError> {
         self.check(Function::GetValue)?;
         let vars = vrs.iter().map(|vr| self.typed(*vr, ty)).collect::<Result<Vec<_>, _>>()?;
-        let outputs = if vars.iter().any(|v| v.causality == Causality::Output) { Some(self.outputs()?) } else { None };
+        let outputs = if vars.iter().any(|v| v.causality == Causality::Output) {
+            let right_hand_side = vars.iter().any(|v| matches!(v.role, Role::Output(o) if o.needs_right_hand_side()));
+            Some(self.outputs(right_hand_side)?)
+        } else {
+            None
+        };
         Ok(vars
             .iter()
             .zip(vrs)
@@ -495,26 +509,38 @@ impl Instance {
         Ok(self.engine.as_mut().expect("just built"))
     }
 
-    fn outputs(&mut self) -> Result<Outputs, FmuError> {
+    /// The outputs now. With `right_hand_side` false only the values read from the state
+    /// are computed (motion, slow angle, status: the section FMU's usual reads cost no
+    /// right-hand side); the others are NaN then, and [`Self::get`] never returns them.
+    fn outputs(&mut self, right_hand_side: bool) -> Result<Outputs, FmuError> {
         let wind = self.wind();
         let inputs = self.element_inputs();
         let engine = self.ensure_engine()?;
+        let unread = [f64::NAN; 3];
         Ok(match &mut engine.model {
             Model::Section(sim) => {
-                let o = sim.outputs(&wind);
-                let [y, z, th] = o.disp;
-                let [yd, zd, thd] = o.vel;
-                let [fy, fz, ft] = o.force;
-                Outputs { real: [y, z, th, yd, zd, thd, fy, fz, ft, o.alpha, o.slow_angle], status: sim.diverged_at().is_some() as i32 }
+                let status = sim.diverged_at().is_some() as i32;
+                let (disp, vel, force, alpha, slow_angle) = if right_hand_side {
+                    let o = sim.outputs(&wind);
+                    (o.disp, o.vel, o.force, o.alpha, o.slow_angle)
+                } else {
+                    let x = sim.state();
+                    let disp = [x[StateLayout::DISP], x[StateLayout::DISP + 1], x[StateLayout::DISP + 2]];
+                    let vel = [x[StateLayout::VEL], x[StateLayout::VEL + 1], x[StateLayout::VEL + 2]];
+                    (disp, vel, unread, f64::NAN, x[StateLayout::SLOW_ANGLE])
+                };
+                Outputs::new(disp, vel, force, alpha, slow_angle, status)
             }
             Model::Forces(el) => {
-                let o = el.outputs(&inputs);
+                let status = el.diverged_at().is_some() as i32;
                 let m = inputs.aero.motion;
-                let [fy, fz, ft] = o.force;
-                Outputs {
-                    real: [m.disp[0], m.disp[1], m.disp[2], m.vel[0], m.vel[1], m.vel[2], fy, fz, ft, o.alpha, o.slow_angle],
-                    status: el.diverged_at().is_some() as i32,
-                }
+                let (force, alpha, slow_angle) = if right_hand_side {
+                    let o = el.outputs(&inputs);
+                    (o.force, o.alpha, o.slow_angle)
+                } else {
+                    (unread, f64::NAN, el.aux()[AeroModel::SLOW_ANGLE])
+                };
+                Outputs::new(m.disp, m.vel, force, alpha, slow_angle, status)
             }
         })
     }

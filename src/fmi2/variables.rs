@@ -185,6 +185,15 @@ pub enum Out {
     Status,
 }
 
+impl Out {
+    /// Whether the value needs the right-hand side (the forces and the angle of attack
+    /// depend on the inputs and every state); the motion, the slow angle and the status
+    /// are read from the state alone.
+    pub fn needs_right_hand_side(self) -> bool {
+        matches!(self, Out::Fy | Out::Fz | Out::Ftheta | Out::Alpha)
+    }
+}
+
 /// Parameters: where each one goes.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Param {
