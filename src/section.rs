@@ -84,8 +84,9 @@ impl SectionModel {
         x
     }
 
+    /// The displacements and velocities in state `x`.
     #[inline]
-    fn motion(x: &DVector<f64>) -> Motion {
+    pub fn motion(x: &DVector<f64>) -> Motion {
         Motion { disp: [x[0], x[1], x[2]], vel: [x[3], x[4], x[5]] }
     }
 

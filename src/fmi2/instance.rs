@@ -7,7 +7,7 @@ use super::variables::{config_value, Causality, Fmu, In, Out, Param, Role, Type,
 use crate::aero::{AeroInputs, AeroModel, Motion};
 use crate::config::{Config, ConfigError, IntegratorKind};
 use crate::force_element::{ElementInputs, ElementSnapshot, ForceElement};
-use crate::section::{build_model, ModelError, StateLayout};
+use crate::section::{build_model, ModelError, SectionModel, StateLayout};
 use crate::simulation::{SimError, Simulation, Snapshot, StepSettings};
 use crate::wind::WindSample;
 use serde::{Deserialize, Serialize};
@@ -524,10 +524,8 @@ impl Instance {
                     let o = sim.outputs(&wind);
                     (o.disp, o.vel, o.force, o.alpha, o.slow_angle)
                 } else {
-                    let x = sim.state();
-                    let disp = [x[StateLayout::DISP], x[StateLayout::DISP + 1], x[StateLayout::DISP + 2]];
-                    let vel = [x[StateLayout::VEL], x[StateLayout::VEL + 1], x[StateLayout::VEL + 2]];
-                    (disp, vel, unread, f64::NAN, x[StateLayout::SLOW_ANGLE])
+                    let m = SectionModel::motion(sim.state());
+                    (m.disp, m.vel, unread, f64::NAN, sim.state()[StateLayout::SLOW_ANGLE])
                 };
                 Outputs::new(disp, vel, force, alpha, slow_angle, status)
             }
