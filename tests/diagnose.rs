@@ -20,10 +20,8 @@ const DT: f64 = 0.01;
 fn dataset_path() -> String {
     static PATH: OnceLock<String> = OnceLock::new();
     PATH.get_or_init(|| {
-        let dir =
-            std::env::temp_dir().join(format!("aerodeck-diagnose-test-{}", std::process::id()));
-        std::fs::create_dir_all(&dir).unwrap();
-        let p = dir.join("diagnose-test.toml");
+        // under target/tmp (removed by `cargo clean`), overwritten by each run
+        let p = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("diagnose-test.toml");
         std::fs::write(&p, test_dataset_toml()).unwrap();
         p.display().to_string()
     })

@@ -20,14 +20,19 @@ pub fn library() -> PathBuf {
     so
 }
 
-/// Path of a packed `<modelIdentifier>.fmu` (built once per test process).
+/// Path of a packed `<modelIdentifier>.fmu` (packed once per test process). The FMUs go to
+/// `target/tmp/<test binary>/`, overwritten by the next run and removed by `cargo clean`: a
+/// `TempDir` held in a static is never dropped, so each run would leave its FMUs behind.
 pub fn fmu_file(fmu: Fmu) -> PathBuf {
-    static DIR: OnceLock<tempfile::TempDir> = OnceLock::new();
+    static DIR: OnceLock<PathBuf> = OnceLock::new();
     let dir = DIR.get_or_init(|| {
-        let dir = tempfile::tempdir().expect("temp dir");
+        let exe = std::env::current_exe().expect("test binary path");
+        let binary = exe.file_stem().expect("test binary name");
+        let dir = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join(binary);
+        std::fs::create_dir_all(&dir).expect("create target/tmp dir");
         let so = std::fs::read(library()).expect("read cdylib");
         for f in Fmu::ALL {
-            let path = dir.path().join(format!("{}.fmu", f.model_identifier()));
+            let path = dir.join(format!("{}.fmu", f.model_identifier()));
             let mut zip = zip::ZipWriter::new(std::fs::File::create(&path).expect("create fmu"));
             let mut files = package::files(f).expect("FMU files");
             files.push((package::binary_path(f), so.clone()));
@@ -39,7 +44,7 @@ pub fn fmu_file(fmu: Fmu) -> PathBuf {
         }
         dir
     });
-    dir.path().join(format!("{}.fmu", fmu.model_identifier()))
+    dir.join(format!("{}.fmu", fmu.model_identifier()))
 }
 
 /// Import (unpack) an FMU into its own temp dir.

@@ -8,6 +8,7 @@ depend on the amplitude; a stable case keeps the run going).
 import math
 import statistics
 import sys
+import tempfile
 import time
 from pathlib import Path
 
@@ -20,9 +21,14 @@ ROOT = Path(__file__).resolve().parents[2]
 
 def main():
     path = sys.argv[1] if len(sys.argv) > 1 else str(ROOT / "target" / "fmu" / "AeroDeckSection.fmu")
+    with tempfile.TemporaryDirectory(prefix="aerodeck-bench-") as unzipdir:
+        run(path, unzipdir)
+
+
+def run(path, unzipdir):
     md = read_model_description(path)
     vr = {v.name: v.valueReference for v in md.modelVariables}
-    fmu = FMU2Slave(guid=md.guid, unzipDirectory=extract(path), modelIdentifier=md.coSimulation.modelIdentifier,
+    fmu = FMU2Slave(guid=md.guid, unzipDirectory=extract(path, unzipdir=unzipdir), modelIdentifier=md.coSimulation.modelIdentifier,
                     instanceName="bench")
     fmu.instantiate()
     fmu.setupExperiment(startTime=0.0)

@@ -106,9 +106,11 @@ def test_zero_order_hold_error_is_bounded(section_fmu, cli, tmp_path):
         assert diff >= 0.3 * bound, f"{name}: {diff:.3e} is suspiciously small against {bound:.3e}"
 
 
-def slave(path, name):
+def slave(path, name, tmp_path):
+    """An instantiated FMU2Slave, unpacked under pytest's tmp_path (which pytest prunes),
+    not in a fresh system temp dir that nobody removes."""
     md = read_model_description(path)
-    unzipdir = extract(path)
+    unzipdir = extract(path, unzipdir=str(tmp_path / name))
     fmu = FMU2Slave(guid=md.guid, unzipDirectory=unzipdir, modelIdentifier=md.coSimulation.modelIdentifier,
                     instanceName=name)
     fmu.instantiate()
@@ -116,12 +118,12 @@ def slave(path, name):
     return fmu, vrs
 
 
-def test_variable_communication_steps(section_fmu):
+def test_variable_communication_steps(section_fmu, tmp_path):
     """With constant inputs the model is autonomous, so steps that are whole multiples of
     internal_step give the same RK4 sequence whatever their grouping: a 0.02 s step equals
     two 0.01 s steps up to the rounding of h = H/n (1e-12 relative)."""
     def run(steps):
-        fmu, vr = slave(section_fmu, "variable")
+        fmu, vr = slave(section_fmu, f"variable-{len(steps)}", tmp_path)
         fmu.setupExperiment(startTime=0.0)
         fmu.enterInitializationMode()
         fmu.exitInitializationMode()
@@ -143,14 +145,14 @@ def test_variable_communication_steps(section_fmu):
         assert np.allclose(variable[t], uniform[t], rtol=1e-12, atol=1e-15), t
 
 
-def test_diverging_case_discards_with_last_successful_time(section_fmu):
+def test_diverging_case_discards_with_last_successful_time(section_fmu, tmp_path):
     """bb3t configuration 2 (Table 2.5) at V = 17 m/s: above its flutter speed (14.9 m/s with the
     calibrated reconstructed data), below torsional divergence. The flutter grows into a limit
     cycle of |θ| ≈ 0.5 rad (the RMs at high angles are stabilising), so the run is declared
     diverging at 0.3 rad."""
     config2 = {"f_z": 1.37, "f_theta": 2.08, "zeta_z": 0.0058, "zeta_theta": 0.0039, "V": 17.0,
                "divergence_angle": 0.3}
-    fmu, vr = slave(section_fmu, "flutter")
+    fmu, vr = slave(section_fmu, "flutter", tmp_path)
     fmu.setupExperiment(startTime=0.0)
     fmu.setReal([vr[k] for k in config2], list(config2.values()))
     # the gust is on from the start, as simulate_fmu applies its input before initialisation
