@@ -44,12 +44,15 @@ with the forces linear from Q(t_k) to Q(t_k+1) (exact first-order-hold discretis
 the fitted bb3t RMs it needs H ≪ 1 ms (their −ż/V channel has a fast pole with a large,
 nearly cancelled feed-through, so a stepped ż produces a large spurious force).
 
-Known limitation (open): above the flutter speed (e.g. 14.09 m/s, 2 % above it, with 2 or
-3 modes per kind) the coupled run grows at the fitted rate for ≈ 11 s and then blows up
-within about a second, far faster than the flutter growth rate, at only ≈ 0.1° of rotation;
-the mid-span z also oscillates about a mean ≈ 0.4 mm off the computed static deflection.
-Neither has been analysed yet. The flutter search uses the runs close to the crossing and
-12 s records, so it is unaffected.
+Above the flutter speed (≈ 15.1 m/s) the coupled run grows smoothly: at 15.4 m/s (2 %
+above, 2 modes per kind) σ = 0.060, 0.057 and 0.053 1/s over 3–15, 15–27 and 27–39 s while
+θ at mid-span grows from 0.13° to 0.49° (3 modes per kind: the same to 3 digits), and at
+16.0 m/s (6 % above) σ falls from 0.158 to 0.086 1/s as θ grows from 0.5° to 8.3°, the QSTC
+nonlinearity bending the growth toward a limit cycle. The mid-span z oscillates about the
+static deflection (mean 0.003 mm over 5–35 s at 15.4 m/s, rms 2.0 mm). The test
+``test_growth_above_flutter_is_smooth`` keeps it so. (The blow-up after ≈ 11 s and the
+0.4 mm offset noted at 320b37a predate the recalibrated bb3t data and the RM scheduling
+that blends knot outputs, 29951a2, and no longer occur.)
 
 Mean state: the deck starts at the static modal equilibrium q_s = Q_s / K of the forces at
 rest (exact for the bb3t data, whose moment vanishes at the 3° mounting angle, so the mean
@@ -499,7 +502,7 @@ def main(argv=None):
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0], formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--out", default="out/full_bridge", help="output directory (default out/full_bridge)")
     p.add_argument("--segments", type=int, default=20, help="number of segments / FMU instances N (>= 20)")
-    p.add_argument("--modes", type=int, default=2, help="vertical and torsional modes n = 1..M (default 2; see the note on 3)")
+    p.add_argument("--modes", type=int, default=2, help="vertical and torsional modes n = 1..M (default 2)")
     p.add_argument("--span", type=float, default=40.0, help="main span ℓ [m]")
     p.add_argument("--step", type=float, default=1e-3, help="communication step H [s] (default 1 ms)")
     p.add_argument("--duration", type=float, default=12.0, help="record length per speed [s]")

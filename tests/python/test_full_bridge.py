@@ -63,3 +63,26 @@ def test_full_bridge_flutter_agrees_with_the_section(forces_fmu, cli):
     # the first torsional mode is the one that flutters, near the section's flutter frequency
     assert runs[hi[0]].frequency == pytest.approx(
         fbc.section_flutter(cli=cli, sets=fbc.section_sets(bridge))["flutter_frequency"], rel=0.03)
+
+
+def test_growth_above_flutter_is_smooth(forces_fmu, cli):
+    """2 % above the flutter speed the coupled run grows as flutter does: no numerical blow-up
+    (an instability of the coupling or the RM states grows orders of magnitude faster than
+    flutter, so a last-third growth rate under twice the first third's tells them apart;
+    the QSTC nonlinearity only lowers it as the amplitude grows), and z oscillates about the
+    static deflection: over 5–35 s (≈ 49 cycles at 1.64 Hz) a partial cycle moves the mean of
+    a zero-mean oscillation by under 1 % of its amplitude, so 10 % of the rms is a wide bound."""
+    bridge = fbc.Bridge(n_segments=20, n_modes=2)
+    ref = fbc.section_flutter(cli=cli, sets=fbc.section_sets(bridge))["flutter_speed"]
+    rec = fbc.simulate(bridge, round(1.02 * ref, 3), duration=39.0, h=1e-3, fmu_path=forces_fmu)
+    assert rec.info["status"] == "ok"
+    thirds = [(3.0, 15.0), (15.0, 27.0), (27.0, 39.0)]
+    sigma = []
+    for a, b in thirds:
+        m = (rec.t >= a) & (rec.t < b)
+        sigma.append(fbc.growth_rate(rec.t[m] - a, rec.qt[m, 0], skip=0.0)[0])
+    assert sigma[0] > 0 and sigma[-1] > 0, f"growth rates {sigma} 1/s: the run must grow above flutter"
+    assert sigma[-1] < 2 * sigma[0], f"growth rates {sigma} 1/s over {thirds} s: the growth accelerates"
+    m = (rec.t >= 5.0) & (rec.t < 35.0)
+    z = rec.qz[m, 0]
+    assert abs(z.mean()) < 0.1 * z.std(), f"mid-span z mean {z.mean():.2e} m, rms {z.std():.2e} m about the static deflection"
