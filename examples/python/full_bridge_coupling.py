@@ -2,8 +2,8 @@
 (Python, the master) coupled to N ``AeroDeckForces`` FMUs (one per span segment), with
 fmpy's ``FMU2Slave``.
 
-    cargo run --release -p fmu-build            # target/fmu/AeroDeckForces.fmu
-    cargo build --release --bin aerodeck        # the section-level reference (optional)
+    cargo run --release -p fmu-build            # target/fmu/AeroDeckForces.fmu, and the CLI
+                                                # target/release/aerodeck (section reference)
     .venv/bin/python examples/python/full_bridge_coupling.py [--out out/full_bridge]
 
 Structure ("wind-tunnel-scale bridge", so the FMU's default bb3t dataset applies)

@@ -2,9 +2,11 @@
 
 The tests use the release artefacts: ``target/fmu/AeroDeckSection.fmu``,
 ``target/fmu/AeroDeckForces.fmu`` and ``target/release/aerodeck``. The session fixture runs
-``cargo run --release -p fmu-build`` and ``cargo build --release --bin aerodeck`` (no-ops
-when up to date) so the tests never use stale binaries; set ``AERODECK_NO_BUILD=1`` when a
-CI step (``.ci/run``) has already built them.
+``cargo run --release -p fmu-build`` (a no-op when up to date), so the tests never use stale
+binaries; its build of ``-p aerodeck -p fmu-build`` makes the CLI too. A separate ``cargo
+build --release --bin aerodeck`` would unify the dependencies' features without fmu-build's
+(``zip``, ``fmi``) and so rebuild the aerodeck crate, and the next fmu-build run rebuild it
+back (≈ 1 min each). Set ``AERODECK_NO_BUILD=1`` to use the binaries as they are.
 """
 
 import os
@@ -21,7 +23,6 @@ TARGET = Path(os.environ.get("CARGO_TARGET_DIR", ROOT / "target"))
 def built():
     if os.environ.get("AERODECK_NO_BUILD") != "1":
         subprocess.run(["cargo", "run", "--release", "-p", "fmu-build"], cwd=ROOT, check=True)
-        subprocess.run(["cargo", "build", "--release", "--bin", "aerodeck"], cwd=ROOT, check=True)
     paths = {
         "section": TARGET / "fmu" / "AeroDeckSection.fmu",
         "forces": TARGET / "fmu" / "AeroDeckForces.fmu",
