@@ -23,7 +23,11 @@ const QS_VSTAR: f64 = 50.0;
 
 fn main() {
     write("data/flat-plate.toml", FLAT_HEADER, &flat_plate());
-    write("data/flat-plate-davenport.toml", DAVENPORT_HEADER, &flat_plate_davenport());
+    write(
+        "data/flat-plate-davenport.toml",
+        DAVENPORT_HEADER,
+        &flat_plate_davenport(),
+    );
     let nt = bb3nt();
     write("data/bb3nt.toml", BB3NT_HEADER, &nt);
     write("data/bb3t.toml", BB3T_HEADER, &bb3t(&nt));
@@ -229,7 +233,11 @@ const DAVENPORT_HEADER: &str = "\
 fn flat_plate_davenport() -> Dataset {
     let mut ds = flat_plate();
     let h = MinimumPhase::fit_davenport(DAVENPORT_PAIRS);
-    let v: Vec<f64> = [0.5, 0.75, 1.0, 1.25, 1.5, 2.0, 2.5, 3.0, 4.0, 5.0, 6.0, 8.0, 10.0, 12.5, 15.0, 20.0, 25.0, 30.0, 40.0, 60.0, 100.0, 200.0].to_vec();
+    let v: Vec<f64> = [
+        0.5, 0.75, 1.0, 1.25, 1.5, 2.0, 2.5, 3.0, 4.0, 5.0, 6.0, 8.0, 10.0, 12.5, 15.0, 20.0, 25.0,
+        30.0, 40.0, 60.0, 100.0, 200.0,
+    ]
+    .to_vec();
     let c = |x: Complex<f64>| [x.re, x.im];
     let z = [0.0, 0.0];
     let values = v.iter().map(|&vs| {
@@ -238,7 +246,12 @@ fn flat_plate_davenport() -> Dataset {
     });
     ds.name = "flat-plate-davenport".into();
     ds.source = "Analytic: thin-aerofoil statics, Theodorsen flutter derivatives, Davenport admittance by a fitted minimum-phase filter (model-spec sections 4, 7, 8)".into();
-    ds.admittances = vec![AdmittanceSet { angle_deg: 0.0, reduced_velocity: v.clone(), values: values.collect(), provenance: Provenance::Analytic }];
+    ds.admittances = vec![AdmittanceSet {
+        angle_deg: 0.0,
+        reduced_velocity: v.clone(),
+        values: values.collect(),
+        provenance: Provenance::Analytic,
+    }];
     ds
 }
 

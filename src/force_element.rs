@@ -66,13 +66,20 @@ impl OdeSystem for Held<'_> {
             m.disp[i] += (m.vel[i] + 0.5 * self.acc[i] * s) * s;
             m.vel[i] += self.acc[i] * s;
         }
-        self.model.evaluate(&inputs, x.as_slice(), dx.as_mut_slice());
+        self.model
+            .evaluate(&inputs, x.as_slice(), dx.as_mut_slice());
     }
 }
 
 impl ForceElement {
     /// Start at `t0` [s] with the auxiliary states in steady state for `inputs`.
-    pub fn new(model: AeroModel, max_step: f64, divergence_angle: f64, t0: f64, inputs: &AeroInputs) -> Self {
+    pub fn new(
+        model: AeroModel,
+        max_step: f64,
+        divergence_angle: f64,
+        t0: f64,
+        inputs: &AeroInputs,
+    ) -> Self {
         let n = model.n_states();
         let mut aux = DVector::zeros(n);
         model.steady_states(inputs, aux.as_mut_slice());
@@ -115,32 +122,56 @@ impl ForceElement {
     /// + ½acc·(t − t0)²); the wind is held. The FMU uses this: a master that gives the
     /// accelerations gets the RM inputs −ż/V, −ẏ/V ramped instead of stepped (the fitted
     /// bb3t RMs have fast poles, with a step they need communication steps ≪ 1 ms).
-    pub fn advance_extrapolated(&mut self, span: f64, inputs: &ElementInputs) -> Result<(), SimError> {
+    pub fn advance_extrapolated(
+        &mut self,
+        span: f64,
+        inputs: &ElementInputs,
+    ) -> Result<(), SimError> {
         self.advance(span, &inputs.aero, inputs.acc)
     }
 
     fn advance(&mut self, span: f64, inputs: &AeroInputs, acc: [f64; 3]) -> Result<(), SimError> {
         if !(span.is_finite() && span > 0.0) {
-            return Err(SimError::InvalidStep(format!("step size {span} s must be finite and > 0")));
+            return Err(SimError::InvalidStep(format!(
+                "step size {span} s must be finite and > 0"
+            )));
         }
         if let Some(t) = self.diverged {
-            return Err(SimError::Diverged { time: t, reason: "the run already diverged".into() });
+            return Err(SimError::Diverged {
+                time: t,
+                reason: "the run already diverged".into(),
+            });
         }
         let theta = inputs.motion.disp[2];
         let reason = if theta.abs() > self.divergence_angle {
-            Some(format!("|θ| = {:.3} rad exceeds the divergence angle {} rad", theta.abs(), self.divergence_angle))
+            Some(format!(
+                "|θ| = {:.3} rad exceeds the divergence angle {} rad",
+                theta.abs(),
+                self.divergence_angle
+            ))
         } else {
             self.backup.copy_from(&self.aux);
             let n = (span / self.max_step - 1e-9).ceil().max(1.0) as usize;
-            let sys = Held { model: &self.model, inputs: *inputs, t0: self.time, acc };
+            let sys = Held {
+                model: &self.model,
+                inputs: *inputs,
+                t0: self.time,
+                acc,
+            };
             self.rk4.advance(&sys, self.time, &mut self.aux, span, n);
             self.steps += n as u64;
-            self.aux.iter().position(|v| !v.is_finite()).map(|i| format!("auxiliary state {i} is not finite"))
+            self.aux
+                .iter()
+                .position(|v| !v.is_finite())
+                .map(|i| format!("auxiliary state {i} is not finite"))
         };
         if let Some(reason) = reason {
             self.aux.copy_from(&self.backup);
             self.diverged = Some(self.time);
-            return Err(SimError::Diverged { time: self.time, reason });
+            return Err(SimError::Diverged {
+                time: self.time,
+                reason,
+            });
         }
         self.time += span;
         Ok(())
@@ -149,7 +180,8 @@ impl ForceElement {
     /// Forces, angle of attack and slow angle at the current state (the accelerations only
     /// extrapolate the motion over an advance: the RMs have no added mass).
     pub fn outputs(&mut self, inputs: &ElementInputs) -> AeroOutputs {
-        self.model.evaluate(&inputs.aero, self.aux.as_slice(), &mut self.scratch)
+        self.model
+            .evaluate(&inputs.aero, self.aux.as_slice(), &mut self.scratch)
     }
 
     /// Time at which divergence was detected, if it was.
@@ -158,13 +190,22 @@ impl ForceElement {
     }
 
     pub fn snapshot(&self) -> ElementSnapshot {
-        ElementSnapshot { time: self.time, aux: self.aux.as_slice().to_vec(), steps: self.steps, diverged: self.diverged }
+        ElementSnapshot {
+            time: self.time,
+            aux: self.aux.as_slice().to_vec(),
+            steps: self.steps,
+            diverged: self.diverged,
+        }
     }
 
     /// Restore a snapshot taken from an element of the same model.
     pub fn restore(&mut self, s: &ElementSnapshot) -> Result<(), SimError> {
         if s.aux.len() != self.aux.len() {
-            return Err(SimError::InvalidStep(format!("snapshot has {} states, the model {}", s.aux.len(), self.aux.len())));
+            return Err(SimError::InvalidStep(format!(
+                "snapshot has {} states, the model {}",
+                s.aux.len(),
+                self.aux.len()
+            )));
         }
         self.aux.copy_from_slice(&s.aux);
         self.time = s.time;

@@ -72,13 +72,29 @@ pub struct SectionModel {
 
 impl SectionModel {
     /// The model's state at the static equilibrium (plus `offset` [m, m, rad]).
-    pub fn initial_state(&self, wind: &WindSample, from_equilibrium: bool, offset: [f64; 3]) -> DVector<f64> {
+    pub fn initial_state(
+        &self,
+        wind: &WindSample,
+        from_equilibrium: bool,
+        offset: [f64; 3],
+    ) -> DVector<f64> {
         let mut x = DVector::zeros(self.layout.dim());
         for i in 0..3 {
-            let start = if from_equilibrium { self.equilibrium.disp[i] } else { self.structure.rest[i] };
-            x[i] = if self.structure.restrained[i] { self.structure.rest[i] } else { start + offset[i] };
+            let start = if from_equilibrium {
+                self.equilibrium.disp[i]
+            } else {
+                self.structure.rest[i]
+            };
+            x[i] = if self.structure.restrained[i] {
+                self.structure.rest[i]
+            } else {
+                start + offset[i]
+            };
         }
-        let inp = AeroInputs { wind: *wind, motion: Self::motion(&x) };
+        let inp = AeroInputs {
+            wind: *wind,
+            motion: Self::motion(&x),
+        };
         let (_, aux) = x.as_mut_slice().split_at_mut(StateLayout::AERO);
         self.aero.steady_states(&inp, aux);
         x
@@ -87,21 +103,42 @@ impl SectionModel {
     /// The displacements and velocities in state `x`.
     #[inline]
     pub fn motion(x: &DVector<f64>) -> Motion {
-        Motion { disp: [x[0], x[1], x[2]], vel: [x[3], x[4], x[5]] }
+        Motion {
+            disp: [x[0], x[1], x[2]],
+            vel: [x[3], x[4], x[5]],
+        }
     }
 
     /// Right-hand side with the wind sample `wind`; returns the outputs at this point.
     #[inline]
-    pub fn evaluate(&self, x: &DVector<f64>, wind: &WindSample, dx: &mut DVector<f64>) -> SectionOutputs {
+    pub fn evaluate(
+        &self,
+        x: &DVector<f64>,
+        wind: &WindSample,
+        dx: &mut DVector<f64>,
+    ) -> SectionOutputs {
         let motion = Self::motion(x);
-        let inp = AeroInputs { wind: *wind, motion };
+        let inp = AeroInputs {
+            wind: *wind,
+            motion,
+        };
         let (_, aux) = x.as_slice().split_at(StateLayout::AERO);
         let (_, rates) = dx.as_mut_slice().split_at_mut(StateLayout::AERO);
         let aero: AeroOutputs = self.aero.evaluate(&inp, aux, rates);
         let restoring = self.structure.restoring(&motion.disp, &motion.vel);
-        let acc = [0, 1, 2].map(|i| if self.structure.restrained[i] { 0.0 } else { (aero.force[i] - restoring[i]) / self.structure.mass[i] });
+        let acc = [0, 1, 2].map(|i| {
+            if self.structure.restrained[i] {
+                0.0
+            } else {
+                (aero.force[i] - restoring[i]) / self.structure.mass[i]
+            }
+        });
         for i in 0..3 {
-            dx[StateLayout::DISP + i] = if self.structure.restrained[i] { 0.0 } else { motion.vel[i] };
+            dx[StateLayout::DISP + i] = if self.structure.restrained[i] {
+                0.0
+            } else {
+                motion.vel[i]
+            };
             dx[StateLayout::VEL + i] = acc[i];
         }
         SectionOutputs {
@@ -117,7 +154,12 @@ impl SectionModel {
     }
 
     /// Outputs at state `x` (evaluates the right-hand side into a scratch vector).
-    pub fn outputs(&self, x: &DVector<f64>, wind: &WindSample, scratch: &mut DVector<f64>) -> SectionOutputs {
+    pub fn outputs(
+        &self,
+        x: &DVector<f64>,
+        wind: &WindSample,
+        scratch: &mut DVector<f64>,
+    ) -> SectionOutputs {
         self.evaluate(x, wind, scratch)
     }
 }

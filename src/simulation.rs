@@ -142,7 +142,9 @@ impl Simulation {
         };
         match self.settings.integrator {
             IntegratorKind::Rk4 => {
-                let n = (span / self.rk4_step(wind.at(self.time).mean_speed) - 1e-9).ceil().max(1.0) as usize;
+                let n = (span / self.rk4_step(wind.at(self.time).mean_speed) - 1e-9)
+                    .ceil()
+                    .max(1.0) as usize;
                 self.rk4.advance(&sys, self.time, &mut self.state, span, n);
                 self.counters.steps += n as u64;
             }
@@ -183,7 +185,9 @@ impl Simulation {
     /// `max_step` on one uniform grid (variable communication steps give the same arithmetic).
     pub fn rk4_step(&self, v: f64) -> f64 {
         let rate = self.model.aero.rm.fastest_reduced_rate() * v.abs() / self.model.aero.qstc.chord;
-        let divisions = (self.settings.max_step * rate / RK4_STABLE_STEP).ceil().max(1.0);
+        let divisions = (self.settings.max_step * rate / RK4_STABLE_STEP)
+            .ceil()
+            .max(1.0);
         self.settings.max_step / divisions
     }
 

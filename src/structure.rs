@@ -42,6 +42,11 @@ impl Structure {
 
     /// Mechanical energy ½ẋᵀMẋ + ½(x − x_rest)ᵀK(x − x_rest) [J].
     pub fn energy(&self, disp: &[f64; 3], vel: &[f64; 3]) -> f64 {
-        (0..3).map(|i| 0.5 * (self.mass[i] * vel[i] * vel[i] + self.stiffness[i] * (disp[i] - self.rest[i]).powi(2))).sum()
+        (0..3)
+            .map(|i| {
+                0.5 * (self.mass[i] * vel[i] * vel[i]
+                    + self.stiffness[i] * (disp[i] - self.rest[i]).powi(2))
+            })
+            .sum()
     }
 }

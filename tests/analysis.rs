@@ -517,7 +517,9 @@ fn iabse_11a_time_and_frequency_domain_agree_at_every_speed() {
     use aerodeck::analysis::benchmark::{run, Settings, WindSource};
     use aerodeck::wind::{Wind, WindField};
     let cfg = case("iabse-11a");
-    let source = |c: &Config, d: f64| -> Result<Box<dyn WindField>, aerodeck::wind::WindError> { Ok(Box::new(Wind::from_config(&c.wind, d, c.run.dt)?)) };
+    let source = |c: &Config, d: f64| -> Result<Box<dyn WindField>, aerodeck::wind::WindError> {
+        Ok(Box::new(Wind::from_config(&c.wind, d, c.run.dt)?))
+    };
     let source: WindSource = &source;
     let b = run(&cfg, &Settings::default(), Some(source)).unwrap();
     let mut compared = 0;
@@ -527,16 +529,39 @@ fn iabse_11a_time_and_frequency_domain_agree_at_every_speed() {
             continue;
         };
         for (name, td, fd, eps) in [
-            ("z", z_td, r.std_z_fd.unwrap(), r.td_standard_error_z.unwrap()),
-            ("θB/2", t_td, r.std_theta_half_b_fd.unwrap(), r.td_standard_error_theta.unwrap()),
+            (
+                "z",
+                z_td,
+                r.std_z_fd.unwrap(),
+                r.td_standard_error_z.unwrap(),
+            ),
+            (
+                "θB/2",
+                t_td,
+                r.std_theta_half_b_fd.unwrap(),
+                r.td_standard_error_theta.unwrap(),
+            ),
         ] {
             let rel = td / fd - 1.0;
-            println!("V {} m/s σ_{name}: TD {td:.4e} FD {fd:.4e} ({:+.2} %, ε {:.2} %)", r.v, 100.0 * rel, 100.0 * eps);
-            assert!(rel.abs() < 3.0 * eps + 0.012, "V {} m/s σ_{name}: TD {td} vs FD {fd}", r.v);
+            println!(
+                "V {} m/s σ_{name}: TD {td:.4e} FD {fd:.4e} ({:+.2} %, ε {:.2} %)",
+                r.v,
+                100.0 * rel,
+                100.0 * eps
+            );
+            assert!(
+                rel.abs() < 3.0 * eps + 0.012,
+                "V {} m/s σ_{name}: TD {td} vs FD {fd}",
+                r.v
+            );
         }
         compared += 1;
     }
     // 15, 30, 45, 60 m/s are well below the 76.8 m/s flutter speed; at 75 m/s the
     // turbulent response reaches the divergence angle (σ_θ ≈ 0.2 rad)
-    assert!(compared >= 4, "{:?}", b.rows.iter().map(|r| &r.status).collect::<Vec<_>>());
+    assert!(
+        compared >= 4,
+        "{:?}",
+        b.rows.iter().map(|r| &r.status).collect::<Vec<_>>()
+    );
 }

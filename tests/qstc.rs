@@ -9,14 +9,21 @@ use aerodeck::wind::WindSample;
 use nalgebra::{Matrix3, Matrix3x2};
 
 fn bb3t_qstc(v: f64) -> Qstc {
-    let cfg = cases::get("bb3t-c1-test1-3").unwrap().with_overrides(&[format!("wind.mean_speed={v}")]).unwrap();
+    let cfg = cases::get("bb3t-c1-test1-3")
+        .unwrap()
+        .with_overrides(&[format!("wind.mean_speed={v}")])
+        .unwrap();
     build_model(&cfg).unwrap().aero.qstc
 }
 
 /// Central-difference Jacobians of the nonlinear forces at rest at angle θ0 (slow angle θ0).
 fn numerical(q: &Qstc, theta0: f64, v: f64) -> (Matrix3<f64>, Matrix3<f64>, Matrix3x2<f64>) {
     let f = |disp: [f64; 3], vel: [f64; 3], u: f64, w: f64| {
-        let wind = WindSample { mean_speed: v, u, w };
+        let wind = WindSample {
+            mean_speed: v,
+            u,
+            w,
+        };
         q.forces(&Motion { disp, vel }, &wind, theta0).force
     };
     let base = [0.0, 0.0, theta0];
@@ -53,12 +60,19 @@ fn numerical(q: &Qstc, theta0: f64, v: f64) -> (Matrix3<f64>, Matrix3<f64>, Matr
     (k, r, a)
 }
 
-fn assert_close<const C: usize>(name: &str, num: &nalgebra::SMatrix<f64, 3, C>, closed: &nalgebra::SMatrix<f64, 3, C>) {
+fn assert_close<const C: usize>(
+    name: &str,
+    num: &nalgebra::SMatrix<f64, 3, C>,
+    closed: &nalgebra::SMatrix<f64, 3, C>,
+) {
     // 1e-6 relative to the largest entry (the tolerance); the step sizes above keep
     // truncation and round-off near 1e-8.
     let scale = closed.amax().max(1e-30);
     let err = (num - closed).amax() / scale;
-    assert!(err < 1e-6, "{name}: relative error {err:e}\nnumerical {num}\nclosed form {closed}");
+    assert!(
+        err < 1e-6,
+        "{name}: relative error {err:e}\nnumerical {num}\nclosed form {closed}"
+    );
 }
 
 #[test]
@@ -81,8 +95,15 @@ fn jacobian_matches_closed_form_at_0_3_6_degrees() {
 fn zero_relative_wind_gives_zero_force() {
     let q = bb3t_qstc(10.0);
     // the section moves with the air: V + u − ẏ = 0 and w − ż − B1 θ̇ = 0 for every component
-    let wind = WindSample { mean_speed: 10.0, u: -2.0, w: 0.7 };
-    let motion = Motion { disp: [0.01, -0.02, 0.03], vel: [8.0, 0.7, 0.0] };
+    let wind = WindSample {
+        mean_speed: 10.0,
+        u: -2.0,
+        w: 0.7,
+    };
+    let motion = Motion {
+        disp: [0.01, -0.02, 0.03],
+        vel: [8.0, 0.7, 0.0],
+    };
     let f = q.forces(&motion, &wind, 0.03).force;
     assert_eq!(f, [0.0; 3]);
 }
@@ -102,7 +123,11 @@ fn steady_wind_run_settles_at_newton_equilibrium() {
     cfg.run.start_at_equilibrium = false;
     let out = aerodeck::run::run(&cfg, None).unwrap();
     let eq = out.equilibrium;
-    assert!(eq.disp[2].abs() > 1e-4, "wind must deflect the section (θ0 = {})", eq.disp[2]);
+    assert!(
+        eq.disp[2].abs() > 1e-4,
+        "wind must deflect the section (θ0 = {})",
+        eq.disp[2]
+    );
     let n = out.series.len();
     let tail = n - 2000;
     for (i, name) in [(1, "z"), (2, "theta")] {
@@ -110,7 +135,11 @@ fn steady_wind_run_settles_at_newton_equilibrium() {
         let mean = x.iter().sum::<f64>() / x.len() as f64;
         // 1e-4 relative to the static deflection: far above integration error (RK4 at
         // ωh ≈ 0.075, ~1e-8) and the decayed transient.
-        assert!((mean - eq.disp[i]).abs() < 1e-4 * eq.disp[i].abs().max(1e-6), "{name}: mean {mean} vs Newton {}", eq.disp[i]);
+        assert!(
+            (mean - eq.disp[i]).abs() < 1e-4 * eq.disp[i].abs().max(1e-6),
+            "{name}: mean {mean} vs Newton {}",
+            eq.disp[i]
+        );
     }
 }
 
@@ -121,16 +150,33 @@ fn mechanical_energy_never_increases_without_wind() {
     let out = aerodeck::run::run(&cfg, None).unwrap();
     let s = &out.series;
     let ch = |n| s.channel(n).unwrap();
-    let (y, z, th, yd, zd, thd) = (ch("y"), ch("z"), ch("theta"), ch("ydot"), ch("zdot"), ch("thetadot"));
-    let first = model.structure.energy(&[y[0], z[0], th[0]], &[yd[0], zd[0], thd[0]]);
+    let (y, z, th, yd, zd, thd) = (
+        ch("y"),
+        ch("z"),
+        ch("theta"),
+        ch("ydot"),
+        ch("zdot"),
+        ch("thetadot"),
+    );
+    let first = model
+        .structure
+        .energy(&[y[0], z[0], th[0]], &[yd[0], zd[0], thd[0]]);
     assert!(first > 0.0);
     let mut last = f64::INFINITY;
     for i in 0..s.len() {
-        let e = model.structure.energy(&[y[i], z[i], th[i]], &[yd[i], zd[i], thd[i]]);
+        let e = model
+            .structure
+            .energy(&[y[i], z[i], th[i]], &[yd[i], zd[i], thd[i]]);
         // RK4 on a damped oscillator is dissipative at ωh ≈ 0.075: the energy must not grow
         // by more than round-off between samples.
-        assert!(e <= last * (1.0 + 1e-12), "energy grew at sample {i}: {e} > {last}");
+        assert!(
+            e <= last * (1.0 + 1e-12),
+            "energy grew at sample {i}: {e} > {last}"
+        );
         last = e;
     }
-    assert!(last < 0.5 * first, "the structural damping must dissipate energy: {last} vs {first}");
+    assert!(
+        last < 0.5 * first,
+        "the structural damping must dissipate energy: {last} vs {first}"
+    );
 }

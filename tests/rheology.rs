@@ -430,12 +430,25 @@ fn test_1_3_high_frequency_amplitude_is_largest_at_the_lowest_slow_angle() {
 /// angle: its state count is at most that of one angle's elements summed over the terms.
 #[test]
 fn shipped_bb3t_elements_share_their_states_across_angles() {
-    let params = RmParameters::from_toml(aerodeck::rheology::builtin_parameters("bb3t").unwrap()).unwrap();
-    let one_angle: usize = params.terms.iter().map(|t| t.orders().iter().map(|o| o.n_states()).sum::<usize>()).sum();
+    let params =
+        RmParameters::from_toml(aerodeck::rheology::builtin_parameters("bb3t").unwrap()).unwrap();
+    let one_angle: usize = params
+        .terms
+        .iter()
+        .map(|t| t.orders().iter().map(|o| o.n_states()).sum::<usize>())
+        .sum();
     assert!(params.terms.iter().all(|t| t.angles.len() == 4));
     let bank = RmBank::new(&params, RHO, CHORD, LENGTH, true, true).unwrap();
-    println!("bb3t: {} RM states for {} terms at 4 angles ({one_angle} per angle)", bank.n_states(), params.terms.len());
-    assert!(bank.n_states() <= one_angle, "{} states, {one_angle} per angle", bank.n_states());
+    println!(
+        "bb3t: {} RM states for {} terms at 4 angles ({one_angle} per angle)",
+        bank.n_states(),
+        params.terms.len()
+    );
+    assert!(
+        bank.n_states() <= one_angle,
+        "{} states, {one_angle} per angle",
+        bank.n_states()
+    );
 }
 
 /// The shipped parameters of the single-angle datasets are what the identification writes
@@ -447,16 +460,35 @@ fn shipped_bb3t_elements_share_their_states_across_angles() {
 fn shipped_single_angle_parameters_are_reproducible() {
     for name in ["bb3nt", "flat-plate", "flat-plate-davenport"] {
         let ds = aerodeck::dataset::load(name).unwrap();
-        let shipped = RmParameters::from_toml(aerodeck::rheology::builtin_parameters(name).unwrap()).unwrap();
-        let (now, _, _) = aerodeck::rheology::from_dataset::identify_dataset(&ds, &FitOptions::default(), &mut |_, _| {}).unwrap();
+        let shipped =
+            RmParameters::from_toml(aerodeck::rheology::builtin_parameters(name).unwrap()).unwrap();
+        let (now, _, _) = aerodeck::rheology::from_dataset::identify_dataset(
+            &ds,
+            &FitOptions::default(),
+            &mut |_, _| {},
+        )
+        .unwrap();
         assert_eq!(now.terms.len(), shipped.terms.len(), "{name}: terms");
         for (a, b) in now.terms.iter().zip(&shipped.terms) {
-            assert_eq!((a.force, a.input, a.orders()), (b.force, b.input, b.orders()), "{name}");
-            let h = |t: &TermParameters, omega: f64| -> Complex<f64> { t.angles[0].elements.iter().map(|e| e.transfer(omega)).sum() };
+            assert_eq!(
+                (a.force, a.input, a.orders()),
+                (b.force, b.input, b.orders()),
+                "{name}"
+            );
+            let h = |t: &TermParameters, omega: f64| -> Complex<f64> {
+                t.angles[0].elements.iter().map(|e| e.transfer(omega)).sum()
+            };
             let omegas: Vec<f64> = (0..50).map(|i| 0.1 * 1.083f64.powi(i)).collect();
             let scale = omegas.iter().map(|&w| h(b, w).norm()).fold(0.0, f64::max);
             for &w in &omegas {
-                assert!((h(a, w) - h(b, w)).norm() <= 1e-6 * scale, "{name} {:?}/{:?} at Ω {w}: {} vs {}", a.force, a.input, h(a, w), h(b, w));
+                assert!(
+                    (h(a, w) - h(b, w)).norm() <= 1e-6 * scale,
+                    "{name} {:?}/{:?} at Ω {w}: {} vs {}",
+                    a.force,
+                    a.input,
+                    h(a, w),
+                    h(b, w)
+                );
             }
         }
     }

@@ -38,7 +38,10 @@ fn band_limited_variance(s: &dyn Fn(f64) -> f64, grid: &SpectralGrid) -> f64 {
     let h = grid.df / 8.0;
     let steps = 8 * grid.lines;
     let f0 = 0.5 * grid.df;
-    (0..=steps).map(|i| (if i == 0 || i == steps { 0.5 } else { 1.0 }) * s(f0 + i as f64 * h)).sum::<f64>() * h
+    (0..=steps)
+        .map(|i| (if i == 0 || i == steps { 0.5 } else { 1.0 }) * s(f0 + i as f64 * h))
+        .sum::<f64>()
+        * h
 }
 
 struct Component<'a> {
@@ -94,8 +97,16 @@ fn check_statistics(v: f64, duration: f64, dt: f64) {
             100.0 * (sigma / sigma_bl - 1.0),
             (sigma / sigma_bl - 1.0) / se
         );
-        assert!((sigma / sigma_bl - 1.0).abs() < Z_MAX * se, "σ_{} off the band-limited target", c.name);
-        assert!((sigma / c.sigma_nominal - 1.0).abs() < deficit + Z_MAX * se, "σ_{} off I·V", c.name);
+        assert!(
+            (sigma / sigma_bl - 1.0).abs() < Z_MAX * se,
+            "σ_{} off the band-limited target",
+            c.name
+        );
+        assert!(
+            (sigma / c.sigma_nominal - 1.0).abs() < deficit + Z_MAX * se,
+            "σ_{} off I·V",
+            c.name
+        );
         assert!(deficit > 0.0 && deficit < 0.05, "cut-off deficit {deficit}");
 
         // Welch spectrum in bands of 1/5 decade from 4 bins to 0.8 × Nyquist.
@@ -107,7 +118,12 @@ fn check_statistics(v: f64, duration: f64, dt: f64) {
             let f_lo = lo * 10f64.powf(b as f64 / 5.0);
             let f_hi = lo * 10f64.powf((b + 1) as f64 / 5.0);
             let band = psd.band_average(f_lo, f_hi).unwrap();
-            let bins: Vec<f64> = psd.freq.iter().copied().filter(|&f| f >= f_lo && f < f_hi).collect();
+            let bins: Vec<f64> = psd
+                .freq
+                .iter()
+                .copied()
+                .filter(|&f| f >= f_lo && f < f_hi)
+                .collect();
             assert_eq!(bins.len(), band.bins);
             let target = bins.iter().map(|&f| (c.spectrum)(f)).sum::<f64>() / bins.len() as f64;
             let z = (band.density / target - 1.0) / band.relative_std_error;
@@ -133,10 +149,19 @@ fn check_statistics(v: f64, duration: f64, dt: f64) {
     // var(r) = ∫S_u S_w df / (2 T σ_u² σ_w²) for independent Gaussian processes.
     let (u, w) = (&record.u, &record.w);
     let (mu, mw) = (stats(u).mean, stats(w).mean);
-    let cov = u.iter().zip(w).map(|(a, b)| (a - mu) * (b - mw)).sum::<f64>() / u.len() as f64;
+    let cov = u
+        .iter()
+        .zip(w)
+        .map(|(a, b)| (a - mu) * (b - mw))
+        .sum::<f64>()
+        / u.len() as f64;
     let r = cov / (stats(u).std * stats(w).std);
     let (vu, vw) = (su * su, sw * sw);
-    let cross: f64 = grid.frequencies().map(|f| (components[0].spectrum)(f) * (components[1].spectrum)(f)).sum::<f64>() * grid.df;
+    let cross: f64 = grid
+        .frequencies()
+        .map(|f| (components[0].spectrum)(f) * (components[1].spectrum)(f))
+        .sum::<f64>()
+        * grid.df;
     let se_r = (cross / (2.0 * record_len * vu * vw)).sqrt();
     eprintln!("  corr(u, w) = {r:+.4} (SE {se_r:.4})");
     assert!(r.abs() < Z_MAX * se_r);
@@ -161,7 +186,9 @@ fn same_seed_same_series_other_seed_other_series() {
     let b = generate(&config(5), 30.0, 200.0, 0.02).unwrap();
     assert_eq!(a, b);
     let c = generate(&config(6), 30.0, 200.0, 0.02).unwrap();
-    let rms = |x: &[f64], y: &[f64]| (x.iter().zip(y).map(|(p, q)| (p - q) * (p - q)).sum::<f64>() / x.len() as f64).sqrt();
+    let rms = |x: &[f64], y: &[f64]| {
+        (x.iter().zip(y).map(|(p, q)| (p - q) * (p - q)).sum::<f64>() / x.len() as f64).sqrt()
+    };
     // Independent series differ by about sqrt(2)·σ in RMS.
     assert!(rms(&a.u, &c.u) > 0.5 * stats(&a.u).std);
     assert!(rms(&a.w, &c.w) > 0.5 * stats(&a.w).std);

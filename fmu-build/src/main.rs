@@ -17,11 +17,16 @@ use std::process::{Command, ExitCode};
 type Error = Box<dyn std::error::Error>;
 
 fn workspace() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).parent().expect("fmu-build lives in the workspace").to_path_buf()
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .parent()
+        .expect("fmu-build lives in the workspace")
+        .to_path_buf()
 }
 
 fn target_dir() -> PathBuf {
-    std::env::var_os("CARGO_TARGET_DIR").map(PathBuf::from).unwrap_or_else(|| workspace().join("target"))
+    std::env::var_os("CARGO_TARGET_DIR")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| workspace().join("target"))
 }
 
 /// Build the cdylib in release (the `-z nodelete` link flag comes from aerodeck's build.rs).
@@ -30,7 +35,10 @@ fn target_dir() -> PathBuf {
 fn build_library() -> Result<PathBuf, Error> {
     let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
     let args = ["build", "--release", "-p", "aerodeck", "-p", "fmu-build"];
-    let status = Command::new(cargo).current_dir(workspace()).args(args).status()?;
+    let status = Command::new(cargo)
+        .current_dir(workspace())
+        .args(args)
+        .status()?;
     if !status.success() {
         return Err(format!("cargo build of the aerodeck cdylib failed ({status})").into());
     }
@@ -41,11 +49,16 @@ fn build_library() -> Result<PathBuf, Error> {
 fn pack(fmu: Fmu, so: &Path, out: &Path) -> Result<PathBuf, Error> {
     let path = out.join(format!("{}.fmu", fmu.model_identifier()));
     let mut zip = zip::ZipWriter::new(std::fs::File::create(&path)?);
-    let options = zip::write::SimpleFileOptions::default().compression_method(zip::CompressionMethod::Deflated);
+    let options = zip::write::SimpleFileOptions::default()
+        .compression_method(zip::CompressionMethod::Deflated);
     let mut files = package::files(fmu)?;
     files.push((package::binary_path(fmu), std::fs::read(so)?));
     for (name, data) in files {
-        let options = if name.starts_with("binaries/") { options.unix_permissions(0o755) } else { options };
+        let options = if name.starts_with("binaries/") {
+            options.unix_permissions(0o755)
+        } else {
+            options
+        };
         zip.start_file(name, options)?;
         zip.write_all(&data)?;
     }
@@ -54,7 +67,10 @@ fn pack(fmu: Fmu, so: &Path, out: &Path) -> Result<PathBuf, Error> {
 }
 
 fn vr(fmu: Fmu, name: &str) -> u32 {
-    fmu.variables().iter().position(|v: &Variable| v.name == name).unwrap_or_else(|| panic!("{name} is not a variable of {fmu:?}")) as u32
+    fmu.variables()
+        .iter()
+        .position(|v: &Variable| v.name == name)
+        .unwrap_or_else(|| panic!("{name} is not a variable of {fmu:?}")) as u32
 }
 
 /// Run the default case's wind through the section FMU for `duration` seconds.
@@ -104,16 +120,25 @@ fn run() -> Result<(), Error> {
     let args: Vec<String> = std::env::args().skip(1).collect();
     if args.iter().any(|a| a == "--write-model-descriptions") {
         for fmu in Fmu::ALL {
-            let path = workspace().join("modelDescription").join(format!("{}.xml", fmu.model_identifier()));
+            let path = workspace()
+                .join("modelDescription")
+                .join(format!("{}.xml", fmu.model_identifier()));
             std::fs::write(&path, model_description(fmu)?)?;
             println!("wrote {}", path.display());
         }
         return Ok(());
     }
     if let Some(a) = args.iter().find(|a| a.as_str() != "--skip-build") {
-        return Err(format!("unknown argument `{a}` (use --write-model-descriptions or --skip-build)").into());
+        return Err(format!(
+            "unknown argument `{a}` (use --write-model-descriptions or --skip-build)"
+        )
+        .into());
     }
-    let so = if args.iter().any(|a| a == "--skip-build") { target_dir().join("release").join("libaerodeck.so") } else { build_library()? };
+    let so = if args.iter().any(|a| a == "--skip-build") {
+        target_dir().join("release").join("libaerodeck.so")
+    } else {
+        build_library()?
+    };
     let out = target_dir().join("fmu");
     std::fs::create_dir_all(&out)?;
     let mut section = None;
@@ -125,7 +150,9 @@ fn run() -> Result<(), Error> {
         }
     }
     // the whole default case (80 s; a second or two)
-    let duration = aerodeck::cases::get(aerodeck::cases::DEFAULT_CASE).map(|c| c.run.duration).unwrap_or(80.0);
+    let duration = aerodeck::cases::get(aerodeck::cases::DEFAULT_CASE)
+        .map(|c| c.run.duration)
+        .unwrap_or(80.0);
     smoke_run(&section.expect("the section FMU is packed"), duration)
 }
 

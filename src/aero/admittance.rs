@@ -47,25 +47,47 @@ impl MinimumPhase {
     /// H(iΩ) at reduced angular frequency Ω = 2π/V* [-].
     pub fn transfer(&self, omega: f64) -> Complex<f64> {
         let s = Complex::new(0.0, omega);
-        self.pairs.iter().map(|&(p, z)| (1.0 + s / z) / (1.0 + s / p)).product()
+        self.pairs
+            .iter()
+            .map(|&(p, z)| (1.0 + s / z) / (1.0 + s / p))
+            .product()
     }
 
     /// Least-squares fit of ln|H|² to ln|χ|² of Davenport with `n_pairs` lag–lead pairs
     /// (Levenberg–Marquardt on ln p, ln z; pairs started one decade apart).
     pub fn fit_davenport(n_pairs: usize) -> Self {
         let grid: Vec<f64> = (0..FIT_POINTS)
-            .map(|j| (FIT_BAND.0.ln() + (FIT_BAND.1 / FIT_BAND.0).ln() * j as f64 / (FIT_POINTS - 1) as f64).exp())
+            .map(|j| {
+                (FIT_BAND.0.ln()
+                    + (FIT_BAND.1 / FIT_BAND.0).ln() * j as f64 / (FIT_POINTS - 1) as f64)
+                    .exp()
+            })
             .collect();
-        let target: Vec<f64> = grid.iter().map(|&fh| davenport(fh, 1.0, 1.0).ln()).collect();
-        let of = |q: &DVector<f64>| Self { pairs: (0..n_pairs).map(|k| (q[2 * k].exp(), q[2 * k + 1].exp())).collect() };
+        let target: Vec<f64> = grid
+            .iter()
+            .map(|&fh| davenport(fh, 1.0, 1.0).ln())
+            .collect();
+        let of = |q: &DVector<f64>| Self {
+            pairs: (0..n_pairs)
+                .map(|k| (q[2 * k].exp(), q[2 * k + 1].exp()))
+                .collect(),
+        };
         let residuals = |q: &DVector<f64>| {
             let h = of(q);
-            DVector::from_iterator(grid.len(), grid.iter().zip(&target).map(|(&fh, t)| h.transfer(TAU * fh).norm_sqr().ln() - t))
+            DVector::from_iterator(
+                grid.len(),
+                grid.iter()
+                    .zip(&target)
+                    .map(|(&fh, t)| h.transfer(TAU * fh).norm_sqr().ln() - t),
+            )
         };
         // poles spread log-uniformly over Ω = 0.5…100 (the roll-off starts near x = 7f̂ = 1),
         // zeros 2.5× above them
         let start = |k: usize| 0.5 * 200f64.powf(k as f64 / (n_pairs.max(2) - 1) as f64);
-        let mut q = DVector::from_iterator(2 * n_pairs, (0..n_pairs).flat_map(|k| [start(k).ln(), (2.5 * start(k)).ln()]));
+        let mut q = DVector::from_iterator(
+            2 * n_pairs,
+            (0..n_pairs).flat_map(|k| [start(k).ln(), (2.5 * start(k)).ln()]),
+        );
         let mut r = residuals(&q);
         let mut lambda = 1e-3;
         for _ in 0..500 {
@@ -78,11 +100,14 @@ impl MinimumPhase {
             let jtj = jac.transpose() * &jac;
             let g = jac.transpose() * &r;
             let damped = &jtj + DMatrix::from_diagonal(&jtj.diagonal()) * lambda;
-            let Some(step) = damped.lu().solve(&(-g)) else { break };
+            let Some(step) = damped.lu().solve(&(-g)) else {
+                break;
+            };
             let trial = &q + &step;
             let rt = residuals(&trial);
             if rt.norm_squared() < r.norm_squared() {
-                let done = r.norm_squared() - rt.norm_squared() < 1e-15 * r.norm_squared().max(1e-300);
+                let done =
+                    r.norm_squared() - rt.norm_squared() < 1e-15 * r.norm_squared().max(1e-300);
                 (q, r, lambda) = (trial, rt, lambda * 0.3);
                 if done {
                     break;
@@ -116,8 +141,14 @@ mod tests {
     #[test]
     fn four_pairs_fit_davenport() {
         let h = MinimumPhase::fit_davenport(DAVENPORT_PAIRS);
-        let (near, far) = (h.max_relative_error((1e-3, 2.0)), h.max_relative_error(FIT_BAND));
-        println!("{:?}: max |H|²/|χ|² − 1 = {near:.4} (f̂ ≤ 2), {far:.4} (f̂ ≤ 20)", h.pairs);
+        let (near, far) = (
+            h.max_relative_error((1e-3, 2.0)),
+            h.max_relative_error(FIT_BAND),
+        );
+        println!(
+            "{:?}: max |H|²/|χ|² − 1 = {near:.4} (f̂ ≤ 2), {far:.4} (f̂ ≤ 20)",
+            h.pairs
+        );
         assert!(h.pairs.iter().all(|&(p, z)| p > 0.0 && z > 0.0));
         assert!((h.transfer(0.0) - Complex::new(1.0, 0.0)).norm() < 1e-15);
         assert!(near < 0.02 && far < 0.03, "{near} {far}");
@@ -130,7 +161,10 @@ mod tests {
         assert!((davenport(1e-9, b, v) - 1.0).abs() < 1e-9);
         // Continuity across the series/closed-form switch at 7f̂ = 1e-4.
         let f_switch = 1e-4 * v / (7.0 * b);
-        let (below, above) = (davenport(f_switch * 0.999, b, v), davenport(f_switch * 1.001, b, v));
+        let (below, above) = (
+            davenport(f_switch * 0.999, b, v),
+            davenport(f_switch * 1.001, b, v),
+        );
         assert!((below - above).abs() < 1e-7);
         // f̂ = 1: 2(6 + e^−7)/49 = 0.2449352 (hand value).
         let f1 = v / b;

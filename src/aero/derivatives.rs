@@ -26,7 +26,11 @@ struct AngleVstarTable {
 
 impl AngleVstarTable {
     fn new(what: &str, sets: Vec<(f64, Vec<f64>, Vec<Vec<f64>>)>) -> Result<Self, DatasetError> {
-        let invalid = |reason: String| DatasetError::Invalid { file: what.into(), field: "angle_deg".into(), reason };
+        let invalid = |reason: String| DatasetError::Invalid {
+            file: what.into(),
+            field: "angle_deg".into(),
+            reason,
+        };
         if sets.is_empty() {
             return Err(invalid("no tabulated mean angle".into()));
         }
@@ -111,9 +115,19 @@ impl FlutterDerivatives {
     pub fn new(sets: &[DerivativeSet]) -> Result<Self, DatasetError> {
         let sets = sets
             .iter()
-            .map(|s| (s.angle_deg, s.reduced_velocity.clone(), (0..18).map(|j| s.values.iter().map(|r| r[j]).collect()).collect()))
+            .map(|s| {
+                (
+                    s.angle_deg,
+                    s.reduced_velocity.clone(),
+                    (0..18)
+                        .map(|j| s.values.iter().map(|r| r[j]).collect())
+                        .collect(),
+                )
+            })
             .collect();
-        Ok(Self { table: AngleVstarTable::new("flutter_derivatives", sets)? })
+        Ok(Self {
+            table: AngleVstarTable::new("flutter_derivatives", sets)?,
+        })
     }
 
     /// [p1..p6, h1..h6, a1..a6] [-] at reduced velocity `vstar` [-] and mean angle `angle` [rad].
@@ -148,9 +162,19 @@ impl Admittances {
     pub fn new(sets: &[AdmittanceSet]) -> Result<Self, DatasetError> {
         let sets = sets
             .iter()
-            .map(|s| (s.angle_deg, s.reduced_velocity.clone(), (0..12).map(|j| s.values.iter().map(|r| r[j / 2][j % 2]).collect()).collect()))
+            .map(|s| {
+                (
+                    s.angle_deg,
+                    s.reduced_velocity.clone(),
+                    (0..12)
+                        .map(|j| s.values.iter().map(|r| r[j / 2][j % 2]).collect())
+                        .collect(),
+                )
+            })
             .collect();
-        Ok(Self { table: AngleVstarTable::new("admittances", sets)? })
+        Ok(Self {
+            table: AngleVstarTable::new("admittances", sets)?,
+        })
     }
 
     /// [χ_yu, χ_yw, χ_zu, χ_zw, χ_θu, χ_θw] [-] at `vstar` [-], mean angle `angle_rad` [rad].
@@ -181,7 +205,11 @@ pub fn motion_transfer(d: &[f64; 18], vstar: f64) -> [[Complex<f64>; 3]; 3] {
     let kk = 2.0 * PI / vstar;
     std::array::from_fn(|r| {
         let x = &d[6 * r..6 * r + 6];
-        [Complex::new(x[4], c * x[5]), Complex::new(x[0], c * x[3]), Complex::new(x[2], -kk * x[1])]
+        [
+            Complex::new(x[4], c * x[5]),
+            Complex::new(x[0], c * x[3]),
+            Complex::new(x[2], -kk * x[1]),
+        ]
     })
 }
 
@@ -211,7 +239,11 @@ pub fn qstc_derivatives(c: &Coefficients, b1_over_b: [f64; 3]) -> [f64; 18] {
 /// F/(−ẏ/V) = T,  F/(−ż/V) = D,  F/θ = S − i(2π/V*)·D·B1_i/B.
 ///
 /// Only the θ column depends on V* (through the B1 θ̇ term).
-pub fn qstc_motion_transfer(c: &Coefficients, b1_over_b: [f64; 3], vstar: f64) -> [[Complex<f64>; 3]; 3] {
+pub fn qstc_motion_transfer(
+    c: &Coefficients,
+    b1_over_b: [f64; 3],
+    vstar: f64,
+) -> [[Complex<f64>; 3]; 3] {
     let kk = 2.0 * PI / vstar;
     let rows = [
         (c.drag_slope - c.lift, c.drag_slope, 2.0 * c.drag),
@@ -220,15 +252,26 @@ pub fn qstc_motion_transfer(c: &Coefficients, b1_over_b: [f64; 3], vstar: f64) -
     ];
     std::array::from_fn(|r| {
         let (damp, stiff, drag2) = rows[r];
-        [Complex::new(drag2, 0.0), Complex::new(damp, 0.0), Complex::new(stiff, -kk * damp * b1_over_b[r])]
+        [
+            Complex::new(drag2, 0.0),
+            Complex::new(damp, 0.0),
+            Complex::new(stiff, -kk * damp * b1_over_b[r]),
+        ]
     })
 }
 
 /// Quasi-steady admittances [χ_yu, χ_yw, χ_zu, χ_zw, χ_θu, χ_θw] [-] (model-spec §4):
 /// 2C_D, K_D − C_L, 2C_L, K_L + C_D, 2C_M, K_M (real, V*-independent).
 pub fn qstc_admittance(c: &Coefficients) -> [Complex<f64>; 6] {
-    [2.0 * c.drag, c.drag_slope - c.lift, 2.0 * c.lift, c.lift_slope + c.drag, 2.0 * c.moment, c.moment_slope]
-        .map(|v| Complex::new(v, 0.0))
+    [
+        2.0 * c.drag,
+        c.drag_slope - c.lift,
+        2.0 * c.lift,
+        c.lift_slope + c.drag,
+        2.0 * c.moment,
+        c.moment_slope,
+    ]
+    .map(|v| Complex::new(v, 0.0))
 }
 
 /// Scanlan (H1*..H4*, A1*..A4*) [-] → PoliMi (h1..h4, a1..a4) [-] at reduced frequency
@@ -272,7 +315,11 @@ mod tests {
         let f = v / (vstar * b);
         let w = 2.0 * PI * f;
         let kk = w * b / v;
-        let amp = [Complex::from_polar(0.02, 0.3), Complex::from_polar(0.05, -1.1), Complex::from_polar(0.04, 2.0)];
+        let amp = [
+            Complex::from_polar(0.02, 0.3),
+            Complex::from_polar(0.05, -1.1),
+            Complex::from_polar(0.04, 2.0),
+        ];
         let t = motion_transfer(&d, vstar);
         let q = 0.5 * rho * v * v * b;
         for step in 0..7 {
@@ -287,12 +334,17 @@ mod tests {
                 let stiff = PI / 2.0 * kk * kk;
                 // F = ½ρV²B(−x1 ż/V − x2 Bθ̇/V + x3 θ + x4 (π/2)K² z/B − x5 ẏ/V + x6 (π/2)K² y/B)
                 let spec = scale
-                    * (-dd[0] * xd[1].re / v - dd[1] * b * xd[2].re / v + dd[2] * x[2].re + dd[3] * stiff * x[1].re / b
+                    * (-dd[0] * xd[1].re / v - dd[1] * b * xd[2].re / v
+                        + dd[2] * x[2].re
+                        + dd[3] * stiff * x[1].re / b
                         - dd[4] * xd[0].re / v
                         + dd[5] * stiff * x[0].re / b);
                 let tf: Complex<f64> = (0..3).map(|j| t[r][j] * inputs[j]).sum();
                 let tf = scale * tf.re;
-                assert!((spec - tf).abs() < 1e-10 * scale, "row {r} t={time}: {spec} vs {tf}");
+                assert!(
+                    (spec - tf).abs() < 1e-10 * scale,
+                    "row {r} t={time}: {spec} vs {tf}"
+                );
             }
         }
     }
@@ -307,16 +359,33 @@ mod tests {
             let t = motion_transfer(&flat_plate_derivatives(vstar), vstar);
             let q = 0.5 * rho * u * u * b;
             let z = Complex::new(-u, 0.0) / Complex::new(0.0, omega); // −ż/V = 1
-            for (col, (zz, th)) in [(1, (z, Complex::new(0.0, 0.0))), (2, (Complex::new(0.0, 0.0), Complex::new(1.0, 0.0)))] {
+            for (col, (zz, th)) in [
+                (1, (z, Complex::new(0.0, 0.0))),
+                (2, (Complex::new(0.0, 0.0), Complex::new(1.0, 0.0))),
+            ] {
                 let (l, m) = theodorsen_forces(rho, u, b / 2.0, omega, zz, th);
-                assert!((l / q - t[1][col]).norm() < 1e-12 * t[1][col].norm(), "V*={vstar} lift col {col}");
-                assert!((m / (q * b) - t[2][col]).norm() < 1e-12 * t[2][col].norm(), "V*={vstar} moment col {col}");
+                assert!(
+                    (l / q - t[1][col]).norm() < 1e-12 * t[1][col].norm(),
+                    "V*={vstar} lift col {col}"
+                );
+                assert!(
+                    (m / (q * b) - t[2][col]).norm() < 1e-12 * t[2][col].norm(),
+                    "V*={vstar} moment col {col}"
+                );
             }
         }
     }
 
     fn coefficients() -> Coefficients {
-        Coefficients { drag: 0.05, lift: -0.2, moment: 0.12, drag_slope: -0.15, lift_slope: 4.0, moment_slope: 1.1, outside: false }
+        Coefficients {
+            drag: 0.05,
+            lift: -0.2,
+            moment: 0.12,
+            drag_slope: -0.15,
+            lift_slope: 4.0,
+            moment_slope: 1.1,
+            outside: false,
+        }
     }
 
     #[test]
@@ -334,7 +403,10 @@ mod tests {
             }
         }
         // V*-dependence only in the θ column
-        let (a, b) = (qstc_motion_transfer(&c, b1, 2.0), qstc_motion_transfer(&c, b1, 20.0));
+        let (a, b) = (
+            qstc_motion_transfer(&c, b1, 2.0),
+            qstc_motion_transfer(&c, b1, 20.0),
+        );
         for r in 0..3 {
             assert_eq!(a[r][0], b[r][0]);
             assert_eq!(a[r][1], b[r][1]);
@@ -347,7 +419,12 @@ mod tests {
         // The closed-form matrices of `Qstc::linearization` (eq. 1-43/1-44) turned into
         // transfer functions: F = −K x − R ẋ. Linear table ⇒ exact PCHIP slopes; 1e-10.
         let angle = vec![-10.0, 0.0, 10.0];
-        let lin = |c0: f64, s: f64| angle.iter().map(|a: &f64| c0 + s * a.to_radians()).collect::<Vec<_>>();
+        let lin = |c0: f64, s: f64| {
+            angle
+                .iter()
+                .map(|a: &f64| c0 + s * a.to_radians())
+                .collect::<Vec<_>>()
+        };
         let table = StaticTable {
             angle_deg: angle.clone(),
             drag: lin(0.05, -0.15),
@@ -382,9 +459,18 @@ mod tests {
             let scale = if r == 2 { q * chord } else { q };
             for j in 0..3 {
                 // unit input: −ẋ_j/V = 1 ⇒ x_j = −V/(iω) for j < 2; θ = 1 for j = 2
-                let x = if j < 2 { Complex::new(-v, 0.0) / iw } else { Complex::new(1.0, 0.0) };
+                let x = if j < 2 {
+                    Complex::new(-v, 0.0) / iw
+                } else {
+                    Complex::new(1.0, 0.0)
+                };
                 let f = -(m.stiffness[(r, j)] + iw * m.damping[(r, j)]) * x;
-                assert!((f / scale - t[r][j]).norm() < 1e-10, "[{r}][{j}]: {} vs {}", f / scale, t[r][j]);
+                assert!(
+                    (f / scale - t[r][j]).norm() < 1e-10,
+                    "[{r}][{j}]: {} vs {}",
+                    f / scale,
+                    t[r][j]
+                );
             }
         }
         // admittance A_mQ per (u/V, w/V) equals the quasi-steady χ
@@ -392,7 +478,10 @@ mod tests {
         for r in 0..3 {
             let scale = if r == 2 { q * chord } else { q };
             for j in 0..2 {
-                assert!((m.admittance[(r, j)] / scale - chi[2 * r + j].re).abs() < 1e-10, "A_m[{r}][{j}]");
+                assert!(
+                    (m.admittance[(r, j)] / scale - chi[2 * r + j].re).abs() < 1e-10,
+                    "A_m[{r}][{j}]"
+                );
             }
         }
     }
@@ -427,7 +516,10 @@ mod tests {
             assert!((t[2][2] - s[1][1]).norm() < 1e-12, "V*={vstar} M/α");
             let (hb, ab) = polimi_to_scanlan(h, a, kk);
             for i in 0..4 {
-                assert!((hb[i] - hs[i]).abs() < 1e-13 && (ab[i] - as_[i]).abs() < 1e-13, "round trip {i}");
+                assert!(
+                    (hb[i] - hs[i]).abs() < 1e-13 && (ab[i] - as_[i]).abs() < 1e-13,
+                    "round trip {i}"
+                );
             }
         }
     }
@@ -437,7 +529,10 @@ mod tests {
         DerivativeSet {
             angle_deg: angle,
             reduced_velocity: v.clone(),
-            values: v.iter().map(|x| std::array::from_fn(|i| scale * (i as f64 + 1.0) * x.sqrt())).collect(),
+            values: v
+                .iter()
+                .map(|x| std::array::from_fn(|i| scale * (i as f64 + 1.0) * x.sqrt()))
+                .collect(),
             provenance: Provenance::Reconstructed,
         }
     }
@@ -464,7 +559,9 @@ mod tests {
         let a = AdmittanceSet {
             angle_deg: 0.0,
             reduced_velocity: vec![1.0, 2.0, 4.0],
-            values: (0..3).map(|k| std::array::from_fn(|i| [i as f64 + k as f64, -(i as f64)])).collect(),
+            values: (0..3)
+                .map(|k| std::array::from_fn(|i| [i as f64 + k as f64, -(i as f64)]))
+                .collect(),
             provenance: Provenance::Reconstructed,
         };
         let adm = Admittances::new(&[a]).unwrap();

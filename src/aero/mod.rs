@@ -1,8 +1,8 @@
 //! Aerodynamics: static coefficients, QSTC forces, and the aerodynamic state model that
 //! adds the slow angle of attack and the rheological-model states.
 
-mod b1;
 pub mod admittance;
+mod b1;
 pub mod derivatives;
 pub mod model;
 pub mod pchip;

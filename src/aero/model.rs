@@ -58,7 +58,11 @@ impl AeroModel {
     #[inline]
     pub fn kinematic_angle(inp: &AeroInputs) -> f64 {
         let m = &inp.motion;
-        m.disp[2] + super::qstc::flow_angle(inp.wind.w - m.vel[1], inp.wind.mean_speed + inp.wind.u - m.vel[0])
+        m.disp[2]
+            + super::qstc::flow_angle(
+                inp.wind.w - m.vel[1],
+                inp.wind.mean_speed + inp.wind.u - m.vel[0],
+            )
     }
 
     #[inline]
@@ -78,7 +82,13 @@ impl AeroModel {
         let v = inp.wind.mean_speed;
         let m = &inp.motion;
         RmInputs {
-            psi: [-m.vel[0] / v, -m.vel[1] / v, m.disp[2] - self.static_angle, inp.wind.u / v, inp.wind.w / v],
+            psi: [
+                -m.vel[0] / v,
+                -m.vel[1] / v,
+                m.disp[2] - self.static_angle,
+                inp.wind.u / v,
+                inp.wind.w / v,
+            ],
             rotation_rate: m.vel[2],
         }
     }
@@ -93,19 +103,31 @@ impl AeroModel {
         if v <= STILL_AIR_SPEED {
             rates.iter_mut().for_each(|r| *r = 0.0);
             // no flow: the angle of attack is the deck rotation
-            return AeroOutputs { force: [0.0; 3], alpha: inp.motion.disp[2], slow_angle, outside: false };
+            return AeroOutputs {
+                force: [0.0; 3],
+                alpha: inp.motion.disp[2],
+                slow_angle,
+                outside: false,
+            };
         }
         let q = self.qstc.forces(&inp.motion, &inp.wind, sched);
         let mut force = q.force;
         {
             let cutoff = std::f64::consts::TAU * v / (self.qstc.chord * self.slow_angle_vstar);
             rates[Self::SLOW_ANGLE] = cutoff * (alpha - slow_angle);
-            let rm = self.rm.forces(v, sched, &self.rm_inputs(inp), &aux[1..], &mut rates[1..]);
+            let rm = self
+                .rm
+                .forces(v, sched, &self.rm_inputs(inp), &aux[1..], &mut rates[1..]);
             for i in 0..3 {
                 force[i] += rm[i];
             }
         }
-        AeroOutputs { force, alpha, slow_angle, outside: q.outside }
+        AeroOutputs {
+            force,
+            alpha,
+            slow_angle,
+            outside: q.outside,
+        }
     }
 
     /// Auxiliary states in steady state at rest at angle `theta0` in mean wind `v`.
@@ -113,7 +135,12 @@ impl AeroModel {
         aux[Self::SLOW_ANGLE] = Self::kinematic_angle(inp);
         if inp.wind.mean_speed > STILL_AIR_SPEED {
             let sched = self.schedule_angle(aux[Self::SLOW_ANGLE]);
-            self.rm.steady_states(inp.wind.mean_speed, sched, &self.rm_inputs(inp), &mut aux[1..]);
+            self.rm.steady_states(
+                inp.wind.mean_speed,
+                sched,
+                &self.rm_inputs(inp),
+                &mut aux[1..],
+            );
         } else {
             aux[1..].iter_mut().for_each(|a| *a = 0.0);
         }

@@ -60,11 +60,18 @@ impl<const N: usize> PchipSet<N> {
             rows.push(std::array::from_fn(|k| {
                 let (y0, y1, m0, m1) = (ys[k][i], ys[k][i + 1], slopes[k][i], slopes[k][i + 1]);
                 let delta = (y1 - y0) / h;
-                [y0, m0, (3.0 * delta - 2.0 * m0 - m1) / h, (m0 + m1 - 2.0 * delta) / (h * h)]
+                [
+                    y0,
+                    m0,
+                    (3.0 * delta - 2.0 * m0 - m1) / h,
+                    (m0 + m1 - 2.0 * delta) / (h * h),
+                ]
             }));
         }
         anchors.push(x[n - 1]);
-        rows.push(std::array::from_fn(|k| [ys[k][n - 1], slopes[k][n - 1], 0.0, 0.0]));
+        rows.push(std::array::from_fn(|k| {
+            [ys[k][n - 1], slopes[k][n - 1], 0.0, 0.0]
+        }));
         let spacing = (x[n - 1] - x[0]) / (n - 1) as f64;
         let is_uniform = x
             .iter()
@@ -99,7 +106,11 @@ impl<const N: usize> PchipSet<N> {
         } else {
             self.knots.partition_point(|&k| k <= x)
         };
-        Location { row, offset: x - self.anchors[row], outside }
+        Location {
+            row,
+            offset: x - self.anchors[row],
+            outside,
+        }
     }
 
     /// Value of curve `curve` at a located abscissa.
@@ -205,11 +216,17 @@ mod tests {
         let y: Vec<f64> = x.iter().map(|v| (7.0 * v).sin() + 3.0 * v * v).collect();
         let fast = PchipSet::new(x.clone(), [y]);
         assert!(fast.uniform.is_some());
-        let searched = PchipSet { uniform: None, ..fast.clone() };
+        let searched = PchipSet {
+            uniform: None,
+            ..fast.clone()
+        };
         for k in 0..=1000 {
             let xq = -0.12 + 0.24 * k as f64 / 1000.0;
             let (a, b) = (fast.sample(xq, 0), searched.sample(xq, 0));
-            assert!((a.value - b.value).abs() < 1e-14 && (a.slope - b.slope).abs() < 1e-12, "x={xq}");
+            assert!(
+                (a.value - b.value).abs() < 1e-14 && (a.slope - b.slope).abs() < 1e-12,
+                "x={xq}"
+            );
             assert_eq!(a.outside, b.outside);
         }
         assert!(fast.locate(f64::NAN).outside);

@@ -90,7 +90,15 @@ impl Qstc {
                 // V_r²(C_D cos ψ − C_L sin ψ) with cos ψ, sin ψ = (horizontal, vertical)/V_r:
                 // exact, no trigonometric call and no division at zero relative wind
                 let speed = vr2.sqrt();
-                (q * speed * if i == 0 { drag * horizontal - lift * vertical } else { drag * vertical + lift * horizontal }, outside)
+                (
+                    q * speed
+                        * if i == 0 {
+                            drag * horizontal - lift * vertical
+                        } else {
+                            drag * vertical + lift * horizontal
+                        },
+                    outside,
+                )
             } else {
                 let (moment, outside) = self.coefficients.moment(alpha);
                 (q * self.chord * vr2 * moment, outside)

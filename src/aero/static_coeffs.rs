@@ -68,7 +68,11 @@ impl StaticCoefficients {
             return (c.drag, c.lift, c.outside);
         }
         let at = self.curves.locate(alpha);
-        (self.curves.value_at(&at, DRAG), self.curves.value_at(&at, LIFT), at.outside)
+        (
+            self.curves.value_at(&at, DRAG),
+            self.curves.value_at(&at, LIFT),
+            at.outside,
+        )
     }
 
     /// (C_M, outside the table) at `alpha` [rad]: one curve look-up.

@@ -17,7 +17,12 @@ pub fn bessel_j0(x: f64) -> f64 {
     let ax = x.abs();
     if ax <= 3.0 {
         let t = (x / 3.0).powi(2);
-        poly(t, &[1.0, -2.2499997, 1.2656208, -0.3163866, 0.0444479, -0.0039444, 0.0002100])
+        poly(
+            t,
+            &[
+                1.0, -2.2499997, 1.2656208, -0.3163866, 0.0444479, -0.0039444, 0.0002100,
+            ],
+        )
     } else {
         let (f0, th0) = asym0(ax);
         f0 * th0.cos() / ax.sqrt()
@@ -29,7 +34,18 @@ pub fn bessel_j1(x: f64) -> f64 {
     let ax = x.abs();
     if ax <= 3.0 {
         let t = (x / 3.0).powi(2);
-        x * poly(t, &[0.5, -0.56249985, 0.21093573, -0.03954289, 0.00443319, -0.00031761, 0.00001109])
+        x * poly(
+            t,
+            &[
+                0.5,
+                -0.56249985,
+                0.21093573,
+                -0.03954289,
+                0.00443319,
+                -0.00031761,
+                0.00001109,
+            ],
+        )
     } else {
         let (f1, th1) = asym1(ax);
         x.signum() * f1 * th1.cos() / ax.sqrt()
@@ -42,7 +58,18 @@ pub fn bessel_y0(x: f64) -> f64 {
     if x <= 3.0 {
         let t = (x / 3.0).powi(2);
         2.0 / PI * (x / 2.0).ln() * bessel_j0(x)
-            + poly(t, &[0.36746691, 0.60559366, -0.74350384, 0.25300117, -0.04261214, 0.00427916, -0.00024846])
+            + poly(
+                t,
+                &[
+                    0.36746691,
+                    0.60559366,
+                    -0.74350384,
+                    0.25300117,
+                    -0.04261214,
+                    0.00427916,
+                    -0.00024846,
+                ],
+            )
     } else {
         let (f0, th0) = asym0(x);
         f0 * th0.sin() / x.sqrt()
@@ -56,7 +83,12 @@ pub fn bessel_y1(x: f64) -> f64 {
     if x <= 3.0 {
         let t = (x / 3.0).powi(2);
         (2.0 / PI * x * (x / 2.0).ln() * bessel_j1(x)
-            + poly(t, &[-0.6366198, 0.2212091, 2.1682709, -1.3164827, 0.3123951, -0.0400976, 0.0027873]))
+            + poly(
+                t,
+                &[
+                    -0.6366198, 0.2212091, 2.1682709, -1.3164827, 0.3123951, -0.0400976, 0.0027873,
+                ],
+            ))
             / x
     } else {
         let (f1, th1) = asym1(x);
@@ -68,16 +100,60 @@ pub fn bessel_y1(x: f64) -> f64 {
 #[allow(clippy::approx_constant)] // −0.78539816 is A&S's printed coefficient (≈ −π/4)
 fn asym0(x: f64) -> (f64, f64) {
     let t = 3.0 / x;
-    let f = poly(t, &[0.79788456, -0.00000077, -0.00552740, -0.00009512, 0.00137237, -0.00072805, 0.00014476]);
-    let th = x + poly(t, &[-0.78539816, -0.04166397, -0.00003954, 0.00262573, -0.00054125, -0.00029333, 0.00013558]);
+    let f = poly(
+        t,
+        &[
+            0.79788456,
+            -0.00000077,
+            -0.00552740,
+            -0.00009512,
+            0.00137237,
+            -0.00072805,
+            0.00014476,
+        ],
+    );
+    let th = x + poly(
+        t,
+        &[
+            -0.78539816,
+            -0.04166397,
+            -0.00003954,
+            0.00262573,
+            -0.00054125,
+            -0.00029333,
+            0.00013558,
+        ],
+    );
     (f, th)
 }
 
 /// Modulus f1 and phase θ1 of A&S 9.4.6 (x ≥ 3).
 fn asym1(x: f64) -> (f64, f64) {
     let t = 3.0 / x;
-    let f = poly(t, &[0.79788456, 0.00000156, 0.01659667, 0.00017105, -0.00249511, 0.00113653, -0.00020033]);
-    let th = x + poly(t, &[-2.35619449, 0.12499612, 0.00005650, -0.00637879, 0.00074348, 0.00079824, -0.00029166]);
+    let f = poly(
+        t,
+        &[
+            0.79788456,
+            0.00000156,
+            0.01659667,
+            0.00017105,
+            -0.00249511,
+            0.00113653,
+            -0.00020033,
+        ],
+    );
+    let th = x + poly(
+        t,
+        &[
+            -2.35619449,
+            0.12499612,
+            0.00005650,
+            -0.00637879,
+            0.00074348,
+            0.00079824,
+            -0.00029166,
+        ],
+    );
     (f, th)
 }
 
@@ -131,7 +207,8 @@ pub fn theodorsen_forces(
     let c = theodorsen(omega * b / u);
     let (zd, zdd) = (iw * z, iw * iw * z);
     let (td, tdd) = (iw * theta, iw * iw * theta);
-    let lift = 2.0 * PI * rho * u * b * c * (-zd + u * theta + 0.5 * b * td) + PI * rho * b * b * (-zdd + u * td);
+    let lift = 2.0 * PI * rho * u * b * c * (-zd + u * theta + 0.5 * b * td)
+        + PI * rho * b * b * (-zdd + u * td);
     let moment = -PI * rho * b.powi(3) * (-0.5 * zdd + u * td + b / 8.0 * tdd) + 0.5 * b * lift;
     (lift, moment)
 }
@@ -171,10 +248,22 @@ mod tests {
 
     /// Reference values of J0, J1, Y0, Y1 (Abramowitz–Stegun Table 9.1, 10 digits).
     const TABLE: [(f64, [f64; 4]); 4] = [
-        (0.5, [0.9384698072, 0.2422684577, -0.4445187335, -1.4714723927]),
-        (1.0, [0.7651976866, 0.4400505857, 0.0882569642, -0.7812128213]),
-        (2.0, [0.2238907791, 0.5767248078, 0.5103756726, -0.1070324315]),
-        (5.0, [-0.1775967713, -0.3275791376, -0.3085176252, 0.1478631434]),
+        (
+            0.5,
+            [0.9384698072, 0.2422684577, -0.4445187335, -1.4714723927],
+        ),
+        (
+            1.0,
+            [0.7651976866, 0.4400505857, 0.0882569642, -0.7812128213],
+        ),
+        (
+            2.0,
+            [0.2238907791, 0.5767248078, 0.5103756726, -0.1070324315],
+        ),
+        (
+            5.0,
+            [-0.1775967713, -0.3275791376, -0.3085176252, 0.1478631434],
+        ),
     ];
 
     #[test]
@@ -196,7 +285,10 @@ mod tests {
             let x = 0.05 * i as f64;
             let w = bessel_j1(x) * bessel_y0(x) - bessel_j0(x) * bessel_y1(x);
             let exact = 2.0 / (PI * x);
-            assert!((w - exact).abs() < 1e-6 * exact.max(1.0), "x={x}: {w} vs {exact}");
+            assert!(
+                (w - exact).abs() < 1e-6 * exact.max(1.0),
+                "x={x}: {w} vs {exact}"
+            );
         }
     }
 
@@ -204,9 +296,16 @@ mod tests {
     fn theodorsen_matches_tabulated_values() {
         // Classic tables of F(k), G(k) (Bisplinghoff, Ashley & Halfman, 4 decimals): tolerance
         // half a unit of the last printed digit plus rounding, 1e-4.
-        for (k, f, g) in [(0.1, 0.8319, -0.1723), (0.5, 0.5979, -0.1507), (1.0, 0.5394, -0.1003)] {
+        for (k, f, g) in [
+            (0.1, 0.8319, -0.1723),
+            (0.5, 0.5979, -0.1507),
+            (1.0, 0.5394, -0.1003),
+        ] {
             let c = theodorsen(k);
-            assert!((c.re - f).abs() < 1e-4 && (c.im - g).abs() < 1e-4, "k={k}: {c}");
+            assert!(
+                (c.re - f).abs() < 1e-4 && (c.im - g).abs() < 1e-4,
+                "k={k}: {c}"
+            );
         }
         assert_eq!(theodorsen(0.0), Complex::new(1.0, 0.0));
         assert_eq!(theodorsen(-0.3), theodorsen(0.3).conj());
@@ -249,7 +348,11 @@ mod tests {
         assert_printed(&d10[6..10], &[4.136, -0.831, 4.311, -0.129], "h(V*=10)");
         assert_printed(&d10[12..16], &[1.034, 0.578, 1.097, -0.282], "a(V*=10)");
         for d in [d5, d10] {
-            assert!(d[..6].iter().chain(&d[10..12]).chain(&d[16..]).all(|v| *v == 0.0));
+            assert!(d[..6]
+                .iter()
+                .chain(&d[10..12])
+                .chain(&d[16..])
+                .all(|v| *v == 0.0));
         }
     }
 
@@ -268,7 +371,10 @@ mod tests {
             let d = flat_plate_derivatives(vstar);
             let k = PI / vstar;
             let bound = 3.0 * PI * k * k.ln().abs();
-            assert!((PI * k * d[9]).abs() < bound && (PI * k * d[15]).abs() < bound, "V*={vstar}");
+            assert!(
+                (PI * k * d[9]).abs() < bound && (PI * k * d[15]).abs() < bound,
+                "V*={vstar}"
+            );
         }
     }
 
@@ -283,19 +389,35 @@ mod tests {
             let d = flat_plate_derivatives(vstar);
             let q = 0.5 * rho * u * u * big_b;
             // unit θ
-            let (l, m) = theodorsen_forces(rho, u, big_b / 2.0, omega, Complex::new(0.0, 0.0), Complex::new(1.0, 0.0));
+            let (l, m) = theodorsen_forces(
+                rho,
+                u,
+                big_b / 2.0,
+                omega,
+                Complex::new(0.0, 0.0),
+                Complex::new(1.0, 0.0),
+            );
             let lz = Complex::new(d[8], -kk * d[7]);
             let mz = Complex::new(d[14], -kk * d[13]);
             assert!((l / q - lz).norm() < 1e-12 * lz.norm(), "V*={vstar} L/θ");
-            assert!((m / (q * big_b) - mz).norm() < 1e-12 * mz.norm(), "V*={vstar} M/θ");
+            assert!(
+                (m / (q * big_b) - mz).norm() < 1e-12 * mz.norm(),
+                "V*={vstar} M/θ"
+            );
             // z such that −ż/V = 1: z = −V/(iω)
             let z = Complex::new(-u, 0.0) / Complex::new(0.0, omega);
             let (l, m) = theodorsen_forces(rho, u, big_b / 2.0, omega, z, Complex::new(0.0, 0.0));
             let c = PI * PI / vstar;
             let lz = Complex::new(d[6], c * d[9]);
             let mz = Complex::new(d[12], c * d[15]);
-            assert!((l / q - lz).norm() < 1e-12 * lz.norm(), "V*={vstar} L/(−ż/V)");
-            assert!((m / (q * big_b) - mz).norm() < 1e-12 * mz.norm(), "V*={vstar} M/(−ż/V)");
+            assert!(
+                (l / q - lz).norm() < 1e-12 * lz.norm(),
+                "V*={vstar} L/(−ż/V)"
+            );
+            assert!(
+                (m / (q * big_b) - mz).norm() < 1e-12 * mz.norm(),
+                "V*={vstar} M/(−ż/V)"
+            );
         }
     }
 }

@@ -9,12 +9,12 @@
 //! frequency-domain σ of the model exactly as simulated (no admittance added) is reported
 //! alongside, so the time-domain numbers are checked against their own linearisation.
 
-use crate::aero::admittance::davenport;
 use super::buffeting::{
     simulate_std, spectral_response, von_karman_u, von_karman_w, SpectralStats,
 };
 use super::modal::{modes_at, Dof, Mode};
 use super::{config_at, flutter, linearize, AnalysisError};
+use crate::aero::admittance::davenport;
 use crate::config::Config;
 use crate::section::build_model;
 use crate::wind::{WindError, WindField};
@@ -160,9 +160,16 @@ pub fn run(
         // the reference: quasi-steady buffeting (buffeting RMs off) times the exact Davenport
         // |χ|²; the time domain applies Davenport through its minimum-phase buffeting RM, so
         // the model's own spectrum (`as_model`) carries the fitted one
-        let quasi_steady = linearize(&build_model(&cfg_v.clone().with_overrides(&["aero.rm.buffeting=false".into()])?)?);
-        let with_admittance =
-            spectral_response(&quasi_steady, &|f| psd(f).map(|s| s * davenport(f, chord, v)), f_max);
+        let quasi_steady = linearize(&build_model(
+            &cfg_v
+                .clone()
+                .with_overrides(&["aero.rm.buffeting=false".into()])?,
+        )?);
+        let with_admittance = spectral_response(
+            &quasi_steady,
+            &|f| psd(f).map(|s| s * davenport(f, chord, v)),
+            f_max,
+        );
         let as_model: SpectralStats = spectral_response(&lin, &psd, f_max);
         row.std_z_fd = Some(with_admittance.sigma[1]);
         row.std_theta_half_b_fd = Some(with_admittance.sigma[2] * half_b);

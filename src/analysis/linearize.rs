@@ -32,12 +32,16 @@ pub struct LinearModel {
 impl LinearModel {
     /// Row of the displacement of `dof` among the kept states (None when restrained).
     pub fn disp_index(&self, dof: usize) -> Option<usize> {
-        self.states.iter().position(|&s| s == StateLayout::DISP + dof)
+        self.states
+            .iter()
+            .position(|&s| s == StateLayout::DISP + dof)
     }
 
     /// Row of the velocity of `dof` among the kept states (None when restrained).
     pub fn vel_index(&self, dof: usize) -> Option<usize> {
-        self.states.iter().position(|&s| s == StateLayout::VEL + dof)
+        self.states
+            .iter()
+            .position(|&s| s == StateLayout::VEL + dof)
     }
 
     /// Number of kept states.
@@ -62,12 +66,20 @@ fn state_scale(model: &SectionModel, v: f64, i: usize) -> f64 {
 /// Linearise `model` about its static equilibrium (at `model.equilibrium.mean_speed`).
 pub fn linearize(model: &SectionModel) -> LinearModel {
     let v = model.equilibrium.mean_speed;
-    let wind = WindSample { mean_speed: v, u: 0.0, w: 0.0 };
+    let wind = WindSample {
+        mean_speed: v,
+        u: 0.0,
+        w: 0.0,
+    };
     let x0 = model.initial_state(&wind, true, [0.0; 3]);
     let n = x0.len();
     let dofs: Vec<usize> = (0..3).filter(|&d| !model.structure.restrained[d]).collect();
-    let states: Vec<usize> =
-        dofs.iter().map(|d| StateLayout::DISP + d).chain(dofs.iter().map(|d| StateLayout::VEL + d)).chain(StateLayout::AERO..n).collect();
+    let states: Vec<usize> = dofs
+        .iter()
+        .map(|d| StateLayout::DISP + d)
+        .chain(dofs.iter().map(|d| StateLayout::VEL + d))
+        .chain(StateLayout::AERO..n)
+        .collect();
     let m = states.len();
     let rhs = |x: &DVector<f64>, w: &WindSample| {
         let mut dx = DVector::zeros(n);
@@ -94,8 +106,18 @@ pub fn linearize(model: &SectionModel) -> LinearModel {
                     WindSample { w: d, ..wind }
                 }
             };
-            b.set_column(k, &((rhs(&x0, &gust(1.0)) - rhs(&x0, &gust(-1.0))) / (2.0 * h)));
+            b.set_column(
+                k,
+                &((rhs(&x0, &gust(1.0)) - rhs(&x0, &gust(-1.0))) / (2.0 * h)),
+            );
         }
     }
-    LinearModel { mean_speed: v, a, b, states, x0, dofs }
+    LinearModel {
+        mean_speed: v,
+        a,
+        b,
+        states,
+        x0,
+        dofs,
+    }
 }

@@ -94,7 +94,11 @@ struct Candidate {
     share: [f64; 3],
 }
 
-fn candidates(pairs: &[EigenPair], lin: &LinearModel, structure: &Structure) -> Result<Vec<Candidate>, AnalysisError> {
+fn candidates(
+    pairs: &[EigenPair],
+    lin: &LinearModel,
+    structure: &Structure,
+) -> Result<Vec<Candidate>, AnalysisError> {
     Ok(pairs
         .iter()
         .filter(|(l, _)| l.im > 1e-9 * l.norm())
@@ -235,7 +239,10 @@ pub fn modes_at(
         return Err(AnalysisError::NoModes(v));
     }
     // the pairs hold one of each conjugate pair: the same real parts as all eigenvalues
-    let max_real_part = pairs.iter().map(|(l, _)| l.re).fold(f64::NEG_INFINITY, f64::max);
+    let max_real_part = pairs
+        .iter()
+        .map(|(l, _)| l.re)
+        .fold(f64::NEG_INFINITY, f64::max);
     Ok(ModalPoint {
         speed: v,
         static_angle: model.equilibrium.angle,

@@ -25,31 +25,55 @@ pub struct BenchmarkArgs {
 }
 
 fn crate_wind(cfg: &Config, duration: f64) -> Result<Box<dyn WindField>, WindError> {
-    Ok(Box::new(Wind::from_config(&cfg.wind, duration, cfg.run.dt)?))
+    Ok(Box::new(Wind::from_config(
+        &cfg.wind, duration, cfg.run.dt,
+    )?))
 }
 
 fn cell(v: Option<f64>, scale: f64, prec: usize) -> String {
-    v.map(|x| format!("{:.prec$}", x * scale)).unwrap_or_else(|| "-".into())
+    v.map(|x| format!("{:.prec$}", x * scale))
+        .unwrap_or_else(|| "-".into())
 }
 
 pub fn run(a: &BenchmarkArgs) -> Result<(), CliError> {
     if a.name != "iabse-11a" {
-        return Err(CliError::BadInput(format!("unknown benchmark `{}` (available: iabse-11a)", a.name)));
+        return Err(CliError::BadInput(format!(
+            "unknown benchmark `{}` (available: iabse-11a)",
+            a.name
+        )));
     }
     if !(a.target_error > 0.0 && a.target_error < 1.0) {
-        return Err(CliError::BadInput(format!("--target-error {} must be in (0, 1)", a.target_error)));
+        return Err(CliError::BadInput(format!(
+            "--target-error {} must be in (0, 1)",
+            a.target_error
+        )));
     }
-    let cfg = CaseArgs { case: Some("iabse-11a".into()), config: None, sets: a.sets.clone() }.load()?;
-    let settings = Settings { target_error: a.target_error, ..Settings::default() };
+    let cfg = CaseArgs {
+        case: Some("iabse-11a".into()),
+        config: None,
+        sets: a.sets.clone(),
+    }
+    .load()?;
+    let settings = Settings {
+        target_error: a.target_error,
+        ..Settings::default()
+    };
     let source: WindSource = &crate_wind;
-    let b = benchmark::run(&cfg, &settings, if a.no_time_domain { None } else { Some(source) })?;
+    let b = benchmark::run(
+        &cfg,
+        &settings,
+        if a.no_time_domain { None } else { Some(source) },
+    )?;
     if a.json {
         let mut json = serde_json::to_value(&b).expect("JSON of numbers");
         json["units"] = serde_json::json!({
             "flutter_speed": "m/s", "flutter_frequency": "Hz", "V": "m/s", "f_*": "Hz", "zeta_*": "- (ratio)",
             "std_z_*": "m", "std_theta_half_b_*": "m", "td_standard_error_*": "- (relative, one standard error)", "td_duration": "s"
         });
-        println!("{}", serde_json::to_string_pretty(&json).expect("JSON of numbers"));
+        println!(
+            "{}",
+            serde_json::to_string_pretty(&json).expect("JSON of numbers")
+        );
         return Ok(());
     }
     println!(

@@ -32,6 +32,9 @@ pub fn run(a: &FlutterArgs) -> Result<(), CliError> {
         "bracket": [f.bracket.0, f.bracket.1],
         "units": {"flutter_speed": "m/s", "flutter_frequency": "Hz", "bracket": "m/s"},
     });
-    println!("{}", serde_json::to_string_pretty(&json).expect("JSON of numbers"));
+    println!(
+        "{}",
+        serde_json::to_string_pretty(&json).expect("JSON of numbers")
+    );
     Ok(())
 }

@@ -6,8 +6,8 @@ mod benchmark;
 mod cases;
 mod diagnose;
 mod equilibrium;
-mod identify;
 mod flutter;
+mod identify;
 mod modal;
 mod simulate;
 

@@ -37,10 +37,17 @@ impl From<AnalysisError> for CliError {
 pub fn run(a: &ModalArgs) -> Result<(), CliError> {
     let speeds = parse_speeds(&a.speeds)?;
     let cfg = a.case.load()?;
-    let out_dir = a.out.clone().unwrap_or_else(|| PathBuf::from("out").join(&cfg.name));
+    let out_dir = a
+        .out
+        .clone()
+        .unwrap_or_else(|| PathBuf::from("out").join(&cfg.name));
     std::fs::create_dir_all(&out_dir).map_err(|e| io_error(&out_dir, e))?;
     let s = sweep(&cfg, &speeds)?;
-    let dofs: Vec<Dof> = s.points.first().map(|p| p.modes.iter().map(|m| m.dof).collect()).unwrap_or_default();
+    let dofs: Vec<Dof> = s
+        .points
+        .first()
+        .map(|p| p.modes.iter().map(|m| m.dof).collect())
+        .unwrap_or_default();
 
     let mut csv = String::from("# units: V [m/s], static_angle [deg], f_* natural frequency |λ|/2π [Hz], fd_* damped frequency [Hz], zeta_* damping ratio [-]\nV,static_angle");
     for d in &dofs {
@@ -52,7 +59,11 @@ pub fn run(a: &ModalArgs) -> Result<(), CliError> {
         for d in &dofs {
             match p.modes.iter().find(|m| m.dof == *d) {
                 Some(m) => {
-                    let _ = write!(csv, ",{:.8e},{:.8e},{:.8e}", m.frequency, m.damped_frequency, m.damping_ratio);
+                    let _ = write!(
+                        csv,
+                        ",{:.8e},{:.8e},{:.8e}",
+                        m.frequency, m.damped_frequency, m.damping_ratio
+                    );
                 }
                 None => csv.push_str(",,,"),
             }
@@ -70,32 +81,72 @@ pub fn run(a: &ModalArgs) -> Result<(), CliError> {
         "stopped": s.stopped.as_ref().map(|(v, why)| serde_json::json!({"speed": v, "reason": why})),
     });
     let json_path = out_dir.join("modal.json");
-    std::fs::write(&json_path, serde_json::to_string_pretty(&json).expect("JSON of numbers")).map_err(|e| io_error(&json_path, e))?;
+    std::fs::write(
+        &json_path,
+        serde_json::to_string_pretty(&json).expect("JSON of numbers"),
+    )
+    .map_err(|e| io_error(&json_path, e))?;
 
     let series = |d: Dof, pick: fn(&crate::analysis::Mode) -> f64| -> (Vec<f64>, Vec<f64>) {
-        s.points.iter().filter_map(|p| p.modes.iter().find(|m| m.dof == d).map(|m| (p.speed, pick(m)))).unzip()
+        s.points
+            .iter()
+            .filter_map(|p| {
+                p.modes
+                    .iter()
+                    .find(|m| m.dof == d)
+                    .map(|m| (p.speed, pick(m)))
+            })
+            .unzip()
     };
-    let freq: Vec<(Vec<f64>, Vec<f64>)> = dofs.iter().map(|&d| series(d, |m| m.frequency)).collect();
-    let damp: Vec<(Vec<f64>, Vec<f64>)> = dofs.iter().map(|&d| series(d, |m| 100.0 * m.damping_ratio)).collect();
+    let freq: Vec<(Vec<f64>, Vec<f64>)> =
+        dofs.iter().map(|&d| series(d, |m| m.frequency)).collect();
+    let damp: Vec<(Vec<f64>, Vec<f64>)> = dofs
+        .iter()
+        .map(|&d| series(d, |m| 100.0 * m.damping_ratio))
+        .collect();
     fn curves<'a>(dofs: &[Dof], data: &'a [(Vec<f64>, Vec<f64>)]) -> Vec<plot::Curve<'a>> {
-        dofs.iter().zip(data).map(|(d, (x, y))| plot::Curve { label: d.name(), x, y }).collect()
+        dofs.iter()
+            .zip(data)
+            .map(|(d, (x, y))| plot::Curve {
+                label: d.name(),
+                x,
+                y,
+            })
+            .collect()
     }
     let png = out_dir.join("modal.png");
     plot::stacked(
         &png,
-        &format!("{}: modal frequency and damping vs mean wind speed", cfg.name),
+        &format!(
+            "{}: modal frequency and damping vs mean wind speed",
+            cfg.name
+        ),
         "mean wind speed V [m/s]",
         &[
-            plot::Panel { y_label: "natural frequency [Hz]", curves: curves(&dofs, &freq) },
-            plot::Panel { y_label: "damping ratio [%]", curves: curves(&dofs, &damp) },
+            plot::Panel {
+                y_label: "natural frequency [Hz]",
+                curves: curves(&dofs, &freq),
+            },
+            plot::Panel {
+                y_label: "damping ratio [%]",
+                curves: curves(&dofs, &damp),
+            },
         ],
     )
     .map_err(|e| io_error(&png, e))?;
 
-    println!("{:>9} {:>12} {:>12} {:>12} {:>12}", "V [m/s]", "f_z [Hz]", "zeta_z [%]", "f_θ [Hz]", "zeta_θ [%]");
+    println!(
+        "{:>9} {:>12} {:>12} {:>12} {:>12}",
+        "V [m/s]", "f_z [Hz]", "zeta_z [%]", "f_θ [Hz]", "zeta_θ [%]"
+    );
     for p in &s.points {
         let cell = |d: Dof| {
-            p.modes.iter().find(|m| m.dof == d).map(|m| (format!("{:.4}", m.frequency), format!("{:.3}", 100.0 * m.damping_ratio)))
+            p.modes.iter().find(|m| m.dof == d).map(|m| {
+                (
+                    format!("{:.4}", m.frequency),
+                    format!("{:.3}", 100.0 * m.damping_ratio),
+                )
+            })
         };
         let (fz, xz) = cell(Dof::Heave).unwrap_or(("-".into(), "-".into()));
         let (ft, xt) = cell(Dof::Torsion).unwrap_or(("-".into(), "-".into()));
@@ -104,6 +155,11 @@ pub fn run(a: &ModalArgs) -> Result<(), CliError> {
     if let Some((v, why)) = &s.stopped {
         eprintln!("aerodeck: warning: sweep stopped at V = {v} m/s: {why}");
     }
-    println!("wrote {}, {}, {}", csv_path.display(), json_path.display(), png.display());
+    println!(
+        "wrote {}, {}, {}",
+        csv_path.display(),
+        json_path.display(),
+        png.display()
+    );
     Ok(())
 }

@@ -487,9 +487,16 @@ impl Config {
                 self.structure.initial_offset.as_array()[i],
             )?;
         }
-        finite("structure.mounting_angle_deg", self.structure.mounting_angle_deg)?;
+        finite(
+            "structure.mounting_angle_deg",
+            self.structure.mounting_angle_deg,
+        )?;
         if self.structure.mounting_angle_deg.abs() >= 45.0 {
-            return Err(ConfigError::invalid("structure.mounting_angle_deg", self.structure.mounting_angle_deg, "must be within ±45°"));
+            return Err(ConfigError::invalid(
+                "structure.mounting_angle_deg",
+                self.structure.mounting_angle_deg,
+                "must be within ±45°",
+            ));
         }
         non_negative("wind.mean_speed", self.wind.mean_speed)?;
         for (k, h) in self.wind.harmonics.iter().enumerate() {

@@ -7,7 +7,10 @@ const BUILTIN: &[(&str, &str)] = &[
     ("bb3t", include_str!("../../data/bb3t.toml")),
     ("bb3nt", include_str!("../../data/bb3nt.toml")),
     ("flat-plate", include_str!("../../data/flat-plate.toml")),
-    ("flat-plate-davenport", include_str!("../../data/flat-plate-davenport.toml")),
+    (
+        "flat-plate-davenport",
+        include_str!("../../data/flat-plate-davenport.toml"),
+    ),
 ];
 
 /// Names of the built-in datasets.

@@ -29,7 +29,14 @@ const FMI2_LAST_SUCCESSFUL_TIME: fmi2StatusKind = 2;
 const FMI2_TERMINATED: fmi2StatusKind = 3;
 const ERROR: fmi2Status = Status::Error as fmi2Status;
 
-type Logger = unsafe extern "C" fn(fmi2ComponentEnvironment, fmi2String, fmi2Status, fmi2String, fmi2String, ...);
+type Logger = unsafe extern "C" fn(
+    fmi2ComponentEnvironment,
+    fmi2String,
+    fmi2Status,
+    fmi2String,
+    fmi2String,
+    ...
+);
 
 /// fmi2CallbackFunctions.
 #[repr(C)]
@@ -69,13 +76,25 @@ fn c_logger(functions: &CallbackFunctions, name: &str) -> LogFn {
             let message = CString::new(message.replace('\0', " ")).unwrap_or_default();
             // SAFETY: the importer's logger, called with valid C strings; "%s" keeps `%` in
             // messages from being read as format directives.
-            unsafe { logger(env, name.as_ptr(), status as fmi2Status, category.as_ptr(), c"%s".as_ptr(), message.as_ptr()) };
+            unsafe {
+                logger(
+                    env,
+                    name.as_ptr(),
+                    status as fmi2Status,
+                    category.as_ptr(),
+                    c"%s".as_ptr(),
+                    message.as_ptr(),
+                )
+            };
         }
     })
 }
 
 fn panic_message(p: Box<dyn std::any::Any + Send>) -> String {
-    p.downcast_ref::<&str>().map(|s| s.to_string()).or_else(|| p.downcast_ref::<String>().cloned()).unwrap_or_default()
+    p.downcast_ref::<&str>()
+        .map(|s| s.to_string())
+        .or_else(|| p.downcast_ref::<String>().cloned())
+        .unwrap_or_default()
 }
 
 /// Run `f` on the component behind `c` after the state-machine check of `function`;
@@ -109,7 +128,13 @@ unsafe fn text<'a>(p: fmi2String, name: &'static str) -> Result<&'a str, FmuErro
     if p.is_null() {
         return Err(FmuError::NullPointer(name));
     }
-    CStr::from_ptr(p).to_str().map_err(|_| FmuError::OutOfRange { name, value: "<bytes>".into(), rule: "must be UTF-8".into() })
+    CStr::from_ptr(p)
+        .to_str()
+        .map_err(|_| FmuError::OutOfRange {
+            name,
+            value: "<bytes>".into(),
+            rule: "must be UTF-8".into(),
+        })
 }
 
 /// A C array argument as a slice (NULL allowed only when empty).
@@ -121,7 +146,11 @@ unsafe fn slice<'a, T>(p: *const T, n: usize, name: &'static str) -> Result<&'a 
     }
 }
 
-unsafe fn slice_mut<'a, T>(p: *mut T, n: usize, name: &'static str) -> Result<&'a mut [T], FmuError> {
+unsafe fn slice_mut<'a, T>(
+    p: *mut T,
+    n: usize,
+    name: &'static str,
+) -> Result<&'a mut [T], FmuError> {
     match (p.is_null(), n) {
         (_, 0) => Ok(&mut []),
         (true, _) => Err(FmuError::NullPointer(name)),
@@ -147,9 +176,17 @@ pub extern "C" fn fmi2GetVersion() -> *const c_char {
 }
 
 #[no_mangle]
-pub unsafe extern "C" fn fmi2SetDebugLogging(c: fmi2Component, logging_on: fmi2Boolean, n: usize, categories: *const fmi2String) -> fmi2Status {
+pub unsafe extern "C" fn fmi2SetDebugLogging(
+    c: fmi2Component,
+    logging_on: fmi2Boolean,
+    n: usize,
+    categories: *const fmi2String,
+) -> fmi2Status {
     with(c, Function::SetDebugLogging, |comp| {
-        let names = slice(categories, n, "categories")?.iter().map(|p| text(*p, "categories")).collect::<Result<Vec<_>, _>>()?;
+        let names = slice(categories, n, "categories")?
+            .iter()
+            .map(|p| text(*p, "categories"))
+            .collect::<Result<Vec<_>, _>>()?;
         comp.instance.set_debug_logging(logging_on != 0, &names)
     })
 }
@@ -167,13 +204,22 @@ pub unsafe extern "C" fn fmi2Instantiate(
     _visible: fmi2Boolean,
     logging_on: fmi2Boolean,
 ) -> fmi2Component {
-    let Some(functions) = functions.as_ref() else { return std::ptr::null_mut() };
-    let name = text(instance_name, "instanceName").ok().filter(|n| !n.is_empty()).map(str::to_owned);
+    let Some(functions) = functions.as_ref() else {
+        return std::ptr::null_mut();
+    };
+    let name = text(instance_name, "instanceName")
+        .ok()
+        .filter(|n| !n.is_empty())
+        .map(str::to_owned);
     let log = c_logger(functions, name.as_deref().unwrap_or("?"));
     let result = catch_unwind(AssertUnwindSafe(|| -> Result<Instance, FmuError> {
-        let name = name.clone().ok_or_else(|| FmuError::Instantiate("instanceName is NULL or empty".into()))?;
+        let name = name
+            .clone()
+            .ok_or_else(|| FmuError::Instantiate("instanceName is NULL or empty".into()))?;
         if fmu_type != FMI2_CO_SIMULATION {
-            return Err(FmuError::Instantiate(format!("{name}: fmuType {fmu_type} requested; only fmi2CoSimulation (1) is supported")));
+            return Err(FmuError::Instantiate(format!(
+                "{name}: fmuType {fmu_type} requested; only fmi2CoSimulation (1) is supported"
+            )));
         }
         let guid = text(guid, "fmuGUID")?;
         let fmu = Fmu::from_guid(guid).ok_or_else(|| {
@@ -190,7 +236,11 @@ pub unsafe extern "C" fn fmi2Instantiate(
     }))
     .unwrap_or_else(|p| Err(FmuError::Panic(panic_message(p))));
     match result {
-        Ok(instance) => Box::into_raw(Box::new(Component { instance, states: Vec::new(), strings: Vec::new() })) as fmi2Component,
+        Ok(instance) => Box::into_raw(Box::new(Component {
+            instance,
+            states: Vec::new(),
+            strings: Vec::new(),
+        })) as fmi2Component,
         Err(e) => {
             log(e.status(), e.category(), &e.to_string());
             std::ptr::null_mut()
@@ -224,18 +274,26 @@ pub extern "C" fn fmi2SetupExperiment(
     stop_time: fmi2Real,
 ) -> fmi2Status {
     with(c, Function::SetupExperiment, |comp| {
-        comp.instance.setup_experiment((tolerance_defined != 0).then_some(tolerance), start_time, (stop_time_defined != 0).then_some(stop_time))
+        comp.instance.setup_experiment(
+            (tolerance_defined != 0).then_some(tolerance),
+            start_time,
+            (stop_time_defined != 0).then_some(stop_time),
+        )
     })
 }
 
 #[no_mangle]
 pub extern "C" fn fmi2EnterInitializationMode(c: fmi2Component) -> fmi2Status {
-    with(c, Function::EnterInitializationMode, |comp| comp.instance.enter_initialization_mode())
+    with(c, Function::EnterInitializationMode, |comp| {
+        comp.instance.enter_initialization_mode()
+    })
 }
 
 #[no_mangle]
 pub extern "C" fn fmi2ExitInitializationMode(c: fmi2Component) -> fmi2Status {
-    with(c, Function::ExitInitializationMode, |comp| comp.instance.exit_initialization_mode())
+    with(c, Function::ExitInitializationMode, |comp| {
+        comp.instance.exit_initialization_mode()
+    })
 }
 
 #[no_mangle]
@@ -251,17 +309,35 @@ pub extern "C" fn fmi2Reset(c: fmi2Component) -> fmi2Status {
 // ---------------------------------------------------------------------------------------
 // Getting and setting variables
 
-unsafe fn get_values(c: fmi2Component, vr: *const fmi2ValueReference, n: usize, ty: Type, mut write: impl FnMut(&mut Component, usize, Value) -> Result<(), FmuError>) -> fmi2Status {
+unsafe fn get_values(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    n: usize,
+    ty: Type,
+    mut write: impl FnMut(&mut Component, usize, Value) -> Result<(), FmuError>,
+) -> fmi2Status {
     with(c, Function::GetValue, |comp| {
         let vrs = slice(vr, n, "vr")?;
         let values = comp.instance.get(vrs, ty)?;
-        values.into_iter().enumerate().try_for_each(|(i, v)| write(comp, i, v))
+        values
+            .into_iter()
+            .enumerate()
+            .try_for_each(|(i, v)| write(comp, i, v))
     })
 }
 
 #[no_mangle]
-pub unsafe extern "C" fn fmi2GetReal(c: fmi2Component, vr: *const fmi2ValueReference, n: usize, value: *mut fmi2Real) -> fmi2Status {
-    let Ok(out) = slice_mut(value, n, "value") else { return with(c, Function::GetValue, |_| Err(FmuError::NullPointer("value"))) };
+pub unsafe extern "C" fn fmi2GetReal(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    n: usize,
+    value: *mut fmi2Real,
+) -> fmi2Status {
+    let Ok(out) = slice_mut(value, n, "value") else {
+        return with(c, Function::GetValue, |_| {
+            Err(FmuError::NullPointer("value"))
+        });
+    };
     get_values(c, vr, n, Type::Real, |_, i, v| {
         out[i] = match v {
             Value::Real(x) => x,
@@ -272,8 +348,17 @@ pub unsafe extern "C" fn fmi2GetReal(c: fmi2Component, vr: *const fmi2ValueRefer
 }
 
 #[no_mangle]
-pub unsafe extern "C" fn fmi2GetInteger(c: fmi2Component, vr: *const fmi2ValueReference, n: usize, value: *mut fmi2Integer) -> fmi2Status {
-    let Ok(out) = slice_mut(value, n, "value") else { return with(c, Function::GetValue, |_| Err(FmuError::NullPointer("value"))) };
+pub unsafe extern "C" fn fmi2GetInteger(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    n: usize,
+    value: *mut fmi2Integer,
+) -> fmi2Status {
+    let Ok(out) = slice_mut(value, n, "value") else {
+        return with(c, Function::GetValue, |_| {
+            Err(FmuError::NullPointer("value"))
+        });
+    };
     get_values(c, vr, n, Type::Integer, |_, i, v| {
         out[i] = match v {
             Value::Integer(x) => x,
@@ -284,8 +369,17 @@ pub unsafe extern "C" fn fmi2GetInteger(c: fmi2Component, vr: *const fmi2ValueRe
 }
 
 #[no_mangle]
-pub unsafe extern "C" fn fmi2GetBoolean(c: fmi2Component, vr: *const fmi2ValueReference, n: usize, value: *mut fmi2Boolean) -> fmi2Status {
-    let Ok(out) = slice_mut(value, n, "value") else { return with(c, Function::GetValue, |_| Err(FmuError::NullPointer("value"))) };
+pub unsafe extern "C" fn fmi2GetBoolean(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    n: usize,
+    value: *mut fmi2Boolean,
+) -> fmi2Status {
+    let Ok(out) = slice_mut(value, n, "value") else {
+        return with(c, Function::GetValue, |_| {
+            Err(FmuError::NullPointer("value"))
+        });
+    };
     get_values(c, vr, n, Type::Boolean, |_, i, v| {
         out[i] = match v {
             Value::Boolean(x) => x as fmi2Boolean,
@@ -296,15 +390,26 @@ pub unsafe extern "C" fn fmi2GetBoolean(c: fmi2Component, vr: *const fmi2ValueRe
 }
 
 #[no_mangle]
-pub unsafe extern "C" fn fmi2GetString(c: fmi2Component, vr: *const fmi2ValueReference, n: usize, value: *mut fmi2String) -> fmi2Status {
-    let Ok(out) = slice_mut(value, n, "value") else { return with(c, Function::GetValue, |_| Err(FmuError::NullPointer("value"))) };
+pub unsafe extern "C" fn fmi2GetString(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    n: usize,
+    value: *mut fmi2String,
+) -> fmi2Status {
+    let Ok(out) = slice_mut(value, n, "value") else {
+        return with(c, Function::GetValue, |_| {
+            Err(FmuError::NullPointer("value"))
+        });
+    };
     let mut first = true;
     get_values(c, vr, n, Type::String, |comp, i, v| {
         if std::mem::take(&mut first) {
             comp.strings.clear();
         }
         let s = match v {
-            Value::String(s) => CString::new(s).map_err(|_| FmuError::FmuState("string with NUL".into()))?,
+            Value::String(s) => {
+                CString::new(s).map_err(|_| FmuError::FmuState("string with NUL".into()))?
+            }
             _ => unreachable!("typed get"),
         };
         out[i] = s.as_ptr();
@@ -313,32 +418,66 @@ pub unsafe extern "C" fn fmi2GetString(c: fmi2Component, vr: *const fmi2ValueRef
     })
 }
 
-unsafe fn set_values<T: Copy>(c: fmi2Component, vr: *const fmi2ValueReference, n: usize, value: *const T, ty: Type, convert: impl Fn(T) -> Result<Value, FmuError>) -> fmi2Status {
+unsafe fn set_values<T: Copy>(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    n: usize,
+    value: *const T,
+    ty: Type,
+    convert: impl Fn(T) -> Result<Value, FmuError>,
+) -> fmi2Status {
     with(c, Function::SetValue, |comp| {
         let vrs = slice(vr, n, "vr")?;
-        let values = slice(value, n, "value")?.iter().map(|v| convert(*v)).collect::<Result<Vec<_>, _>>()?;
+        let values = slice(value, n, "value")?
+            .iter()
+            .map(|v| convert(*v))
+            .collect::<Result<Vec<_>, _>>()?;
         comp.instance.set(vrs, values, ty)
     })
 }
 
 #[no_mangle]
-pub unsafe extern "C" fn fmi2SetReal(c: fmi2Component, vr: *const fmi2ValueReference, n: usize, value: *const fmi2Real) -> fmi2Status {
+pub unsafe extern "C" fn fmi2SetReal(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    n: usize,
+    value: *const fmi2Real,
+) -> fmi2Status {
     set_values(c, vr, n, value, Type::Real, |v| Ok(Value::Real(v)))
 }
 
 #[no_mangle]
-pub unsafe extern "C" fn fmi2SetInteger(c: fmi2Component, vr: *const fmi2ValueReference, n: usize, value: *const fmi2Integer) -> fmi2Status {
+pub unsafe extern "C" fn fmi2SetInteger(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    n: usize,
+    value: *const fmi2Integer,
+) -> fmi2Status {
     set_values(c, vr, n, value, Type::Integer, |v| Ok(Value::Integer(v)))
 }
 
 #[no_mangle]
-pub unsafe extern "C" fn fmi2SetBoolean(c: fmi2Component, vr: *const fmi2ValueReference, n: usize, value: *const fmi2Boolean) -> fmi2Status {
-    set_values(c, vr, n, value, Type::Boolean, |v| Ok(Value::Boolean(v != 0)))
+pub unsafe extern "C" fn fmi2SetBoolean(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    n: usize,
+    value: *const fmi2Boolean,
+) -> fmi2Status {
+    set_values(c, vr, n, value, Type::Boolean, |v| {
+        Ok(Value::Boolean(v != 0))
+    })
 }
 
 #[no_mangle]
-pub unsafe extern "C" fn fmi2SetString(c: fmi2Component, vr: *const fmi2ValueReference, n: usize, value: *const fmi2String) -> fmi2Status {
-    set_values(c, vr, n, value, Type::String, |v| Ok(Value::String(text(v, "value")?.to_owned())))
+pub unsafe extern "C" fn fmi2SetString(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    n: usize,
+    value: *const fmi2String,
+) -> fmi2Status {
+    set_values(c, vr, n, value, Type::String, |v| {
+        Ok(Value::String(text(v, "value")?.to_owned()))
+    })
 }
 
 // ---------------------------------------------------------------------------------------
@@ -347,7 +486,15 @@ pub unsafe extern "C" fn fmi2SetString(c: fmi2Component, vr: *const fmi2ValueRef
 /// The saved state behind `state`, if this instance handed it out.
 fn owned(comp: &Component, state: fmi2FMUstate) -> Result<*mut SavedState, FmuError> {
     let p = state as *mut SavedState;
-    comp.states.iter().copied().find(|s| *s == p).ok_or_else(|| FmuError::FmuState("the FMU state pointer was not created by this instance (or was freed)".into()))
+    comp.states
+        .iter()
+        .copied()
+        .find(|s| *s == p)
+        .ok_or_else(|| {
+            FmuError::FmuState(
+                "the FMU state pointer was not created by this instance (or was freed)".into(),
+            )
+        })
 }
 
 #[no_mangle]
@@ -375,7 +522,10 @@ pub unsafe extern "C" fn fmi2SetFMUstate(c: fmi2Component, state: fmi2FMUstate) 
 }
 
 #[no_mangle]
-pub unsafe extern "C" fn fmi2FreeFMUstate(c: fmi2Component, state: *mut fmi2FMUstate) -> fmi2Status {
+pub unsafe extern "C" fn fmi2FreeFMUstate(
+    c: fmi2Component,
+    state: *mut fmi2FMUstate,
+) -> fmi2Status {
     with(c, Function::FmuState, |comp| {
         let slot = out(state, "FMUstate")?;
         if slot.is_null() {
@@ -390,7 +540,11 @@ pub unsafe extern "C" fn fmi2FreeFMUstate(c: fmi2Component, state: *mut fmi2FMUs
 }
 
 #[no_mangle]
-pub unsafe extern "C" fn fmi2SerializedFMUstateSize(c: fmi2Component, state: fmi2FMUstate, size: *mut usize) -> fmi2Status {
+pub unsafe extern "C" fn fmi2SerializedFMUstateSize(
+    c: fmi2Component,
+    state: fmi2FMUstate,
+    size: *mut usize,
+) -> fmi2Status {
     with(c, Function::FmuState, |comp| {
         let size = out(size, "size")?;
         *size = (*owned(comp, state)?).to_bytes().len();
@@ -399,11 +553,19 @@ pub unsafe extern "C" fn fmi2SerializedFMUstateSize(c: fmi2Component, state: fmi
 }
 
 #[no_mangle]
-pub unsafe extern "C" fn fmi2SerializeFMUstate(c: fmi2Component, state: fmi2FMUstate, bytes: *mut fmi2Byte, size: usize) -> fmi2Status {
+pub unsafe extern "C" fn fmi2SerializeFMUstate(
+    c: fmi2Component,
+    state: fmi2FMUstate,
+    bytes: *mut fmi2Byte,
+    size: usize,
+) -> fmi2Status {
     with(c, Function::FmuState, |comp| {
         let data = (*owned(comp, state)?).to_bytes();
         if data.len() != size {
-            return Err(FmuError::FmuState(format!("buffer of {size} bytes for a state of {} bytes", data.len())));
+            return Err(FmuError::FmuState(format!(
+                "buffer of {size} bytes for a state of {} bytes",
+                data.len()
+            )));
         }
         let buf = slice_mut(bytes as *mut u8, size, "serializedState")?;
         buf.copy_from_slice(&data);
@@ -412,12 +574,20 @@ pub unsafe extern "C" fn fmi2SerializeFMUstate(c: fmi2Component, state: fmi2FMUs
 }
 
 #[no_mangle]
-pub unsafe extern "C" fn fmi2DeSerializeFMUstate(c: fmi2Component, bytes: *const fmi2Byte, size: usize, state: *mut fmi2FMUstate) -> fmi2Status {
+pub unsafe extern "C" fn fmi2DeSerializeFMUstate(
+    c: fmi2Component,
+    bytes: *const fmi2Byte,
+    size: usize,
+    state: *mut fmi2FMUstate,
+) -> fmi2Status {
     with(c, Function::FmuState, |comp| {
         let slot = out(state, "FMUstate")?;
         let saved = SavedState::from_bytes(slice(bytes as *const u8, size, "serializedState")?)?;
         if saved.guid() != comp.instance.fmu.guid() {
-            return Err(FmuError::FmuState(format!("the serialised state belongs to the FMU with GUID {}", saved.guid())));
+            return Err(FmuError::FmuState(format!(
+                "the serialised state belongs to the FMU with GUID {}",
+                saved.guid()
+            )));
         }
         let p = Box::into_raw(Box::new(saved));
         comp.states.push(p);
@@ -439,66 +609,135 @@ pub extern "C" fn fmi2GetDirectionalDerivative(
     _dv_known: *const fmi2Real,
     _dv_unknown: *mut fmi2Real,
 ) -> fmi2Status {
-    with(c, Function::GetDirectionalDerivative, |_| Err(FmuError::Unsupported("fmi2GetDirectionalDerivative (providesDirectionalDerivative = false)")))
+    with(c, Function::GetDirectionalDerivative, |_| {
+        Err(FmuError::Unsupported(
+            "fmi2GetDirectionalDerivative (providesDirectionalDerivative = false)",
+        ))
+    })
 }
 
 #[no_mangle]
-pub extern "C" fn fmi2SetRealInputDerivatives(c: fmi2Component, _vr: *const fmi2ValueReference, _n: usize, _order: *const fmi2Integer, _value: *const fmi2Real) -> fmi2Status {
-    with(c, Function::SetRealInputDerivatives, |_| Err(FmuError::Unsupported("fmi2SetRealInputDerivatives (canInterpolateInputs = false)")))
+pub extern "C" fn fmi2SetRealInputDerivatives(
+    c: fmi2Component,
+    _vr: *const fmi2ValueReference,
+    _n: usize,
+    _order: *const fmi2Integer,
+    _value: *const fmi2Real,
+) -> fmi2Status {
+    with(c, Function::SetRealInputDerivatives, |_| {
+        Err(FmuError::Unsupported(
+            "fmi2SetRealInputDerivatives (canInterpolateInputs = false)",
+        ))
+    })
 }
 
 #[no_mangle]
-pub extern "C" fn fmi2GetRealOutputDerivatives(c: fmi2Component, _vr: *const fmi2ValueReference, _n: usize, _order: *const fmi2Integer, _value: *mut fmi2Real) -> fmi2Status {
-    with(c, Function::GetRealOutputDerivatives, |_| Err(FmuError::Unsupported("fmi2GetRealOutputDerivatives (maxOutputDerivativeOrder = 0)")))
+pub extern "C" fn fmi2GetRealOutputDerivatives(
+    c: fmi2Component,
+    _vr: *const fmi2ValueReference,
+    _n: usize,
+    _order: *const fmi2Integer,
+    _value: *mut fmi2Real,
+) -> fmi2Status {
+    with(c, Function::GetRealOutputDerivatives, |_| {
+        Err(FmuError::Unsupported(
+            "fmi2GetRealOutputDerivatives (maxOutputDerivativeOrder = 0)",
+        ))
+    })
 }
 
 #[no_mangle]
 pub extern "C" fn fmi2CancelStep(c: fmi2Component) -> fmi2Status {
     // allowed only in stepInProgress, which a synchronous fmi2DoStep never leaves behind
-    with(c, Function::CancelStep, |_| Err(FmuError::Unsupported("fmi2CancelStep (canRunAsynchronuously = false)")))
+    with(c, Function::CancelStep, |_| {
+        Err(FmuError::Unsupported(
+            "fmi2CancelStep (canRunAsynchronuously = false)",
+        ))
+    })
 }
 
 // ---------------------------------------------------------------------------------------
 // Co-simulation stepping and status
 
 #[no_mangle]
-pub extern "C" fn fmi2DoStep(c: fmi2Component, t: fmi2Real, h: fmi2Real, _no_set_state_prior: fmi2Boolean) -> fmi2Status {
+pub extern "C" fn fmi2DoStep(
+    c: fmi2Component,
+    t: fmi2Real,
+    h: fmi2Real,
+    _no_set_state_prior: fmi2Boolean,
+) -> fmi2Status {
     with(c, Function::DoStep, |comp| comp.instance.do_step(t, h))
 }
 
 #[no_mangle]
-pub extern "C" fn fmi2GetStatus(c: fmi2Component, _kind: fmi2StatusKind, _value: *mut fmi2Status) -> fmi2Status {
-    with(c, Function::GetStatus, |_| Err(FmuError::Unsupported("fmi2GetStatus (fmi2DoStep is synchronous: never fmi2Pending)")))
+pub extern "C" fn fmi2GetStatus(
+    c: fmi2Component,
+    _kind: fmi2StatusKind,
+    _value: *mut fmi2Status,
+) -> fmi2Status {
+    with(c, Function::GetStatus, |_| {
+        Err(FmuError::Unsupported(
+            "fmi2GetStatus (fmi2DoStep is synchronous: never fmi2Pending)",
+        ))
+    })
 }
 
 #[no_mangle]
-pub unsafe extern "C" fn fmi2GetRealStatus(c: fmi2Component, kind: fmi2StatusKind, value: *mut fmi2Real) -> fmi2Status {
+pub unsafe extern "C" fn fmi2GetRealStatus(
+    c: fmi2Component,
+    kind: fmi2StatusKind,
+    value: *mut fmi2Real,
+) -> fmi2Status {
     with(c, Function::GetStatus, |comp| match kind {
         FMI2_LAST_SUCCESSFUL_TIME => {
             *out(value, "value")? = comp.instance.last_successful_time();
             Ok(())
         }
-        _ => Err(FmuError::Unsupported("fmi2GetRealStatus of a kind other than fmi2LastSuccessfulTime")),
+        _ => Err(FmuError::Unsupported(
+            "fmi2GetRealStatus of a kind other than fmi2LastSuccessfulTime",
+        )),
     })
 }
 
 #[no_mangle]
-pub extern "C" fn fmi2GetIntegerStatus(c: fmi2Component, _kind: fmi2StatusKind, _value: *mut fmi2Integer) -> fmi2Status {
-    with(c, Function::GetStatus, |_| Err(FmuError::Unsupported("fmi2GetIntegerStatus (FMI 2.0 defines no integer status)")))
+pub extern "C" fn fmi2GetIntegerStatus(
+    c: fmi2Component,
+    _kind: fmi2StatusKind,
+    _value: *mut fmi2Integer,
+) -> fmi2Status {
+    with(c, Function::GetStatus, |_| {
+        Err(FmuError::Unsupported(
+            "fmi2GetIntegerStatus (FMI 2.0 defines no integer status)",
+        ))
+    })
 }
 
 #[no_mangle]
-pub unsafe extern "C" fn fmi2GetBooleanStatus(c: fmi2Component, kind: fmi2StatusKind, value: *mut fmi2Boolean) -> fmi2Status {
+pub unsafe extern "C" fn fmi2GetBooleanStatus(
+    c: fmi2Component,
+    kind: fmi2StatusKind,
+    value: *mut fmi2Boolean,
+) -> fmi2Status {
     with(c, Function::GetStatus, |comp| match kind {
         FMI2_TERMINATED => {
             *out(value, "value")? = comp.instance.terminated() as fmi2Boolean;
             Ok(())
         }
-        _ => Err(FmuError::Unsupported("fmi2GetBooleanStatus of a kind other than fmi2Terminated")),
+        _ => Err(FmuError::Unsupported(
+            "fmi2GetBooleanStatus of a kind other than fmi2Terminated",
+        )),
     })
 }
 
 #[no_mangle]
-pub extern "C" fn fmi2GetStringStatus(c: fmi2Component, _kind: fmi2StatusKind, _value: *mut fmi2String) -> fmi2Status {
-    with(c, Function::GetStatus, |_| Err(FmuError::Unsupported("fmi2GetStringStatus (fmi2DoStep is synchronous: no pending status)")))
+pub extern "C" fn fmi2GetStringStatus(
+    c: fmi2Component,
+    _kind: fmi2StatusKind,
+    _value: *mut fmi2String,
+) -> fmi2Status {
+    with(c, Function::GetStatus, |_| {
+        Err(FmuError::Unsupported(
+            "fmi2GetStringStatus (fmi2DoStep is synchronous: no pending status)",
+        ))
+    })
 }

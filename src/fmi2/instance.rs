@@ -3,7 +3,9 @@
 //! `ffi` layer only converts C arguments and calls these methods.
 
 use super::state_machine::{check, Function, State};
-use super::variables::{config_value, Causality, Fmu, In, Out, Param, Role, Type, Value, Variability, Variable};
+use super::variables::{
+    config_value, Causality, Fmu, In, Out, Param, Role, Type, Value, Variability, Variable,
+};
 use crate::aero::{AeroInputs, AeroModel, Motion};
 use crate::config::{Config, ConfigError, IntegratorKind};
 use crate::force_element::{ElementInputs, ElementSnapshot, ForceElement};
@@ -28,9 +30,18 @@ pub enum Status {
 /// Log categories declared in modelDescription.xml: (name, description).
 pub const LOG_CATEGORIES: [(&str, &str); 4] = [
     ("logStatusWarning", "Warnings"),
-    ("logStatusDiscard", "Discarded steps (the response diverged)"),
-    ("logStatusError", "Errors: illegal calls, invalid arguments, failed model set-up"),
-    ("logAll", "Debug messages of every call that changes the instance"),
+    (
+        "logStatusDiscard",
+        "Discarded steps (the response diverged)",
+    ),
+    (
+        "logStatusError",
+        "Errors: illegal calls, invalid arguments, failed model set-up",
+    ),
+    (
+        "logAll",
+        "Debug messages of every call that changes the instance",
+    ),
 ];
 
 /// The logger: (status, category, message); the ffi layer adds the component environment
@@ -41,17 +52,31 @@ pub type LogFn = Box<dyn Fn(Status, &str, &str)>;
 #[derive(Debug, Error)]
 pub enum FmuError {
     #[error("fmi2{function:?} is not allowed in state {state}")]
-    IllegalCall { function: Function, state: &'static str },
+    IllegalCall {
+        function: Function,
+        state: &'static str,
+    },
     #[error("argument `{0}` is a NULL pointer")]
     NullPointer(&'static str),
     #[error("unknown value reference {0}")]
     UnknownValueReference(u32),
     #[error("`{name}` is of type {actual:?}, not {requested:?}")]
-    WrongType { name: &'static str, actual: Type, requested: Type },
+    WrongType {
+        name: &'static str,
+        actual: Type,
+        requested: Type,
+    },
     #[error("`{name}` = {value}: {rule}")]
-    OutOfRange { name: &'static str, value: String, rule: String },
+    OutOfRange {
+        name: &'static str,
+        value: String,
+        rule: String,
+    },
     #[error("`{name}` cannot be set now: {reason}")]
-    NotSettable { name: &'static str, reason: &'static str },
+    NotSettable {
+        name: &'static str,
+        reason: &'static str,
+    },
     #[error("fmi2Instantiate: {0}")]
     Instantiate(String),
     #[error("configuration: {0}")]
@@ -96,14 +121,21 @@ pub fn resource_path(uri: &str) -> Result<PathBuf, FmuError> {
         .strip_prefix("file://localhost/")
         .or_else(|| uri.strip_prefix("file:///"))
         .or_else(|| uri.strip_prefix("file:/"))
-        .ok_or_else(|| FmuError::Instantiate(format!("resource location `{uri}` is not a file: URI")))?;
+        .ok_or_else(|| {
+            FmuError::Instantiate(format!("resource location `{uri}` is not a file: URI"))
+        })?;
     let bytes = rest.as_bytes();
     let mut out = vec![b'/'];
     let mut i = 0;
     while i < bytes.len() {
         if bytes[i] == b'%' {
-            let hex = bytes.get(i + 1..i + 3).and_then(|h| std::str::from_utf8(h).ok()).and_then(|h| u8::from_str_radix(h, 16).ok());
-            let byte = hex.ok_or_else(|| FmuError::Instantiate(format!("bad percent-encoding in resource location `{uri}`")))?;
+            let hex = bytes
+                .get(i + 1..i + 3)
+                .and_then(|h| std::str::from_utf8(h).ok())
+                .and_then(|h| u8::from_str_radix(h, 16).ok());
+            let byte = hex.ok_or_else(|| {
+                FmuError::Instantiate(format!("bad percent-encoding in resource location `{uri}`"))
+            })?;
             out.push(byte);
             i += 3;
         } else {
@@ -111,7 +143,8 @@ pub fn resource_path(uri: &str) -> Result<PathBuf, FmuError> {
             i += 1;
         }
     }
-    let text = String::from_utf8(out).map_err(|_| FmuError::Instantiate(format!("resource location `{uri}` is not UTF-8")))?;
+    let text = String::from_utf8(out)
+        .map_err(|_| FmuError::Instantiate(format!("resource location `{uri}` is not UTF-8")))?;
     Ok(PathBuf::from(text))
 }
 
@@ -119,7 +152,11 @@ pub fn resource_path(uri: &str) -> Result<PathBuf, FmuError> {
 /// parameter has a value to show.
 pub fn resolve_chord(mut cfg: Config) -> Result<Config, FmuError> {
     if cfg.section.chord.is_none() {
-        cfg.section.chord = Some(crate::dataset::load(&cfg.aero.dataset).map_err(ModelError::from)?.chord);
+        cfg.section.chord = Some(
+            crate::dataset::load(&cfg.aero.dataset)
+                .map_err(ModelError::from)?
+                .chord,
+        );
     }
     Ok(cfg)
 }
@@ -182,9 +219,13 @@ impl SavedState {
     }
 
     pub fn from_bytes(bytes: &[u8]) -> Result<Self, FmuError> {
-        let s: SavedState = serde_json::from_slice(bytes).map_err(|e| FmuError::FmuState(format!("cannot read serialised state: {e}")))?;
+        let s: SavedState = serde_json::from_slice(bytes)
+            .map_err(|e| FmuError::FmuState(format!("cannot read serialised state: {e}")))?;
         if s.format != STATE_FORMAT || s.version != STATE_VERSION {
-            return Err(FmuError::FmuState(format!("format {} v{} is not {STATE_FORMAT} v{STATE_VERSION}", s.format, s.version)));
+            return Err(FmuError::FmuState(format!(
+                "format {} v{} is not {STATE_FORMAT} v{STATE_VERSION}",
+                s.format, s.version
+            )));
         }
         Ok(s)
     }
@@ -198,9 +239,19 @@ struct Outputs {
 }
 
 impl Outputs {
-    fn new(disp: [f64; 3], vel: [f64; 3], force: [f64; 3], alpha: f64, slow_angle: f64, status: i32) -> Self {
+    fn new(
+        disp: [f64; 3],
+        vel: [f64; 3],
+        force: [f64; 3],
+        alpha: f64,
+        slow_angle: f64,
+        status: i32,
+    ) -> Self {
         let ([y, z, th], [yd, zd, thd], [fy, fz, ft]) = (disp, vel, force);
-        Self { real: [y, z, th, yd, zd, thd, fy, fz, ft, alpha, slow_angle], status }
+        Self {
+            real: [y, z, th, yd, zd, thd, fy, fz, ft, alpha, slow_angle],
+            status,
+        }
     }
 }
 
@@ -232,7 +283,16 @@ impl Instance {
         let file = super::variables::DEFAULT_CONFIG_FILE;
         let cfg = load_config(&resources, file)?;
         let vars = fmu.variables();
-        let params: Vec<Option<Value>> = vars.iter().map(|v| if v.is_parameter() { v.start(&cfg) } else { None }).collect();
+        let params: Vec<Option<Value>> = vars
+            .iter()
+            .map(|v| {
+                if v.is_parameter() {
+                    v.start(&cfg)
+                } else {
+                    None
+                }
+            })
+            .collect();
         let mut inputs = [0.0; In::COUNT];
         for v in vars {
             if let (Role::Input(i), Some(Value::Real(x))) = (v.role, v.start(&cfg)) {
@@ -276,31 +336,63 @@ impl Instance {
     pub fn set_debug_logging(&mut self, on: bool, categories: &[&str]) -> Result<(), FmuError> {
         let mut chosen = Vec::new();
         for c in categories {
-            let known = LOG_CATEGORIES.iter().find(|k| k.0 == *c).ok_or_else(|| FmuError::OutOfRange {
-                name: "categories",
-                value: c.to_string(),
-                rule: format!("unknown log category (declared: {})", LOG_CATEGORIES.map(|k| k.0).join(", ")),
-            })?;
+            let known =
+                LOG_CATEGORIES
+                    .iter()
+                    .find(|k| k.0 == *c)
+                    .ok_or_else(|| FmuError::OutOfRange {
+                        name: "categories",
+                        value: c.to_string(),
+                        rule: format!(
+                            "unknown log category (declared: {})",
+                            LOG_CATEGORIES.map(|k| k.0).join(", ")
+                        ),
+                    })?;
             chosen.push(known.0);
         }
         self.debug_logging = on;
-        self.categories = if chosen.is_empty() { LOG_CATEGORIES.iter().map(|c| c.0).collect() } else { chosen };
+        self.categories = if chosen.is_empty() {
+            LOG_CATEGORIES.iter().map(|c| c.0).collect()
+        } else {
+            chosen
+        };
         Ok(())
     }
 
-    pub fn setup_experiment(&mut self, tolerance: Option<f64>, start_time: f64, stop_time: Option<f64>) -> Result<(), FmuError> {
-        for (name, v) in [("startTime", Some(start_time)), ("tolerance", tolerance), ("stopTime", stop_time)] {
+    pub fn setup_experiment(
+        &mut self,
+        tolerance: Option<f64>,
+        start_time: f64,
+        stop_time: Option<f64>,
+    ) -> Result<(), FmuError> {
+        for (name, v) in [
+            ("startTime", Some(start_time)),
+            ("tolerance", tolerance),
+            ("stopTime", stop_time),
+        ] {
             if let Some(v) = v.filter(|v| !v.is_finite()) {
-                return Err(FmuError::OutOfRange { name, value: v.to_string(), rule: "must be finite".into() });
+                return Err(FmuError::OutOfRange {
+                    name,
+                    value: v.to_string(),
+                    rule: "must be finite".into(),
+                });
             }
         }
         if let Some(stop) = stop_time.filter(|s| *s < start_time) {
-            return Err(FmuError::OutOfRange { name: "stopTime", value: stop.to_string(), rule: format!("must be >= startTime {start_time}") });
+            return Err(FmuError::OutOfRange {
+                name: "stopTime",
+                value: stop.to_string(),
+                rule: format!("must be >= startTime {start_time}"),
+            });
         }
         self.start_time = start_time;
         self.last_successful_time = start_time;
         self.engine = None;
-        self.debug(|| format!("fmi2SetupExperiment: startTime {start_time} s (tolerance ignored: fixed-step RK4)"));
+        self.debug(|| {
+            format!(
+                "fmi2SetupExperiment: startTime {start_time} s (tolerance ignored: fixed-step RK4)"
+            )
+        });
         Ok(())
     }
 
@@ -313,7 +405,12 @@ impl Instance {
     pub fn exit_initialization_mode(&mut self) -> Result<(), FmuError> {
         self.ensure_engine()?;
         self.state = State::STEP_COMPLETE;
-        self.debug(|| format!("fmi2ExitInitializationMode: model built at t = {} s", self.start_time));
+        self.debug(|| {
+            format!(
+                "fmi2ExitInitializationMode: model built at t = {} s",
+                self.start_time
+            )
+        });
         Ok(())
     }
 
@@ -335,13 +432,19 @@ impl Instance {
     }
 
     fn variable(&self, vr: u32) -> Result<&'static Variable, FmuError> {
-        self.fmu.variable(vr).ok_or(FmuError::UnknownValueReference(vr))
+        self.fmu
+            .variable(vr)
+            .ok_or(FmuError::UnknownValueReference(vr))
     }
 
     fn typed(&self, vr: u32, requested: Type) -> Result<&'static Variable, FmuError> {
         let v = self.variable(vr)?;
         if v.ty != requested {
-            return Err(FmuError::WrongType { name: v.name, actual: v.ty, requested });
+            return Err(FmuError::WrongType {
+                name: v.name,
+                actual: v.ty,
+                requested,
+            });
         }
         Ok(v)
     }
@@ -350,9 +453,14 @@ impl Instance {
     /// right-hand side only when a force or α is asked for.
     pub fn get(&mut self, vrs: &[u32], ty: Type) -> Result<Vec<Value>, FmuError> {
         self.check(Function::GetValue)?;
-        let vars = vrs.iter().map(|vr| self.typed(*vr, ty)).collect::<Result<Vec<_>, _>>()?;
+        let vars = vrs
+            .iter()
+            .map(|vr| self.typed(*vr, ty))
+            .collect::<Result<Vec<_>, _>>()?;
         let outputs = if vars.iter().any(|v| v.causality == Causality::Output) {
-            let right_hand_side = vars.iter().any(|v| matches!(v.role, Role::Output(o) if o.needs_right_hand_side()));
+            let right_hand_side = vars
+                .iter()
+                .any(|v| matches!(v.role, Role::Output(o) if o.needs_right_hand_side()));
             Some(self.outputs(right_hand_side)?)
         } else {
             None
@@ -362,9 +470,15 @@ impl Instance {
             .zip(vrs)
             .map(|(v, vr)| match v.role {
                 Role::Input(i) => Value::Real(self.inputs[i as usize]),
-                Role::Param(_) => self.params[*vr as usize].clone().expect("every parameter has a value"),
-                Role::Output(Out::Status) => Value::Integer(outputs.as_ref().map_or(0, |o| o.status)),
-                Role::Output(o) => Value::Real(outputs.as_ref().map_or(0.0, |out| out.real[o as usize])),
+                Role::Param(_) => self.params[*vr as usize]
+                    .clone()
+                    .expect("every parameter has a value"),
+                Role::Output(Out::Status) => {
+                    Value::Integer(outputs.as_ref().map_or(0, |o| o.status))
+                }
+                Role::Output(o) => {
+                    Value::Real(outputs.as_ref().map_or(0.0, |out| out.real[o as usize]))
+                }
             })
             .collect())
     }
@@ -372,17 +486,30 @@ impl Instance {
     /// Set `vrs` to `values` (all checked before any is applied).
     pub fn set(&mut self, vrs: &[u32], values: Vec<Value>, ty: Type) -> Result<(), FmuError> {
         self.check(Function::SetValue)?;
-        let before_init = self.state == State::INSTANTIATED || self.state == State::INITIALIZATION_MODE;
+        let before_init =
+            self.state == State::INSTANTIATED || self.state == State::INITIALIZATION_MODE;
         let mut checked = Vec::with_capacity(vrs.len());
         for (vr, value) in vrs.iter().zip(values) {
             let v = self.typed(*vr, ty)?;
             if let Value::Real(x) = value {
-                v.range.check(x).map_err(|rule| FmuError::OutOfRange { name: v.name, value: x.to_string(), rule })?;
+                v.range.check(x).map_err(|rule| FmuError::OutOfRange {
+                    name: v.name,
+                    value: x.to_string(),
+                    rule,
+                })?;
             }
             match (v.causality, v.variability) {
-                (Causality::Output, _) => return Err(FmuError::NotSettable { name: v.name, reason: "it is an output" }),
+                (Causality::Output, _) => {
+                    return Err(FmuError::NotSettable {
+                        name: v.name,
+                        reason: "it is an output",
+                    })
+                }
                 (Causality::Parameter, Variability::Fixed) if !before_init => {
-                    return Err(FmuError::NotSettable { name: v.name, reason: "fixed parameter, settable only before fmi2ExitInitializationMode" })
+                    return Err(FmuError::NotSettable {
+                        name: v.name,
+                        reason: "fixed parameter, settable only before fmi2ExitInitializationMode",
+                    })
                 }
                 _ => {}
             }
@@ -391,7 +518,9 @@ impl Instance {
         for (vr, v, value) in checked {
             match (v.role, &value) {
                 (Role::Input(i), Value::Real(x)) => self.inputs[i as usize] = *x,
-                (Role::Param(Param::ConfigFile), Value::String(file)) => self.use_config_file(file)?,
+                (Role::Param(Param::ConfigFile), Value::String(file)) => {
+                    self.use_config_file(file)?
+                }
                 (Role::Param(_), _) => {}
                 _ => unreachable!("the table gives inputs type Real"),
             }
@@ -421,8 +550,15 @@ impl Instance {
     }
 
     fn param(&self, which: Param) -> &Value {
-        let i = self.fmu.variables().iter().position(|v| v.role == Role::Param(which)).expect("parameter in the table");
-        self.params[i].as_ref().expect("every parameter has a value")
+        let i = self
+            .fmu
+            .variables()
+            .iter()
+            .position(|v| v.role == Role::Param(which))
+            .expect("parameter in the table");
+        self.params[i]
+            .as_ref()
+            .expect("every parameter has a value")
     }
 
     fn real_param(&self, which: Param) -> f64 {
@@ -466,7 +602,11 @@ impl Instance {
     }
 
     fn wind(&self) -> WindSample {
-        WindSample { mean_speed: self.inputs[In::V as usize], u: self.inputs[In::U as usize], w: self.inputs[In::W as usize] }
+        WindSample {
+            mean_speed: self.inputs[In::V as usize],
+            u: self.inputs[In::U as usize],
+            w: self.inputs[In::W as usize],
+        }
     }
 
     fn element_inputs(&self) -> ElementInputs {
@@ -476,10 +616,18 @@ impl Instance {
                 wind: self.wind(),
                 motion: Motion {
                     disp: [x[In::Y as usize], x[In::Z as usize], x[In::Theta as usize]],
-                    vel: [x[In::Ydot as usize], x[In::Zdot as usize], x[In::Thetadot as usize]],
+                    vel: [
+                        x[In::Ydot as usize],
+                        x[In::Zdot as usize],
+                        x[In::Thetadot as usize],
+                    ],
                 },
             },
-            acc: [x[In::Ydd as usize], x[In::Zdd as usize], x[In::Thetadd as usize]],
+            acc: [
+                x[In::Ydd as usize],
+                x[In::Zdd as usize],
+                x[In::Thetadd as usize],
+            ],
         }
     }
 
@@ -489,16 +637,37 @@ impl Instance {
         let max_step = self.real_param(Param::InternalStep);
         let model = match self.fmu {
             Fmu::Section => {
-                let settings = StepSettings { integrator: IntegratorKind::Rk4, max_step, ..StepSettings::from_run(&cfg.run) };
+                let settings = StepSettings {
+                    integrator: IntegratorKind::Rk4,
+                    max_step,
+                    ..StepSettings::from_run(&cfg.run)
+                };
                 let offset = cfg.structure.initial_offset.as_array();
-                Model::Section(Simulation::new(model, settings, self.start_time, &self.wind(), cfg.run.start_at_equilibrium, offset))
+                Model::Section(Simulation::new(
+                    model,
+                    settings,
+                    self.start_time,
+                    &self.wind(),
+                    cfg.run.start_at_equilibrium,
+                    offset,
+                ))
             }
             Fmu::Forces => {
                 let inputs = self.element_inputs().aero;
-                Model::Forces(ForceElement::new(model.aero, max_step, cfg.run.divergence_angle, self.start_time, &inputs))
+                Model::Forces(ForceElement::new(
+                    model.aero,
+                    max_step,
+                    cfg.run.divergence_angle,
+                    self.start_time,
+                    &inputs,
+                ))
             }
         };
-        let key = BuildKey { params: self.params.clone(), inputs: self.inputs, start_time: self.start_time };
+        let key = BuildKey {
+            params: self.params.clone(),
+            inputs: self.inputs,
+            start_time: self.start_time,
+        };
         Ok(Engine { key, model })
     }
 
@@ -525,7 +694,13 @@ impl Instance {
                     (o.disp, o.vel, o.force, o.alpha, o.slow_angle)
                 } else {
                     let m = SectionModel::motion(sim.state());
-                    (m.disp, m.vel, unread, f64::NAN, sim.state()[StateLayout::SLOW_ANGLE])
+                    (
+                        m.disp,
+                        m.vel,
+                        unread,
+                        f64::NAN,
+                        sim.state()[StateLayout::SLOW_ANGLE],
+                    )
                 };
                 Outputs::new(disp, vel, force, alpha, slow_angle, status)
             }
@@ -555,15 +730,22 @@ impl Instance {
     pub fn do_step(&mut self, t: f64, h: f64) -> Result<(), FmuError> {
         self.check(Function::DoStep)?;
         if !(h.is_finite() && h > 0.0) {
-            return Err(FmuError::Step(format!("communicationStepSize {h} must be finite and > 0")));
+            return Err(FmuError::Step(format!(
+                "communicationStepSize {h} must be finite and > 0"
+            )));
         }
         let now = self.model_time();
         // masters accumulate t in floating point: allow 1e-9 relative (≪ any useful step)
         if !t.is_finite() || (t - now).abs() > 1e-9 * now.abs().max(1.0) {
-            return Err(FmuError::Step(format!("currentCommunicationPoint {t} s is not the current time {now} s")));
+            return Err(FmuError::Step(format!(
+                "currentCommunicationPoint {t} s is not the current time {now} s"
+            )));
         }
         let (wind, inputs) = (self.wind(), self.element_inputs());
-        let engine = self.engine.as_mut().ok_or_else(|| FmuError::Step("the instance has no model (not initialised)".into()))?;
+        let engine = self
+            .engine
+            .as_mut()
+            .ok_or_else(|| FmuError::Step("the instance has no model (not initialised)".into()))?;
         let result = match &mut engine.model {
             Model::Section(sim) => sim.advance_held(h, wind),
             Model::Forces(el) => el.advance_extrapolated(h, &inputs),
@@ -617,15 +799,28 @@ impl Instance {
     /// fmi2SetFMUstate: rebuilds the model when it was built from other parameters.
     pub fn restore(&mut self, s: &SavedState) -> Result<(), FmuError> {
         if s.guid != self.fmu.guid() {
-            return Err(FmuError::FmuState(format!("the state belongs to FMU {} , not {}", s.guid, self.fmu.guid())));
+            return Err(FmuError::FmuState(format!(
+                "the state belongs to FMU {} , not {}",
+                s.guid,
+                self.fmu.guid()
+            )));
         }
-        let state = [State::INSTANTIATED, State::INITIALIZATION_MODE, State::STEP_COMPLETE, State::STEP_FAILED, State::TERMINATED]
-            .into_iter()
-            .find(|st| st.name() == s.state)
-            .ok_or_else(|| FmuError::FmuState(format!("unknown state `{}`", s.state)))?;
+        let state = [
+            State::INSTANTIATED,
+            State::INITIALIZATION_MODE,
+            State::STEP_COMPLETE,
+            State::STEP_FAILED,
+            State::TERMINATED,
+        ]
+        .into_iter()
+        .find(|st| st.name() == s.state)
+        .ok_or_else(|| FmuError::FmuState(format!("unknown state `{}`", s.state)))?;
         let n = self.fmu.variables().len();
         if s.params.len() != n || s.explicit.len() != n {
-            return Err(FmuError::FmuState(format!("the state has {} variables, the FMU {n}", s.params.len())));
+            return Err(FmuError::FmuState(format!(
+                "the state has {} variables, the FMU {n}",
+                s.params.len()
+            )));
         }
         let engine = match &s.engine {
             None => None,
@@ -634,8 +829,13 @@ impl Instance {
                 let mut engine = match self.engine.as_ref().filter(|e| e.key == *key) {
                     Some(e) => e.clone(),
                     None => {
-                        let (params, inputs, start) = (std::mem::take(&mut self.params), self.inputs, self.start_time);
-                        (self.params, self.inputs, self.start_time) = (key.params.clone(), key.inputs, key.start_time);
+                        let (params, inputs, start) = (
+                            std::mem::take(&mut self.params),
+                            self.inputs,
+                            self.start_time,
+                        );
+                        (self.params, self.inputs, self.start_time) =
+                            (key.params.clone(), key.inputs, key.start_time);
                         let built = self.build();
                         (self.params, self.inputs, self.start_time) = (params, inputs, start);
                         built?
@@ -675,9 +875,18 @@ mod tests {
 
     #[test]
     fn resource_uris() {
-        assert_eq!(resource_path("file:///tmp/a%20b/res").unwrap(), PathBuf::from("/tmp/a b/res"));
-        assert_eq!(resource_path("file:/tmp/x").unwrap(), PathBuf::from("/tmp/x"));
-        assert_eq!(resource_path("file://localhost/tmp/x%2Fy").unwrap(), PathBuf::from("/tmp/x/y"));
+        assert_eq!(
+            resource_path("file:///tmp/a%20b/res").unwrap(),
+            PathBuf::from("/tmp/a b/res")
+        );
+        assert_eq!(
+            resource_path("file:/tmp/x").unwrap(),
+            PathBuf::from("/tmp/x")
+        );
+        assert_eq!(
+            resource_path("file://localhost/tmp/x%2Fy").unwrap(),
+            PathBuf::from("/tmp/x/y")
+        );
         assert!(resource_path("http://example.com/x").is_err());
         assert!(resource_path("file:///tmp/%zz").is_err());
     }

@@ -48,16 +48,19 @@ type W = Writer<Vec<u8>>;
 
 fn start(w: &mut W, tag: &str, attrs: &[(&str, String)]) {
     let e = BytesStart::new(tag).with_attributes(attrs.iter().map(|(k, v)| (*k, v.as_str())));
-    w.write_event(Event::Start(e)).expect("writing to a Vec cannot fail");
+    w.write_event(Event::Start(e))
+        .expect("writing to a Vec cannot fail");
 }
 
 fn empty(w: &mut W, tag: &str, attrs: &[(&str, String)]) {
     let e = BytesStart::new(tag).with_attributes(attrs.iter().map(|(k, v)| (*k, v.as_str())));
-    w.write_event(Event::Empty(e)).expect("writing to a Vec cannot fail");
+    w.write_event(Event::Empty(e))
+        .expect("writing to a Vec cannot fail");
 }
 
 fn end(w: &mut W, tag: &str) {
-    w.write_event(Event::End(BytesEnd::new(tag))).expect("writing to a Vec cannot fail");
+    w.write_event(Event::End(BytesEnd::new(tag)))
+        .expect("writing to a Vec cannot fail");
 }
 
 fn causality(c: Causality) -> &'static str {
@@ -131,7 +134,8 @@ pub fn model_description(fmu: Fmu) -> Result<String, FmuError> {
     let cfg = default_config()?;
     let vars = fmu.variables();
     let mut w = Writer::new_with_indent(Vec::new(), b' ', 2);
-    w.write_event(Event::Decl(BytesDecl::new("1.0", Some("UTF-8"), None))).expect("writing to a Vec cannot fail");
+    w.write_event(Event::Decl(BytesDecl::new("1.0", Some("UTF-8"), None)))
+        .expect("writing to a Vec cannot fail");
     start(
         &mut w,
         "fmiModelDescription",
@@ -142,7 +146,10 @@ pub fn model_description(fmu: Fmu) -> Result<String, FmuError> {
             ("description", fmu.description().into()),
             ("version", env!("CARGO_PKG_VERSION").into()),
             ("license", env!("CARGO_PKG_LICENSE").into()),
-            ("generationTool", format!("aerodeck {}", env!("CARGO_PKG_VERSION"))),
+            (
+                "generationTool",
+                format!("aerodeck {}", env!("CARGO_PKG_VERSION")),
+            ),
             ("variableNamingConvention", "flat".into()),
             ("numberOfEventIndicators", "0".into()),
         ],
@@ -167,13 +174,24 @@ pub fn model_description(fmu: Fmu) -> Result<String, FmuError> {
     );
 
     start(&mut w, "UnitDefinitions", &[]);
-    for (name, exps, display) in UNITS.iter().filter(|u| vars.iter().any(|v| v.unit == Some(u.0))) {
+    for (name, exps, display) in UNITS
+        .iter()
+        .filter(|u| vars.iter().any(|v| v.unit == Some(u.0)))
+    {
         start(&mut w, "Unit", &[("name", (*name).into())]);
-        let base: Vec<(&str, String)> =
-            ["kg", "m", "s", "rad"].iter().zip(exps).filter(|(_, e)| **e != 0).map(|(k, e)| (*k, e.to_string())).collect();
+        let base: Vec<(&str, String)> = ["kg", "m", "s", "rad"]
+            .iter()
+            .zip(exps)
+            .filter(|(_, e)| **e != 0)
+            .map(|(k, e)| (*k, e.to_string()))
+            .collect();
         empty(&mut w, "BaseUnit", &base);
         if let Some((d, factor)) = display {
-            empty(&mut w, "DisplayUnit", &[("name", (*d).into()), ("factor", format!("{factor:?}"))]);
+            empty(
+                &mut w,
+                "DisplayUnit",
+                &[("name", (*d).into()), ("factor", format!("{factor:?}"))],
+            );
         }
         end(&mut w, "Unit");
     }
@@ -181,12 +199,24 @@ pub fn model_description(fmu: Fmu) -> Result<String, FmuError> {
 
     start(&mut w, "LogCategories", &[]);
     for (name, description) in LOG_CATEGORIES {
-        empty(&mut w, "Category", &[("name", name.into()), ("description", description.into())]);
+        empty(
+            &mut w,
+            "Category",
+            &[("name", name.into()), ("description", description.into())],
+        );
     }
     end(&mut w, "LogCategories");
 
     let (t0, t1, h) = DEFAULT_EXPERIMENT;
-    empty(&mut w, "DefaultExperiment", &[("startTime", format!("{t0:?}")), ("stopTime", format!("{t1:?}")), ("stepSize", format!("{h:?}"))]);
+    empty(
+        &mut w,
+        "DefaultExperiment",
+        &[
+            ("startTime", format!("{t0:?}")),
+            ("stopTime", format!("{t1:?}")),
+            ("stepSize", format!("{h:?}")),
+        ],
+    );
 
     start(&mut w, "ModelVariables", &[]);
     for (vr, v) in vars.iter().enumerate() {
@@ -195,14 +225,26 @@ pub fn model_description(fmu: Fmu) -> Result<String, FmuError> {
     end(&mut w, "ModelVariables");
 
     // ScalarVariable indices are 1-based positions in ModelVariables
-    let inputs: Vec<String> =
-        vars.iter().enumerate().filter(|(_, v)| v.causality == Causality::Input).map(|(i, _)| (i + 1).to_string()).collect();
+    let inputs: Vec<String> = vars
+        .iter()
+        .enumerate()
+        .filter(|(_, v)| v.causality == Causality::Input)
+        .map(|(i, _)| (i + 1).to_string())
+        .collect();
     start(&mut w, "ModelStructure", &[]);
     start(&mut w, "Outputs", &[]);
     for (i, v) in vars.iter().enumerate() {
         if let Role::Output(o) = v.role {
-            let deps = if direct_feedthrough(fmu, o) { inputs.join(" ") } else { String::new() };
-            empty(&mut w, "Unknown", &[("index", (i + 1).to_string()), ("dependencies", deps)]);
+            let deps = if direct_feedthrough(fmu, o) {
+                inputs.join(" ")
+            } else {
+                String::new()
+            };
+            empty(
+                &mut w,
+                "Unknown",
+                &[("index", (i + 1).to_string()), ("dependencies", deps)],
+            );
         }
     }
     end(&mut w, "Outputs");

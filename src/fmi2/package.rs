@@ -25,9 +25,18 @@ pub fn files(fmu: Fmu) -> Result<Vec<(String, Vec<u8>)>, FmuError> {
         crate::cases::DEFAULT_CASE
     );
     let mut out = vec![
-        ("modelDescription.xml".to_string(), model_description(fmu)?.into_bytes()),
-        (format!("resources/{DEFAULT_CONFIG_FILE}"), (header + &cfg.to_toml()).into_bytes()),
-        ("documentation/index.html".to_string(), documentation(fmu)?.into_bytes()),
+        (
+            "modelDescription.xml".to_string(),
+            model_description(fmu)?.into_bytes(),
+        ),
+        (
+            format!("resources/{DEFAULT_CONFIG_FILE}"),
+            (header + &cfg.to_toml()).into_bytes(),
+        ),
+        (
+            "documentation/index.html".to_string(),
+            documentation(fmu)?.into_bytes(),
+        ),
     ];
     for name in crate::dataset::builtin_names() {
         let text = crate::dataset::builtin(name).expect("listed built-in dataset");
@@ -37,7 +46,9 @@ pub fn files(fmu: Fmu) -> Result<Vec<(String, Vec<u8>)>, FmuError> {
 }
 
 fn escape(s: &str) -> String {
-    s.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;")
+    s.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
 }
 
 /// The HTML documentation: the equations and the variable table.

@@ -63,7 +63,11 @@ const ANY: u16 = State::INSTANTIATED.0
     | State::STEP_CANCELED.0
     | State::TERMINATED.0;
 const FREE: u16 = ANY & !State::STEP_IN_PROGRESS.0;
-const AFTER_INIT: u16 = State::INITIALIZATION_MODE.0 | State::STEP_COMPLETE.0 | State::STEP_FAILED.0 | State::STEP_CANCELED.0 | State::TERMINATED.0;
+const AFTER_INIT: u16 = State::INITIALIZATION_MODE.0
+    | State::STEP_COMPLETE.0
+    | State::STEP_FAILED.0
+    | State::STEP_CANCELED.0
+    | State::TERMINATED.0;
 
 /// (function, allowed states), FMI 2.0.4 §4.2.4 and the Reference FMUs.
 const ALLOWED: &[(Function, u16)] = &[
@@ -71,27 +75,57 @@ const ALLOWED: &[(Function, u16)] = &[
     (Function::FreeInstance, FREE),
     (Function::SetupExperiment, State::INSTANTIATED.0),
     (Function::EnterInitializationMode, State::INSTANTIATED.0),
-    (Function::ExitInitializationMode, State::INITIALIZATION_MODE.0),
-    (Function::Terminate, State::STEP_COMPLETE.0 | State::STEP_FAILED.0),
+    (
+        Function::ExitInitializationMode,
+        State::INITIALIZATION_MODE.0,
+    ),
+    (
+        Function::Terminate,
+        State::STEP_COMPLETE.0 | State::STEP_FAILED.0,
+    ),
     (Function::Reset, FREE),
     (Function::GetValue, AFTER_INIT),
-    (Function::SetValue, State::INSTANTIATED.0 | State::INITIALIZATION_MODE.0 | State::STEP_COMPLETE.0),
+    (
+        Function::SetValue,
+        State::INSTANTIATED.0 | State::INITIALIZATION_MODE.0 | State::STEP_COMPLETE.0,
+    ),
     (Function::FmuState, FREE),
     (Function::GetDirectionalDerivative, AFTER_INIT),
-    (Function::SetRealInputDerivatives, State::INSTANTIATED.0 | State::INITIALIZATION_MODE.0 | State::STEP_COMPLETE.0),
-    (Function::GetRealOutputDerivatives, State::STEP_COMPLETE.0 | State::STEP_FAILED.0 | State::STEP_CANCELED.0 | State::TERMINATED.0),
+    (
+        Function::SetRealInputDerivatives,
+        State::INSTANTIATED.0 | State::INITIALIZATION_MODE.0 | State::STEP_COMPLETE.0,
+    ),
+    (
+        Function::GetRealOutputDerivatives,
+        State::STEP_COMPLETE.0
+            | State::STEP_FAILED.0
+            | State::STEP_CANCELED.0
+            | State::TERMINATED.0,
+    ),
     (Function::DoStep, State::STEP_COMPLETE.0),
     (Function::CancelStep, State::STEP_IN_PROGRESS.0),
-    (Function::GetStatus, State::STEP_COMPLETE.0 | State::STEP_IN_PROGRESS.0 | State::STEP_FAILED.0 | State::TERMINATED.0),
+    (
+        Function::GetStatus,
+        State::STEP_COMPLETE.0
+            | State::STEP_IN_PROGRESS.0
+            | State::STEP_FAILED.0
+            | State::TERMINATED.0,
+    ),
 ];
 
 /// Whether `function` may be called in `state`.
 pub fn check(function: Function, state: State) -> Result<(), super::FmuError> {
-    let mask = ALLOWED.iter().find(|(f, _)| *f == function).map_or(0, |(_, m)| *m);
+    let mask = ALLOWED
+        .iter()
+        .find(|(f, _)| *f == function)
+        .map_or(0, |(_, m)| *m);
     if mask & state.0 != 0 {
         Ok(())
     } else {
-        Err(super::FmuError::IllegalCall { function, state: state.name() })
+        Err(super::FmuError::IllegalCall {
+            function,
+            state: state.name(),
+        })
     }
 }
 
@@ -103,9 +137,22 @@ mod tests {
     fn every_function_has_a_mask() {
         use Function::*;
         for f in [
-            SetDebugLogging, FreeInstance, SetupExperiment, EnterInitializationMode, ExitInitializationMode, Terminate, Reset,
-            GetValue, SetValue, FmuState, GetDirectionalDerivative, SetRealInputDerivatives, GetRealOutputDerivatives,
-            DoStep, CancelStep, GetStatus,
+            SetDebugLogging,
+            FreeInstance,
+            SetupExperiment,
+            EnterInitializationMode,
+            ExitInitializationMode,
+            Terminate,
+            Reset,
+            GetValue,
+            SetValue,
+            FmuState,
+            GetDirectionalDerivative,
+            SetRealInputDerivatives,
+            GetRealOutputDerivatives,
+            DoStep,
+            CancelStep,
+            GetStatus,
         ] {
             assert_eq!(ALLOWED.iter().filter(|(g, _)| *g == f).count(), 1, "{f:?}");
         }

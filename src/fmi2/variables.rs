@@ -55,9 +55,15 @@ impl Fmu {
     pub fn guid(self) -> String {
         let mut text = format!("{} {}", env!("CARGO_PKG_VERSION"), self.model_identifier());
         for v in self.variables() {
-            text.push_str(&format!("|{} {:?} {:?} {:?} {:?}", v.name, v.ty, v.causality, v.variability, v.unit));
+            text.push_str(&format!(
+                "|{} {:?} {:?} {:?} {:?}",
+                v.name, v.ty, v.causality, v.variability, v.unit
+            ));
         }
-        let (a, b) = (fnv1a(&text, 0xcbf2_9ce4_8422_2325), fnv1a(&text, 0x8422_2325_cbf2_9ce4));
+        let (a, b) = (
+            fnv1a(&text, 0xcbf2_9ce4_8422_2325),
+            fnv1a(&text, 0x8422_2325_cbf2_9ce4),
+        );
         format!(
             "{{{:08x}-{:04x}-{:04x}-{:04x}-{:012x}}}",
             a >> 32,
@@ -75,7 +81,9 @@ impl Fmu {
 }
 
 fn fnv1a(text: &str, seed: u64) -> u64 {
-    text.bytes().fold(seed, |h, b| (h ^ b as u64).wrapping_mul(0x0000_0100_0000_01b3))
+    text.bytes().fold(seed, |h, b| {
+        (h ^ b as u64).wrapping_mul(0x0000_0100_0000_01b3)
+    })
 }
 
 /// FMI base type of a variable.
@@ -271,7 +279,9 @@ impl Variable {
 /// Read `key` (dotted path) of `cfg` as a value of type `ty`.
 pub fn config_value(cfg: &Config, key: &str, ty: Type) -> Option<Value> {
     let tree = toml::Value::try_from(cfg).ok()?;
-    let node = key.split('.').try_fold(&tree, |node, part| node.get(part))?;
+    let node = key
+        .split('.')
+        .try_fold(&tree, |node, part| node.get(part))?;
     match (ty, node) {
         (Type::Real, toml::Value::Float(v)) => Some(Value::Real(*v)),
         (Type::Real, toml::Value::Integer(v)) => Some(Value::Real(*v as f64)),
@@ -284,31 +294,115 @@ pub fn config_value(cfg: &Config, key: &str, ty: Type) -> Option<Value> {
 use Causality as C;
 use Variability as Vb;
 
-const fn input(name: &'static str, unit: &'static str, description: &'static str, which: In, range: Range) -> Variable {
-    Variable { name, ty: Type::Real, causality: C::Input, variability: Vb::Continuous, unit: Some(unit), description, range, role: Role::Input(which) }
+const fn input(
+    name: &'static str,
+    unit: &'static str,
+    description: &'static str,
+    which: In,
+    range: Range,
+) -> Variable {
+    Variable {
+        name,
+        ty: Type::Real,
+        causality: C::Input,
+        variability: Vb::Continuous,
+        unit: Some(unit),
+        description,
+        range,
+        role: Role::Input(which),
+    }
 }
 
-const fn output(name: &'static str, unit: &'static str, description: &'static str, which: Out) -> Variable {
-    Variable { name, ty: Type::Real, causality: C::Output, variability: Vb::Continuous, unit: Some(unit), description, range: Range::Finite, role: Role::Output(which) }
+const fn output(
+    name: &'static str,
+    unit: &'static str,
+    description: &'static str,
+    which: Out,
+) -> Variable {
+    Variable {
+        name,
+        ty: Type::Real,
+        causality: C::Output,
+        variability: Vb::Continuous,
+        unit: Some(unit),
+        description,
+        range: Range::Finite,
+        role: Role::Output(which),
+    }
 }
 
-const fn real(name: &'static str, unit: Option<&'static str>, description: &'static str, key: &'static str, range: Range) -> Variable {
-    Variable { name, ty: Type::Real, causality: C::Parameter, variability: Vb::Fixed, unit, description, range, role: Role::Param(Param::Config(key)) }
+const fn real(
+    name: &'static str,
+    unit: Option<&'static str>,
+    description: &'static str,
+    key: &'static str,
+    range: Range,
+) -> Variable {
+    Variable {
+        name,
+        ty: Type::Real,
+        causality: C::Parameter,
+        variability: Vb::Fixed,
+        unit,
+        description,
+        range,
+        role: Role::Param(Param::Config(key)),
+    }
 }
 
 const fn switch(name: &'static str, description: &'static str, key: &'static str) -> Variable {
-    Variable { name, ty: Type::Boolean, causality: C::Parameter, variability: Vb::Fixed, unit: None, description, range: Range::Finite, role: Role::Param(Param::Config(key)) }
+    Variable {
+        name,
+        ty: Type::Boolean,
+        causality: C::Parameter,
+        variability: Vb::Fixed,
+        unit: None,
+        description,
+        range: Range::Finite,
+        role: Role::Param(Param::Config(key)),
+    }
 }
 
 const V_IN: Variable = input("V", "m/s", "Mean wind speed V (the static equilibrium and frozen-schedule angle use its value at initialisation)", In::V, Range::NonNegative);
 const U_IN: Variable = input("u", "m/s", "Along-wind fluctuation u", In::U, Range::Finite);
-const W_IN: Variable = input("w", "m/s", "Vertical wind fluctuation w, up positive", In::W, Range::Finite);
+const W_IN: Variable = input(
+    "w",
+    "m/s",
+    "Vertical wind fluctuation w, up positive",
+    In::W,
+    Range::Finite,
+);
 
-const FY: Variable = output("Fy", "N", "Aerodynamic drag force F_y on the section length L (QSTC + RM)", Out::Fy);
-const FZ: Variable = output("Fz", "N", "Aerodynamic lift force F_z on the section length L (QSTC + RM)", Out::Fz);
-const FTHETA: Variable = output("Ftheta", "N.m", "Aerodynamic moment F_theta on the section length L (QSTC + RM)", Out::Ftheta);
-const ALPHA: Variable = output("alpha", "rad", "Kinematic angle of attack alpha = theta + atan2(w - zdot, V + u - ydot)", Out::Alpha);
-const SLOW: Variable = output("slow_angle", "rad", "Slow angle of attack alpha_s (low-pass filtered alpha, cut-off V/(B V*_LF))", Out::SlowAngle);
+const FY: Variable = output(
+    "Fy",
+    "N",
+    "Aerodynamic drag force F_y on the section length L (QSTC + RM)",
+    Out::Fy,
+);
+const FZ: Variable = output(
+    "Fz",
+    "N",
+    "Aerodynamic lift force F_z on the section length L (QSTC + RM)",
+    Out::Fz,
+);
+const FTHETA: Variable = output(
+    "Ftheta",
+    "N.m",
+    "Aerodynamic moment F_theta on the section length L (QSTC + RM)",
+    Out::Ftheta,
+);
+const ALPHA: Variable = output(
+    "alpha",
+    "rad",
+    "Kinematic angle of attack alpha = theta + atan2(w - zdot, V + u - ydot)",
+    Out::Alpha,
+);
+const SLOW: Variable = output(
+    "slow_angle",
+    "rad",
+    "Slow angle of attack alpha_s (low-pass filtered alpha, cut-off V/(B V*_LF))",
+    Out::SlowAngle,
+);
 const STATUS: Variable = Variable {
     name: "status",
     ty: Type::Integer,
@@ -320,15 +414,55 @@ const STATUS: Variable = Variable {
     role: Role::Output(Out::Status),
 };
 
-const CHORD: Variable = real("B", Some("m"), "Deck chord B (> 0) [section.chord]", "section.chord", Range::Positive);
-const LENGTH: Variable = real("L", Some("m"), "Section length L (> 0) over which forces and masses are integrated [section.length]", "section.length", Range::Positive);
-const RHO: Variable = real("air_density", Some("kg/m3"), "Air density rho (> 0) [section.air_density]", "section.air_density", Range::Positive);
-const SE: Variable = switch("rm_self_excited", "Include the RM correction of the self-excited forces [aero.rm.self_excited]", "aero.rm.self_excited");
-const BUF: Variable = switch("rm_buffeting", "Include the buffeting RMs (aerodynamic admittance) [aero.rm.buffeting]", "aero.rm.buffeting");
+const CHORD: Variable = real(
+    "B",
+    Some("m"),
+    "Deck chord B (> 0) [section.chord]",
+    "section.chord",
+    Range::Positive,
+);
+const LENGTH: Variable = real(
+    "L",
+    Some("m"),
+    "Section length L (> 0) over which forces and masses are integrated [section.length]",
+    "section.length",
+    Range::Positive,
+);
+const RHO: Variable = real(
+    "air_density",
+    Some("kg/m3"),
+    "Air density rho (> 0) [section.air_density]",
+    "section.air_density",
+    Range::Positive,
+);
+const SE: Variable = switch(
+    "rm_self_excited",
+    "Include the RM correction of the self-excited forces [aero.rm.self_excited]",
+    "aero.rm.self_excited",
+);
+const BUF: Variable = switch(
+    "rm_buffeting",
+    "Include the buffeting RMs (aerodynamic admittance) [aero.rm.buffeting]",
+    "aero.rm.buffeting",
+);
 const SCHED: Variable = switch("rm_schedule_on_slow_angle", "Schedule B1 and the RM parameters on the slow angle (false: frozen at the static angle) [aero.rm.schedule_on_slow_angle]", "aero.rm.schedule_on_slow_angle");
-const LIN: Variable = switch("static_linearized", "Static coefficients linearised at the static angle [aero.static.linearized]", "aero.static.linearized");
-const B1: Variable = switch("qstc_b1_correction", "Include the B1 rate terms of the QSTC [aero.qstc.b1_correction]", "aero.qstc.b1_correction");
-const VSTAR: Variable = real("slow_angle_vstar", None, "Reduced-velocity threshold V*_LF (> 0) of the slow-angle filter [aero.rm.slow_angle_vstar]", "aero.rm.slow_angle_vstar", Range::Positive);
+const LIN: Variable = switch(
+    "static_linearized",
+    "Static coefficients linearised at the static angle [aero.static.linearized]",
+    "aero.static.linearized",
+);
+const B1: Variable = switch(
+    "qstc_b1_correction",
+    "Include the B1 rate terms of the QSTC [aero.qstc.b1_correction]",
+    "aero.qstc.b1_correction",
+);
+const VSTAR: Variable = real(
+    "slow_angle_vstar",
+    None,
+    "Reduced-velocity threshold V*_LF (> 0) of the slow-angle filter [aero.rm.slow_angle_vstar]",
+    "aero.rm.slow_angle_vstar",
+    Range::Positive,
+);
 const INTERNAL_STEP: Variable = Variable {
     name: "internal_step",
     ty: Type::Real,
@@ -406,15 +540,63 @@ const FORCES: &[Variable] = &[
     V_IN,
     U_IN,
     W_IN,
-    input("y", "m", "Horizontal displacement y of the section", In::Y, Range::Finite),
-    input("z", "m", "Vertical displacement z, up positive", In::Z, Range::Finite),
-    input("theta", "rad", "Rotation theta, nose up positive", In::Theta, Range::Finite),
-    input("ydot", "m/s", "Horizontal velocity", In::Ydot, Range::Finite),
+    input(
+        "y",
+        "m",
+        "Horizontal displacement y of the section",
+        In::Y,
+        Range::Finite,
+    ),
+    input(
+        "z",
+        "m",
+        "Vertical displacement z, up positive",
+        In::Z,
+        Range::Finite,
+    ),
+    input(
+        "theta",
+        "rad",
+        "Rotation theta, nose up positive",
+        In::Theta,
+        Range::Finite,
+    ),
+    input(
+        "ydot",
+        "m/s",
+        "Horizontal velocity",
+        In::Ydot,
+        Range::Finite,
+    ),
     input("zdot", "m/s", "Vertical velocity", In::Zdot, Range::Finite),
-    input("thetadot", "rad/s", "Angular velocity", In::Thetadot, Range::Finite),
-    input("ydd", "m/s2", "Horizontal acceleration (only for the RM added-mass term of the forces; default 0)", In::Ydd, Range::Finite),
-    input("zdd", "m/s2", "Vertical acceleration (only for the RM added-mass term of the forces; default 0)", In::Zdd, Range::Finite),
-    input("thetadd", "rad/s2", "Angular acceleration (only for the RM added-mass term of the forces; default 0)", In::Thetadd, Range::Finite),
+    input(
+        "thetadot",
+        "rad/s",
+        "Angular velocity",
+        In::Thetadot,
+        Range::Finite,
+    ),
+    input(
+        "ydd",
+        "m/s2",
+        "Horizontal acceleration (only for the RM added-mass term of the forces; default 0)",
+        In::Ydd,
+        Range::Finite,
+    ),
+    input(
+        "zdd",
+        "m/s2",
+        "Vertical acceleration (only for the RM added-mass term of the forces; default 0)",
+        In::Zdd,
+        Range::Finite,
+    ),
+    input(
+        "thetadd",
+        "rad/s2",
+        "Angular acceleration (only for the RM added-mass term of the forces; default 0)",
+        In::Thetadd,
+        Range::Finite,
+    ),
     FY,
     FZ,
     FTHETA,
@@ -444,7 +626,11 @@ mod tests {
         for fmu in Fmu::ALL {
             let vars = fmu.variables();
             for (i, a) in vars.iter().enumerate() {
-                assert!(vars[i + 1..].iter().all(|b| b.name != a.name), "{} repeated in {fmu:?}", a.name);
+                assert!(
+                    vars[i + 1..].iter().all(|b| b.name != a.name),
+                    "{} repeated in {fmu:?}",
+                    a.name
+                );
             }
             assert_eq!(Fmu::from_guid(&fmu.guid()), Some(fmu));
         }
@@ -453,7 +639,10 @@ mod tests {
 
     #[test]
     fn every_config_key_exists_in_the_default_case() {
-        let cfg = crate::fmi2::instance::resolve_chord(crate::cases::get(crate::cases::DEFAULT_CASE).unwrap()).unwrap();
+        let cfg = crate::fmi2::instance::resolve_chord(
+            crate::cases::get(crate::cases::DEFAULT_CASE).unwrap(),
+        )
+        .unwrap();
         for fmu in Fmu::ALL {
             for v in fmu.variables() {
                 if v.causality != Causality::Output {

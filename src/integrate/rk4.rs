@@ -36,7 +36,12 @@ impl Rk4 {
         stage(&mut self.tmp, x, h, &self.k3);
         sys.rhs(t + h, &self.tmp, &mut self.k4);
         let (a, b) = (h / 6.0, h / 3.0);
-        let (k1, k2, k3, k4) = (self.k1.as_slice(), self.k2.as_slice(), self.k3.as_slice(), self.k4.as_slice());
+        let (k1, k2, k3, k4) = (
+            self.k1.as_slice(),
+            self.k2.as_slice(),
+            self.k3.as_slice(),
+            self.k4.as_slice(),
+        );
         let stages = k1.iter().zip(k2).zip(k3.iter().zip(k4));
         for (xi, ((k1, k2), (k3, k4))) in x.as_mut_slice().iter_mut().zip(stages) {
             *xi += a * (k1 + k4) + b * (k2 + k3);
@@ -62,7 +67,11 @@ impl Rk4 {
 /// `stage = x + c·k` in one pass.
 #[inline]
 fn stage(stage: &mut DVector<f64>, x: &DVector<f64>, c: f64, k: &DVector<f64>) {
-    for (s, (x, k)) in stage.as_mut_slice().iter_mut().zip(x.as_slice().iter().zip(k.as_slice())) {
+    for (s, (x, k)) in stage
+        .as_mut_slice()
+        .iter_mut()
+        .zip(x.as_slice().iter().zip(k.as_slice()))
+    {
         *s = x + c * k;
     }
 }

@@ -34,7 +34,10 @@ pub fn summary(cfg: &Config, out: &RunOutput, dataset_source: &str) -> serde_jso
     let mut channels = serde_json::Map::new();
     for (i, (name, unit)) in CHANNELS.iter().enumerate().skip(1) {
         let s = stats(&out.series.columns[i]);
-        channels.insert((*name).into(), json!({"unit": unit, "mean": s.mean, "std": s.std, "min": s.min, "max": s.max}));
+        channels.insert(
+            (*name).into(),
+            json!({"unit": unit, "mean": s.mean, "std": s.std, "min": s.min, "max": s.max}),
+        );
     }
     json!({
         "case": cfg.name,

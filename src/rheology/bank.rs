@@ -51,8 +51,15 @@ impl Interval {
     /// `lower` and `upper` paired over each force's run in `runs`.
     fn pair(lower: &KnotOutputs, upper: &KnotOutputs, runs: &[std::ops::Range<usize>; 3]) -> Self {
         Self {
-            states: std::array::from_fn(|i| runs[i].clone().map(|j| [lower.states[i][j], upper.states[i][j]]).collect()),
-            direct: std::array::from_fn(|i| std::array::from_fn(|c| [lower.direct[i][c], upper.direct[i][c]])),
+            states: std::array::from_fn(|i| {
+                runs[i]
+                    .clone()
+                    .map(|j| [lower.states[i][j], upper.states[i][j]])
+                    .collect()
+            }),
+            direct: std::array::from_fn(|i| {
+                std::array::from_fn(|c| [lower.direct[i][c], upper.direct[i][c]])
+            }),
         }
     }
 }
@@ -132,7 +139,12 @@ impl Kernel {
             slots[i] = match r.order {
                 Order::Zero => None,
                 Order::One => {
-                    let found = (0..3).find_map(|f| firsts[f].iter().position(|s| s.0 == input && same(s.1, r.den[0])).map(|k| (f, k)));
+                    let found = (0..3).find_map(|f| {
+                        firsts[f]
+                            .iter()
+                            .position(|s| s.0 == input && same(s.1, r.den[0]))
+                            .map(|k| (f, k))
+                    });
                     let slot = found.unwrap_or_else(|| {
                         firsts[force].push((input, r.den[0]));
                         (force, firsts[force].len() - 1)
@@ -141,7 +153,12 @@ impl Kernel {
                 }
                 Order::Two => {
                     let found = (0..3).find_map(|f| {
-                        pairs[f].iter().position(|s| s.0 == input && same(s.1[0], r.den[0]) && same(s.1[1], r.den[1])).map(|k| (f, k))
+                        pairs[f]
+                            .iter()
+                            .position(|s| {
+                                s.0 == input && same(s.1[0], r.den[0]) && same(s.1[1], r.den[1])
+                            })
+                            .map(|k| (f, k))
                     });
                     let (f, k) = found.unwrap_or_else(|| {
                         pairs[force].push((input, r.den, false));
@@ -156,7 +173,11 @@ impl Kernel {
         let mut pair_position = [vec![], vec![], vec![]];
         for force in 0..3 {
             let (first, pairs) = (&firsts[force], &pairs[force]);
-            let block = Block { start: k.n_states(), first: first.len(), pairs: pairs.len() };
+            let block = Block {
+                start: k.n_states(),
+                first: first.len(),
+                pairs: pairs.len(),
+            };
             // the pairs with a weighted x2 first: the force's run then ends with them
             let mut sorted: Vec<usize> = (0..pairs.len()).collect();
             sorted.sort_by_key(|&p| !pairs[p].2);
@@ -168,7 +189,8 @@ impl Kernel {
             k.coefficient.extend(sorted.iter().map(|&p| pairs[p].1[0]));
             k.coefficient.extend(sorted.iter().map(|&p| pairs[p].1[1]));
             k.input.extend(first.iter().map(|s| s.0 as u8));
-            k.input.extend(sorted.iter().chain(&sorted).map(|&p| pairs[p].0 as u8));
+            k.input
+                .extend(sorted.iter().chain(&sorted).map(|&p| pairs[p].0 as u8));
             k.blocks.push(block);
             let first = first.iter().map(|s| s.1.abs());
             let second = pairs.iter().map(|s| s.1[1].abs().max(s.1[0].abs().sqrt()));
@@ -194,8 +216,13 @@ impl Kernel {
         }
         // one pass per block; ψ per state by its column (a block mixes inputs)
         for b in &self.blocks {
-            let (first, pairs) = (b.start..b.start + b.first, b.start + b.first..b.start + b.first + 2 * b.pairs);
-            let columns = self.input[first.clone()].iter().zip(&self.coefficient[first.clone()]);
+            let (first, pairs) = (
+                b.start..b.start + b.first,
+                b.start + b.first..b.start + b.first + 2 * b.pairs,
+            );
+            let columns = self.input[first.clone()]
+                .iter()
+                .zip(&self.coefficient[first.clone()]);
             for ((dx, x), (input, a0)) in dx[first.clone()].iter_mut().zip(&x[first]).zip(columns) {
                 *dx = psi[*input as usize & 7] - to_physical * a0 * x;
             }
@@ -203,7 +230,9 @@ impl Kernel {
             let (dx1, dx2) = dx[pairs.clone()].split_at_mut(b.pairs);
             let (a0, a1) = self.coefficient[pairs.clone()].split_at(b.pairs);
             let columns = self.input[pairs].iter().zip(a0.iter().zip(a1));
-            for (((d1, d2), (x1j, x2j)), (input, (a0, a1))) in dx1.iter_mut().zip(dx2).zip(x1.iter().zip(x2)).zip(columns) {
+            for (((d1, d2), (x1j, x2j)), (input, (a0, a1))) in
+                dx1.iter_mut().zip(dx2).zip(x1.iter().zip(x2)).zip(columns)
+            {
                 *d1 = to_physical * x2j;
                 *d2 = psi[*input as usize & 7] - to_physical * (a0 * x1j + a1 * x2j);
             }
@@ -325,18 +354,38 @@ impl RmBank {
         buffeting: bool,
     ) -> Result<Self, ParameterError> {
         params.validate()?;
-        let mut bank = Self { air_density, chord, length, ..Self::default() };
+        let mut bank = Self {
+            air_density,
+            chord,
+            length,
+            ..Self::default()
+        };
         for term in &params.terms {
-            let wanted = if term.input.is_turbulence() { buffeting } else { self_excited };
+            let wanted = if term.input.is_turbulence() {
+                buffeting
+            } else {
+                self_excited
+            };
             if !wanted {
                 continue;
             }
             let index = bank.term_table.len();
-            let angles: Vec<f64> = term.angles.iter().map(|a| a.angle_deg.to_radians()).collect();
-            let table = bank.tables.iter().position(|t| t.angles == angles).unwrap_or_else(|| {
-                bank.tables.push(Table { angles, intervals: vec![] });
-                bank.tables.len() - 1
-            });
+            let angles: Vec<f64> = term
+                .angles
+                .iter()
+                .map(|a| a.angle_deg.to_radians())
+                .collect();
+            let table = bank
+                .tables
+                .iter()
+                .position(|t| t.angles == angles)
+                .unwrap_or_else(|| {
+                    bank.tables.push(Table {
+                        angles,
+                        intervals: vec![],
+                    });
+                    bank.tables.len() - 1
+                });
             bank.term_table.push(table);
             for (knot, at_angle) in term.angles.iter().enumerate() {
                 for element in &at_angle.elements {
@@ -361,11 +410,22 @@ impl RmBank {
     /// Shared states ([`Kernel::layout`]), the knots' output rows from the catalogue, each
     /// force's runs of states and the tables' paired intervals.
     fn build_kernel(&mut self) {
-        let placed: Vec<Placed> = self.elements.iter().map(|e| (e.force, e.input, &e.realisation)).collect();
+        let placed: Vec<Placed> = self
+            .elements
+            .iter()
+            .map(|e| (e.force, e.input, &e.realisation))
+            .collect();
         let (mut k, slots) = Kernel::layout(&placed);
         let n = k.n_states();
-        let blank = KnotOutputs { states: std::array::from_fn(|_| vec![0.0; n]), ..KnotOutputs::default() };
-        let mut knots: Vec<Vec<KnotOutputs>> = self.tables.iter().map(|t| vec![blank.clone(); t.angles.len()]).collect();
+        let blank = KnotOutputs {
+            states: std::array::from_fn(|_| vec![0.0; n]),
+            ..KnotOutputs::default()
+        };
+        let mut knots: Vec<Vec<KnotOutputs>> = self
+            .tables
+            .iter()
+            .map(|t| vec![blank.clone(); t.angles.len()])
+            .collect();
         for (e, slot) in self.elements.iter().zip(slots) {
             let knot = &mut knots[self.term_table[e.term]][e.knot];
             let (r, row) = (&e.realisation, &mut knot.states[e.force]);
@@ -378,10 +438,16 @@ impl RmBank {
                 }
             }
         }
-        k.runs = std::array::from_fn(|i| Kernel::run(knots.iter().flatten().map(|knot| knot.states[i].as_slice())));
+        k.runs = std::array::from_fn(|i| {
+            Kernel::run(knots.iter().flatten().map(|knot| knot.states[i].as_slice()))
+        });
         for (table, knots) in self.tables.iter_mut().zip(&knots) {
             let upper = &knots[knots.len().clamp(1, 2) - 1..];
-            table.intervals = knots.iter().zip(upper).map(|(lower, upper)| Interval::pair(lower, upper, &k.runs)).collect();
+            table.intervals = knots
+                .iter()
+                .zip(upper)
+                .map(|(lower, upper)| Interval::pair(lower, upper, &k.runs))
+                .collect();
         }
         self.kernel = k;
     }
@@ -402,8 +468,15 @@ impl RmBank {
     /// Every element at `angle` [rad] as (force row, input column, realisation with its
     /// output gains scaled by the knot's weight): their transfer functions sum to the
     /// bank's at that angle.
-    pub fn realisations(&self, angle: f64) -> impl Iterator<Item = (usize, usize, Realisation)> + '_ {
-        let brackets: Vec<(usize, f64)> = self.tables.iter().map(|t| bracket(&t.angles, angle)).collect();
+    pub fn realisations(
+        &self,
+        angle: f64,
+    ) -> impl Iterator<Item = (usize, usize, Realisation)> + '_ {
+        let brackets: Vec<(usize, f64)> = self
+            .tables
+            .iter()
+            .map(|t| bracket(&t.angles, angle))
+            .collect();
         self.elements.iter().map(move |e| {
             let w = weight(brackets[self.term_table[e.term]], e.knot);
             let r = e.realisation;
@@ -428,7 +501,14 @@ impl RmBank {
     /// `v` mean wind speed [m/s] (> 0), `slow_angle` schedule angle [rad]. The ψ' feed-through
     /// uses `inputs.rotation_rate` (d/dt, converted here to d/ds = (B/V) d/dt).
     #[inline]
-    pub fn forces(&self, v: f64, slow_angle: f64, inputs: &RmInputs, states: &[f64], rates: &mut [f64]) -> [f64; 3] {
+    pub fn forces(
+        &self,
+        v: f64,
+        slow_angle: f64,
+        inputs: &RmInputs,
+        states: &[f64],
+        rates: &mut [f64],
+    ) -> [f64; 3] {
         let n = self.kernel.n_states();
         let (x, dx) = (&states[..n], &mut rates[..n]);
         self.kernel.rates(v / self.chord, &inputs.psi, x, dx);
@@ -451,7 +531,8 @@ impl RmBank {
             let interval = &table.intervals[lower];
             for (i, f) in f.iter_mut().enumerate() {
                 let [direct_lower, direct_upper] = paired_dot(&interval.direct[i], &direct_inputs);
-                let [at_lower, at_upper] = paired_dot(&interval.states[i], &x[self.kernel.runs[i].clone()]);
+                let [at_lower, at_upper] =
+                    paired_dot(&interval.states[i], &x[self.kernel.runs[i].clone()]);
                 *f += (1.0 - t) * (direct_lower + at_lower) + t * (direct_upper + at_upper);
             }
         }
@@ -517,7 +598,14 @@ mod tests {
 
     /// Every mechanical parameter × `factor`: same poles, transfer function × `factor`.
     fn scaled(e: Element, factor: f64) -> Element {
-        Element { k1: factor * e.k1, r1: factor * e.r1, k2: factor * e.k2, r2: factor * e.r2, m: factor * e.m, ..e }
+        Element {
+            k1: factor * e.k1,
+            r1: factor * e.r1,
+            k2: factor * e.k2,
+            r2: factor * e.r2,
+            m: factor * e.m,
+            ..e
+        }
     }
 
     fn params() -> RmParameters {
@@ -537,7 +625,10 @@ mod tests {
                     InputComponent::Theta,
                     // the pair's poles k1/m and (r1 + r2)/m are the same at both knots, its
                     // gains 1.7× (a shared state pair with knot-dependent taps)
-                    vec![vec![one(0.3, 0.5, 1.0), two], vec![one(0.6, 0.2, 1.4), scaled(two, 1.7)]],
+                    vec![
+                        vec![one(0.3, 0.5, 1.0), two],
+                        vec![one(0.6, 0.2, 1.4), scaled(two, 1.7)],
+                    ],
                 ),
                 term(
                     ForceComponent::Theta,
@@ -611,7 +702,13 @@ mod tests {
     /// The right-hand side's transfer function force/ψ at reduced frequency Ω, from the
     /// state-space matrices read off `forces` by unit perturbations (it is linear in states,
     /// ψ and ψ'): C(iΩ − A)⁻¹B + D + iΩ D', at V = B so that reduced and physical time coincide.
-    fn kernel_transfer(bank: &RmBank, angle: f64, force: usize, input: usize, omega: f64) -> nalgebra::Complex<f64> {
+    fn kernel_transfer(
+        bank: &RmBank,
+        angle: f64,
+        force: usize,
+        input: usize,
+        omega: f64,
+    ) -> nalgebra::Complex<f64> {
         use nalgebra::{Complex, DMatrix, DVector};
         let (n, chord) = (bank.n_states(), bank.chord);
         let q = bank.dynamic_pressure_scale(chord)[force];
@@ -635,7 +732,11 @@ mod tests {
             let (cj, column) = eval(&x, 0.0, 0.0);
             c[j] = cj.into();
             for i in 0..n {
-                a[(i, j)] = (if i == j { Complex::new(0.0, omega) } else { Complex::default() }) - column[i];
+                a[(i, j)] = (if i == j {
+                    Complex::new(0.0, omega)
+                } else {
+                    Complex::default()
+                }) - column[i];
             }
         }
         let b = DVector::from_iterator(n, b.into_iter().map(Complex::from));
@@ -659,7 +760,10 @@ mod tests {
                         .map(|(_, _, r)| r.transfer(omega))
                         .sum();
                     let h = kernel_transfer(&bank, angle, force, input, omega);
-                    assert!((h - expected).norm() < 1e-12 * (1.0 + expected.norm()), "{deg}° {force}/{input} Ω {omega}: {h} vs {expected}");
+                    assert!(
+                        (h - expected).norm() < 1e-12 * (1.0 + expected.norm()),
+                        "{deg}° {force}/{input} Ω {omega}: {h} vs {expected}"
+                    );
                 }
             }
         }
@@ -680,16 +784,29 @@ mod tests {
         }
         p.terms.push(lift);
         let bank = RmBank::new(&p, 1.2, 2.0, 1.0, true, true).unwrap();
-        assert_eq!(bank.n_states(), 6, "Θ/W and Z/W share their two first-order states");
+        assert_eq!(
+            bank.n_states(),
+            6,
+            "Θ/W and Z/W share their two first-order states"
+        );
         let (z, theta) = (bank.kernel.runs[1].clone(), bank.kernel.blocks[2]);
-        assert!(z.end > theta.start, "the Z run {z:?} reaches the shared states of the Θ block {theta:?}");
+        assert!(
+            z.end > theta.start,
+            "the Z run {z:?} reaches the shared states of the Θ block {theta:?}"
+        );
         for deg in [-2.0, 0.5] {
             let angle = f64::to_radians(deg);
             for omega in [0.2, 1.0, 5.0] {
-                let expected: nalgebra::Complex<f64> =
-                    bank.realisations(angle).filter(|(f, i, _)| (*f, *i) == (1, 4)).map(|(_, _, r)| r.transfer(omega)).sum();
+                let expected: nalgebra::Complex<f64> = bank
+                    .realisations(angle)
+                    .filter(|(f, i, _)| (*f, *i) == (1, 4))
+                    .map(|(_, _, r)| r.transfer(omega))
+                    .sum();
                 let h = kernel_transfer(&bank, angle, 1, 4, omega);
-                assert!((h - expected).norm() < 1e-12 * (1.0 + expected.norm()), "{deg}° Ω {omega}: {h} vs {expected}");
+                assert!(
+                    (h - expected).norm() < 1e-12 * (1.0 + expected.norm()),
+                    "{deg}° Ω {omega}: {h} vs {expected}"
+                );
             }
         }
     }
@@ -720,7 +837,11 @@ mod tests {
         p.terms[0].input = InputComponent::Z;
         assert!(RmBank::new(&p, 1.2, 2.0, 3.0, true, true).is_err());
         let bank = RmBank::new(&params(), 1.2, 2.0, 3.0, true, true).unwrap();
-        let rates = bank.tables.iter().flat_map(|t| &t.intervals).flat_map(|i| i.direct.iter().map(|d| d[RATE_COLUMN]));
+        let rates = bank
+            .tables
+            .iter()
+            .flat_map(|t| &t.intervals)
+            .flat_map(|i| i.direct.iter().map(|d| d[RATE_COLUMN]));
         assert!(rates.flatten().any(|d1| d1 != 0.0));
     }
 }

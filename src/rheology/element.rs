@@ -93,10 +93,13 @@ impl Element {
         let left = self.k1 + s * self.r1;
         match self.order {
             Order::Zero => left,
-            Order::One => left * (self.k2 + s * self.r2) / ((self.k1 + self.k2) + s * (self.r1 + self.r2)),
+            Order::One => {
+                left * (self.k2 + s * self.r2) / ((self.k1 + self.k2) + s * (self.r1 + self.r2))
+            }
             Order::Two => {
                 let m_s2 = s * s * self.m;
-                left * (m_s2 + s * self.r2 + self.k2) / (m_s2 + s * (self.r1 + self.r2) + (self.k1 + self.k2))
+                left * (m_s2 + s * self.r2 + self.k2)
+                    / (m_s2 + s * (self.r1 + self.r2) + (self.k1 + self.k2))
             }
         }
     }
@@ -104,17 +107,38 @@ impl Element {
     /// The ψ-driven realisation, or why the element cannot be realised (unstable or
     /// singular denominator).
     pub fn realisation(&self) -> Result<Realisation, String> {
-        let Element { order, k1, r1, k2, r2, m } = *self;
+        let Element {
+            order,
+            k1,
+            r1,
+            k2,
+            r2,
+            m,
+        } = *self;
         let (k, r) = (k1 + k2, r1 + r2);
         let finite = |x: f64| x.is_finite();
         let re = match order {
-            Order::Zero => Realisation { order, rate_gain: r1, direct_gain: k1, static_gain: k1, den: [0.0; 2], c1: 0.0 },
+            Order::Zero => Realisation {
+                order,
+                rate_gain: r1,
+                direct_gain: k1,
+                static_gain: k1,
+                den: [0.0; 2],
+                c1: 0.0,
+            },
             Order::One => {
                 // H = N(s)/(R s + K), N = (k1 + r1 s)(k2 + r2 s); pole −a0 with a0 = K/R.
                 let a0 = k / r;
                 let d1 = r1 * r2 / r;
                 let d0 = (k1 * r2 + k2 * r1 - k * d1) / r;
-                Realisation { order, rate_gain: d1, direct_gain: d0, static_gain: k1 * k2 / k, den: [a0, 0.0], c1: 0.0 }
+                Realisation {
+                    order,
+                    rate_gain: d1,
+                    direct_gain: d0,
+                    static_gain: k1 * k2 / k,
+                    den: [a0, 0.0],
+                    c1: 0.0,
+                }
             }
             Order::Two => {
                 // H = (k1 + r1 s)(m s² + r2 s + k2)/(m s² + R s + K): polynomial division
@@ -122,10 +146,24 @@ impl Element {
                 // with b1 = k1(r2 − r1) − d0 R, b0 = k1 k2 − d0 K (so H(0) = k1 k2/K).
                 let d0 = k1 - r1 * r1 / m;
                 let b1 = k1 * (r2 - r1) - d0 * r;
-                Realisation { order, rate_gain: r1, direct_gain: d0, static_gain: k1 * k2 / k, den: [k / m, r / m], c1: b1 / m }
+                Realisation {
+                    order,
+                    rate_gain: r1,
+                    direct_gain: d0,
+                    static_gain: k1 * k2 / k,
+                    den: [k / m, r / m],
+                    c1: b1 / m,
+                }
             }
         };
-        let values = [re.rate_gain, re.direct_gain, re.static_gain, re.den[0], re.den[1], re.c1];
+        let values = [
+            re.rate_gain,
+            re.direct_gain,
+            re.static_gain,
+            re.den[0],
+            re.den[1],
+            re.c1,
+        ];
         if !values.iter().all(|&x| finite(x)) {
             return Err(format!("RM element {self:?} has a singular denominator"));
         }
@@ -167,12 +205,26 @@ pub const N_COEFFICIENTS: usize = 6;
 impl Realisation {
     /// [d1, d0, G, a0, a1, c1].
     pub fn coefficients(&self) -> [f64; N_COEFFICIENTS] {
-        [self.rate_gain, self.direct_gain, self.static_gain, self.den[0], self.den[1], self.c1]
+        [
+            self.rate_gain,
+            self.direct_gain,
+            self.static_gain,
+            self.den[0],
+            self.den[1],
+            self.c1,
+        ]
     }
 
     /// Inverse of [`Realisation::coefficients`].
     pub fn from_coefficients(order: Order, c: &[f64; N_COEFFICIENTS]) -> Self {
-        Self { order, rate_gain: c[0], direct_gain: c[1], static_gain: c[2], den: [c[3], c[4]], c1: c[5] }
+        Self {
+            order,
+            rate_gain: c[0],
+            direct_gain: c[1],
+            static_gain: c[2],
+            den: [c[3], c[4]],
+            c1: c[5],
+        }
     }
 
     /// c0 [-]: output weight of x (order 1) or x1 (order 2).
@@ -197,7 +249,9 @@ impl Realisation {
         match self.order {
             Order::Zero => direct,
             Order::One => direct + self.c0() / (s + self.den[0]),
-            Order::Two => direct + (s * self.c1 + self.c0()) / (s * s + s * self.den[1] + self.den[0]),
+            Order::Two => {
+                direct + (s * self.c1 + self.c0()) / (s * s + s * self.den[1] + self.den[0])
+            }
         }
     }
 
@@ -245,11 +299,46 @@ mod tests {
 
     fn samples() -> Vec<Element> {
         vec![
-            Element { order: Order::Zero, k1: 0.7, r1: -1.3, k2: 0.0, r2: 0.0, m: 0.0 },
-            Element { order: Order::One, k1: 0.4, r1: 1.1, k2: 0.9, r2: -0.3, m: 0.0 },
-            Element { order: Order::One, k1: -0.4, r1: 0.5, k2: 0.0, r2: -1.7, m: 0.0 },
-            Element { order: Order::Two, k1: 1.2, r1: -0.6, k2: 2.5, r2: 0.8, m: 0.9 },
-            Element { order: Order::Two, k1: -0.3, r1: 0.2, k2: -1.0, r2: -0.5, m: -0.4 },
+            Element {
+                order: Order::Zero,
+                k1: 0.7,
+                r1: -1.3,
+                k2: 0.0,
+                r2: 0.0,
+                m: 0.0,
+            },
+            Element {
+                order: Order::One,
+                k1: 0.4,
+                r1: 1.1,
+                k2: 0.9,
+                r2: -0.3,
+                m: 0.0,
+            },
+            Element {
+                order: Order::One,
+                k1: -0.4,
+                r1: 0.5,
+                k2: 0.0,
+                r2: -1.7,
+                m: 0.0,
+            },
+            Element {
+                order: Order::Two,
+                k1: 1.2,
+                r1: -0.6,
+                k2: 2.5,
+                r2: 0.8,
+                m: 0.9,
+            },
+            Element {
+                order: Order::Two,
+                k1: -0.3,
+                r1: 0.2,
+                k2: -1.0,
+                r2: -0.5,
+                m: -0.4,
+            },
         ]
     }
 
@@ -261,7 +350,10 @@ mod tests {
             let r = e.realisation().unwrap();
             for &omega in &[0.0, 0.05, 0.3, 1.0, 3.0, 20.0] {
                 let (h, hr) = (e.transfer(omega), r.transfer(omega));
-                assert!((h - hr).norm() <= 1e-12 * (1.0 + h.norm()), "{e:?} at Ω={omega}: {h} vs {hr}");
+                assert!(
+                    (h - hr).norm() <= 1e-12 * (1.0 + h.norm()),
+                    "{e:?} at Ω={omega}: {h} vs {hr}"
+                );
             }
             assert!((r.transfer(0.0).re - r.static_gain).abs() < 1e-12);
         }
@@ -269,9 +361,23 @@ mod tests {
 
     #[test]
     fn unstable_elements_are_refused() {
-        let e = Element { order: Order::One, k1: 1.0, r1: -2.0, k2: 0.5, r2: 0.5, m: 0.0 };
+        let e = Element {
+            order: Order::One,
+            k1: 1.0,
+            r1: -2.0,
+            k2: 0.5,
+            r2: 0.5,
+            m: 0.0,
+        };
         assert!(e.realisation().unwrap_err().contains("unstable"));
-        let e = Element { order: Order::Two, k1: 1.0, r1: 1.0, k2: 1.0, r2: 1.0, m: 0.0 };
+        let e = Element {
+            order: Order::Two,
+            k1: 1.0,
+            r1: 1.0,
+            k2: 1.0,
+            r2: 1.0,
+            m: 0.0,
+        };
         assert!(e.realisation().is_err());
     }
 
@@ -285,14 +391,18 @@ mod tests {
             let r = e.realisation().unwrap();
             let omega = 0.8;
             let h = e.transfer(omega);
-            let dt = (std::f64::consts::TAU / omega).min(1.0 / r.den[0].max(r.den[1]).max(1.0)) / 400.0;
+            let dt =
+                (std::f64::consts::TAU / omega).min(1.0 / r.den[0].max(r.den[1]).max(1.0)) / 400.0;
             let (kk, rr) = (e.k1 + e.k2, e.r1 + e.r2);
             // mechanical: q = [μ] or [η, η'];  realisation: x
             let mech = |s: f64, q: &[f64; 2]| -> [f64; 2] {
                 let (psi, dpsi) = ((omega * s).sin(), omega * (omega * s).cos());
                 match e.order {
                     Order::One => [(e.k1 * psi + e.r1 * dpsi - kk * q[0]) / rr, 0.0],
-                    _ => [q[1], (e.k1 * psi + e.r1 * dpsi - rr * q[1] - kk * q[0]) / e.m],
+                    _ => [
+                        q[1],
+                        (e.k1 * psi + e.r1 * dpsi - rr * q[1] - kk * q[0]) / e.m,
+                    ],
                 }
             };
             let real = |s: f64, x: &[f64; 2]| -> [f64; 2] {
@@ -311,7 +421,11 @@ mod tests {
                 }
             };
             let (mut q, mut x, mut s) = ([0.0; 2], [0.0; 2], 0.0);
-            let decay = r.den[0].min(if e.order == Order::Two { r.den[1] / 2.0 } else { f64::INFINITY });
+            let decay = r.den[0].min(if e.order == Order::Two {
+                r.den[1] / 2.0
+            } else {
+                f64::INFINITY
+            });
             while s < 30.0 / decay {
                 rk4(&mech, s, &mut q);
                 rk4(&real, s, &mut x);
@@ -325,8 +439,14 @@ mod tests {
             };
             let f_real = r.output(&x, psi) + r.rate_gain * dpsi;
             let f_exact = h.norm() * (omega * s + h.arg()).sin();
-            assert!((f_mech - f_exact).abs() < 1e-6 * h.norm(), "{e:?}: mech {f_mech} vs {f_exact}");
-            assert!((f_real - f_exact).abs() < 1e-6 * h.norm(), "{e:?}: realised {f_real} vs {f_exact}");
+            assert!(
+                (f_mech - f_exact).abs() < 1e-6 * h.norm(),
+                "{e:?}: mech {f_mech} vs {f_exact}"
+            );
+            assert!(
+                (f_real - f_exact).abs() < 1e-6 * h.norm(),
+                "{e:?}: realised {f_real} vs {f_exact}"
+            );
         }
     }
 }

@@ -10,7 +10,8 @@ use crate::dataset::Dataset;
 use nalgebra::Complex;
 
 const FORCES: [ForceComponent; 3] = [ForceComponent::Y, ForceComponent::Z, ForceComponent::Theta];
-const MOTION_INPUTS: [InputComponent; 3] = [InputComponent::Y, InputComponent::Z, InputComponent::Theta];
+const MOTION_INPUTS: [InputComponent; 3] =
+    [InputComponent::Y, InputComponent::Z, InputComponent::Theta];
 
 /// The 15 terms' targets at every tabulated mean angle (terms without data are left out).
 pub fn targets(ds: &Dataset) -> Vec<TermTargets> {
@@ -19,12 +20,21 @@ pub fn targets(ds: &Dataset) -> Vec<TermTargets> {
     let mut out = Vec::new();
     for (i, force) in FORCES.iter().enumerate() {
         for (j, input) in MOTION_INPUTS.iter().enumerate() {
-            let mut term = TermTargets { force: *force, input: *input, angles_deg: vec![], targets: vec![] };
+            let mut term = TermTargets {
+                force: *force,
+                input: *input,
+                angles_deg: vec![],
+                targets: vec![],
+            };
             for set in &ds.flutter_derivatives {
                 let angle = set.angle_deg.to_radians();
                 let c = coefficients.at(angle);
                 let ratios = b1.at(angle);
-                let mut target = FitTarget { vstar: set.reduced_velocity.clone(), difference: vec![], measured: vec![] };
+                let mut target = FitTarget {
+                    vstar: set.reduced_velocity.clone(),
+                    difference: vec![],
+                    measured: vec![],
+                };
                 for (vstar, d) in set.reduced_velocity.iter().zip(&set.values) {
                     let measured = motion_transfer(d, *vstar)[i][j];
                     let qstc = qstc_motion_transfer(&c, ratios, *vstar)[i][j];
@@ -39,11 +49,20 @@ pub fn targets(ds: &Dataset) -> Vec<TermTargets> {
             }
         }
         for (j, input) in [InputComponent::U, InputComponent::W].iter().enumerate() {
-            let mut term = TermTargets { force: *force, input: *input, angles_deg: vec![], targets: vec![] };
+            let mut term = TermTargets {
+                force: *force,
+                input: *input,
+                angles_deg: vec![],
+                targets: vec![],
+            };
             for set in &ds.admittances {
                 let c = coefficients.at(set.angle_deg.to_radians());
                 let qstc = qstc_admittance(&c)[2 * i + j];
-                let mut target = FitTarget { vstar: set.reduced_velocity.clone(), difference: vec![], measured: vec![] };
+                let mut target = FitTarget {
+                    vstar: set.reduced_velocity.clone(),
+                    difference: vec![],
+                    measured: vec![],
+                };
                 for row in &set.values {
                     let measured = Complex::new(row[2 * i + j][0], row[2 * i + j][1]);
                     target.measured.push(measured);
@@ -68,6 +87,7 @@ pub fn identify_dataset(
 ) -> Result<(RmParameters, Vec<TermTargets>, Vec<TermFit>), IdentifyError> {
     let terms = targets(ds);
     let source = format!("identified from dataset {} ({})", ds.name, ds.source);
-    let (params, fits) = identify::identify_reporting(&terms, options, &source, &mut |k| done(k, terms.len()))?;
+    let (params, fits) =
+        identify::identify_reporting(&terms, options, &source, &mut |k| done(k, terms.len()))?;
     Ok((params, terms, fits))
 }

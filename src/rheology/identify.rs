@@ -202,7 +202,10 @@ impl Model<'_> {
         let overdamped_slowest = (0.5 * ((ln_w - ln_b).exp() + (ln_b - ln_w).exp())).ln();
         (
             LN_ZETA.0.max(ln_b - ln_w),
-            LN_ZETA.1.min(self.bounds.ln_hi - (2.0 * omega).ln()).min(overdamped_slowest),
+            LN_ZETA
+                .1
+                .min(self.bounds.ln_hi - (2.0 * omega).ln())
+                .min(overdamped_slowest),
         )
     }
 
@@ -496,8 +499,15 @@ struct SharedPoles<'a> {
 impl<'a> SharedPoles<'a> {
     fn new(model: &'a Model<'a>, gain_weight: f64) -> Self {
         let poles = model.pole_indices();
-        let gains = (0..model.n_params()).filter(|i| !poles.contains(i)).collect();
-        Self { model, poles, gains, gain_weight }
+        let gains = (0..model.n_params())
+            .filter(|i| !poles.contains(i))
+            .collect();
+        Self {
+            model,
+            poles,
+            gains,
+            gain_weight,
+        }
     }
 
     /// The element-by-element parameters of angle `i`.
@@ -519,10 +529,16 @@ impl<'a> SharedPoles<'a> {
     fn start(&self, per_angle: &[Vec<f64>], reference: usize, targets: &[FitTarget]) -> Vec<f64> {
         let linear = self.model.linear_indices();
         let mut q: Vec<f64> = if reference < per_angle.len() {
-            self.poles.iter().map(|&j| per_angle[reference][j]).collect()
+            self.poles
+                .iter()
+                .map(|&j| per_angle[reference][j])
+                .collect()
         } else {
             // the mean pole parameter over the angles (continuation keeps element k on one branch)
-            self.poles.iter().map(|&j| per_angle.iter().map(|p| p[j]).sum::<f64>() / per_angle.len() as f64).collect()
+            self.poles
+                .iter()
+                .map(|&j| per_angle.iter().map(|p| p[j]).sum::<f64>() / per_angle.len() as f64)
+                .collect()
         };
         for (p, target) in per_angle.iter().zip(targets) {
             let mut p = p.clone();
@@ -561,8 +577,17 @@ impl<'a> SharedPoles<'a> {
     }
 
     /// Levenberg–Marquardt from `q0`.
-    fn fit(&self, q0: &[f64], targets: &[FitTarget], scales: &[f64], max_iterations: usize) -> Vec<f64> {
-        let m = targets.iter().map(|t| 2 * (t.vstar.len() + self.model.orders.len())).sum();
+    fn fit(
+        &self,
+        q0: &[f64],
+        targets: &[FitTarget],
+        scales: &[f64],
+        max_iterations: usize,
+    ) -> Vec<f64> {
+        let m = targets
+            .iter()
+            .map(|t| 2 * (t.vstar.len() + self.model.orders.len()))
+            .sum();
         let residuals = |q: &[f64], out: &mut DVector<f64>| self.residuals(q, targets, scales, out);
         levenberg_marquardt(q0, m, &residuals, max_iterations)
     }
@@ -634,8 +659,22 @@ fn levenberg_marquardt(
 /// function that vanishes at one angle, Θ/U of bb3t at 3°) gives one.
 fn disconnected(order: Order, den: [f64; 2]) -> Element {
     match order {
-        Order::Two => Element { order, k1: 0.0, r1: 0.0, k2: den[0], r2: den[1], m: 1.0 },
-        _ => Element { order, k1: 0.0, r1: 0.0, k2: den[0], r2: 1.0, m: 0.0 },
+        Order::Two => Element {
+            order,
+            k1: 0.0,
+            r1: 0.0,
+            k2: den[0],
+            r2: den[1],
+            m: 1.0,
+        },
+        _ => Element {
+            order,
+            k1: 0.0,
+            r1: 0.0,
+            k2: den[0],
+            r2: 1.0,
+            m: 0.0,
+        },
     }
 }
 
@@ -671,7 +710,15 @@ impl TermFit {
         TermParameters {
             force,
             input,
-            angles: self.angles.iter().map(|a| AngleParameters { angle_deg: a.angle_deg, fit_error: Some(a.error), elements: a.elements.clone() }).collect(),
+            angles: self
+                .angles
+                .iter()
+                .map(|a| AngleParameters {
+                    angle_deg: a.angle_deg,
+                    fit_error: Some(a.error),
+                    elements: a.elements.clone(),
+                })
+                .collect(),
         }
     }
 }
@@ -777,13 +824,32 @@ fn identify_term_on_scale(
             // poles shared across angles: joint fits from the poles of each angle's
             // continuation fit and from their mean, the best (smallest worst-angle error) kept
             let motion = matches!(input, InputComponent::Y | InputComponent::Z);
-            let shared = SharedPoles::new(&model, if motion { MOTION_GAIN_WEIGHT } else { GAIN_WEIGHT });
-            let scales: Vec<f64> = targets.iter().map(|t| t.mean_modulus().max(floor).max(f64::MIN_POSITIVE)).collect();
+            let shared = SharedPoles::new(
+                &model,
+                if motion {
+                    MOTION_GAIN_WEIGHT
+                } else {
+                    GAIN_WEIGHT
+                },
+            );
+            let scales: Vec<f64> = targets
+                .iter()
+                .map(|t| t.mean_modulus().max(floor).max(f64::MIN_POSITIVE))
+                .collect();
             let worst = |q: &[f64]| {
-                (0..targets.len()).map(|i| error_of(&targets[i], &|w| model.transfer(&shared.at_angle(q, i), w))).fold(0.0, f64::max)
+                (0..targets.len())
+                    .map(|i| error_of(&targets[i], &|w| model.transfer(&shared.at_angle(q, i), w)))
+                    .fold(0.0, f64::max)
             };
             let best_joint = (0..=angles_deg.len())
-                .map(|j| shared.fit(&shared.start(&params, j, targets), targets, &scales, options.max_iterations))
+                .map(|j| {
+                    shared.fit(
+                        &shared.start(&params, j, targets),
+                        targets,
+                        &scales,
+                        options.max_iterations,
+                    )
+                })
                 .min_by(|a, b| worst(a).total_cmp(&worst(b)))
                 .expect("at least two angles");
             for (i, p) in params.iter_mut().enumerate() {
@@ -856,7 +922,11 @@ pub fn identify_reporting(
         terms: Vec::new(),
     };
     let mut fits = Vec::new();
-    let section_scale = terms.iter().flat_map(|t| &t.targets).map(FitTarget::mean_modulus).fold(0.0, f64::max);
+    let section_scale = terms
+        .iter()
+        .flat_map(|t| &t.targets)
+        .map(FitTarget::mean_modulus)
+        .fold(0.0, f64::max);
     for t in terms {
         let name = format!("{:?}/{:?}", t.force, t.input);
         let fit = identify_term_on_scale(

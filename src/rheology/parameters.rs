@@ -99,7 +99,10 @@ pub struct TermParameters {
 impl TermParameters {
     /// Orders of the elements (the same at every angle once validated).
     pub fn orders(&self) -> Vec<Order> {
-        self.angles.first().map(|a| a.elements.iter().map(|e| e.order).collect()).unwrap_or_default()
+        self.angles
+            .first()
+            .map(|a| a.elements.iter().map(|e| e.order).collect())
+            .unwrap_or_default()
     }
 
     fn validate(&self) -> Result<(), ParameterError> {
@@ -108,18 +111,31 @@ impl TermParameters {
         if self.angles.is_empty() {
             return err("no angle".into());
         }
-        if !self.angles.windows(2).all(|w| w[0].angle_deg < w[1].angle_deg) {
+        if !self
+            .angles
+            .windows(2)
+            .all(|w| w[0].angle_deg < w[1].angle_deg)
+        {
             return err("angles must be strictly increasing".into());
         }
         let orders = self.orders();
         for a in &self.angles {
             if a.elements.iter().map(|e| e.order).collect::<Vec<_>>() != orders {
-                return err(format!("element orders at {}° differ from those at the first angle", a.angle_deg));
+                return err(format!(
+                    "element orders at {}° differ from those at the first angle",
+                    a.angle_deg
+                ));
             }
             for e in &a.elements {
-                let r = e.realisation().map_err(|m| ParameterError(format!("{name} at {}°: {m}", a.angle_deg)))?;
-                if !self.input.allows_rate_feedthrough() && r.rate_gain.abs() > RATE_GAIN_ROUND_OFF {
-                    return err(format!("element at {}° has a ψ' feed-through d1 = {} on an input that allows none", a.angle_deg, r.rate_gain));
+                let r = e
+                    .realisation()
+                    .map_err(|m| ParameterError(format!("{name} at {}°: {m}", a.angle_deg)))?;
+                if !self.input.allows_rate_feedthrough() && r.rate_gain.abs() > RATE_GAIN_ROUND_OFF
+                {
+                    return err(format!(
+                        "element at {}° has a ψ' feed-through d1 = {} on an input that allows none",
+                        a.angle_deg, r.rate_gain
+                    ));
                 }
             }
         }
@@ -145,8 +161,14 @@ impl RmParameters {
     pub fn validate(&self) -> Result<(), ParameterError> {
         for (i, t) in self.terms.iter().enumerate() {
             t.validate()?;
-            if self.terms[..i].iter().any(|o| o.force == t.force && o.input == t.input) {
-                return Err(ParameterError(format!("term {:?}/{:?} given twice", t.force, t.input)));
+            if self.terms[..i]
+                .iter()
+                .any(|o| o.force == t.force && o.input == t.input)
+            {
+                return Err(ParameterError(format!(
+                    "term {:?}/{:?} given twice",
+                    t.force, t.input
+                )));
             }
         }
         Ok(())
@@ -163,12 +185,14 @@ impl RmParameters {
     }
 
     pub fn load(path: &Path) -> Result<Self, ParameterError> {
-        let text = std::fs::read_to_string(path).map_err(|e| ParameterError(format!("{}: {e}", path.display())))?;
+        let text = std::fs::read_to_string(path)
+            .map_err(|e| ParameterError(format!("{}: {e}", path.display())))?;
         Self::from_toml(&text).map_err(|e| ParameterError(format!("{}: {}", path.display(), e.0)))
     }
 
     pub fn save(&self, path: &Path) -> Result<(), ParameterError> {
-        std::fs::write(path, self.to_toml()?).map_err(|e| ParameterError(format!("{}: {e}", path.display())))
+        std::fs::write(path, self.to_toml()?)
+            .map_err(|e| ParameterError(format!("{}: {e}", path.display())))
     }
 }
 
@@ -200,13 +224,25 @@ elements = [{ order = 1, k1 = 0.4, r1 = 0.6, r2 = 1.1 }]
     #[test]
     fn inconsistent_files_are_refused() {
         let swapped = SAMPLE.replace("angle_deg = 3.0", "angle_deg = -3.0");
-        assert!(RmParameters::from_toml(&swapped).unwrap_err().0.contains("increasing"));
+        assert!(RmParameters::from_toml(&swapped)
+            .unwrap_err()
+            .0
+            .contains("increasing"));
         let other_order = SAMPLE.replacen("order = 1, k1 = 0.4", "order = 0, k1 = 0.4", 1);
-        assert!(RmParameters::from_toml(&other_order).unwrap_err().0.contains("orders"));
+        assert!(RmParameters::from_toml(&other_order)
+            .unwrap_err()
+            .0
+            .contains("orders"));
         let unstable = SAMPLE.replace("r2 = 1.1", "r2 = -1.1");
-        assert!(RmParameters::from_toml(&unstable).unwrap_err().0.contains("unstable"));
+        assert!(RmParameters::from_toml(&unstable)
+            .unwrap_err()
+            .0
+            .contains("unstable"));
         let buffeting = SAMPLE.replace("input = \"theta\"", "input = \"w\"");
-        assert!(RmParameters::from_toml(&buffeting).unwrap_err().0.contains("feed-through"));
+        assert!(RmParameters::from_toml(&buffeting)
+            .unwrap_err()
+            .0
+            .contains("feed-through"));
     }
 }
 

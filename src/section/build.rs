@@ -27,15 +27,26 @@ pub fn build_with_dataset(cfg: &Config, ds: &Dataset) -> Result<SectionModel, Mo
         b1_correction: cfg.aero.qstc.b1_correction,
     };
     let structure = Structure::from_config(&cfg.structure, cfg.section.length);
-    let wind = WindSample { mean_speed: cfg.wind.mean_speed, u: 0.0, w: 0.0 };
+    let wind = WindSample {
+        mean_speed: cfg.wind.mean_speed,
+        u: 0.0,
+        w: 0.0,
+    };
     let eq = equilibrium::solve(&structure, &qstc, &wind, structure.rest)?;
     if cfg.aero.static_coefficients.linearized {
         qstc.coefficients.linearize_about(eq.angle);
     }
     let rm = if cfg.aero.rm.self_excited || cfg.aero.rm.buffeting {
         let params = rm_parameters(cfg, ds)?;
-        RmBank::new(&params, cfg.section.air_density, chord, cfg.section.length, cfg.aero.rm.self_excited, cfg.aero.rm.buffeting)
-            .map_err(|e| ModelError::Rheology(e.to_string()))?
+        RmBank::new(
+            &params,
+            cfg.section.air_density,
+            chord,
+            cfg.section.length,
+            cfg.aero.rm.self_excited,
+            cfg.aero.rm.buffeting,
+        )
+        .map_err(|e| ModelError::Rheology(e.to_string()))?
     } else {
         RmBank::empty()
     };
@@ -46,8 +57,15 @@ pub fn build_with_dataset(cfg: &Config, ds: &Dataset) -> Result<SectionModel, Mo
         schedule_on_slow_angle: cfg.aero.rm.schedule_on_slow_angle,
         static_angle: eq.angle,
     };
-    let layout = StateLayout { aero: aero.n_states() };
-    Ok(SectionModel { structure, aero, layout, equilibrium: eq })
+    let layout = StateLayout {
+        aero: aero.n_states(),
+    };
+    Ok(SectionModel {
+        structure,
+        aero,
+        layout,
+        equilibrium: eq,
+    })
 }
 
 /// The RM parameters of a run: the file named by `aero.rm.parameters`, else the identified
@@ -56,7 +74,8 @@ pub fn build_with_dataset(cfg: &Config, ds: &Dataset) -> Result<SectionModel, Mo
 pub fn rm_parameters(cfg: &Config, ds: &Dataset) -> Result<RmParameters, ModelError> {
     let err = |e: &dyn std::fmt::Display| ModelError::Rheology(e.to_string());
     if let Some(path) = &cfg.aero.rm.parameters {
-        return RmParameters::load(path).map_err(|e| ModelError::Rheology(format!("{}: {e}", path.display())));
+        return RmParameters::load(path)
+            .map_err(|e| ModelError::Rheology(format!("{}: {e}", path.display())));
     }
     // the shipped parameters hold for a dataset equal to a built-in one, whether it was
     // named or loaded from an exported file (as the FMUs do from their resources/)
@@ -65,5 +84,7 @@ pub fn rm_parameters(cfg: &Config, ds: &Dataset) -> Result<RmParameters, ModelEr
             return RmParameters::from_toml(text).map_err(|e| err(&e));
         }
     }
-    rheology::from_dataset::identify_dataset(ds, &Default::default(), &mut |_, _| {}).map(|(p, _, _)| p).map_err(|e| err(&e))
+    rheology::from_dataset::identify_dataset(ds, &Default::default(), &mut |_, _| {})
+        .map(|(p, _, _)| p)
+        .map_err(|e| err(&e))
 }

@@ -26,7 +26,11 @@ pub struct Equilibrium {
 #[derive(Debug, Error, Clone, PartialEq)]
 pub enum EquilibriumError {
     #[error("static equilibrium at V = {mean_speed} m/s did not converge in {iterations} Newton iterations (residual {residual:.3e}); the section may be beyond torsional divergence")]
-    NoConvergence { mean_speed: f64, iterations: usize, residual: f64 },
+    NoConvergence {
+        mean_speed: f64,
+        iterations: usize,
+        residual: f64,
+    },
     #[error("static equilibrium at V = {mean_speed} m/s is unstable: the tangent stiffness K_s + K_aQ is not positive on the free DOFs (beyond torsional divergence)")]
     Unstable { mean_speed: f64 },
 }
@@ -34,10 +38,18 @@ pub enum EquilibriumError {
 const MAX_ITERATIONS: usize = 60;
 
 /// Solve the static equilibrium; `start` is the initial guess [m, m, rad].
-pub fn solve(structure: &Structure, qstc: &Qstc, wind: &WindSample, start: [f64; 3]) -> Result<Equilibrium, EquilibriumError> {
+pub fn solve(
+    structure: &Structure,
+    qstc: &Qstc,
+    wind: &WindSample,
+    start: [f64; 3],
+) -> Result<Equilibrium, EquilibriumError> {
     let free = structure.restrained.map(|r| !r);
     let residual = |x: &Vector3<f64>| -> (Vector3<f64>, [f64; 3]) {
-        let m = Motion { disp: [x[0], x[1], x[2]], vel: [0.0; 3] };
+        let m = Motion {
+            disp: [x[0], x[1], x[2]],
+            vel: [0.0; 3],
+        };
         let f = qstc.forces(&m, wind, x[2]).force;
         let r = Vector3::from([0, 1, 2].map(|i| {
             let d = x[i] - structure.rest[i];
@@ -62,14 +74,25 @@ pub fn solve(structure: &Structure, qstc: &Qstc, wind: &WindSample, start: [f64;
         let norm = r.component_div(&scale).amax();
         if norm < 1e-13 {
             let jac = jacobian(&residual, &x);
-            let tangent_ok = (0..3).filter(|&i| free[i]).count() == 0 || jac.determinant() > 0.0 && positive_free(&jac, free);
+            let tangent_ok = (0..3).filter(|&i| free[i]).count() == 0
+                || jac.determinant() > 0.0 && positive_free(&jac, free);
             if !tangent_ok {
-                return Err(EquilibriumError::Unstable { mean_speed: wind.mean_speed });
+                return Err(EquilibriumError::Unstable {
+                    mean_speed: wind.mean_speed,
+                });
             }
-            return Ok(Equilibrium { mean_speed: wind.mean_speed, disp: [x[0], x[1], x[2]], force: f, angle: x[2], iterations: it });
+            return Ok(Equilibrium {
+                mean_speed: wind.mean_speed,
+                disp: [x[0], x[1], x[2]],
+                force: f,
+                angle: x[2],
+                iterations: it,
+            });
         }
         let jac = jacobian(&residual, &x);
-        let step = jac.lu().solve(&r).ok_or(EquilibriumError::Unstable { mean_speed: wind.mean_speed })?;
+        let step = jac.lu().solve(&r).ok_or(EquilibriumError::Unstable {
+            mean_speed: wind.mean_speed,
+        })?;
         // damped Newton: halve the step while the residual grows
         let mut lambda = 1.0;
         let mut trial = x - step;
@@ -83,10 +106,17 @@ pub fn solve(structure: &Structure, qstc: &Qstc, wind: &WindSample, start: [f64;
         }
         last_norm = norm;
     }
-    Err(EquilibriumError::NoConvergence { mean_speed: wind.mean_speed, iterations: MAX_ITERATIONS, residual: last_norm })
+    Err(EquilibriumError::NoConvergence {
+        mean_speed: wind.mean_speed,
+        iterations: MAX_ITERATIONS,
+        residual: last_norm,
+    })
 }
 
-fn jacobian(residual: &impl Fn(&Vector3<f64>) -> (Vector3<f64>, [f64; 3]), x: &Vector3<f64>) -> Matrix3<f64> {
+fn jacobian(
+    residual: &impl Fn(&Vector3<f64>) -> (Vector3<f64>, [f64; 3]),
+    x: &Vector3<f64>,
+) -> Matrix3<f64> {
     let mut jac = Matrix3::zeros();
     for j in 0..3 {
         let h = 1e-7 * (1.0 + x[j].abs());

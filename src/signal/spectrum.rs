@@ -40,7 +40,9 @@ pub struct BandAverage {
 
 /// Periodic Hann window of length n (the DFT-even form used for spectral analysis).
 fn hann(n: usize) -> Vec<f64> {
-    (0..n).map(|i| 0.5 - 0.5 * (TAU * i as f64 / n as f64).cos()).collect()
+    (0..n)
+        .map(|i| 0.5 - 0.5 * (TAU * i as f64 / n as f64).cos())
+        .collect()
 }
 
 /// Welch PSD of `x` sampled at `fs` [Hz]: periodic-Hann-windowed segments of `segment_len`
@@ -54,8 +56,15 @@ fn hann(n: usize) -> Vec<f64> {
 pub fn welch(x: &[f64], fs: f64, segment_len: usize, overlap: f64) -> Psd {
     assert!(fs > 0.0, "welch: sample rate must be positive");
     assert!(segment_len >= 2, "welch: segment_len must be at least 2");
-    assert!(x.len() >= segment_len, "welch: series ({}) shorter than a segment ({segment_len})", x.len());
-    assert!((0.0..1.0).contains(&overlap), "welch: overlap must be in [0, 1)");
+    assert!(
+        x.len() >= segment_len,
+        "welch: series ({}) shorter than a segment ({segment_len})",
+        x.len()
+    );
+    assert!(
+        (0.0..1.0).contains(&overlap),
+        "welch: overlap must be in [0, 1)"
+    );
     let n = segment_len;
     let step = (((n as f64) * (1.0 - overlap)).round() as usize).clamp(1, n);
     let segments = (x.len() - n) / step + 1;
@@ -86,7 +95,13 @@ pub fn welch(x: &[f64], fs: f64, segment_len: usize, overlap: f64) -> Psd {
         })
         .collect();
     let freq = (0..bins).map(|k| k as f64 * fs / n as f64).collect();
-    Psd { freq, density, segments, segment_len: n, step }
+    Psd {
+        freq,
+        density,
+        segments,
+        segment_len: n,
+        step,
+    }
 }
 
 impl Psd {
@@ -150,9 +165,14 @@ impl Psd {
     /// var/S² = (1/(K m)²) Σ_{a,b segments} Σ_{k,l bins} ρ(|a−b|, |k−l|).
     pub fn band_average(&self, f_lo: f64, f_hi: f64) -> Option<BandAverage> {
         let last = self.freq.len() - 1;
-        let nyquist_bin = if self.segment_len.is_multiple_of(2) { last } else { usize::MAX };
-        let idx: Vec<usize> =
-            (1..=last).filter(|&k| k != nyquist_bin && self.freq[k] >= f_lo && self.freq[k] < f_hi).collect();
+        let nyquist_bin = if self.segment_len.is_multiple_of(2) {
+            last
+        } else {
+            usize::MAX
+        };
+        let idx: Vec<usize> = (1..=last)
+            .filter(|&k| k != nyquist_bin && self.freq[k] >= f_lo && self.freq[k] < f_hi)
+            .collect();
         if idx.is_empty() {
             return None;
         }
@@ -164,10 +184,18 @@ impl Psd {
             if s * self.step >= self.segment_len {
                 break;
             }
-            let seg_pairs = if s == 0 { k as f64 } else { 2.0 * (k - s) as f64 };
+            let seg_pairs = if s == 0 {
+                k as f64
+            } else {
+                2.0 * (k - s) as f64
+            };
             for d in 0..m {
                 let c = self.window_correlation(s, d);
-                let bin_pairs = if d == 0 { m as f64 } else { 2.0 * (m - d) as f64 };
+                let bin_pairs = if d == 0 {
+                    m as f64
+                } else {
+                    2.0 * (m - d) as f64
+                };
                 var += seg_pairs * bin_pairs * c;
                 // The Hann cross-window spectrum decays fast with d; stop when negligible.
                 if d >= 2 && c < 1e-8 {
@@ -178,7 +206,12 @@ impl Psd {
         var /= (k * m) as f64 * (k * m) as f64;
         let density = idx.iter().map(|&i| self.density[i]).sum::<f64>() / m as f64;
         let frequency = idx.iter().map(|&i| self.freq[i]).sum::<f64>() / m as f64;
-        Some(BandAverage { frequency, density, bins: m, relative_std_error: var.sqrt() })
+        Some(BandAverage {
+            frequency,
+            density,
+            bins: m,
+            relative_std_error: var.sqrt(),
+        })
     }
 }
 
@@ -230,24 +263,36 @@ mod tests {
         let psd = welch(&x, fs, 512, 0.5);
         let var = x.iter().map(|v| v * v).sum::<f64>() / x.len() as f64;
         // Parseval: ∫S df = variance, to the mean-removal of each segment (≈ 1/N).
-        assert!((psd.variance() / var - 1.0).abs() < 0.01, "{} vs {var}", psd.variance());
+        assert!(
+            (psd.variance() / var - 1.0).abs() < 0.01,
+            "{} vs {var}",
+            psd.variance()
+        );
         let level = 2.0 * sigma * sigma / fs;
         // Scatter of the single-bin estimates agrees with 1/sqrt(K_eff).
         let interior = &psd.density[1..psd.density.len() - 1];
         let rel: Vec<f64> = interior.iter().map(|s| s / level - 1.0).collect();
         let rms = (rel.iter().map(|r| r * r).sum::<f64>() / rel.len() as f64).sqrt();
         let se = psd.relative_std_error();
-        assert!((rms / se - 1.0).abs() < 0.15, "bin scatter {rms} vs predicted {se}");
+        assert!(
+            (rms / se - 1.0).abs() < 0.15,
+            "bin scatter {rms} vs predicted {se}"
+        );
         // A band average stays within 4 of its standard errors.
         let band = psd.band_average(5.0, 20.0).unwrap();
         assert!(band.relative_std_error < se / 5.0);
-        assert!((band.density / level - 1.0).abs() < 4.0 * band.relative_std_error, "{band:?}");
+        assert!(
+            (band.density / level - 1.0).abs() < 4.0 * band.relative_std_error,
+            "{band:?}"
+        );
         // The scatter of many 8-bin bands agrees with their predicted error (bin correlation
         // 4/9 and 1/36 from the Hann leakage included).
         let df = psd.resolution();
         let z: Vec<f64> = (0..30)
             .map(|b| {
-                let band = psd.band_average((1.0 + 8.0 * b as f64) * df, (9.0 + 8.0 * b as f64) * df).unwrap();
+                let band = psd
+                    .band_average((1.0 + 8.0 * b as f64) * df, (9.0 + 8.0 * b as f64) * df)
+                    .unwrap();
                 assert_eq!(band.bins, 8);
                 (band.density / level - 1.0) / band.relative_std_error
             })
@@ -259,10 +304,14 @@ mod tests {
     #[test]
     fn sinusoid_power_lands_at_its_frequency() {
         let (fs, a, f0) = (100.0, 3.0, 12.5);
-        let x: Vec<f64> = (0..8192).map(|i| a * (TAU * f0 * i as f64 / fs).sin()).collect();
+        let x: Vec<f64> = (0..8192)
+            .map(|i| a * (TAU * f0 * i as f64 / fs).sin())
+            .collect();
         let psd = welch(&x, fs, 1024, 0.5);
         assert!((psd.variance() - a * a / 2.0).abs() < 1e-6 * a * a);
-        let peak = (0..psd.density.len()).max_by(|&i, &j| psd.density[i].total_cmp(&psd.density[j])).unwrap();
+        let peak = (0..psd.density.len())
+            .max_by(|&i, &j| psd.density[i].total_cmp(&psd.density[j]))
+            .unwrap();
         assert_eq!(psd.freq[peak], f0);
     }
 

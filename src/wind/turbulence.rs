@@ -81,23 +81,36 @@ impl SpectralGrid {
         let nyquist = 0.5 / dt;
         let f_max = cfg.max_frequency.unwrap_or(nyquist);
         if !(f_max > 0.0 && f_max <= nyquist * (1.0 + 1e-12)) {
-            return bad(format!("max_frequency {f_max} Hz must be in (0, {nyquist}] (Nyquist of dt = {dt} s)"));
+            return bad(format!(
+                "max_frequency {f_max} Hz must be in (0, {nyquist}] (Nyquist of dt = {dt} s)"
+            ));
         }
         if cfg.frequency_lines == 0 {
             return bad("frequency_lines must be at least 1".into());
         }
         let steps = duration / dt;
-        let intervals = if (steps - steps.round()).abs() <= 1e-9 * steps.max(1.0) { steps.round() } else { steps.ceil() };
+        let intervals = if (steps - steps.round()).abs() <= 1e-9 * steps.max(1.0) {
+            steps.round()
+        } else {
+            steps.ceil()
+        };
         let for_lines = (cfg.frequency_lines as f64 / (f_max * dt)).ceil();
         let need = intervals.max(for_lines).max(4.0);
         if need > MAX_FFT_LEN as f64 {
-            return bad(format!("record needs an FFT of {need} points (limit {MAX_FFT_LEN}): check duration and dt"));
+            return bad(format!(
+                "record needs an FFT of {need} points (limit {MAX_FFT_LEN}): check duration and dt"
+            ));
         }
         // need ≤ MAX_FFT_LEN, a power of two, so fft_len ≤ MAX_FFT_LEN.
         let fft_len = (need as usize).next_power_of_two();
         let df = 1.0 / (fft_len as f64 * dt);
         let lines = ((f_max / df * (1.0 + 1e-12)).floor() as usize).min(fft_len / 2 - 1);
-        Ok(Self { intervals: intervals as usize, fft_len, df, lines })
+        Ok(Self {
+            intervals: intervals as usize,
+            fft_len,
+            df,
+            lines,
+        })
     }
 
     /// Line frequencies f_k = kΔf, k = 1..=lines [Hz].
@@ -113,18 +126,35 @@ impl SpectralGrid {
 ///
 /// The represented variance is Σ S(f_k)Δf, slightly below σ² because the spectrum above
 /// f_max (the Nyquist frequency by default) is cut off.
-pub fn generate(cfg: &TurbulenceConfig, mean_speed: f64, duration: f64, dt: f64) -> Result<WindRecord, WindError> {
+pub fn generate(
+    cfg: &TurbulenceConfig,
+    mean_speed: f64,
+    duration: f64,
+    dt: f64,
+) -> Result<WindRecord, WindError> {
     if !(mean_speed.is_finite() && mean_speed > 0.0) {
-        return Err(WindError::Turbulence(format!("mean speed {mean_speed} m/s must be positive")));
+        return Err(WindError::Turbulence(format!(
+            "mean speed {mean_speed} m/s must be positive"
+        )));
     }
-    for (name, value) in [("intensity_u", cfg.intensity_u), ("intensity_w", cfg.intensity_w)] {
+    for (name, value) in [
+        ("intensity_u", cfg.intensity_u),
+        ("intensity_w", cfg.intensity_w),
+    ] {
         if !(value.is_finite() && value >= 0.0) {
-            return Err(WindError::Turbulence(format!("{name} = {value} must be non-negative")));
+            return Err(WindError::Turbulence(format!(
+                "{name} = {value} must be non-negative"
+            )));
         }
     }
-    for (name, value) in [("length_scale_u", cfg.length_scale_u), ("length_scale_w", cfg.length_scale_w)] {
+    for (name, value) in [
+        ("length_scale_u", cfg.length_scale_u),
+        ("length_scale_w", cfg.length_scale_w),
+    ] {
         if !(value.is_finite() && value > 0.0) {
-            return Err(WindError::Turbulence(format!("{name} = {value} m must be positive")));
+            return Err(WindError::Turbulence(format!(
+                "{name} = {value} m must be positive"
+            )));
         }
     }
     let grid = SpectralGrid::new(cfg, duration, dt)?;
@@ -143,12 +173,24 @@ pub fn generate(cfg: &TurbulenceConfig, mean_speed: f64, duration: f64, dt: f64)
         }
         // Unnormalised inverse FFT: Σ_k c_k e^{+2πi k j/M}; its real part is the cosine sum.
         ifft.process(&mut buf);
-        (0..=grid.intervals).map(|j| buf[j % grid.fft_len].re).collect()
+        (0..=grid.intervals)
+            .map(|j| buf[j % grid.fft_len].re)
+            .collect()
     };
-    let u = series(STREAM_U, &|f| von_karman_u(f, sigma_u, cfg.length_scale_u, v));
-    let w = series(STREAM_W, &|f| von_karman_w(f, sigma_w, cfg.length_scale_w, v));
+    let u = series(STREAM_U, &|f| {
+        von_karman_u(f, sigma_u, cfg.length_scale_u, v)
+    });
+    let w = series(STREAM_W, &|f| {
+        von_karman_w(f, sigma_w, cfg.length_scale_w, v)
+    });
     let time = (0..=grid.intervals).map(|j| j as f64 * dt).collect();
-    WindRecord::from_samples(time, vec![v; grid.intervals + 1], u, w, Interpolation::Linear)
+    WindRecord::from_samples(
+        time,
+        vec![v; grid.intervals + 1],
+        u,
+        w,
+        Interpolation::Linear,
+    )
 }
 
 #[cfg(test)]
@@ -201,9 +243,19 @@ mod tests {
     #[test]
     fn grid_never_repeats_within_duration_and_honours_lines() {
         let c = cfg(1);
-        for (duration, dt) in [(60.0, 0.005), (600.0, 0.05), (0.3, 0.1), (1000.0, 0.01), (7.0, 0.5)] {
+        for (duration, dt) in [
+            (60.0, 0.005),
+            (600.0, 0.05),
+            (0.3, 0.1),
+            (1000.0, 0.01),
+            (7.0, 0.5),
+        ] {
             let g = SpectralGrid::new(&c, duration, dt).unwrap();
-            assert!(g.fft_len as f64 * dt >= duration, "period {} < {duration}", g.fft_len as f64 * dt);
+            assert!(
+                g.fft_len as f64 * dt >= duration,
+                "period {} < {duration}",
+                g.fft_len as f64 * dt
+            );
             assert!((1.0 / g.df - g.fft_len as f64 * dt).abs() < 1e-9 * duration);
             assert!(g.intervals as f64 * dt >= duration - 1e-9);
             assert!(g.lines >= c.frequency_lines.min(g.fft_len / 2 - 1));
@@ -212,10 +264,16 @@ mod tests {
         let g = SpectralGrid::new(&cfg(1), 60.0, 0.005).unwrap();
         assert_eq!(g.intervals, 12_000);
         assert_eq!(g.fft_len, 16_384);
-        let capped = TurbulenceConfig { max_frequency: Some(5.0), ..cfg(1) };
+        let capped = TurbulenceConfig {
+            max_frequency: Some(5.0),
+            ..cfg(1)
+        };
         let g = SpectralGrid::new(&capped, 60.0, 0.005).unwrap();
         assert!(g.lines as f64 * g.df <= 5.0 && (g.lines + 1) as f64 * g.df > 5.0);
-        let too_high = TurbulenceConfig { max_frequency: Some(150.0), ..cfg(1) };
+        let too_high = TurbulenceConfig {
+            max_frequency: Some(150.0),
+            ..cfg(1)
+        };
         assert!(SpectralGrid::new(&too_high, 60.0, 0.005).is_err());
         assert!(SpectralGrid::new(&cfg(1), -1.0, 0.005).is_err());
         assert!(generate(&cfg(1), 0.0, 10.0, 0.01).is_err());
@@ -228,7 +286,11 @@ mod tests {
         assert_eq!(r.interpolation, Interpolation::Linear);
         assert!(r.mean_speed.iter().all(|&v| v == 25.0));
         assert!((r.time[1000] - 10.0).abs() < 1e-12);
-        let calm = TurbulenceConfig { intensity_u: 0.0, intensity_w: 0.0, ..cfg(3) };
+        let calm = TurbulenceConfig {
+            intensity_u: 0.0,
+            intensity_w: 0.0,
+            ..cfg(3)
+        };
         let r = generate(&calm, 25.0, 10.0, 0.01).unwrap();
         assert!(r.u.iter().chain(&r.w).all(|&x| x == 0.0));
     }

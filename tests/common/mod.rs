@@ -15,8 +15,15 @@ use std::sync::OnceLock;
 /// does not copy a dependency's cdylib up to `target/<profile>/`).
 pub fn library() -> PathBuf {
     let exe = std::env::current_exe().expect("test binary path");
-    let so = exe.parent().expect("target/<profile>/deps").join("libaerodeck.so");
-    assert!(so.exists(), "{} missing: the aerodeck cdylib is built by `cargo test` with the lib", so.display());
+    let so = exe
+        .parent()
+        .expect("target/<profile>/deps")
+        .join("libaerodeck.so");
+    assert!(
+        so.exists(),
+        "{} missing: the aerodeck cdylib is built by `cargo test` with the lib",
+        so.display()
+    );
     so
 }
 
@@ -37,7 +44,8 @@ pub fn fmu_file(fmu: Fmu) -> PathBuf {
             let mut files = package::files(f).expect("FMU files");
             files.push((package::binary_path(f), so.clone()));
             for (name, data) in files {
-                zip.start_file(name, zip::write::SimpleFileOptions::default()).expect("zip entry");
+                zip.start_file(name, zip::write::SimpleFileOptions::default())
+                    .expect("zip entry");
                 zip.write_all(&data).expect("zip write");
             }
             zip.finish().expect("zip finish");
@@ -54,7 +62,10 @@ pub fn import(fmu: Fmu) -> Fmi2Import {
 
 /// Value reference of `name` in the table of `fmu`.
 pub fn vr(fmu: Fmu, name: &str) -> u32 {
-    fmu.variables().iter().position(|v| v.name == name).unwrap_or_else(|| panic!("no variable {name} in {fmu:?}")) as u32
+    fmu.variables()
+        .iter()
+        .position(|v| v.name == name)
+        .unwrap_or_else(|| panic!("no variable {name} in {fmu:?}")) as u32
 }
 
 /// Setup + enter + exit initialisation at t = 0.
@@ -70,7 +81,12 @@ pub fn get(inst: &mut InstanceCS, fmu: Fmu, names: &[&str]) -> Vec<f64> {
     v
 }
 
-pub fn set(inst: &mut InstanceCS, fmu: Fmu, names: &[&str], values: &[f64]) -> Result<(), fmi::fmi2::Fmi2Error> {
+pub fn set(
+    inst: &mut InstanceCS,
+    fmu: Fmu,
+    names: &[&str],
+    values: &[f64],
+) -> Result<(), fmi::fmi2::Fmi2Error> {
     let vrs: Vec<u32> = names.iter().map(|n| vr(fmu, n)).collect();
     inst.set_real(&vrs, values).map(|_| ())
 }
@@ -87,7 +103,16 @@ pub fn gust(t: f64) -> f64 {
 }
 
 /// Section outputs recorded by [`run_section`].
-pub const SECTION_OUTPUTS: [&str; 8] = ["z", "theta", "zdot", "thetadot", "Fz", "Ftheta", "alpha", "slow_angle"];
+pub const SECTION_OUTPUTS: [&str; 8] = [
+    "z",
+    "theta",
+    "zdot",
+    "thetadot",
+    "Fz",
+    "Ftheta",
+    "alpha",
+    "slow_angle",
+];
 
 /// Drive an initialised section instance from `t0` for `n` steps of `h` with the default
 /// case's gust sampled at each communication point; returns the outputs after each step.
