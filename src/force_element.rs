@@ -119,7 +119,7 @@ impl ForceElement {
 
     /// [`Self::advance_held`] with the motion extrapolated to second order with the
     /// accelerations `inputs.acc` (vel(t) = vel + acc·(t − t0), disp(t) = disp + vel·(t − t0)
-    /// + ½acc·(t − t0)²); the wind is held. The FMU uses this: a master that gives the
+    /// \+ ½acc·(t − t0)²); the wind is held. The FMU uses this: a master that gives the
     /// accelerations gets the RM inputs −ż/V, −ẏ/V ramped instead of stepped (the fitted
     /// bb3t RMs have fast poles, with a step they need communication steps ≪ 1 ms).
     pub fn advance_extrapolated(

@@ -15,6 +15,9 @@
 //!   workflow; [`cases`] the built-in cases; [`report`] output files and plots;
 //! - [`fmi2`] the FMI 2.0 layer (the only `unsafe` code).
 
+// Unsafe code is refused everywhere but in the C ABI (`fmi2::ffi`, which allows it).
+#![deny(unsafe_code)]
+
 pub mod aero;
 pub mod analysis;
 pub mod cases;

@@ -179,8 +179,11 @@ struct Callbacks {
     env: *mut c_void,
 }
 
-/// (env, instance name, status, category, message) of every logged message.
-static LOG: Mutex<Vec<(usize, String, i32, String, String)>> = Mutex::new(Vec::new());
+/// (env, instance name, status, category, message) of a logged message.
+type LogEntry = (usize, String, i32, String, String);
+
+/// Every logged message.
+static LOG: Mutex<Vec<LogEntry>> = Mutex::new(Vec::new());
 
 unsafe extern "C" fn record(
     env: *mut c_void,

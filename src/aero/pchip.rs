@@ -96,7 +96,7 @@ impl<const N: usize> PchipSet<N> {
         let n = self.knots.len();
         let (first, last) = (self.knots[0], self.knots[n - 1]);
         let outside = !(x >= first && x <= last);
-        let row = if !(x >= first) {
+        let row = if x.is_nan() || x < first {
             0
         } else if x >= last {
             n

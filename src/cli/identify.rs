@@ -103,8 +103,11 @@ pub fn run(a: &IdentifyArgs) -> Result<(), CliError> {
     Ok(())
 }
 
+/// One curve of the fit plot: label, V* [-], real and imaginary part [-].
+type FitCurve = (String, Vec<f64>, Vec<f64>, Vec<f64>);
+
 fn fit_plot(path: &Path, t: &TermTargets, f: &TermFit) -> Result<(), String> {
-    let mut series: Vec<(String, Vec<f64>, Vec<f64>, Vec<f64>)> = Vec::new();
+    let mut series: Vec<FitCurve> = Vec::new();
     for (target, af) in t.targets.iter().zip(&f.angles) {
         let fitted: Vec<Complex<f64>> = target
             .vstar

@@ -158,19 +158,13 @@ impl Default for QstcConfig {
 }
 
 /// Static-coefficient handling.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct StaticConfig {
     /// Use coefficients linearised at the static angle instead of the full nonlinear
     /// curves. Default false (the full nonlinear model).
     #[serde(default)]
     pub linearized: bool,
-}
-
-impl Default for StaticConfig {
-    fn default() -> Self {
-        Self { linearized: false }
-    }
 }
 
 /// Rheological-model (RM) switches and parameters.

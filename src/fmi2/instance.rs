@@ -176,6 +176,9 @@ struct BuildKey {
     start_time: f64,
 }
 
+// One model per instance, never moved in a loop: boxing the larger variant would only add
+// an indirection to every DoStep.
+#[allow(clippy::large_enum_variant)]
 #[derive(Debug, Clone)]
 enum Model {
     Section(Simulation),

@@ -11,6 +11,7 @@
 //!
 //! The physics ([`crate::simulation`], [`crate::force_element`]) knows nothing of FMI.
 
+#[allow(unsafe_code)]
 mod ffi;
 pub mod instance;
 pub mod model_description;

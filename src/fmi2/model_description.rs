@@ -11,8 +11,11 @@ use quick_xml::Writer;
 /// DefaultExperiment: (startTime, stopTime, stepSize) [s].
 pub const DEFAULT_EXPERIMENT: (f64, f64, f64) = (0.0, 10.0, 0.01);
 
-/// Units: (name, SI base-unit exponents kg, m, s, rad; display unit (name, factor)).
-const UNITS: &[(&str, [i32; 4], Option<(&str, f64)>)] = &[
+/// A unit: name, SI base-unit exponents (kg, m, s, rad), display unit (name, factor).
+type UnitDefinition = (&'static str, [i32; 4], Option<(&'static str, f64)>);
+
+/// The units of the variable table.
+const UNITS: &[UnitDefinition] = &[
     ("m", [0, 1, 0, 0], None),
     ("m/s", [0, 1, -1, 0], None),
     ("m/s2", [0, 1, -2, 0], None),

@@ -156,9 +156,9 @@ impl Dopri5 {
         sys.rhs(t, x, &mut self.k[0]);
         for s in 1..7 {
             self.tmp.copy_from(x);
-            for j in 0..s {
-                if A[s][j] != 0.0 {
-                    self.tmp.axpy(h * A[s][j], &self.k[j], 1.0);
+            for (j, &a) in A[s].iter().enumerate().take(s) {
+                if a != 0.0 {
+                    self.tmp.axpy(h * a, &self.k[j], 1.0);
                 }
             }
             let (done, rest) = self.k.split_at_mut(s);

@@ -62,7 +62,7 @@ pub fn stacked(path: &Path, title: &str, x_label: &str, panels: &[Panel]) -> Res
                 }
             }
         }
-        if !(x0 < x1) {
+        if x0.is_nan() || x1.is_nan() || x0 >= x1 {
             x1 = x0 + 1.0;
         }
         let pad = if y1 > y0 {

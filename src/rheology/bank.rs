@@ -277,12 +277,12 @@ fn paired_dot(w: &[[f64; 2]], x: &[f64]) -> [f64; 2] {
 
 /// Interpolation bracket of `angle` [rad] in `angles` (strictly increasing): the interval
 /// (its lower knot) and the weight t ∈ [0, 1] of its upper knot; held at the ends (t = 0 in
-/// the first interval, t = 1 in the last). `!(angle > first)` also catches a NaN angle (a
-/// diverging state): no panic, the caller detects the divergence after the step.
+/// the first interval, t = 1 in the last). A NaN angle (a diverging state) takes the first
+/// knot: no panic, the caller detects the divergence after the step.
 #[inline]
 fn bracket(angles: &[f64], angle: f64) -> (usize, f64) {
     let n = angles.len();
-    if n == 1 || !(angle > angles[0]) {
+    if n == 1 || angle.is_nan() || angle <= angles[0] {
         (0, 0.0)
     } else if angle >= angles[n - 1] {
         (n - 2, 1.0)
@@ -545,6 +545,7 @@ impl RmBank {
         let k = &self.kernel;
         for b in &k.blocks {
             let psi = |j: usize| inputs.psi[k.input[j] as usize];
+            #[allow(clippy::needless_range_loop)] // j indexes states, input and coefficient
             for j in b.start..b.start + b.first {
                 states[j] = psi(j) / k.coefficient[j];
             }

@@ -196,6 +196,11 @@ impl RmParameters {
     }
 }
 
+/// Largest |d1| [-] of an element on an input without feed-through taken as round-off of the mechanical-parameter
+/// conversion (the identification fixes d1 = 0 for turbulence terms; going through
+/// (k1, r1, k2, r2, m) and back leaves ~1e-17). The bank then uses d1 = 0 exactly.
+pub const RATE_GAIN_ROUND_OFF: f64 = 1e-12;
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -245,8 +250,3 @@ elements = [{ order = 1, k1 = 0.4, r1 = 0.6, r2 = 1.1 }]
             .contains("feed-through"));
     }
 }
-
-/// Largest |d1| [-] of an element on an input without feed-through taken as round-off of the mechanical-parameter
-/// conversion (the identification fixes d1 = 0 for turbulence terms; going through
-/// (k1, r1, k2, r2, m) and back leaves ~1e-17). The bank then uses d1 = 0 exactly.
-pub const RATE_GAIN_ROUND_OFF: f64 = 1e-12;
