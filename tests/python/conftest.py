@@ -3,10 +3,8 @@
 The tests use the release artefacts: ``target/fmu/AeroDeckSection.fmu``,
 ``target/fmu/AeroDeckForces.fmu`` and ``target/release/aerodeck``. The session fixture runs
 ``cargo run --release -p fmu-build`` (a no-op when up to date), so the tests never use stale
-binaries; its build of ``-p aerodeck -p fmu-build`` makes the CLI too. A separate ``cargo
-build --release --bin aerodeck`` would unify the dependencies' features without fmu-build's
-(``zip``, ``fmi``) and so rebuild the aerodeck crate, and the next fmu-build run rebuild it
-back (≈ 1 min each). Set ``AERODECK_NO_BUILD=1`` to use the binaries as they are.
+binaries; its build of ``-p aerodeck -p fmu-build`` makes the CLI too. Set
+``AERODECK_NO_BUILD=1`` to use the binaries as they are.
 """
 
 import os
