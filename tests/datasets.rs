@@ -244,13 +244,18 @@ fn bb3nt_derivatives_equal_the_csv() {
     assert!((2.0 * c.moment - top[16]).abs() < 1e-9 && (c.moment_slope - top[14]).abs() < 1e-9);
 }
 
+/// The project's shared data sit beside the repository (`../shared/`, as on CI); the copy
+/// the crate embeds must be that file unchanged.
 #[test]
 fn shared_csv_copy_is_unchanged() {
     let ours = include_str!("../data/bb3-no-train-0deg-flutter-derivatives.csv");
-    match std::fs::read_to_string("/work/shared/data/bb3-no-train-0deg-flutter-derivatives.csv") {
-        Ok(shared) => assert_eq!(ours, shared),
-        Err(_) => assert!(ours.starts_with("# Third Bosphorus Bridge")),
-    }
+    let path = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../shared/data/bb3-no-train-0deg-flutter-derivatives.csv"
+    );
+    let shared = std::fs::read_to_string(path)
+        .unwrap_or_else(|e| panic!("{path}: {e} (the shared data belong beside the repository)"));
+    assert_eq!(ours, shared);
 }
 
 /// The documented bb3t calibration (docs/datasets.md, "Calibration"): p-k straight from the
