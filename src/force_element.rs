@@ -4,7 +4,7 @@
 //! force-element FMU is one user.
 
 use crate::aero::{AeroInputs, AeroModel, AeroOutputs};
-use crate::integrate::{OdeSystem, Rk4};
+use crate::integrate::{substeps, OdeSystem, Rk4};
 use crate::simulation::SimError;
 use nalgebra::DVector;
 use serde::{Deserialize, Serialize};
@@ -59,16 +59,35 @@ impl OdeSystem for Held<'_> {
     }
     #[inline]
     fn rhs(&self, t: f64, x: &DVector<f64>, dx: &mut DVector<f64>) {
-        let mut inputs = self.inputs;
-        let m = &mut inputs.motion;
-        let s = t - self.t0;
-        for i in 0..3 {
-            m.disp[i] += (m.vel[i] + 0.5 * self.acc[i] * s) * s;
-            m.vel[i] += self.acc[i] * s;
-        }
+        let inputs = extrapolated(&self.inputs, self.acc, t - self.t0);
         self.model
             .evaluate(&inputs, x.as_slice(), dx.as_mut_slice());
     }
+}
+
+/// `inputs` with the motion moved on by `s` [s] at the accelerations `acc`
+/// (vel + acc·s, disp + (vel + ½acc·s)·s); the wind held.
+#[inline]
+pub fn extrapolated(inputs: &AeroInputs, acc: [f64; 3], s: f64) -> AeroInputs {
+    let mut inputs = *inputs;
+    let m = &mut inputs.motion;
+    for i in 0..3 {
+        m.disp[i] += (m.vel[i] + 0.5 * acc[i] * s) * s;
+        m.vel[i] += acc[i] * s;
+    }
+    inputs
+}
+
+/// Why the element cannot advance from the prescribed rotation `theta` [rad]: |θ| above
+/// `divergence_angle` [rad].
+pub fn motion_divergence(theta: f64, divergence_angle: f64) -> Option<String> {
+    (theta.abs() > divergence_angle).then(|| {
+        format!(
+            "|θ| = {:.3} rad exceeds the divergence angle {} rad",
+            theta.abs(),
+            divergence_angle
+        )
+    })
 }
 
 impl ForceElement {
@@ -142,29 +161,25 @@ impl ForceElement {
                 reason: "the run already diverged".into(),
             });
         }
-        let theta = inputs.motion.disp[2];
-        let reason = if theta.abs() > self.divergence_angle {
-            Some(format!(
-                "|θ| = {:.3} rad exceeds the divergence angle {} rad",
-                theta.abs(),
-                self.divergence_angle
-            ))
-        } else {
-            self.backup.copy_from(&self.aux);
-            let n = (span / self.max_step - 1e-9).ceil().max(1.0) as usize;
-            let sys = Held {
-                model: &self.model,
-                inputs: *inputs,
-                t0: self.time,
-                acc,
+        let reason =
+            if let Some(r) = motion_divergence(inputs.motion.disp[2], self.divergence_angle) {
+                Some(r)
+            } else {
+                self.backup.copy_from(&self.aux);
+                let n = substeps(span, self.max_step);
+                let sys = Held {
+                    model: &self.model,
+                    inputs: *inputs,
+                    t0: self.time,
+                    acc,
+                };
+                self.rk4.advance(&sys, self.time, &mut self.aux, span, n);
+                self.steps += n as u64;
+                self.aux
+                    .iter()
+                    .position(|v| !v.is_finite())
+                    .map(|i| format!("auxiliary state {i} is not finite"))
             };
-            self.rk4.advance(&sys, self.time, &mut self.aux, span, n);
-            self.steps += n as u64;
-            self.aux
-                .iter()
-                .position(|v| !v.is_finite())
-                .map(|i| format!("auxiliary state {i} is not finite"))
-        };
         if let Some(reason) = reason {
             self.aux.copy_from(&self.backup);
             self.diverged = Some(self.time);

@@ -117,13 +117,22 @@ impl SectionModel {
         wind: &WindSample,
         dx: &mut DVector<f64>,
     ) -> SectionOutputs {
-        let motion = Self::motion(x);
+        self.evaluate_slices(x.as_slice(), wind, dx.as_mut_slice())
+    }
+
+    /// [`Self::evaluate`] on slices of the state layout (the batched engine's storage).
+    #[inline]
+    pub fn evaluate_slices(&self, x: &[f64], wind: &WindSample, dx: &mut [f64]) -> SectionOutputs {
+        let motion = Motion {
+            disp: [x[0], x[1], x[2]],
+            vel: [x[3], x[4], x[5]],
+        };
         let inp = AeroInputs {
             wind: *wind,
             motion,
         };
-        let (_, aux) = x.as_slice().split_at(StateLayout::AERO);
-        let (_, rates) = dx.as_mut_slice().split_at_mut(StateLayout::AERO);
+        let (_, aux) = x.split_at(StateLayout::AERO);
+        let (_, rates) = dx.split_at_mut(StateLayout::AERO);
         let aero: AeroOutputs = self.aero.evaluate(&inp, aux, rates);
         let restoring = self.structure.restoring(&motion.disp, &motion.vel);
         let acc = [0, 1, 2].map(|i| {

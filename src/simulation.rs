@@ -3,7 +3,7 @@
 //! they share one code path.
 
 use crate::config::{IntegratorKind, RunConfig};
-use crate::integrate::{Dopri5, Rk4};
+use crate::integrate::{substeps, Dopri5, Rk4};
 use crate::section::{Driven, SectionModel, SectionOutputs};
 use crate::wind::{Steady, WindField, WindSample};
 use nalgebra::DVector;
@@ -66,6 +66,30 @@ impl StepSettings {
             divergence_angle: run.divergence_angle,
         }
     }
+}
+
+/// [`Simulation::rk4_step`] of `model` with the largest step `max_step` [s].
+pub fn rk4_step(model: &SectionModel, max_step: f64, v: f64) -> f64 {
+    let rate = model.aero.rm.fastest_reduced_rate() * v.abs() / model.aero.qstc.chord;
+    let divisions = (max_step * rate / RK4_STABLE_STEP).ceil().max(1.0);
+    max_step / divisions
+}
+
+/// Why section state `state` counts as diverged: a non-finite component or |θ| above
+/// `divergence_angle` [rad]; `None` if it does not.
+pub fn divergence_reason(state: &[f64], divergence_angle: f64) -> Option<String> {
+    if let Some(i) = state.iter().position(|v| !v.is_finite()) {
+        return Some(format!("state component {i} is not finite"));
+    }
+    let theta = state[2];
+    if theta.abs() > divergence_angle {
+        return Some(format!(
+            "|θ| = {:.3} rad exceeds run.divergence_angle = {} rad",
+            theta.abs(),
+            divergence_angle
+        ));
+    }
+    None
 }
 
 /// A section being simulated.
@@ -142,9 +166,7 @@ impl Simulation {
         };
         match self.settings.integrator {
             IntegratorKind::Rk4 => {
-                let n = (span / self.rk4_step(wind.at(self.time).mean_speed) - 1e-9)
-                    .ceil()
-                    .max(1.0) as usize;
+                let n = substeps(span, self.rk4_step(wind.at(self.time).mean_speed));
                 self.rk4.advance(&sys, self.time, &mut self.state, span, n);
                 self.counters.steps += n as u64;
             }
@@ -184,26 +206,11 @@ impl Simulation {
     /// [`RK4_STABLE_STEP`]. An integer fraction keeps steps that are multiples of
     /// `max_step` on one uniform grid (variable communication steps give the same arithmetic).
     pub fn rk4_step(&self, v: f64) -> f64 {
-        let rate = self.model.aero.rm.fastest_reduced_rate() * v.abs() / self.model.aero.qstc.chord;
-        let divisions = (self.settings.max_step * rate / RK4_STABLE_STEP)
-            .ceil()
-            .max(1.0);
-        self.settings.max_step / divisions
+        rk4_step(&self.model, self.settings.max_step, v)
     }
 
     fn divergence_reason(&self) -> Option<String> {
-        if let Some(i) = self.state.iter().position(|v| !v.is_finite()) {
-            return Some(format!("state component {i} is not finite"));
-        }
-        let theta = self.state[2];
-        if theta.abs() > self.settings.divergence_angle {
-            return Some(format!(
-                "|θ| = {:.3} rad exceeds run.divergence_angle = {} rad",
-                theta.abs(),
-                self.settings.divergence_angle
-            ));
-        }
-        None
+        divergence_reason(self.state.as_slice(), self.settings.divergence_angle)
     }
 
     /// Outputs at the current time for the wind `wind` now.

@@ -5,7 +5,7 @@ mod dopri;
 mod rk4;
 
 pub use dopri::{AdaptiveStats, Dopri5};
-pub use rk4::Rk4;
+pub use rk4::{step_slices, substeps, Rk4};
 
 use nalgebra::DVector;
 

@@ -1,0 +1,48 @@
+//! The batched section engine: one RK4 step of N bb3t sections (each in its own gusts),
+//! QSTC-only and full model, N = 1, 64, 1024, on 1 thread and on 2 at N = 1024. Each
+//! benchmark advances by exactly one RK4 step per section, so time / N is the cost of a
+//! section-step; `scripts/bench-deck` prints it with the NumPy peer's.
+
+use aerodeck::batch::SectionBatch;
+use aerodeck::cases;
+use aerodeck::section::build_model;
+use aerodeck::simulation::{rk4_step, StepSettings};
+use aerodeck::wind::WindSample;
+use criterion::{criterion_group, criterion_main, Criterion};
+
+fn batch_step(c: &mut Criterion) {
+    let qstc_only = vec![
+        "aero.rm.self_excited=false".to_string(),
+        "aero.rm.buffeting=false".to_string(),
+    ];
+    for (label, sets) in [("qstc_only", qstc_only), ("full_model", vec![])] {
+        let cfg = cases::get(cases::DEFAULT_CASE)
+            .unwrap()
+            .with_overrides(&sets)
+            .unwrap();
+        let model = build_model(&cfg).unwrap();
+        let settings = StepSettings::from_run(&cfg.run);
+        let v = cfg.wind.mean_speed;
+        let span = rk4_step(&model, settings.max_step, v);
+        for (n, threads) in [(1, 1), (64, 1), (1024, 1), (1024, 2)] {
+            let winds: Vec<WindSample> = (0..n)
+                .map(|i| WindSample {
+                    mean_speed: v,
+                    u: 0.5 * (i as f64).sin(),
+                    w: 0.4 * (i as f64).cos(),
+                })
+                .collect();
+            let offsets = vec![[0.0, 0.001, 0.001]; n];
+            let mut batch =
+                SectionBatch::new(model.clone(), settings, 0.0, &winds, true, &offsets).unwrap();
+            batch.set_threads(threads);
+            let name = format!("batch_{label}/N={n}/threads={threads}");
+            c.bench_function(&name, |b| {
+                b.iter(|| batch.advance_held(span, &winds).unwrap())
+            });
+        }
+    }
+}
+
+criterion_group!(benches, batch_step);
+criterion_main!(benches);

@@ -1,0 +1,287 @@
+//! The batched section engine: N sections of one deck model advanced together by RK4, each
+//! with its own inputs (the wind for [`SectionBatch`], the wind and the prescribed motion for
+//! [`ElementBatch`]). Plain physics: the strip FMU is one user.
+//!
+//! Storage is one flat buffer, per section a block of 7 state-length slices (state, backup,
+//! k1..k4, stage), so an advance allocates nothing and a section's work stays in one run of
+//! cache lines; the right-hand side is the single section's ([`crate::section::SectionModel`],
+//! [`crate::aero::AeroModel`]: the RM bank's structure-of-arrays kernels), the RK4 stages
+//! [`crate::integrate::step_slices`]. Each section's arithmetic is therefore the single run's,
+//! operation for operation: a batch of N gives the N single runs' results bit for bit.
+//! Large batches split over scoped threads ([`Engine::threads`]).
+
+mod element;
+mod section;
+
+pub use element::ElementBatch;
+pub use section::SectionBatch;
+
+use crate::integrate::{step_slices, substeps};
+use serde::{Deserialize, Serialize};
+use thiserror::Error;
+
+/// Errors of the batched engine.
+#[derive(Debug, Error, Clone, PartialEq)]
+pub enum BatchError {
+    #[error("invalid step: {0}")]
+    InvalidStep(String),
+    #[error("{what}: {got} values given for a batch of {expected} sections")]
+    Count {
+        what: &'static str,
+        expected: usize,
+        got: usize,
+    },
+    #[error("section {section} diverges (flutter or divergence) at t = {time:.4} s: {reason}; every section is kept at that time")]
+    Diverged {
+        time: f64,
+        section: usize,
+        reason: String,
+    },
+    #[error("the batch already diverged at t = {time:.4} s")]
+    AlreadyDiverged { time: f64 },
+    #[error("the batched engine integrates with RK4 only (run.integrator = \"rk4\")")]
+    Integrator,
+}
+
+/// A serialisable copy of a batch: time, every section's state (section after section),
+/// per-section counters.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct BatchSnapshot {
+    pub time: f64,
+    pub states: Vec<f64>,
+    pub steps: Vec<u64>,
+    pub outside_table: Vec<u64>,
+    pub diverged: Option<f64>,
+}
+
+/// One section's dynamics as the engine sees it.
+pub(crate) trait BatchSystem: Sync {
+    /// Per-section input, held over an advance.
+    type Input: Copy + Send + Sync;
+    /// State dimension of one section.
+    fn dim(&self) -> usize;
+    /// Largest RK4 step [s] for `input`.
+    fn max_step(&self, input: &Self::Input) -> f64;
+    /// State derivative at time `t` [s].
+    fn rhs(&self, input: &Self::Input, t: f64, x: &[f64], dx: &mut [f64]);
+    /// Why the section cannot start an advance from `input`, if it cannot.
+    fn refused(&self, _input: &Self::Input) -> Option<String> {
+        None
+    }
+    /// Why state `x` after an advance counts as diverged, if it does.
+    fn diverged(&self, x: &[f64]) -> Option<String>;
+}
+
+/// Slices per section block: state, backup, k1, k2, k3, k4, stage.
+const BUFFERS: usize = 7;
+
+/// Sections per thread below which a batch does not split: a scoped thread costs ~10–50 µs
+/// to start (this 2-core host), one full-model section-step ~0.6 µs.
+pub const MIN_SECTIONS_PER_THREAD: usize = 256;
+
+/// The storage and RK4 loop shared by both batches.
+#[derive(Debug, Clone)]
+pub(crate) struct Engine {
+    dim: usize,
+    sections: usize,
+    time: f64,
+    blocks: Vec<f64>,
+    steps: Vec<u64>,
+    diverged: Option<f64>,
+    /// Threads an advance may use (1: the calling thread only).
+    pub threads: usize,
+}
+
+impl Engine {
+    /// `states` gives each section's initial state (length `dim` each).
+    fn new(dim: usize, t0: f64, states: impl ExactSizeIterator<Item = Vec<f64>>) -> Self {
+        let sections = states.len();
+        let mut blocks = vec![0.0; sections * BUFFERS * dim];
+        for (block, x) in blocks.chunks_exact_mut(BUFFERS * dim).zip(states) {
+            block[..dim].copy_from_slice(&x);
+        }
+        Self {
+            dim,
+            sections,
+            time: t0,
+            blocks,
+            steps: vec![0; sections],
+            diverged: None,
+            threads: 1,
+        }
+    }
+
+    fn state(&self, section: usize) -> &[f64] {
+        let start = section * BUFFERS * self.dim;
+        &self.blocks[start..start + self.dim]
+    }
+
+    /// Each section's state and a scratch slice of the same length.
+    fn states_and_scratch(&mut self) -> impl Iterator<Item = (&[f64], &mut [f64])> {
+        let dim = self.dim;
+        self.blocks.chunks_exact_mut(BUFFERS * dim).map(move |b| {
+            let (x, rest) = b.split_at_mut(dim);
+            (&*x, &mut rest[..dim])
+        })
+    }
+
+    fn check_count(&self, what: &'static str, got: usize) -> Result<(), BatchError> {
+        if got == self.sections {
+            Ok(())
+        } else {
+            Err(BatchError::Count {
+                what,
+                expected: self.sections,
+                got,
+            })
+        }
+    }
+
+    /// Advance every section by `span` [s] with its input held. If a section diverges every
+    /// section returns to its state before the advance and the batch stops there (an FMU
+    /// then discards the step), the first diverging section named.
+    fn advance<S: BatchSystem>(
+        &mut self,
+        sys: &S,
+        span: f64,
+        inputs: &[S::Input],
+    ) -> Result<(), BatchError> {
+        if !(span.is_finite() && span > 0.0) {
+            return Err(BatchError::InvalidStep(format!(
+                "step size {span} s must be finite and > 0"
+            )));
+        }
+        self.check_count("inputs", inputs.len())?;
+        if let Some(time) = self.diverged {
+            return Err(BatchError::AlreadyDiverged { time });
+        }
+        let (t, dim) = (self.time, self.dim);
+        let threads = self
+            .threads
+            .min(self.sections / MIN_SECTIONS_PER_THREAD)
+            .max(1);
+        let found = if threads == 1 {
+            advance_sections(sys, t, span, inputs, &mut self.blocks, &mut self.steps, 0)
+        } else {
+            let per = self.sections.div_ceil(threads);
+            let chunks = self
+                .blocks
+                .chunks_mut(per * BUFFERS * dim)
+                .zip(self.steps.chunks_mut(per))
+                .zip(inputs.chunks(per))
+                .enumerate();
+            std::thread::scope(|scope| {
+                let handles: Vec<_> = chunks
+                    .map(|(c, ((blocks, steps), inputs))| {
+                        scope.spawn(move || {
+                            advance_sections(sys, t, span, inputs, blocks, steps, c * per)
+                        })
+                    })
+                    .collect();
+                handles
+                    .into_iter()
+                    .filter_map(|h| h.join().unwrap_or_else(|e| std::panic::resume_unwind(e)))
+                    .next()
+            })
+        };
+        if let Some((section, reason)) = found {
+            for block in self.blocks.chunks_exact_mut(BUFFERS * dim) {
+                let (x, rest) = block.split_at_mut(dim);
+                x.copy_from_slice(&rest[..dim]);
+            }
+            self.diverged = Some(t);
+            return Err(BatchError::Diverged {
+                time: t,
+                section,
+                reason,
+            });
+        }
+        self.time += span;
+        Ok(())
+    }
+
+    fn snapshot(&self, outside_table: &[u64]) -> BatchSnapshot {
+        BatchSnapshot {
+            time: self.time,
+            states: (0..self.sections)
+                .flat_map(|s| self.state(s).iter().copied())
+                .collect(),
+            steps: self.steps.clone(),
+            outside_table: outside_table.to_vec(),
+            diverged: self.diverged,
+        }
+    }
+
+    fn restore(&mut self, s: &BatchSnapshot) -> Result<(), BatchError> {
+        let counters = [s.steps.len(), s.outside_table.len()];
+        if s.states.len() != self.sections * self.dim || counters != [self.sections; 2] {
+            return Err(BatchError::InvalidStep(format!(
+                "snapshot has {} state values and {:?} counters, the batch {} sections × {} states",
+                s.states.len(),
+                counters,
+                self.sections,
+                self.dim
+            )));
+        }
+        let dim = self.dim;
+        for (block, x) in self
+            .blocks
+            .chunks_exact_mut(BUFFERS * dim)
+            .zip(s.states.chunks_exact(dim))
+        {
+            block[..dim].copy_from_slice(x);
+        }
+        self.steps.copy_from_slice(&s.steps);
+        self.time = s.time;
+        self.diverged = s.diverged;
+        Ok(())
+    }
+}
+
+/// The RK4 advance of consecutive sections (`first` is the index of the first): each takes
+/// ⌈span / max_step⌉ equal steps, as a single run does. Returns the first divergence.
+fn advance_sections<S: BatchSystem>(
+    sys: &S,
+    t: f64,
+    span: f64,
+    inputs: &[S::Input],
+    blocks: &mut [f64],
+    steps: &mut [u64],
+    first: usize,
+) -> Option<(usize, String)> {
+    let dim = sys.dim();
+    let mut found = None;
+    let sections = blocks
+        .chunks_exact_mut(BUFFERS * dim)
+        .zip(inputs)
+        .zip(steps);
+    for (i, ((block, input), steps)) in sections.enumerate() {
+        let (x, rest) = block.split_at_mut(dim);
+        let (backup, rest) = rest.split_at_mut(dim);
+        backup.copy_from_slice(x);
+        let reason = sys.refused(input).or_else(|| {
+            let (k1, rest) = rest.split_at_mut(dim);
+            let (k2, rest) = rest.split_at_mut(dim);
+            let (k3, rest) = rest.split_at_mut(dim);
+            let (k4, tmp) = rest.split_at_mut(dim);
+            let n = substeps(span, sys.max_step(input));
+            let h = span / n as f64;
+            for k in 0..n {
+                let rhs = |t, x: &[f64], dx: &mut [f64]| sys.rhs(input, t, x, dx);
+                step_slices(
+                    rhs,
+                    t + k as f64 * h,
+                    x,
+                    h,
+                    [&mut *k1, &mut *k2, &mut *k3, &mut *k4, &mut *tmp],
+                );
+            }
+            *steps += n as u64;
+            sys.diverged(x)
+        });
+        if found.is_none() {
+            found = reason.map(|r| (first + i, r));
+        }
+    }
+    found
+}

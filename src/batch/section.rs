@@ -1,0 +1,145 @@
+//! N deck sections with their structure, each in its own wind.
+
+use super::{BatchError, BatchSnapshot, BatchSystem, Engine};
+use crate::config::IntegratorKind;
+use crate::section::{SectionModel, SectionOutputs};
+use crate::simulation::{divergence_reason, rk4_step, StepSettings};
+use crate::wind::WindSample;
+
+/// N sections of one [`SectionModel`], each advanced as a
+/// [`crate::simulation::Simulation`] with the wind held over an advance.
+#[derive(Debug, Clone)]
+pub struct SectionBatch {
+    pub model: SectionModel,
+    pub settings: StepSettings,
+    engine: Engine,
+    outside_table: Vec<u64>,
+}
+
+struct Sections<'a> {
+    model: &'a SectionModel,
+    settings: &'a StepSettings,
+}
+
+impl BatchSystem for Sections<'_> {
+    type Input = WindSample;
+    fn dim(&self) -> usize {
+        self.model.layout.dim()
+    }
+    fn max_step(&self, wind: &WindSample) -> f64 {
+        rk4_step(self.model, self.settings.max_step, wind.mean_speed)
+    }
+    #[inline]
+    fn rhs(&self, wind: &WindSample, _t: f64, x: &[f64], dx: &mut [f64]) {
+        self.model.evaluate_slices(x, wind, dx);
+    }
+    fn diverged(&self, x: &[f64]) -> Option<String> {
+        divergence_reason(x, self.settings.divergence_angle)
+    }
+}
+
+impl SectionBatch {
+    /// One section per entry of `winds` (the wind at `t0` [s]) and `offsets` (initial
+    /// displacement offsets [m, m, rad]), started as [`crate::simulation::Simulation::new`].
+    pub fn new(
+        model: SectionModel,
+        settings: StepSettings,
+        t0: f64,
+        winds: &[WindSample],
+        from_equilibrium: bool,
+        offsets: &[[f64; 3]],
+    ) -> Result<Self, BatchError> {
+        if settings.integrator != IntegratorKind::Rk4 {
+            return Err(BatchError::Integrator);
+        }
+        if offsets.len() != winds.len() {
+            return Err(BatchError::Count {
+                what: "offsets",
+                expected: winds.len(),
+                got: offsets.len(),
+            });
+        }
+        let states = winds.iter().zip(offsets).map(|(w, o)| {
+            let x = model.initial_state(w, from_equilibrium, *o);
+            x.as_slice().to_vec()
+        });
+        let engine = Engine::new(model.layout.dim(), t0, states);
+        Ok(Self {
+            model,
+            settings,
+            engine,
+            outside_table: vec![0; winds.len()],
+        })
+    }
+
+    /// Number of sections.
+    pub fn len(&self) -> usize {
+        self.engine.sections
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.engine.sections == 0
+    }
+
+    /// Threads an advance may use; batches under
+    /// [`super::MIN_SECTIONS_PER_THREAD`] sections per thread use fewer.
+    pub fn set_threads(&mut self, threads: usize) {
+        self.engine.threads = threads.max(1);
+    }
+
+    pub fn time(&self) -> f64 {
+        self.engine.time
+    }
+
+    /// State of section `section` (the [`crate::section::StateLayout`]).
+    pub fn state(&self, section: usize) -> &[f64] {
+        self.engine.state(section)
+    }
+
+    /// RK4 steps taken by section `section`.
+    pub fn steps(&self, section: usize) -> u64 {
+        self.engine.steps[section]
+    }
+
+    /// Time at which the batch diverged, if it did.
+    pub fn diverged_at(&self) -> Option<f64> {
+        self.engine.diverged
+    }
+
+    /// Advance by `span` [s], section i in wind `winds[i]` held over the span.
+    pub fn advance_held(&mut self, span: f64, winds: &[WindSample]) -> Result<(), BatchError> {
+        let sys = Sections {
+            model: &self.model,
+            settings: &self.settings,
+        };
+        self.engine.advance(&sys, span, winds)
+    }
+
+    /// Outputs of every section now, section i in wind `winds[i]`, into `out`.
+    pub fn outputs(
+        &mut self,
+        winds: &[WindSample],
+        out: &mut [SectionOutputs],
+    ) -> Result<(), BatchError> {
+        self.engine.check_count("winds", winds.len())?;
+        self.engine.check_count("outputs", out.len())?;
+        let model = &self.model;
+        let sections = self.engine.states_and_scratch().zip(winds).zip(out);
+        for ((((x, scratch), wind), o), outside) in sections.zip(&mut self.outside_table) {
+            *o = model.evaluate_slices(x, wind, scratch);
+            *outside += u64::from(o.outside_table);
+        }
+        Ok(())
+    }
+
+    pub fn snapshot(&self) -> BatchSnapshot {
+        self.engine.snapshot(&self.outside_table)
+    }
+
+    /// Restore a snapshot of a batch of the same model and size.
+    pub fn restore(&mut self, s: &BatchSnapshot) -> Result<(), BatchError> {
+        self.engine.restore(s)?;
+        self.outside_table.copy_from_slice(&s.outside_table);
+        Ok(())
+    }
+}

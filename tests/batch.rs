@@ -1,0 +1,252 @@
+//! The batched section engine against N single-section runs: the same arithmetic, so the
+//! same bits (no tolerance), over decks, RM switches, speeds from still air to above
+//! flutter, per-section gusts, thread counts; and its divergence and input errors.
+
+use aerodeck::aero::{AeroInputs, Motion};
+use aerodeck::batch::{BatchError, ElementBatch, SectionBatch, MIN_SECTIONS_PER_THREAD};
+use aerodeck::cases;
+use aerodeck::config::Config;
+use aerodeck::force_element::{ElementInputs, ForceElement};
+use aerodeck::section::{build_model, SectionOutputs};
+use aerodeck::simulation::{Simulation, StepSettings};
+use aerodeck::wind::WindSample;
+
+fn config(case: &str, sets: &[&str]) -> Config {
+    let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
+    cases::get(case).unwrap().with_overrides(&sets).unwrap()
+}
+
+/// Section `i`'s wind at communication step `k`: its own mean speed from `speeds` and gusts
+/// of its own phase (u up to 8 %, w up to 6 % of V: turbulence intensities of a real site).
+fn wind(speeds: &[f64], i: usize, k: usize) -> WindSample {
+    let v = speeds[i % speeds.len()];
+    let (k, i) = (k as f64, i as f64);
+    WindSample {
+        mean_speed: v,
+        u: 0.08 * v * (0.31 * k + i).sin(),
+        w: 0.06 * v * (0.17 * k + 2.0 * i).cos(),
+    }
+}
+
+/// `sections` sections stepped `steps` times by `span` [s], batched (with `threads`) and
+/// one by one: equal states, outputs and step counts, bit for bit.
+fn compare(cfg: &Config, speeds: &[f64], sections: usize, steps: usize, span: f64, threads: usize) {
+    let model = build_model(cfg).unwrap();
+    let settings = StepSettings::from_run(&cfg.run);
+    let winds =
+        |k: usize| -> Vec<WindSample> { (0..sections).map(|i| wind(speeds, i, k)).collect() };
+    let offsets: Vec<[f64; 3]> = (0..sections)
+        .map(|i| [0.0, 1e-3 * (i % 5) as f64, 2e-3 * (i % 3) as f64])
+        .collect();
+    let w0 = winds(0);
+    let mut batch = SectionBatch::new(model.clone(), settings, 0.0, &w0, true, &offsets).unwrap();
+    batch.set_threads(threads);
+    let mut singles: Vec<Simulation> = (0..sections)
+        .map(|i| Simulation::new(model.clone(), settings, 0.0, &w0[i], true, offsets[i]))
+        .collect();
+    let mut out = vec![SectionOutputs::default(); sections];
+    for k in 0..steps {
+        let w = winds(k);
+        batch.advance_held(span, &w).unwrap();
+        for (s, w) in singles.iter_mut().zip(&w) {
+            s.advance_held(span, *w).unwrap();
+        }
+        batch.outputs(&w, &mut out).unwrap();
+        for (i, s) in singles.iter_mut().enumerate() {
+            assert_eq!(
+                batch.state(i),
+                s.state().as_slice(),
+                "{} section {i} step {k}",
+                cfg.name
+            );
+            assert_eq!(
+                out[i],
+                s.outputs(&w[i]),
+                "{} section {i} step {k}",
+                cfg.name
+            );
+        }
+    }
+    for (i, s) in singles.iter().enumerate() {
+        assert_eq!(batch.steps(i), s.counters.steps, "section {i}");
+    }
+    assert_eq!(batch.time(), singles[0].time());
+}
+
+/// Full model (QSTC + RM states) and QSTC-only on both BB3T suspensions and the IABSE plate,
+/// speeds 0.05 m/s (still air) to 20 m/s (above configuration 2's flutter at 14.64 m/s):
+/// the sections' RK4 sub-step counts differ with V.
+#[test]
+fn batch_equals_single_runs_bit_for_bit() {
+    let speeds = [0.05, 0.1, 0.5, 3.0, 9.0, 13.3, 16.0, 20.0];
+    let qstc_only = ["aero.rm.self_excited=false", "aero.rm.buffeting=false"];
+    for (case, sets) in [
+        (cases::DEFAULT_CASE, &[][..]),
+        (cases::DEFAULT_CASE, &qstc_only[..]),
+        ("bb3t-c2-decay", &["wind.mean_speed=12.0"][..]),
+        ("bb3t-c2-decay", &qstc_only[..]),
+        ("iabse-11a", &[][..]),
+    ] {
+        let cfg = config(case, sets);
+        compare(&cfg, &speeds, 11, 60, 1e-3, 1);
+        // a communication step of several RK4 steps, not a multiple of the step
+        compare(&cfg, &speeds, 3, 10, 7.3e-3, 1);
+    }
+}
+
+/// Split over 2 threads (enough sections for the split to happen), still bit for bit.
+#[test]
+fn threaded_batch_equals_single_runs() {
+    let cfg = config(cases::DEFAULT_CASE, &[]);
+    compare(
+        &cfg,
+        &[13.3, 11.0, 16.0],
+        2 * MIN_SECTIONS_PER_THREAD + 3,
+        4,
+        1e-3,
+        2,
+    );
+}
+
+/// The force-element batch against N [`ForceElement`]s with prescribed motion and
+/// accelerations of their own.
+#[test]
+fn element_batch_equals_single_elements() {
+    for sets in [&[][..], &["aero.rm.buffeting=false"][..]] {
+        let cfg = config(cases::DEFAULT_CASE, sets);
+        let model = build_model(&cfg).unwrap().aero;
+        let n = 9;
+        let inputs = |k: usize| -> Vec<ElementInputs> {
+            (0..n)
+                .map(|i| {
+                    let phase = 0.05 * k as f64 + i as f64;
+                    ElementInputs {
+                        aero: AeroInputs {
+                            wind: wind(&[0.1, 4.0, 13.3, 18.0], i, k),
+                            motion: Motion {
+                                disp: [0.0, 0.01 * phase.sin(), 0.05 + 0.01 * phase.cos()],
+                                vel: [0.0, 0.12 * phase.cos(), -0.15 * phase.sin()],
+                            },
+                        },
+                        acc: [0.0, -1.4 * phase.sin(), -2.2 * phase.cos()],
+                    }
+                })
+                .collect()
+        };
+        let (max_step, angle) = (2.5e-4, 0.5);
+        let i0 = inputs(0);
+        let mut batch = ElementBatch::new(model.clone(), max_step, angle, 0.0, &i0);
+        let mut singles: Vec<ForceElement> = i0
+            .iter()
+            .map(|i| ForceElement::new(model.clone(), max_step, angle, 0.0, &i.aero))
+            .collect();
+        let mut out = vec![Default::default(); n];
+        for k in 0..80 {
+            let inp = inputs(k);
+            batch.advance_extrapolated(1e-3, &inp).unwrap();
+            for (s, i) in singles.iter_mut().zip(&inp) {
+                s.advance_extrapolated(1e-3, i).unwrap();
+            }
+            batch.outputs(&inp, &mut out).unwrap();
+            for (i, s) in singles.iter_mut().enumerate() {
+                assert_eq!(batch.aux(i), s.aux(), "element {i} step {k}");
+                assert_eq!(out[i], s.outputs(&inp[i]), "element {i} step {k}");
+            }
+        }
+    }
+}
+
+/// Above flutter one section grows to the divergence angle: the batch names it, keeps every
+/// section at the time before the step (as a single run keeps its state), refuses further
+/// steps, and a snapshot from before the divergence brings it back.
+#[test]
+fn diverging_section_stops_the_batch_at_its_time() {
+    let cfg = config("bb3t-c2-decay", &["run.divergence_angle=0.05"]);
+    let model = build_model(&cfg).unwrap();
+    let settings = StepSettings::from_run(&cfg.run);
+    // section 2 well above configuration 2's flutter speed (14.64 m/s), the others below
+    let speeds = [8.0, 10.0, 19.0, 12.0];
+    let winds: Vec<WindSample> = speeds
+        .iter()
+        .map(|&v| WindSample {
+            mean_speed: v,
+            u: 0.0,
+            w: 0.0,
+        })
+        .collect();
+    let offsets = vec![[0.0, 0.01, 0.01]; 4];
+    let mut batch = SectionBatch::new(model, settings, 0.0, &winds, true, &offsets).unwrap();
+    let start = batch.snapshot();
+    let mut diverged = None;
+    for _ in 0..200_000 {
+        let before: Vec<Vec<f64>> = (0..4).map(|i| batch.state(i).to_vec()).collect();
+        let t = batch.time();
+        match batch.advance_held(1e-3, &winds) {
+            Ok(()) => {}
+            Err(BatchError::Diverged { time, section, .. }) => {
+                assert_eq!(time, t);
+                for (i, b) in before.iter().enumerate() {
+                    assert_eq!(batch.state(i), &b[..], "section {i} kept");
+                }
+                diverged = Some(section);
+                break;
+            }
+            Err(e) => panic!("{e}"),
+        }
+    }
+    assert_eq!(
+        diverged,
+        Some(2),
+        "the section above flutter diverges, first"
+    );
+    assert!(batch.state(2)[2].is_finite());
+    assert!(matches!(
+        batch.advance_held(1e-3, &winds),
+        Err(BatchError::AlreadyDiverged { .. })
+    ));
+    batch.restore(&start).unwrap();
+    assert_eq!(batch.time(), 0.0);
+    batch.advance_held(1e-3, &winds).unwrap();
+}
+
+/// Wrong input counts, bad steps and a non-RK4 integrator are refused with a clear error.
+#[test]
+fn bad_batch_input_is_refused() {
+    let cfg = config(cases::DEFAULT_CASE, &[]);
+    let model = build_model(&cfg).unwrap();
+    let settings = StepSettings::from_run(&cfg.run);
+    let w = vec![WindSample::default(); 3];
+    let mut batch =
+        SectionBatch::new(model.clone(), settings, 0.0, &w, true, &[[0.0; 3]; 3]).unwrap();
+    let e = batch.advance_held(1e-3, &w[..2]).unwrap_err();
+    assert!(
+        e.to_string().contains("2 values given for a batch of 3"),
+        "{e}"
+    );
+    for span in [0.0, -1e-3, f64::NAN, f64::INFINITY] {
+        assert!(matches!(
+            batch.advance_held(span, &w),
+            Err(BatchError::InvalidStep(_))
+        ));
+    }
+    let dopri = StepSettings {
+        integrator: aerodeck::config::IntegratorKind::Dopri5,
+        ..settings
+    };
+    let e = SectionBatch::new(model, dopri, 0.0, &w, true, &[[0.0; 3]; 3]).unwrap_err();
+    assert_eq!(e, BatchError::Integrator);
+    let mut elements = ElementBatch::new(
+        build_model(&cfg).unwrap().aero,
+        1e-3,
+        0.3,
+        0.0,
+        &[ElementInputs::default()],
+    );
+    let mut tilted = ElementInputs::default();
+    tilted.aero.motion.disp[2] = 0.4;
+    let e = elements.advance_extrapolated(1e-3, &[tilted]).unwrap_err();
+    assert!(
+        e.to_string().contains("section 0") && e.to_string().contains("0.400"),
+        "{e}"
+    );
+}
