@@ -161,11 +161,11 @@ fn element_batch_equals_single_elements() {
 /// steps, and a snapshot from before the divergence brings it back.
 #[test]
 fn diverging_section_stops_the_batch_at_its_time() {
-    let cfg = config("bb3t-c2-decay", &["run.divergence_angle=0.05"]);
+    let cfg = config("bb3t-c2-decay", &[]);
     let model = build_model(&cfg).unwrap();
     let settings = StepSettings::from_run(&cfg.run);
     // section 2 well above configuration 2's flutter speed (14.64 m/s), the others below
-    let speeds = [8.0, 10.0, 19.0, 12.0];
+    let speeds = [8.0, 10.0, 17.0, 12.0];
     let winds: Vec<WindSample> = speeds
         .iter()
         .map(|&v| WindSample {
@@ -176,9 +176,12 @@ fn diverging_section_stops_the_batch_at_its_time() {
         .collect();
     let offsets = vec![[0.0, 0.01, 0.01]; 4];
     let mut batch = SectionBatch::new(model, settings, 0.0, &winds, true, &offsets).unwrap();
+    // 0.04 rad (2.3°) of growth beyond the largest initial rotation counts as diverged
+    let theta0 = (0..4).map(|i| batch.state(i)[2].abs()).fold(0.0, f64::max);
+    batch.settings.divergence_angle = theta0 + 0.04;
     let start = batch.snapshot();
     let mut diverged = None;
-    for _ in 0..200_000 {
+    for _ in 0..60_000 {
         let before: Vec<Vec<f64>> = (0..4).map(|i| batch.state(i).to_vec()).collect();
         let t = batch.time();
         match batch.advance_held(1e-3, &winds) {
