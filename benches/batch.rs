@@ -1,7 +1,8 @@
 //! The batched section engine: one RK4 step of N bb3t sections (each in its own gusts),
 //! QSTC-only and full model, N = 1, 64, 1024, on 1 thread and on 2 at N = 1024. Each
 //! benchmark advances by exactly one RK4 step per section, so time / N is the cost of a
-//! section-step; `scripts/bench-deck` prints it with the NumPy peer's.
+//! section-step; `scripts/bench-deck` prints it with the NumPy peer's. A batch that
+//! diverges (QSTC-only flutters at 13.3 m/s) restarts from its initial snapshot.
 
 use aerodeck::batch::SectionBatch;
 use aerodeck::cases;
@@ -36,9 +37,15 @@ fn batch_step(c: &mut Criterion) {
             let mut batch =
                 SectionBatch::new(model.clone(), settings, 0.0, &winds, true, &offsets).unwrap();
             batch.set_threads(threads);
+            let start = batch.snapshot();
             let name = format!("batch_{label}/N={n}/threads={threads}");
             c.bench_function(&name, |b| {
-                b.iter(|| batch.advance_held(span, &winds).unwrap())
+                // QSTC-only flutters at this speed within ~15 s of model time: start again
+                b.iter(|| {
+                    if batch.advance_held(span, &winds).is_err() {
+                        batch.restore(&start).unwrap();
+                    }
+                })
             });
         }
     }
