@@ -17,6 +17,7 @@
 
 pub mod aero;
 pub mod analysis;
+pub mod bridge;
 pub mod cases;
 pub mod cli;
 pub mod config;

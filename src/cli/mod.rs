@@ -3,6 +3,7 @@
 //! (0 ok, 1 run failure, 2 bad input, 3 the response diverged).
 
 mod benchmark;
+mod bridge;
 mod cases;
 mod diagnose;
 mod equilibrium;
@@ -45,6 +46,8 @@ enum Command {
     Benchmark(benchmark::BenchmarkArgs),
     /// Find the effects a model misses against measured records; write report.json, report.md, model.toml, plots.
     Diagnose(diagnose::DiagnoseArgs),
+    /// The IABSE 2a suspension bridge: multimode flutter, buffeting, coherent wind field.
+    Bridge(bridge::BridgeArgs),
 }
 
 /// Which configuration to use: a built-in case or a file, plus `--set` overrides.
@@ -141,6 +144,7 @@ pub fn main() -> i32 {
         Some(Command::Flutter(a)) => flutter::run(&a),
         Some(Command::Benchmark(a)) => benchmark::run(&a),
         Some(Command::Diagnose(a)) => diagnose::run(&a),
+        Some(Command::Bridge(a)) => bridge::run(&a),
     };
     match result {
         Ok(()) => 0,

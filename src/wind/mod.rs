@@ -5,6 +5,7 @@
 //! a config with harmonics and turbulence gives their sum on top of the mean.
 
 mod error;
+pub mod field;
 mod harmonic;
 mod record;
 pub mod turbulence;

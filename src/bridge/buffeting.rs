@@ -1,0 +1,238 @@
+//! Multimode buffeting in the frequency domain.
+//!
+//! Buffeting force per metre at node j (README §4 of the data, model-spec §7), u along-wind,
+//! w vertical: F_r = ½ρVB s_r χ(f) (b_ru u_j + b_rw w_j), s = (1, 1, B), b the quasi-steady
+//! admittances ([`crate::aero::derivatives::qstc_admittance`]: 2C_D, K_D − C_L; 2C_L,
+//! K_L + C_D; 2C_M, K_M) and χ Davenport's function on the force AMPLITUDE (so the force
+//! PSD scales with χ²). Lumped on the nodes (strip L_j) and projected: the modal force
+//! cross-spectrum is S_Q(f) = (½ρVBχ)² Σ_c S_c(f) P_c Coh_c(f) P_cᵀ, with
+//! P_c[m][j] = L_j Σ_r φ^m_jr s_r b_rc and Coh_c Davenport's coherence between the nodes.
+//! Modal response S_q = H S_Q Hᴴ, H(ω) = (K − ω²M + iωC − Q(ω, V))⁻¹, nodal DOF r:
+//! S_x = φ_rᵀ S_q φ_r. σ² = ∫ S_x df by the trapezoid rule on a grid of spacing
+//! ≤ 1/8 of the narrowest half-power bandwidth 2ζf of the in-wind modes.
+//!
+//! The statistical bandwidth B_e = (∫S df)²/∫S² df gives the standard error of a
+//! time-domain σ̂ over T seconds: ε(σ̂)/σ = 1/(2√(B_e T)) (Bendat & Piersol, Random Data,
+//! §8.2, as in [`crate::analysis::buffeting::SpectralStats`]).
+
+use super::aeroelastic::Aeroelastic;
+use super::BridgeError;
+use crate::aero::derivatives::qstc_admittance;
+use crate::wind::field::coherence;
+use crate::wind::turbulence::{von_karman_u, von_karman_w};
+use nalgebra::{Complex, DMatrix};
+use std::f64::consts::TAU;
+
+/// Davenport's admittance on the force amplitude, χ(f̂) = 2(7f̂ − 1 + e^(−7f̂))/(7f̂)²,
+/// f̂ = fB/V [-] (model-spec §7; the data README §4): f [Hz], chord B [m], V [m/s].
+pub fn davenport_amplitude(f: f64, chord: f64, v: f64) -> f64 {
+    let x = 7.0 * f * chord / v;
+    if x.abs() < 1e-4 {
+        1.0 - x / 3.0 + x * x / 12.0
+    } else {
+        2.0 * (x + (-x).exp_m1()) / (x * x)
+    }
+}
+
+/// Options of the buffeting integration.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct BuffetingOptions {
+    /// Frequency band [Hz] (the benchmark: 0.0001–4 rad/s).
+    pub band: (f64, f64),
+    /// Apply Davenport's admittance (false: quasi-steady, χ = 1).
+    pub admittance: bool,
+    /// Spanwise coherence (false: full coherence, Coh = 1).
+    pub coherence: bool,
+}
+
+impl Default for BuffetingOptions {
+    fn default() -> Self {
+        Self {
+            band: (1e-4 / TAU, 4.0 / TAU),
+            admittance: true,
+            coherence: true,
+        }
+    }
+}
+
+/// Response statistics at one node.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct NodeStats {
+    /// Node number (1-based).
+    pub node: usize,
+    /// σ of y [m], z [m] and θ·B/2 [m].
+    pub sigma: [f64; 3],
+    /// Statistical bandwidths B_e of y, z, θ [Hz].
+    pub bandwidth: [f64; 3],
+}
+
+impl NodeStats {
+    /// Relative standard error of a time-domain σ̂ of `dof` over `duration` [s] [-].
+    pub fn sigma_error(&self, dof: usize, duration: f64) -> f64 {
+        0.5 / (self.bandwidth[dof] * duration).sqrt()
+    }
+}
+
+/// The buffeting response at `v` [m/s].
+pub struct Buffeting<'a> {
+    ae: &'a Aeroelastic<'a>,
+    v: f64,
+    options: BuffetingOptions,
+    /// P_c (modes × nodes) for c = u, w.
+    p: [DMatrix<f64>; 2],
+    /// Scaled separations √((C_x Δx)² + (C_z Δz)²) [m] per component.
+    distance: [DMatrix<f64>; 2],
+}
+
+impl<'a> Buffeting<'a> {
+    pub fn new(
+        ae: &'a Aeroelastic<'a>,
+        v: f64,
+        options: BuffetingOptions,
+    ) -> Result<Self, BridgeError> {
+        if !(v.is_finite() && v > 0.0) {
+            return Err(BridgeError::BadInput(format!(
+                "mean speed {v} m/s must be positive"
+            )));
+        }
+        let (lo, hi) = options.band;
+        if !(lo >= 0.0 && hi > lo && hi.is_finite()) {
+            return Err(BridgeError::BadInput(format!(
+                "frequency band ({lo}, {hi}) Hz is empty"
+            )));
+        }
+        let model = ae.model;
+        let s = [1.0, 1.0, model.section.chord];
+        let b = qstc_admittance(&model.section.coefficients).map(|x| x.re);
+        let (n, nodes) = (model.modes.len(), model.nodes.len());
+        let p = std::array::from_fn(|c| {
+            DMatrix::from_fn(n, nodes, |m, j| {
+                model.strip[j]
+                    * (0..3)
+                        .map(|r| model.modes[m].shape[j][r] * s[r] * b[2 * r + c])
+                        .sum::<f64>()
+            })
+        });
+        let distance = std::array::from_fn(|c| {
+            let d = model.turbulence.decay[c];
+            DMatrix::from_fn(nodes, nodes, |i, j| {
+                let (a, b) = (model.nodes[i], model.nodes[j]);
+                // coherence at f = V gives exp(−distance): the scaled separation
+                -coherence(d, [a.x, a.z], [b.x, b.z], 1.0, 1.0).ln()
+            })
+        });
+        Ok(Self {
+            ae,
+            v,
+            options,
+            p,
+            distance,
+        })
+    }
+
+    /// Modal response cross-spectrum S_q(f) [unit²/Hz] at `f` [Hz] (> 0).
+    pub fn modal_psd(&self, f: f64) -> DMatrix<Complex<f64>> {
+        let (model, v) = (self.ae.model, self.v);
+        let t = &model.turbulence;
+        let sec = &model.section;
+        let chi = if self.options.admittance {
+            davenport_amplitude(f, sec.chord, v)
+        } else {
+            1.0
+        };
+        let q = 0.5 * sec.air_density * v * sec.chord * chi;
+        let spectra = [
+            von_karman_u(f, t.intensity[0] * v, t.length_scale[0], v),
+            von_karman_w(f, t.intensity[1] * v, t.length_scale[1], v),
+        ];
+        let n = self.ae.dim();
+        let mut sq = DMatrix::<f64>::zeros(n, n);
+        for c in 0..2 {
+            let coh = if self.options.coherence {
+                self.distance[c].map(|d| (-f * d / v).exp())
+            } else {
+                DMatrix::from_element(self.distance[c].nrows(), self.distance[c].ncols(), 1.0)
+            };
+            sq += (&self.p[c] * coh * self.p[c].transpose()) * (q * q * spectra[c]);
+        }
+        let omega = TAU * f;
+        let [m, c, k] = self.ae.structure();
+        let mut z = -self.ae.modal_aero(omega, v);
+        for i in 0..n {
+            z[(i, i)] += Complex::new(k[i] - omega * omega * m[i], omega * c[i]);
+        }
+        let h = z
+            .lu()
+            .try_inverse()
+            .unwrap_or_else(|| DMatrix::from_element(n, n, Complex::new(f64::INFINITY, 0.0)));
+        let sqc = sq.map(|x| Complex::new(x, 0.0));
+        &h * sqc * h.adjoint()
+    }
+
+    /// PSD [m²/Hz] of y, z and θ·B/2 at node index `j` from the modal cross-spectrum.
+    pub fn node_psd(&self, sq: &DMatrix<Complex<f64>>, j: usize) -> [f64; 3] {
+        let model = self.ae.model;
+        let half_b = 0.5 * model.section.chord;
+        std::array::from_fn(|r| {
+            let scale = if r == 2 { half_b * half_b } else { 1.0 };
+            let phi: Vec<f64> = model.modes.iter().map(|m| m.shape[j][r]).collect();
+            let mut s = 0.0;
+            for a in 0..phi.len() {
+                for b in 0..phi.len() {
+                    s += phi[a] * sq[(a, b)].re * phi[b];
+                }
+            }
+            s * scale
+        })
+    }
+
+    /// σ and B_e at the nodes numbered `nodes` (1-based). `narrowest` [Hz] is the
+    /// smallest half-power bandwidth 2ζf of the in-wind modes, which sets the grid.
+    pub fn node_stats(
+        &self,
+        nodes: &[usize],
+        narrowest: f64,
+    ) -> Result<Vec<NodeStats>, BridgeError> {
+        let idx: Vec<usize> = nodes
+            .iter()
+            .map(|&id| self.ae.model.node_index(id))
+            .collect::<Result<_, _>>()?;
+        let (lo, hi) = self.options.band;
+        let df = (narrowest.max(1e-6) / 8.0).min((hi - lo) / 400.0);
+        let n = ((hi - lo) / df).ceil() as usize;
+        if n > 2_000_000 {
+            return Err(BridgeError::BadInput(format!(
+                "{n} frequency points needed (a mode is nearly undamped): refused"
+            )));
+        }
+        let h = (hi - lo) / n as f64;
+        let mut acc = vec![[[0.0; 3]; 2]; idx.len()];
+        for i in 0..=n {
+            let f = (lo + i as f64 * h).max(1e-9);
+            let wgt = if i == 0 || i == n { 0.5 * h } else { h };
+            let sq = self.modal_psd(f);
+            for (a, &j) in acc.iter_mut().zip(&idx) {
+                let s = self.node_psd(&sq, j);
+                for r in 0..3 {
+                    a[0][r] += wgt * s[r];
+                    a[1][r] += wgt * s[r] * s[r];
+                }
+            }
+        }
+        Ok(nodes
+            .iter()
+            .zip(acc)
+            .map(|(&node, a)| NodeStats {
+                node,
+                sigma: a[0].map(|x| x.max(0.0).sqrt()),
+                bandwidth: std::array::from_fn(|r| {
+                    if a[1][r] > 0.0 {
+                        a[0][r] * a[0][r] / a[1][r]
+                    } else {
+                        0.0
+                    }
+                }),
+            })
+            .collect())
+    }
+}

@@ -1,0 +1,240 @@
+//! `aerodeck bridge flutter|buffeting|wind`: the IABSE TG3.1 step 2a suspension bridge
+//! (data/iabse-2a/) in the frequency domain, and its coherent wind field for a master.
+
+use super::CliError;
+use crate::aero::derivatives::motion_transfer;
+use crate::bridge::aeroelastic::Aeroelastic;
+use crate::bridge::buffeting::{davenport_amplitude, Buffeting, BuffetingOptions};
+use crate::bridge::{bb3_derivatives, BridgeError, BridgeModel};
+use crate::config::TurbulenceConfig;
+use crate::wind::field::{generate_filtered, FieldSpec};
+use clap::{Args, Subcommand};
+use std::path::PathBuf;
+
+#[derive(Args, Debug)]
+pub struct BridgeArgs {
+    #[command(subcommand)]
+    command: BridgeCommand,
+}
+
+#[derive(Subcommand, Debug)]
+enum BridgeCommand {
+    /// Multimode p-k flutter speed and the in-wind frequency and damping of a mode; JSON.
+    Flutter(FlutterArgs),
+    /// Multimode buffeting σ of y, z, θ·B/2 at nodes, with coherence and admittance; JSON.
+    Buffeting(BuffetingArgs),
+    /// Write the coherent u, w field at every deck node as CSV (time,u_1,w_1,…).
+    Wind(WindArgs),
+}
+
+#[derive(Args, Debug)]
+struct ModeArgs {
+    /// Modes used, 1-based and comma separated (default: all 12).
+    #[arg(long, value_delimiter = ',')]
+    modes: Vec<usize>,
+}
+
+#[derive(Args, Debug)]
+struct FlutterArgs {
+    #[command(flatten)]
+    modes: ModeArgs,
+    /// Highest scanned speed [m/s] (the scan steps by 0.5 m/s from still air).
+    #[arg(long, default_value_t = 150.0)]
+    max_speed: f64,
+    /// Bisection tolerance [m/s].
+    #[arg(long, default_value_t = 0.005)]
+    tolerance: f64,
+    /// Mode whose frequency and damping are reported (1-based; 9 = first symmetric torsion).
+    #[arg(long, default_value_t = 9)]
+    track: usize,
+    /// Speeds of the tracked mode's rows [m/s].
+    #[arg(long, value_delimiter = ',', default_value = "15,30,45,60,68")]
+    speeds: Vec<f64>,
+}
+
+#[derive(Args, Debug)]
+struct BuffetingArgs {
+    #[command(flatten)]
+    modes: ModeArgs,
+    /// Mean speeds [m/s].
+    #[arg(long, value_delimiter = ',', default_value = "15,30,45,60")]
+    speeds: Vec<f64>,
+    /// Nodes (1-based): the first is reported as `mid`, the second as `quarter`.
+    #[arg(long, value_delimiter = ',', default_value = "36,26")]
+    nodes: Vec<usize>,
+    /// Leave out Davenport's admittance (quasi-steady buffeting forces).
+    #[arg(long)]
+    no_admittance: bool,
+    /// Leave out the spanwise coherence (fully coherent wind).
+    #[arg(long)]
+    no_coherence: bool,
+}
+
+#[derive(Args, Debug)]
+struct WindArgs {
+    /// Mean speed [m/s].
+    #[arg(long)]
+    speed: f64,
+    /// Duration [s].
+    #[arg(long, default_value_t = 600.0)]
+    duration: f64,
+    /// Sample step [s].
+    #[arg(long, default_value_t = 0.1)]
+    dt: f64,
+    /// Highest represented frequency [Hz].
+    #[arg(long, default_value_t = 1.0)]
+    max_frequency: f64,
+    /// Phase seed.
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    /// Multiply each line by Davenport's amplitude admittance χ(fB/V): the effective wind
+    /// that makes quasi-steady forces the admittance-filtered buffeting forces.
+    #[arg(long)]
+    admittance: bool,
+    /// Output CSV file.
+    #[arg(long)]
+    out: PathBuf,
+}
+
+impl From<BridgeError> for CliError {
+    fn from(e: BridgeError) -> Self {
+        match e {
+            BridgeError::BadInput(_) | BridgeError::Data { .. } | BridgeError::Dataset(_) => {
+                CliError::BadInput(e.to_string())
+            }
+            other => CliError::Failed(other.to_string()),
+        }
+    }
+}
+
+fn model(modes: &ModeArgs) -> Result<BridgeModel, CliError> {
+    let m = BridgeModel::iabse_2a()?;
+    Ok(if modes.modes.is_empty() {
+        m
+    } else {
+        m.with_modes(&modes.modes)?
+    })
+}
+
+fn print(json: serde_json::Value) {
+    println!(
+        "{}",
+        serde_json::to_string_pretty(&json).expect("JSON of numbers")
+    );
+}
+
+pub fn run(a: &BridgeArgs) -> Result<(), CliError> {
+    match &a.command {
+        BridgeCommand::Flutter(f) => flutter(f),
+        BridgeCommand::Buffeting(b) => buffeting(b),
+        BridgeCommand::Wind(w) => wind(w),
+    }
+}
+
+fn flutter(a: &FlutterArgs) -> Result<(), CliError> {
+    let bridge = model(&a.modes)?;
+    let fd = bb3_derivatives()?;
+    let t = |vs: f64| motion_transfer(&fd.at(vs, 0.0), vs);
+    let ae = Aeroelastic::new(&bridge, &t);
+    if a.track == 0 || a.track > bridge.modes.len() {
+        return Err(CliError::BadInput(format!(
+            "--track {}: the model has modes 1..={}",
+            a.track,
+            bridge.modes.len()
+        )));
+    }
+    let n = (a.max_speed / 0.5).ceil() as usize;
+    let scan: Vec<f64> = (1..=n).map(|k| k as f64 * 0.5).collect();
+    let f = ae.flutter(&scan, a.tolerance)?;
+    let rows: Vec<_> = ae
+        .sweep(&a.speeds)?
+        .into_iter()
+        .map(|p| p[a.track - 1])
+        .collect();
+    print(serde_json::json!({
+        "flutter_speed": f.speed,
+        "flutter_frequency": f.frequency,
+        "flutter_mode": f.mode,
+        "bracket": [f.bracket.0, f.bracket.1],
+        "torsion_mode": rows,
+        "tracked_mode": a.track,
+        "units": {"flutter_speed": "m/s", "flutter_frequency": "Hz", "V": "m/s", "frequency": "Hz", "damping_ratio": "-"},
+    }));
+    Ok(())
+}
+
+fn buffeting(a: &BuffetingArgs) -> Result<(), CliError> {
+    let bridge = model(&a.modes)?;
+    if a.nodes.len() != 2 {
+        return Err(CliError::BadInput(
+            "--nodes takes two nodes: MID,QUARTER".into(),
+        ));
+    }
+    let fd = bb3_derivatives()?;
+    let t = |vs: f64| motion_transfer(&fd.at(vs, 0.0), vs);
+    let ae = Aeroelastic::new(&bridge, &t);
+    let options = BuffetingOptions {
+        admittance: !a.no_admittance,
+        coherence: !a.no_coherence,
+        ..BuffetingOptions::default()
+    };
+    let mut speeds = a.speeds.clone();
+    speeds.sort_by(f64::total_cmp);
+    let branches = ae.sweep(&speeds)?;
+    let mut rows = Vec::new();
+    for (&v, modes) in speeds.iter().zip(&branches) {
+        let narrowest = modes
+            .iter()
+            .map(|p| 2.0 * p.damping_ratio.abs().max(1e-4) * p.frequency)
+            .fold(f64::INFINITY, f64::min);
+        let stats = Buffeting::new(&ae, v, options)?.node_stats(&a.nodes, narrowest)?;
+        let (mid, quarter) = (stats[0], stats[1]);
+        rows.push(serde_json::json!({
+            "V": v,
+            "std_y_mid": mid.sigma[0], "std_z_mid": mid.sigma[1], "std_theta_half_b_mid": mid.sigma[2],
+            "std_y_quarter": quarter.sigma[0], "std_z_quarter": quarter.sigma[1],
+            "std_theta_half_b_quarter": quarter.sigma[2],
+            "bandwidth_mid": mid.bandwidth, "bandwidth_quarter": quarter.bandwidth,
+        }));
+    }
+    print(serde_json::json!({
+        "nodes": {"mid": a.nodes[0], "quarter": a.nodes[1]},
+        "admittance": options.admittance, "coherence": options.coherence,
+        "band_hz": [options.band.0, options.band.1],
+        "rows": rows,
+        "units": {"V": "m/s", "std_*": "m", "bandwidth_*": "Hz (y, z, theta)"},
+    }));
+    Ok(())
+}
+
+fn wind(a: &WindArgs) -> Result<(), CliError> {
+    let bridge = BridgeModel::iabse_2a()?;
+    let t = bridge.turbulence;
+    let spec = FieldSpec {
+        turbulence: TurbulenceConfig {
+            intensity_u: t.intensity[0],
+            intensity_w: t.intensity[1],
+            length_scale_u: t.length_scale[0],
+            length_scale_w: t.length_scale[1],
+            seed: a.seed,
+            max_frequency: Some(a.max_frequency),
+            frequency_lines: 1,
+        },
+        decay_u: t.decay[0],
+        decay_w: t.decay[1],
+        points: bridge.nodes.iter().map(|n| [n.x, n.z]).collect(),
+    };
+    let chord = bridge.section.chord;
+    let v = a.speed;
+    let filter = |f: f64| {
+        if a.admittance {
+            davenport_amplitude(f, chord, v)
+        } else {
+            1.0
+        }
+    };
+    let field = generate_filtered(&spec, v, a.duration, a.dt, &filter)
+        .map_err(|e| CliError::BadInput(e.to_string()))?;
+    std::fs::write(&a.out, field.to_csv()).map_err(|e| super::io_error(&a.out, e))?;
+    Ok(())
+}
