@@ -1,0 +1,215 @@
+//! The multimode bridge analysis (src/bridge/) against the single-section analysis it must
+//! reduce to, and the IABSE 2a data it reads.
+//!
+//! Reduction: a uniform deck with one sine mode per DOF (y, z, θ) of the same shape has,
+//! with the same lumping for masses and forces, generalised equations that ARE the section's
+//! on the length L_eff = Σ_j L_j φ_j² (mass per metre m, I). So the multimode p-k flutter
+//! speed equals `analysis::pk::FlutterSection::pk_flutter` of that section to the two
+//! bisection tolerances (independent code: projection, state matrix, continuation).
+
+use aerodeck::aero::derivatives::{motion_transfer, qstc_motion_transfer};
+use aerodeck::aero::Coefficients;
+use aerodeck::analysis::pk::FlutterSection;
+use aerodeck::bridge::aeroelastic::Aeroelastic;
+use aerodeck::bridge::buffeting::{Buffeting, BuffetingOptions};
+use aerodeck::bridge::model::{Mode, Node, Section, Turbulence};
+use aerodeck::bridge::{bb3_derivatives, BridgeModel};
+use aerodeck::structure::Structure;
+use aerodeck::wind::field::Decay;
+use nalgebra::Complex;
+use std::f64::consts::{PI, TAU};
+
+type T3 = [[Complex<f64>; 3]; 3];
+
+/// Uniform deck of span ℓ on `n` nodes, sine modes in y, z, θ with per-metre mass m, m, I.
+fn uniform_deck(n: usize, span: f64, mass: f64, inertia: f64, f: [f64; 3], xi: f64) -> BridgeModel {
+    let dx = span / (n - 1) as f64;
+    let nodes: Vec<Node> = (0..n)
+        .map(|j| Node {
+            id: j + 1,
+            x: j as f64 * dx,
+            z: 0.0,
+        })
+        .collect();
+    let strip: Vec<f64> = (0..n)
+        .map(|j| if j == 0 || j == n - 1 { 0.5 * dx } else { dx })
+        .collect();
+    let phi: Vec<f64> = nodes.iter().map(|p| (PI * p.x / span).sin()).collect();
+    let l_eff: f64 = phi.iter().zip(&strip).map(|(p, l)| p * p * l).sum();
+    let modes = (0..3)
+        .map(|r| Mode {
+            frequency: f[r],
+            mass: [mass, mass, inertia][r] * l_eff,
+            damping_ratio: xi,
+            character: ["lateral", "vertical", "torsional"][r].into(),
+            shape: phi
+                .iter()
+                .map(|&p| {
+                    let mut s = [0.0; 3];
+                    s[r] = p;
+                    s
+                })
+                .collect(),
+        })
+        .collect();
+    BridgeModel {
+        nodes,
+        strip,
+        modes,
+        section: Section {
+            chord: 31.0,
+            air_density: 1.22,
+            coefficients: Coefficients {
+                drag: 0.0463,
+                lift: -0.2062,
+                moment: 0.1202,
+                drag_slope: -0.1507,
+                lift_slope: 4.2284,
+                moment_slope: 1.2247,
+                outside: false,
+            },
+        },
+        turbulence: Turbulence {
+            intensity: [0.1, 0.05],
+            length_scale: [200.0, 20.0],
+            decay: [
+                Decay {
+                    span: 10.0,
+                    vertical: 10.0,
+                },
+                Decay {
+                    span: 6.5,
+                    vertical: 3.0,
+                },
+            ],
+        },
+    }
+}
+
+fn section_of(deck: &BridgeModel) -> FlutterSection {
+    let l_eff = deck.modes[0].mass / 22_740.0;
+    let k = |m: &Mode| m.mass * (TAU * m.frequency).powi(2);
+    let c = |m: &Mode| 2.0 * m.damping_ratio * (k(m) * m.mass).sqrt();
+    FlutterSection {
+        structure: Structure {
+            mass: [0, 1, 2].map(|r| deck.modes[r].mass),
+            damping: [0, 1, 2].map(|r| c(&deck.modes[r])),
+            stiffness: [0, 1, 2].map(|r| k(&deck.modes[r])),
+            restrained: [false; 3],
+            rest: [0.0; 3],
+        },
+        chord: deck.section.chord,
+        air_density: deck.section.air_density,
+        length: l_eff,
+    }
+}
+
+/// Multimode p-k of the uniform deck = the section p-k, for the BB3 derivatives and the
+/// linearised QSTC, over several frequency sets and node counts.
+#[test]
+fn uniform_deck_flutter_is_the_section_flutter() {
+    let fd = bb3_derivatives().unwrap();
+    let bb3 = |vs: f64| motion_transfer(&fd.at(vs, 0.0), vs);
+    let c = uniform_deck(5, 100.0, 1.0, 1.0, [0.1; 3], 0.0)
+        .section
+        .coefficients;
+    let qstc = |vs: f64| qstc_motion_transfer(&c, [0.0, 0.0, 0.5], vs);
+    let transfers: [(&str, &dyn Fn(f64) -> T3); 2] = [("bb3", &bb3), ("qstc", &qstc)];
+    for (name, t) in transfers {
+        for (n, f) in [
+            (21, [0.05, 0.10, 0.278]),
+            (41, [0.08, 0.14, 0.30]),
+            (11, [0.04, 0.20, 0.45]),
+        ] {
+            let deck = uniform_deck(n, 1624.0, 22_740.0, 2.47e6, f, 0.003);
+            let ae = Aeroelastic::new(&deck, t);
+            let speeds: Vec<f64> = (1..=400).map(|k| 0.5 * k as f64).collect();
+            let bridge = ae.flutter(&speeds, 1e-3).unwrap();
+            let section = section_of(&deck).pk_flutter(t, &speeds, 1e-3).unwrap();
+            let rel = (bridge.speed / section.speed - 1.0).abs();
+            println!(
+                "{name} n={n} f={f:?}: bridge {:.3} m/s {:.4} Hz, section {:.3} m/s {:.4} Hz",
+                bridge.speed, bridge.frequency, section.speed, section.frequency
+            );
+            // both bisect to 1e-3 m/s; the bridge interpolates ζ in its bracket
+            assert!(rel < 2e-3 / section.speed + 1e-6, "{name} {f:?}: {rel}");
+            assert!((bridge.frequency / section.frequency - 1.0).abs() < 2e-3);
+        }
+    }
+}
+
+#[test]
+fn iabse_data_reads_with_strips_and_normalised_shapes() {
+    let b = BridgeModel::iabse_2a().unwrap();
+    assert_eq!(b.nodes.len(), 71);
+    assert_eq!(b.modes.len(), 12);
+    // strips sum to the deck length: 2696 m along x plus the camber of the tilted elements
+    let total: f64 = b.strip.iter().sum();
+    assert!(total > 2696.0 && total < 2697.0, "{total}");
+    // each shape is normalised to 1 on its dominant DOF (modal.csv `normalised_to`)
+    for (m, mode) in b.modes.iter().enumerate() {
+        let dof = match mode.character.as_str() {
+            c if c.starts_with("lateral") => 0,
+            c if c.starts_with("vertical") => 1,
+            _ => 2,
+        };
+        let max = mode.shape.iter().map(|s| s[dof].abs()).fold(0.0, f64::max);
+        assert!((max - 1.0).abs() < 1e-3, "mode {}: max {max}", m + 1);
+    }
+    assert!(b.node_index(0).is_err() && b.node_index(72).is_err());
+    assert!(b
+        .clone()
+        .with_modes(&[13])
+        .unwrap_err()
+        .to_string()
+        .contains("mode 13"));
+}
+
+/// Buffeting of the IABSE deck at 30 m/s (modes 1, 2, 9): finite, and the admittance gives
+/// less response than quasi-steady forces. Full coherence gives more response at midspan
+/// in z and θ, where the symmetric modes 1 and 9 act (an antisymmetric mode's generalised
+/// force would vanish under full coherence, so no ordering holds in general).
+#[test]
+fn buffeting_orders_with_coherence_and_admittance() {
+    let b = BridgeModel::iabse_2a()
+        .unwrap()
+        .with_modes(&[1, 2, 9])
+        .unwrap();
+    let fd = bb3_derivatives().unwrap();
+    let t = |vs: f64| motion_transfer(&fd.at(vs, 0.0), vs);
+    let ae = Aeroelastic::new(&b, &t);
+    let v = 30.0;
+    let narrowest = ae.sweep(&[v]).unwrap()[0]
+        .iter()
+        .map(|p| 2.0 * p.damping_ratio * p.frequency)
+        .fold(f64::INFINITY, f64::min);
+    let run = |admittance, coherence| {
+        let o = BuffetingOptions {
+            admittance,
+            coherence,
+            ..BuffetingOptions::default()
+        };
+        Buffeting::new(&ae, v, o)
+            .unwrap()
+            .node_stats(&[36, 26], narrowest)
+            .unwrap()
+    };
+    let (base, full, qs) = (run(true, true), run(true, false), run(false, true));
+    for i in 0..2 {
+        for r in 0..3 {
+            // (an antisymmetric mode has no motion at midspan: σ = 0 there exactly)
+            let s = base[i].sigma[r];
+            assert!(
+                s.is_finite() && s >= 0.0,
+                "node {} dof {r}: {s}",
+                base[i].node
+            );
+            if s > 0.0 {
+                // χ ≤ 1 scales the whole response PSD by χ²(f) < 1
+                assert!(qs[i].sigma[r] > s);
+            }
+        }
+    }
+    assert!(full[0].sigma[2] > base[0].sigma[2]);
+    assert!(Buffeting::new(&ae, 0.0, BuffetingOptions::default()).is_err());
+}
