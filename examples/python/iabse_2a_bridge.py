@@ -61,17 +61,17 @@ length = 1.0
 air_density = 1.22
 
 [structure]
-mass = 1.0
-inertia = 1.0
+mass = 22740.0
+inertia = 2470000.0
 mounting_angle_deg = 0.0
 
 [structure.frequency]
-y = 0.0
+y = 0.05
 z = 0.1
-theta = 0.3
+theta = 0.278
 
 [structure.damping_ratio]
-y = 0.0
+y = 0.003
 z = 0.003
 theta = 0.003
 
@@ -265,11 +265,16 @@ def simulate(bridge, v, duration, h=0.05, wind=None, disturbance=None, fmu_path=
             rows[:, 8:11] = bridge.motion(acc)
         return rows
 
-    # static state: mean forces at rest, iterated once for the deflected deck
+    # static state: K q = Q(q) of the mean forces, by fixed-point iteration (the aerodynamic
+    # stiffness is far below K at these speeds)
     x = np.zeros((nm, 2))
-    for _ in range(3):
+    for _ in range(50):
         secs.set_inputs(inputs(0, x) * np.r_[0, 0, np.ones(9)])
-        x[:, 0] = bridge.project(secs.forces()) / kmod
+        q_new = bridge.project(secs.forces()) / kmod
+        done = np.max(np.abs(q_new - x[:, 0])) <= 1e-12 * max(np.max(np.abs(q_new)), 1e-30)
+        x[:, 0] = q_new
+        if done:
+            break
     q_static = x[:, 0].copy()
     if disturbance is not None:
         x[:, 0] += disturbance
@@ -337,15 +342,15 @@ def fd_buffeting(speeds, modes, cli=CLI):
 
 def td_flutter(bridge, mode_index, v_guess, duration, h, tol=0.005, log=print):
     """Bisection on the growth rate σ [1/s] of the flutter mode's coordinate from a small
-    displacement (mid-span θ ≈ 0.05°), bracket from ±5 % around `v_guess`."""
+    displacement (mid-span θ ≈ 0.5°), bracket from ±5 % around `v_guess`."""
     runs = {}
 
     def sigma(v):
         t0 = time.time()
         d = np.zeros(len(bridge.f))
-        d[mode_index] = math.radians(0.05)
+        d[mode_index] = math.radians(0.5)
         t, q, status = simulate(bridge, v, duration, h, disturbance=d)
-        s, f = growth_rate(t, q[:, mode_index])
+        s, f = growth_rate(t, q[:, mode_index] - np.median(q[:, mode_index]))
         runs[v] = (s, f)
         log(f"  V = {v:8.4f} m/s: sigma = {s:+.5f} 1/s, f = {f:.4f} Hz ({status}, {time.time() - t0:.0f} s)")
         return s, f
@@ -483,7 +488,7 @@ def main(argv=None):
         plot_spectra(bridge, records, a.step, out / "spectra.png")
 
     if not a.no_flutter:
-        m = bridge.mode_ids.index(fd["flutter_mode"]) if not modes else fd["flutter_mode"] - 1
+        m = bridge.mode_ids.index(fd["flutter_mode"])
         tdf = td_flutter(bridge, m, fd["flutter_speed"], a.flutter_duration, a.step)
         td.update(tdf)
         print(f"co-simulation flutter {tdf['flutter_speed']:.3f} m/s ({tdf['flutter_frequency']:.4f} Hz), "

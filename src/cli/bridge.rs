@@ -136,25 +136,28 @@ fn flutter(a: &FlutterArgs) -> Result<(), CliError> {
     let fd = bb3_derivatives()?;
     let t = |vs: f64| motion_transfer(&fd.at(vs, 0.0), vs);
     let ae = Aeroelastic::new(&bridge, &t);
-    if a.track == 0 || a.track > bridge.modes.len() {
-        return Err(CliError::BadInput(format!(
-            "--track {}: the model has modes 1..={}",
-            a.track,
-            bridge.modes.len()
-        )));
+    let track = if a.modes.modes.is_empty() {
+        Some(a.track).filter(|&m| m >= 1 && m <= bridge.modes.len())
+    } else {
+        a.modes
+            .modes
+            .iter()
+            .position(|&m| m == a.track)
+            .map(|i| i + 1)
     }
+    .ok_or_else(|| CliError::BadInput(format!("--track {}: not among the modes used", a.track)))?;
     let n = (a.max_speed / 0.5).ceil() as usize;
     let scan: Vec<f64> = (1..=n).map(|k| k as f64 * 0.5).collect();
     let f = ae.flutter(&scan, a.tolerance)?;
     let rows: Vec<_> = ae
         .sweep(&a.speeds)?
         .into_iter()
-        .map(|p| p[a.track - 1])
+        .map(|p| p[track - 1])
         .collect();
     print(serde_json::json!({
         "flutter_speed": f.speed,
         "flutter_frequency": f.frequency,
-        "flutter_mode": f.mode,
+        "flutter_mode": if a.modes.modes.is_empty() { f.mode } else { a.modes.modes[f.mode - 1] },
         "bracket": [f.bracket.0, f.bracket.1],
         "torsion_mode": rows,
         "tracked_mode": a.track,
