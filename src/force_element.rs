@@ -71,9 +71,9 @@ impl OdeSystem for Held<'_> {
 pub fn extrapolated(inputs: &AeroInputs, acc: [f64; 3], s: f64) -> AeroInputs {
     let mut inputs = *inputs;
     let m = &mut inputs.motion;
-    for i in 0..3 {
-        m.disp[i] += (m.vel[i] + 0.5 * acc[i] * s) * s;
-        m.vel[i] += acc[i] * s;
+    for ((disp, vel), a) in m.disp.iter_mut().zip(&mut m.vel).zip(acc) {
+        *disp += (*vel + 0.5 * a * s) * s;
+        *vel += a * s;
     }
     inputs
 }

@@ -11,7 +11,8 @@
 //! - [`integrate`] RK4 and Dormand–Prince; [`simulation`] a stateful run; [`force_element`]
 //!   the aerodynamic states alone, driven by prescribed motion;
 //! - [`wind`] wind inputs; [`signal`] spectra and statistics;
-//! - [`analysis`] linearisation, modal and flutter analysis; [`diagnose`] the discrepancy
+//! - [`analysis`] linearisation, modal and flutter analysis; [`batch`] many sections
+//!   advanced together; [`bridge`] a multimode bridge deck; [`diagnose`] the discrepancy
 //!   workflow; [`cases`] the built-in cases; [`report`] output files and plots;
 //! - [`fmi2`] the FMI 2.0 layer (the only `unsafe` code).
 
@@ -21,6 +22,7 @@
 pub mod aero;
 pub mod analysis;
 pub mod batch;
+pub mod bridge;
 pub mod cases;
 pub mod cli;
 pub mod config;
