@@ -212,7 +212,7 @@ impl<'a> Aeroelastic<'a> {
     /// ratio turns negative, bisected to `tol` [m/s].
     pub fn flutter(&self, speeds: &[f64], tol: f64) -> Result<BridgeFlutter, BridgeError> {
         check_speeds(speeds)?;
-        if !(tol > 0.0) {
+        if tol.is_nan() || tol <= 0.0 {
             return Err(BridgeError::BadInput(format!(
                 "tolerance {tol} m/s must be positive"
             )));

@@ -147,13 +147,13 @@ impl<'a> Buffeting<'a> {
         ];
         let n = self.ae.dim();
         let mut sq = DMatrix::<f64>::zeros(n, n);
-        for c in 0..2 {
+        for (c, spectrum) in spectra.iter().enumerate() {
             let coh = if self.options.coherence {
                 self.distance[c].map(|d| (-f * d / v).exp())
             } else {
                 DMatrix::from_element(self.distance[c].nrows(), self.distance[c].ncols(), 1.0)
             };
-            sq += (&self.p[c] * coh * self.p[c].transpose()) * (q * q * spectra[c]);
+            sq += (&self.p[c] * coh * self.p[c].transpose()) * (q * q * spectrum);
         }
         let omega = TAU * f;
         let [m, c, k] = self.ae.structure();
