@@ -33,4 +33,5 @@ pub mod section;
 pub mod signal;
 pub mod simulation;
 pub mod structure;
+pub mod textfile;
 pub mod wind;

@@ -14,7 +14,14 @@ pub enum RunError {
     Model(#[from] ModelError),
     #[error(transparent)]
     Wind(#[from] WindError),
+    /// The run cannot be held in memory (see [`MAX_OUTPUT_SAMPLES`]).
+    #[error("{0}")]
+    TooLong(String),
 }
+
+/// Most output samples a run keeps in memory: 17 channels of 8 bytes each, so about 270 MB
+/// (up to twice that while the columns grow). 2·10⁶ samples are 2.8 h at the default run.dt = 5 ms.
+pub const MAX_OUTPUT_SAMPLES: f64 = 2e6;
 
 /// Output channels: name and unit, in column order.
 pub const CHANNELS: [(&str, &str); 17] = [
@@ -108,8 +115,65 @@ pub type Progress<'a> = &'a mut dyn FnMut(f64);
 
 /// Run `cfg` with its own wind.
 pub fn run(cfg: &Config, progress: Option<Progress>) -> Result<RunOutput, RunError> {
+    check_length(cfg)?;
     let wind = Wind::from_config(&cfg.wind, cfg.run.duration, cfg.run.dt)?;
-    run_with_wind(cfg, &wind, progress)
+    let notes = match &wind {
+        Wind::Recorded(record) => check_record(cfg, record)?,
+        Wind::Synthetic { .. } => Vec::new(),
+    };
+    let mut out = run_with_wind(cfg, &wind, progress)?;
+    out.warnings.splice(0..0, notes);
+    Ok(out)
+}
+
+/// Refuse a run whose output would not fit in memory.
+fn check_length(cfg: &Config) -> Result<(), RunError> {
+    let samples = cfg.run.duration / cfg.run.dt;
+    if samples > MAX_OUTPUT_SAMPLES {
+        return Err(RunError::TooLong(format!(
+            "run.duration = {} s at run.dt = {} s is {samples:.3e} output samples; at most \
+             {MAX_OUTPUT_SAMPLES:.0e} are kept in memory (about 270 MB): shorten the run or \
+             raise run.dt",
+            cfg.run.duration, cfg.run.dt
+        )));
+    }
+    Ok(())
+}
+
+/// A recorded wind against the configuration. The static equilibrium (and the frozen RM
+/// schedule) is solved at `wind.mean_speed`, so a record whose V at its first sample is
+/// another speed is refused; a record ending before `run.duration` is held at its last
+/// sample, with a warning.
+fn check_record(cfg: &Config, record: &crate::wind::WindRecord) -> Result<Vec<String>, RunError> {
+    let path = cfg
+        .wind
+        .csv
+        .as_ref()
+        .map(|p| p.display().to_string())
+        .unwrap_or_default();
+    let (v0, v) = (record.mean_speed[0], cfg.wind.mean_speed);
+    if (v0 - v).abs() > 1e-6 * v.abs().max(1.0) {
+        return Err(WindError::Invalid {
+            path,
+            message: format!(
+                "V = {v0} m/s at the first sample, but wind.mean_speed = {v} m/s: the static \
+                 equilibrium is solved at wind.mean_speed; set --set wind.mean_speed={v0} or \
+                 drop the V column"
+            ),
+        }
+        .into());
+    }
+    let end = *record.time.last().expect("a record has at least 2 samples");
+    let mut notes = Vec::new();
+    if end < cfg.run.duration - 1e-9 * cfg.run.duration {
+        notes.push(format!(
+            "the wind record {path} ends at {end} s, before run.duration = {} s: its last \
+             sample is held for the remaining {} s",
+            cfg.run.duration,
+            cfg.run.duration - end
+        ));
+    }
+    Ok(notes)
 }
 
 /// Run `cfg` with the wind field `wind`.

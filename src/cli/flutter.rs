@@ -10,7 +10,7 @@ pub struct FlutterArgs {
     pub case: CaseArgs,
     /// Scanned mean wind speeds A:STEP:B [m/s] (default: up to V* = 40 on the highest
     /// still-air frequency, in 400 steps).
-    #[arg(long, value_name = "A:STEP:B")]
+    #[arg(long, value_name = "A:STEP:B", allow_hyphen_values = true)]
     pub speeds: Option<String>,
     /// Bisection tolerance on the flutter speed [m/s].
     #[arg(long, value_name = "M/S", default_value_t = 0.01)]
@@ -19,6 +19,14 @@ pub struct FlutterArgs {
 
 pub fn run(a: &FlutterArgs) -> Result<(), CliError> {
     let cfg = a.case.load()?;
+    let restrained = cfg.structure.restrained;
+    if restrained.z && restrained.theta {
+        return Err(CliError::BadInput(
+            "flutter needs z or θ free: with structure.restrained.z and \
+             structure.restrained.theta both true no mode can flutter (set one of them to false)"
+                .into(),
+        ));
+    }
     let speeds = match &a.speeds {
         Some(s) => parse_speeds(s)?,
         None => flutter::default_speeds(&cfg)?,

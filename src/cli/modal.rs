@@ -15,7 +15,7 @@ pub struct ModalArgs {
     #[command(flatten)]
     pub case: CaseArgs,
     /// Mean wind speeds A:STEP:B [m/s].
-    #[arg(long, value_name = "A:STEP:B")]
+    #[arg(long, value_name = "A:STEP:B", allow_hyphen_values = true)]
     pub speeds: String,
     /// Output folder (default: out/<case>).
     #[arg(long, value_name = "DIR")]

@@ -15,7 +15,7 @@ pub struct SimulateArgs {
     #[arg(long, value_name = "FILE.csv")]
     pub wind: Option<PathBuf>,
     /// Simulated duration [s] (overrides run.duration).
-    #[arg(long, value_name = "S")]
+    #[arg(long, value_name = "S", allow_negative_numbers = true)]
     pub duration: Option<f64>,
     /// Output folder (default: out/<case>).
     #[arg(long, value_name = "DIR")]
@@ -25,6 +25,11 @@ pub struct SimulateArgs {
 pub fn run(a: &SimulateArgs) -> Result<(), CliError> {
     let mut sets = a.case.sets.clone();
     if let Some(d) = a.duration {
+        if !(d.is_finite() && d > 0.0) {
+            return Err(CliError::BadInput(format!(
+                "--duration {d}: the simulated duration must be a number of seconds > 0"
+            )));
+        }
         sets.push(format!("run.duration={d:?}"));
     }
     if let Some(w) = &a.wind {

@@ -390,9 +390,9 @@ impl Config {
 
     /// Read and parse a TOML file. Relative paths inside it are resolved against its folder.
     pub fn from_file(path: &Path) -> Result<Self, ConfigError> {
-        let text = std::fs::read_to_string(path).map_err(|e| ConfigError::Io {
+        let text = crate::textfile::read(path).map_err(|message| ConfigError::Io {
             path: path.display().to_string(),
-            message: e.to_string(),
+            message,
         })?;
         let mut cfg = Self::from_toml_str(&text, &path.display().to_string())?;
         let base = path.parent().unwrap_or(Path::new("."));
@@ -424,6 +424,31 @@ impl Config {
         toml::to_string_pretty(self).expect("config is always serialisable")
     }
 
+    /// The override error of `sets` in the user's terms: the one `--set` that fails alone.
+    fn culprit(&self, sets: &[String], all: toml::de::Error) -> ConfigError {
+        let base = toml::Value::try_from(self).expect("config is always serialisable");
+        let (assignment, e) = sets
+            .iter()
+            .find_map(|s| {
+                let mut value = base.clone();
+                apply_override(&mut value, s).ok()?;
+                value.try_into::<Config>().err().map(|e| (s.clone(), e))
+            })
+            .unwrap_or_else(|| (sets.join(" "), all));
+        let message = e.message().trim();
+        let message = match message.strip_prefix("invalid type: string ") {
+            Some(rest) if rest.contains("expected f64") || rest.contains("expected u") => {
+                let text = rest.split(", expected").next().unwrap_or(rest);
+                format!("{text} is not a number")
+            }
+            _ => message.to_string(),
+        };
+        ConfigError::Override {
+            assignment,
+            message,
+        }
+    }
+
     /// Apply `key=value` overrides (the CLI's `--set`).
     pub fn with_overrides(self, sets: &[String]) -> Result<Self, ConfigError> {
         let mut value = toml::Value::try_from(&self).expect("config is always serialisable");
@@ -432,10 +457,7 @@ impl Config {
         }
         let cfg: Config = value
             .try_into()
-            .map_err(|e: toml::de::Error| ConfigError::Override {
-                assignment: sets.join(" "),
-                message: e.message().to_string(),
-            })?;
+            .map_err(|e: toml::de::Error| self.culprit(sets, e))?;
         cfg.validate()?;
         Ok(cfg)
     }
@@ -478,10 +500,17 @@ impl Config {
             } else {
                 non_negative(&format!("structure.frequency.{dof}"), f)?;
             }
-            non_negative(
-                &format!("structure.damping_ratio.{dof}"),
-                self.structure.damping_ratio.as_array()[i],
-            )?;
+            let zeta = self.structure.damping_ratio.as_array()[i];
+            let key = format!("structure.damping_ratio.{dof}");
+            non_negative(&key, zeta)?;
+            if zeta > 1.0 {
+                return Err(ConfigError::invalid(
+                    &key,
+                    zeta,
+                    "is a ratio to critical damping (0.0037 = 0.37 %) and must be <= 1; \
+                     a percentage typed as a ratio?",
+                ));
+            }
             finite(
                 &format!("structure.initial_offset.{dof}"),
                 self.structure.initial_offset.as_array()[i],
@@ -523,6 +552,16 @@ impl Config {
         positive("aero.rm.slow_angle_vstar", self.aero.rm.slow_angle_vstar)?;
         positive("run.duration", self.run.duration)?;
         positive("run.dt", self.run.dt)?;
+        if self.run.dt > self.run.duration {
+            return Err(ConfigError::invalid(
+                "run.dt",
+                self.run.dt,
+                &format!(
+                    "the output step in s is longer than run.duration = {} s",
+                    self.run.duration
+                ),
+            ));
+        }
         if self.run.substeps == 0 {
             return Err(ConfigError::invalid("run.substeps", 0.0, "must be >= 1"));
         }

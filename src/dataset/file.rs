@@ -30,9 +30,9 @@ pub fn load(name_or_path: &str) -> Result<Dataset, DatasetError> {
     }
     let path = Path::new(name_or_path);
     if path.extension().is_some_and(|e| e == "toml") {
-        let text = std::fs::read_to_string(path).map_err(|e| DatasetError::Io {
+        let text = crate::textfile::read(path).map_err(|message| DatasetError::Io {
             path: path.display().to_string(),
-            message: e.to_string(),
+            message,
         })?;
         return parse(&text, &path.display().to_string());
     }

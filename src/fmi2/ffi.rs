@@ -9,6 +9,7 @@
 use super::instance::{resource_path, FmuError, Instance, LogFn, SavedState, Status};
 use super::state_machine::Function;
 use super::variables::{Fmu, Type, Value};
+use std::cell::{Cell, RefCell};
 use std::ffi::{c_char, c_double, c_int, c_uint, c_void, CStr, CString};
 use std::panic::{catch_unwind, AssertUnwindSafe};
 
@@ -90,6 +91,45 @@ fn c_logger(functions: &CallbackFunctions, name: &str) -> LogFn {
     })
 }
 
+thread_local! {
+    /// Whether this thread is inside an fmi2 call (its panics go to the FMU's logger).
+    static IN_CALL: Cell<bool> = const { Cell::new(false) };
+    /// Where the last panic inside an fmi2 call happened (`file:line`).
+    static PANIC_AT: RefCell<String> = const { RefCell::new(String::new()) };
+}
+
+/// Install, once, a panic hook that keeps panics inside fmi2 calls off the host's stderr
+/// (they are logged through the FMU's logger as fmi2Fatal) and leaves every other panic
+/// to the previous hook. The hook is this library's own: the host's panics are untouched.
+fn install_panic_hook() {
+    static ONCE: std::sync::Once = std::sync::Once::new();
+    ONCE.call_once(|| {
+        let previous = std::panic::take_hook();
+        std::panic::set_hook(Box::new(move |info| {
+            if IN_CALL.with(Cell::get) {
+                let at = info
+                    .location()
+                    .map(|l| format!("{}:{}", l.file(), l.line()))
+                    .unwrap_or_default();
+                PANIC_AT.with(|p| *p.borrow_mut() = at);
+            } else {
+                previous(info)
+            }
+        }));
+    });
+}
+
+/// `f` with panics caught and reported as [`FmuError::Panic`] (message and location).
+fn guarded<T>(f: impl FnOnce() -> Result<T, FmuError>) -> Result<T, FmuError> {
+    let outer = IN_CALL.with(|c| c.replace(true));
+    let result = catch_unwind(AssertUnwindSafe(f));
+    IN_CALL.with(|c| c.set(outer));
+    result.unwrap_or_else(|p| {
+        let at = PANIC_AT.with(|a| std::mem::take(&mut *a.borrow_mut()));
+        Err(FmuError::Panic(format!("{} at {at}", panic_message(p))))
+    })
+}
+
 fn panic_message(p: Box<dyn std::any::Any + Send>) -> String {
     p.downcast_ref::<&str>()
         .map(|s| s.to_string())
@@ -109,11 +149,10 @@ where
     // SAFETY: a non-null fmi2Component is a pointer returned by fmi2Instantiate and not yet
     // freed (the FMI contract); the importer does not call one instance concurrently.
     let comp = unsafe { &mut *(c as *mut Component) };
-    let result = catch_unwind(AssertUnwindSafe(|| {
+    let result = guarded(|| {
         comp.instance.check(function)?;
         f(comp)
-    }))
-    .unwrap_or_else(|p| Err(FmuError::Panic(panic_message(p))));
+    });
     match result {
         Ok(()) => Status::Ok as fmi2Status,
         Err(e) => {
@@ -212,7 +251,8 @@ pub unsafe extern "C" fn fmi2Instantiate(
         .filter(|n| !n.is_empty())
         .map(str::to_owned);
     let log = c_logger(functions, name.as_deref().unwrap_or("?"));
-    let result = catch_unwind(AssertUnwindSafe(|| -> Result<Instance, FmuError> {
+    install_panic_hook();
+    let result = guarded(|| -> Result<Instance, FmuError> {
         let name = name
             .clone()
             .ok_or_else(|| FmuError::Instantiate("instanceName is NULL or empty".into()))?;
@@ -233,8 +273,7 @@ pub unsafe extern "C" fn fmi2Instantiate(
         let mut instance = Instance::new(fmu, resources, c_logger(functions, &name))?;
         instance.set_debug_logging(logging_on != 0, &[])?;
         Ok(instance)
-    }))
-    .unwrap_or_else(|p| Err(FmuError::Panic(panic_message(p))));
+    });
     match result {
         Ok(instance) => Box::into_raw(Box::new(Component {
             instance,
@@ -501,7 +540,7 @@ fn owned(comp: &Component, state: fmi2FMUstate) -> Result<*mut SavedState, FmuEr
 pub unsafe extern "C" fn fmi2GetFMUstate(c: fmi2Component, state: *mut fmi2FMUstate) -> fmi2Status {
     with(c, Function::FmuState, |comp| {
         let slot = out(state, "FMUstate")?;
-        let saved = comp.instance.save();
+        let saved = comp.instance.save()?;
         if slot.is_null() {
             let p = Box::into_raw(Box::new(saved));
             comp.states.push(p);
@@ -583,12 +622,7 @@ pub unsafe extern "C" fn fmi2DeSerializeFMUstate(
     with(c, Function::FmuState, |comp| {
         let slot = out(state, "FMUstate")?;
         let saved = SavedState::from_bytes(slice(bytes as *const u8, size, "serializedState")?)?;
-        if saved.guid() != comp.instance.fmu.guid() {
-            return Err(FmuError::FmuState(format!(
-                "the serialised state belongs to the FMU with GUID {}",
-                saved.guid()
-            )));
-        }
+        comp.instance.validate(&saved)?;
         let p = Box::into_raw(Box::new(saved));
         comp.states.push(p);
         *slot = p as fmi2FMUstate;

@@ -91,6 +91,8 @@ pub enum FmuError {
     Unsupported(&'static str),
     #[error("FMU state: {0}")]
     FmuState(String),
+    #[error("output `{name}` = {value} is not finite: the inputs or parameters are outside what the model can represent")]
+    NotFinite { name: &'static str, value: f64 },
     #[error("internal error (panic): {0}")]
     Panic(String),
 }
@@ -203,7 +205,14 @@ pub struct SavedState {
     last_successful_time: f64,
     terminated: bool,
     engine: Option<(BuildKey, EngineSnapshot)>,
+    #[serde(default)]
+    stop_time: Option<f64>,
 }
+
+/// Most internal RK4 steps one fmi2DoStep takes (about 0.1 s of work at the section's
+/// 0.6 µs per step, README Speed): a communication step needing more is refused with
+/// fmi2Error, so every call returns in bounded time.
+pub const MAX_INTERNAL_STEPS: f64 = 1e5;
 
 const STATE_FORMAT: &str = "aerodeck-fmu-state";
 const STATE_VERSION: u32 = 1;
@@ -273,6 +282,8 @@ pub struct Instance {
     initial: (Vec<Option<Value>>, [f64; In::COUNT]),
     engine: Option<Engine>,
     start_time: f64,
+    /// stopTime of fmi2SetupExperiment, when defined: fmi2DoStep never steps past it.
+    stop_time: Option<f64>,
     last_successful_time: f64,
     terminated: bool,
 }
@@ -280,6 +291,7 @@ pub struct Instance {
 impl Instance {
     /// A new instance reading its default configuration from `resources`.
     pub fn new(fmu: Fmu, resources: PathBuf, log: LogFn) -> Result<Self, FmuError> {
+        super::package::check_unpacked_from(fmu, &resources)?;
         let file = super::variables::DEFAULT_CONFIG_FILE;
         let cfg = load_config(&resources, file)?;
         let vars = fmu.variables();
@@ -312,6 +324,7 @@ impl Instance {
             inputs,
             engine: None,
             start_time: 0.0,
+            stop_time: None,
             last_successful_time: 0.0,
             terminated: false,
         })
@@ -386,6 +399,7 @@ impl Instance {
             });
         }
         self.start_time = start_time;
+        self.stop_time = stop_time;
         self.last_successful_time = start_time;
         self.engine = None;
         self.debug(|| {
@@ -425,6 +439,7 @@ impl Instance {
         self.explicit.iter_mut().for_each(|e| *e = false);
         self.engine = None;
         self.start_time = 0.0;
+        self.stop_time = None;
         self.last_successful_time = 0.0;
         self.terminated = false;
         self.state = State::INSTANTIATED;
@@ -465,8 +480,7 @@ impl Instance {
         } else {
             None
         };
-        Ok(vars
-            .iter()
+        vars.iter()
             .zip(vrs)
             .map(|(v, vr)| match v.role {
                 Role::Input(i) => Value::Real(self.inputs[i as usize]),
@@ -480,7 +494,17 @@ impl Instance {
                     Value::Real(outputs.as_ref().map_or(0.0, |out| out.real[o as usize]))
                 }
             })
-            .collect())
+            .collect::<Vec<_>>()
+            .into_iter()
+            .zip(&vars)
+            .map(|(value, v)| match value {
+                Value::Real(x) if !x.is_finite() => Err(FmuError::NotFinite {
+                    name: v.name,
+                    value: x,
+                }),
+                value => Ok(value),
+            })
+            .collect()
     }
 
     /// Set `vrs` to `values` (all checked before any is applied).
@@ -494,7 +518,7 @@ impl Instance {
             if let Value::Real(x) = value {
                 v.range.check(x).map_err(|rule| FmuError::OutOfRange {
                     name: v.name,
-                    value: x.to_string(),
+                    value: format!("{x} {}", v.unit.unwrap_or("")).trim_end().into(),
                     rule,
                 })?;
             }
@@ -539,33 +563,27 @@ impl Instance {
     /// Load `file` and take its values for every parameter not set explicitly.
     fn use_config_file(&mut self, file: &str) -> Result<(), FmuError> {
         let cfg = load_config(&self.resources, file)?;
+        let mut params = self.params.clone();
         for (i, v) in self.fmu.variables().iter().enumerate() {
             if let Role::Param(Param::Config(key)) = v.role {
                 if !self.explicit[i] {
-                    self.params[i] = config_value(&cfg, key, v.ty);
+                    params[i] = config_value(&cfg, key, v.ty);
+                    if let Some(Value::Real(x)) = params[i] {
+                        v.range.check(x).map_err(|rule| FmuError::OutOfRange {
+                            name: v.name,
+                            value: format!("{x} (`{key}` in {file})"),
+                            rule,
+                        })?;
+                    }
                 }
             }
         }
+        self.params = params;
         Ok(())
     }
 
-    fn param(&self, which: Param) -> &Value {
-        let i = self
-            .fmu
-            .variables()
-            .iter()
-            .position(|v| v.role == Role::Param(which))
-            .expect("parameter in the table");
-        self.params[i]
-            .as_ref()
-            .expect("every parameter has a value")
-    }
-
     fn real_param(&self, which: Param) -> f64 {
-        match self.param(which) {
-            Value::Real(x) => *x,
-            other => unreachable!("{which:?} is Real, found {other:?}"),
-        }
+        real_param_in(self.fmu, &self.params, which)
     }
 
     /// Push tunable parameters into the running model.
@@ -588,12 +606,20 @@ impl Instance {
     /// The configuration of the current parameters: the config file with every
     /// config-mapped parameter and the initial mean speed applied as overrides.
     pub fn config(&self) -> Result<Config, FmuError> {
-        let file = match self.param(Param::ConfigFile) {
+        self.config_of(&self.params, &self.inputs)
+    }
+
+    fn config_of(
+        &self,
+        params: &[Option<Value>],
+        inputs: &[f64; In::COUNT],
+    ) -> Result<Config, FmuError> {
+        let file = match param_in(self.fmu, params, Param::ConfigFile) {
             Value::String(s) => s.clone(),
             other => unreachable!("config_file is a String, found {other:?}"),
         };
-        let mut sets = vec![format!("wind.mean_speed={:?}", self.inputs[In::V as usize])];
-        for (v, value) in self.fmu.variables().iter().zip(&self.params) {
+        let mut sets = vec![format!("wind.mean_speed={:?}", inputs[In::V as usize])];
+        for (v, value) in self.fmu.variables().iter().zip(params) {
             if let (Role::Param(Param::Config(key)), Some(value)) = (v.role, value) {
                 sets.push(format!("{key}={}", value.to_toml()));
             }
@@ -602,39 +628,26 @@ impl Instance {
     }
 
     fn wind(&self) -> WindSample {
-        WindSample {
-            mean_speed: self.inputs[In::V as usize],
-            u: self.inputs[In::U as usize],
-            w: self.inputs[In::W as usize],
-        }
+        wind_of(&self.inputs)
     }
 
     fn element_inputs(&self) -> ElementInputs {
-        let x = &self.inputs;
-        ElementInputs {
-            aero: AeroInputs {
-                wind: self.wind(),
-                motion: Motion {
-                    disp: [x[In::Y as usize], x[In::Z as usize], x[In::Theta as usize]],
-                    vel: [
-                        x[In::Ydot as usize],
-                        x[In::Zdot as usize],
-                        x[In::Thetadot as usize],
-                    ],
-                },
-            },
-            acc: [
-                x[In::Ydd as usize],
-                x[In::Zdd as usize],
-                x[In::Thetadd as usize],
-            ],
-        }
+        element_inputs_of(&self.inputs)
     }
 
     fn build(&self) -> Result<Engine, FmuError> {
-        let cfg = self.config()?;
+        self.build_from(BuildKey {
+            params: self.params.clone(),
+            inputs: self.inputs,
+            start_time: self.start_time,
+        })
+    }
+
+    /// The model of the parameters, inputs and start time in `key`.
+    fn build_from(&self, key: BuildKey) -> Result<Engine, FmuError> {
+        let cfg = self.config_of(&key.params, &key.inputs)?;
         let model = build_model(&cfg)?;
-        let max_step = self.real_param(Param::InternalStep);
+        let max_step = real_param_in(self.fmu, &key.params, Param::InternalStep);
         let model = match self.fmu {
             Fmu::Section => {
                 let settings = StepSettings {
@@ -646,27 +659,22 @@ impl Instance {
                 Model::Section(Simulation::new(
                     model,
                     settings,
-                    self.start_time,
-                    &self.wind(),
+                    key.start_time,
+                    &wind_of(&key.inputs),
                     cfg.run.start_at_equilibrium,
                     offset,
                 ))
             }
             Fmu::Forces => {
-                let inputs = self.element_inputs().aero;
+                let inputs = element_inputs_of(&key.inputs).aero;
                 Model::Forces(ForceElement::new(
                     model.aero,
                     max_step,
                     cfg.run.divergence_angle,
-                    self.start_time,
+                    key.start_time,
                     &inputs,
                 ))
             }
-        };
-        let key = BuildKey {
-            params: self.params.clone(),
-            inputs: self.inputs,
-            start_time: self.start_time,
         };
         Ok(Engine { key, model })
     }
@@ -741,11 +749,32 @@ impl Instance {
                 "currentCommunicationPoint {t} s is not the current time {now} s"
             )));
         }
+        if let Some(stop) = self.stop_time {
+            // the same relative allowance as for the communication point
+            if t + h > stop + 1e-9 * stop.abs().max(1.0) {
+                return Err(FmuError::Step(format!(
+                    "the step [{t}, {}] s goes past stopTime {stop} s of fmi2SetupExperiment",
+                    t + h
+                )));
+            }
+        }
         let (wind, inputs) = (self.wind(), self.element_inputs());
         let engine = self
             .engine
             .as_mut()
             .ok_or_else(|| FmuError::Step("the instance has no model (not initialised)".into()))?;
+        let internal = match &engine.model {
+            Model::Section(sim) => sim.rk4_step(wind.mean_speed),
+            Model::Forces(el) => el.max_step,
+        };
+        let count = (h / internal).ceil();
+        if !(count <= MAX_INTERNAL_STEPS) {
+            return Err(FmuError::Step(format!(
+                "communicationStepSize {h} s needs {count:.3e} internal RK4 steps of {internal:.3e} s, \
+                 more than the {MAX_INTERNAL_STEPS:.0e} one fmi2DoStep may take: use shorter \
+                 communication steps"
+            )));
+        }
         let result = match &mut engine.model {
             Model::Section(sim) => sim.advance_held(h, wind),
             Model::Forces(el) => el.advance_extrapolated(h, &inputs),
@@ -773,9 +802,10 @@ impl Instance {
         self.terminated
     }
 
-    /// fmi2GetFMUstate.
-    pub fn save(&self) -> SavedState {
-        SavedState {
+    /// fmi2GetFMUstate: refused when the state would not restore (a non-finite value), so a
+    /// state this FMU hands out always serialises and deserialises.
+    pub fn save(&self) -> Result<SavedState, FmuError> {
+        let saved = SavedState {
             format: STATE_FORMAT.into(),
             version: STATE_VERSION,
             guid: self.fmu.guid(),
@@ -793,17 +823,24 @@ impl Instance {
                 };
                 (e.key.clone(), snap)
             }),
-        }
+            stop_time: self.stop_time,
+        };
+        self.validate(&saved)
+            .map_err(|e| FmuError::FmuState(format!("the instance cannot be saved: {e}")))?;
+        Ok(saved)
     }
 
-    /// fmi2SetFMUstate: rebuilds the model when it was built from other parameters.
-    pub fn restore(&mut self, s: &SavedState) -> Result<(), FmuError> {
+    /// Check every part of `s` against this FMU before any of it is applied: the GUID, the
+    /// state name, the count and type of every value, the ranges of the variable table,
+    /// finiteness, and that a model exists after initialisation. Returns the state.
+    pub fn validate(&self, s: &SavedState) -> Result<State, FmuError> {
+        let bad = |m: String| Err(FmuError::FmuState(m));
         if s.guid != self.fmu.guid() {
-            return Err(FmuError::FmuState(format!(
-                "the state belongs to FMU {} , not {}",
+            return bad(format!(
+                "the state belongs to FMU {}, not {}",
                 s.guid,
                 self.fmu.guid()
-            )));
+            ));
         }
         let state = [
             State::INSTANTIATED,
@@ -816,30 +853,108 @@ impl Instance {
         .find(|st| st.name() == s.state)
         .ok_or_else(|| FmuError::FmuState(format!("unknown state `{}`", s.state)))?;
         let n = self.fmu.variables().len();
-        if s.params.len() != n || s.explicit.len() != n {
+        if s.explicit.len() != n {
+            return bad(format!(
+                "the state has {} flags, the FMU {n} variables",
+                s.explicit.len()
+            ));
+        }
+        self.validate_values(&s.params, &s.inputs)?;
+        for (name, t) in [
+            ("startTime", Some(s.start_time)),
+            ("lastSuccessfulTime", Some(s.last_successful_time)),
+            ("stopTime", s.stop_time),
+        ] {
+            if t.is_some_and(|t| !t.is_finite()) {
+                return bad(format!("{name} is not finite"));
+            }
+        }
+        match &s.engine {
+            None if state != State::INSTANTIATED && state != State::INITIALIZATION_MODE => {
+                return bad(format!("state {} without a model", s.state))
+            }
+            None => {}
+            Some((key, snap)) => {
+                self.validate_values(&key.params, &key.inputs)?;
+                let (time, values, kind) = match snap {
+                    EngineSnapshot::Section(x) => {
+                        let extra = [x.adaptive_step, x.diverged.unwrap_or(0.0)];
+                        (x.time, [&x.state[..], &extra].concat(), Fmu::Section)
+                    }
+                    EngineSnapshot::Forces(x) => (
+                        x.time,
+                        [&x.aux[..], &[x.diverged.unwrap_or(0.0)]].concat(),
+                        Fmu::Forces,
+                    ),
+                };
+                if kind != self.fmu {
+                    return bad(format!("a model snapshot of {kind:?}, not {:?}", self.fmu));
+                }
+                if !key.start_time.is_finite() || !time.is_finite() {
+                    return bad("a model time is not finite".into());
+                }
+                if let Some(i) = values.iter().position(|v| !v.is_finite()) {
+                    return bad(format!("model state value {i} is not finite"));
+                }
+            }
+        }
+        Ok(state)
+    }
+
+    /// Parameters of the type and range of the variable table (`None` exactly for the
+    /// variables that are not parameters), and inputs in their ranges.
+    fn validate_values(
+        &self,
+        params: &[Option<Value>],
+        inputs: &[f64; In::COUNT],
+    ) -> Result<(), FmuError> {
+        let vars = self.fmu.variables();
+        if params.len() != vars.len() {
             return Err(FmuError::FmuState(format!(
-                "the state has {} variables, the FMU {n}",
-                s.params.len()
+                "the state has {} variables, the FMU {}",
+                params.len(),
+                vars.len()
             )));
         }
+        for (v, p) in vars.iter().zip(params) {
+            let ok = match (p, v.is_parameter()) {
+                (None, false) => true,
+                (Some(Value::Real(x)), true) => v.ty == Type::Real && v.range.check(*x).is_ok(),
+                (Some(Value::Integer(_)), true) => v.ty == Type::Integer,
+                (Some(Value::Boolean(_)), true) => v.ty == Type::Boolean,
+                (Some(Value::String(_)), true) => v.ty == Type::String,
+                _ => false,
+            };
+            if !ok {
+                return Err(FmuError::FmuState(format!(
+                    "parameter `{}` is {p:?}, not a {:?} in its range",
+                    v.name, v.ty
+                )));
+            }
+        }
+        if let Some(i) = inputs.iter().position(|x| !x.is_finite()) {
+            return Err(FmuError::FmuState(format!("input {i} is not finite")));
+        }
+        for v in vars {
+            if let Role::Input(i) = v.role {
+                v.range
+                    .check(inputs[i as usize])
+                    .map_err(|rule| FmuError::FmuState(format!("input `{}` {rule}", v.name)))?;
+            }
+        }
+        Ok(())
+    }
+
+    /// fmi2SetFMUstate: validates all of `s` first, then rebuilds the model when it was
+    /// built from other parameters; a rejected state leaves the instance as it was.
+    pub fn restore(&mut self, s: &SavedState) -> Result<(), FmuError> {
+        let state = self.validate(s)?;
         let engine = match &s.engine {
             None => None,
             Some((key, snap)) => {
-                // work on a copy: a failed restore leaves the instance as it was
                 let mut engine = match self.engine.as_ref().filter(|e| e.key == *key) {
                     Some(e) => e.clone(),
-                    None => {
-                        let (params, inputs, start) = (
-                            std::mem::take(&mut self.params),
-                            self.inputs,
-                            self.start_time,
-                        );
-                        (self.params, self.inputs, self.start_time) =
-                            (key.params.clone(), key.inputs, key.start_time);
-                        let built = self.build();
-                        (self.params, self.inputs, self.start_time) = (params, inputs, start);
-                        built?
-                    }
+                    None => self.build_from(key.clone())?,
                 };
                 let restored = match (&mut engine.model, snap) {
                     (Model::Section(sim), EngineSnapshot::Section(x)) => sim.restore(x),
@@ -855,6 +970,7 @@ impl Instance {
         self.explicit = s.explicit.clone();
         self.inputs = s.inputs;
         self.start_time = s.start_time;
+        self.stop_time = s.stop_time;
         self.last_successful_time = s.last_successful_time;
         self.terminated = s.terminated;
         self.state = state;
@@ -863,10 +979,75 @@ impl Instance {
     }
 }
 
-/// Read `file` (relative to `resources`, or absolute) with the chord made explicit.
+/// Read `file` with the chord made explicit. A relative path is resolved inside
+/// `resources` and may not leave it; an absolute path is read as given, on the importer's
+/// file system. Only regular files of a bounded size are read ([`crate::textfile`]).
 fn load_config(resources: &Path, file: &str) -> Result<Config, FmuError> {
-    let path = resources.join(file);
+    let path = Path::new(file);
+    let path = if path.is_absolute() {
+        path.to_path_buf()
+    } else {
+        let joined = resources.join(path);
+        let (inside, root) = (joined.canonicalize(), resources.canonicalize());
+        match (inside, root) {
+            (Ok(p), Ok(root)) if p.starts_with(&root) => p,
+            (Ok(_), Ok(_)) => {
+                return Err(FmuError::OutOfRange {
+                    name: "config_file",
+                    value: file.into(),
+                    rule: "a relative path must stay inside the FMU's resources folder".into(),
+                })
+            }
+            // the reader names the path and the reason
+            _ => joined,
+        }
+    };
     resolve_chord(Config::from_file(&path)?)
+}
+
+fn param_in(fmu: Fmu, params: &[Option<Value>], which: Param) -> &Value {
+    let i = fmu
+        .variables()
+        .iter()
+        .position(|v| v.role == Role::Param(which))
+        .expect("parameter in the table");
+    params[i].as_ref().expect("every parameter has a value")
+}
+
+fn real_param_in(fmu: Fmu, params: &[Option<Value>], which: Param) -> f64 {
+    match param_in(fmu, params, which) {
+        Value::Real(x) => *x,
+        other => unreachable!("{which:?} is Real, found {other:?}"),
+    }
+}
+
+fn wind_of(x: &[f64; In::COUNT]) -> WindSample {
+    WindSample {
+        mean_speed: x[In::V as usize],
+        u: x[In::U as usize],
+        w: x[In::W as usize],
+    }
+}
+
+fn element_inputs_of(x: &[f64; In::COUNT]) -> ElementInputs {
+    ElementInputs {
+        aero: AeroInputs {
+            wind: wind_of(x),
+            motion: Motion {
+                disp: [x[In::Y as usize], x[In::Z as usize], x[In::Theta as usize]],
+                vel: [
+                    x[In::Ydot as usize],
+                    x[In::Zdot as usize],
+                    x[In::Thetadot as usize],
+                ],
+            },
+        },
+        acc: [
+            x[In::Ydd as usize],
+            x[In::Zdd as usize],
+            x[In::Thetadd as usize],
+        ],
+    }
 }
 
 #[cfg(test)]

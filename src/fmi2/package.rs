@@ -11,6 +11,33 @@ pub fn binary_path(fmu: Fmu) -> String {
     format!("binaries/linux64/{}.so", fmu.model_identifier())
 }
 
+/// The file in `resources/` naming the FMU of the archive: both FMUs ship the same shared
+/// library, and it instantiates only the FMU whose archive it was unpacked from.
+pub const GUID_FILE: &str = "aerodeck-guid.txt";
+
+/// Whether `resources` (the unpacked FMU's resources folder) belongs to `fmu`: its
+/// [`GUID_FILE`] holds `fmu`'s GUID.
+pub fn check_unpacked_from(fmu: Fmu, resources: &std::path::Path) -> Result<(), FmuError> {
+    let path = resources.join(GUID_FILE);
+    let found = crate::textfile::read(&path).map_err(|e| {
+        FmuError::Instantiate(format!(
+            "{}: {e} (is fmuResourceLocation the resources folder of the unpacked {}.fmu?)",
+            path.display(),
+            fmu.model_identifier()
+        ))
+    })?;
+    if found.trim() != fmu.guid() {
+        return Err(FmuError::Instantiate(format!(
+            "GUID {} requested, but the FMU at {} is another one (GUID {}): \
+             the shared library serves only the FMU it was unpacked with",
+            fmu.guid(),
+            resources.display(),
+            found.trim()
+        )));
+    }
+    Ok(())
+}
+
 /// (archive path, contents) of every file but the binary.
 pub fn files(fmu: Fmu) -> Result<Vec<(String, Vec<u8>)>, FmuError> {
     let mut cfg = crate::cases::get(crate::cases::DEFAULT_CASE)?;
@@ -38,6 +65,10 @@ pub fn files(fmu: Fmu) -> Result<Vec<(String, Vec<u8>)>, FmuError> {
             documentation(fmu)?.into_bytes(),
         ),
     ];
+    out.push((
+        format!("resources/{GUID_FILE}"),
+        format!("{}\n", fmu.guid()).into_bytes(),
+    ));
     for name in crate::dataset::builtin_names() {
         let text = crate::dataset::builtin(name).expect("listed built-in dataset");
         out.push((format!("resources/{name}.toml"), text.as_bytes().to_vec()));

@@ -363,14 +363,27 @@ const fn switch(name: &'static str, description: &'static str, key: &'static str
     }
 }
 
-const V_IN: Variable = input("V", "m/s", "Mean wind speed V (the static equilibrium and frozen-schedule angle use its value at initialisation)", In::V, Range::NonNegative);
-const U_IN: Variable = input("u", "m/s", "Along-wind fluctuation u", In::U, Range::Finite);
+// Admissible ranges (the `min`/`max` of modelDescription.xml): wide around every physical
+// use, from wind-tunnel models (B ≈ 0.3 m, V ≈ 1 m/s) to full-scale decks (B ≈ 60 m,
+// V ≈ 70 m/s), and narrow enough that no value makes the internal step count or the forces
+// overflow. A value outside is refused when set (fmi2Error with the range in the log).
+/// Mean wind speed [m/s]: up to 200 m/s.
+const SPEED: Range = Range::Within(0.0, 200.0);
+/// Wind fluctuations [m/s].
+const GUST: Range = Range::Within(-200.0, 200.0);
+/// Prescribed displacements [m] and velocities [m/s, rad/s] of the force element.
+const MOTION: Range = Range::Within(-1e3, 1e3);
+/// Prescribed accelerations [m/s², rad/s²] of the force element.
+const ACCELERATION: Range = Range::Within(-1e5, 1e5);
+
+const V_IN: Variable = input("V", "m/s", "Mean wind speed V (the static equilibrium and frozen-schedule angle use its value at initialisation)", In::V, SPEED);
+const U_IN: Variable = input("u", "m/s", "Along-wind fluctuation u", In::U, GUST);
 const W_IN: Variable = input(
     "w",
     "m/s",
     "Vertical wind fluctuation w, up positive",
     In::W,
-    Range::Finite,
+    GUST,
 );
 
 const FY: Variable = output(
@@ -417,23 +430,23 @@ const STATUS: Variable = Variable {
 const CHORD: Variable = real(
     "B",
     Some("m"),
-    "Deck chord B (> 0) [section.chord]",
+    "Deck chord B [section.chord]",
     "section.chord",
-    Range::Positive,
+    Range::Within(0.01, 1e3),
 );
 const LENGTH: Variable = real(
     "L",
     Some("m"),
-    "Section length L (> 0) over which forces and masses are integrated [section.length]",
+    "Section length L over which forces and masses are integrated [section.length]",
     "section.length",
-    Range::Positive,
+    Range::Within(1e-3, 1e4),
 );
 const RHO: Variable = real(
     "air_density",
     Some("kg/m3"),
-    "Air density rho (> 0) [section.air_density]",
+    "Air density rho [section.air_density]",
     "section.air_density",
-    Range::Positive,
+    Range::Within(0.1, 10.0),
 );
 const SE: Variable = switch(
     "rm_self_excited",
@@ -459,9 +472,9 @@ const B1: Variable = switch(
 const VSTAR: Variable = real(
     "slow_angle_vstar",
     None,
-    "Reduced-velocity threshold V*_LF (> 0) of the slow-angle filter [aero.rm.slow_angle_vstar]",
+    "Reduced-velocity threshold V*_LF of the slow-angle filter [aero.rm.slow_angle_vstar]",
     "aero.rm.slow_angle_vstar",
-    Range::Positive,
+    Range::Within(1e-3, 1e3),
 );
 const INTERNAL_STEP: Variable = Variable {
     name: "internal_step",
@@ -469,8 +482,8 @@ const INTERNAL_STEP: Variable = Variable {
     causality: C::Parameter,
     variability: Vb::Tunable,
     unit: Some("s"),
-    description: "Largest internal RK4 step (> 0): each communication step H is split into ceil(H/internal_step) equal RK4 steps with the inputs held",
-    range: Range::Positive,
+    description: "Largest internal RK4 step: each communication step H is split into ceil(H/internal_step) equal RK4 steps with the inputs held (at most 1e5 per fmi2DoStep, else fmi2Error)",
+    range: Range::Within(1e-6, 0.1),
     role: Role::Param(Param::InternalStep),
 };
 const DIVERGENCE: Variable = Variable {
@@ -479,8 +492,8 @@ const DIVERGENCE: Variable = Variable {
     causality: C::Parameter,
     variability: Vb::Tunable,
     unit: Some("rad"),
-    description: "|theta| above which the run is declared diverging (> 0) [run.divergence_angle]",
-    range: Range::Positive,
+    description: "|theta| above which the run is declared diverging [run.divergence_angle]",
+    range: Range::Within(1e-6, std::f64::consts::PI),
     role: Role::Param(Param::Config("run.divergence_angle")),
 };
 const CONFIG_FILE: Variable = Variable {
@@ -489,7 +502,7 @@ const CONFIG_FILE: Variable = Variable {
     causality: C::Parameter,
     variability: Vb::Fixed,
     unit: None,
-    description: "Configuration TOML (relative to the FMU resources folder, or absolute); parameters not set explicitly take its values",
+    description: "Configuration TOML: a relative path is resolved inside the FMU resources folder and may not leave it; an absolute path is read as given on the importer's file system. Regular files up to 16 MiB only. Parameters not set explicitly take its values",
     range: Range::Finite,
     role: Role::Param(Param::ConfigFile),
 };
@@ -500,7 +513,12 @@ const SECTION: &[Variable] = &[
     W_IN,
     output("y", "m", "Horizontal (along-wind) displacement y", Out::Y),
     output("z", "m", "Vertical displacement z, up positive", Out::Z),
-    output("theta", "rad", "Rotation theta, nose up positive", Out::Theta),
+    output(
+        "theta",
+        "rad",
+        "Rotation theta, nose up positive",
+        Out::Theta,
+    ),
     output("ydot", "m/s", "Horizontal velocity", Out::Ydot),
     output("zdot", "m/s", "Vertical velocity", Out::Zdot),
     output("thetadot", "rad/s", "Angular velocity", Out::Thetadot),
@@ -513,24 +531,88 @@ const SECTION: &[Variable] = &[
     CHORD,
     LENGTH,
     RHO,
-    real("mass", Some("kg/m"), "Mass per unit length m (> 0) for y and z [structure.mass]", "structure.mass", Range::Positive),
-    real("inertia", Some("kg.m2/m"), "Mass moment of inertia per unit length I_theta (> 0) [structure.inertia]", "structure.inertia", Range::Positive),
-    real("f_y", Some("Hz"), "Natural frequency of y at V = 0 (>= 0; > 0 unless restrained) [structure.frequency.y]", "structure.frequency.y", Range::NonNegative),
-    real("f_z", Some("Hz"), "Natural frequency of z at V = 0 (>= 0; > 0 unless restrained) [structure.frequency.z]", "structure.frequency.z", Range::NonNegative),
-    real("f_theta", Some("Hz"), "Natural frequency of theta at V = 0 (>= 0; > 0 unless restrained) [structure.frequency.theta]", "structure.frequency.theta", Range::NonNegative),
-    real("zeta_y", None, "Structural damping ratio of y (ratio, 0.0037 = 0.37 %) [structure.damping_ratio.y]", "structure.damping_ratio.y", Range::Within(0.0, 1.0)),
-    real("zeta_z", None, "Structural damping ratio of z [structure.damping_ratio.z]", "structure.damping_ratio.z", Range::Within(0.0, 1.0)),
-    real("zeta_theta", None, "Structural damping ratio of theta [structure.damping_ratio.theta]", "structure.damping_ratio.theta", Range::Within(0.0, 1.0)),
-    switch("restrained_y", "Hold y at zero [structure.restrained.y]", "structure.restrained.y"),
-    switch("restrained_z", "Hold z at zero [structure.restrained.z]", "structure.restrained.z"),
-    switch("restrained_theta", "Hold theta at zero [structure.restrained.theta]", "structure.restrained.theta"),
+    real(
+        "mass",
+        Some("kg/m"),
+        "Mass per unit length m for y and z [structure.mass]",
+        "structure.mass",
+        Range::Within(1e-3, 1e7),
+    ),
+    real(
+        "inertia",
+        Some("kg.m2/m"),
+        "Mass moment of inertia per unit length I_theta [structure.inertia]",
+        "structure.inertia",
+        Range::Within(1e-6, 1e10),
+    ),
+    real(
+        "f_y",
+        Some("Hz"),
+        "Natural frequency of y at V = 0 (> 0 unless restrained) [structure.frequency.y]",
+        "structure.frequency.y",
+        Range::Within(0.0, 100.0),
+    ),
+    real(
+        "f_z",
+        Some("Hz"),
+        "Natural frequency of z at V = 0 (> 0 unless restrained) [structure.frequency.z]",
+        "structure.frequency.z",
+        Range::Within(0.0, 100.0),
+    ),
+    real(
+        "f_theta",
+        Some("Hz"),
+        "Natural frequency of theta at V = 0 (> 0 unless restrained) [structure.frequency.theta]",
+        "structure.frequency.theta",
+        Range::Within(0.0, 100.0),
+    ),
+    real(
+        "zeta_y",
+        None,
+        "Structural damping ratio of y (ratio, 0.0037 = 0.37 %) [structure.damping_ratio.y]",
+        "structure.damping_ratio.y",
+        Range::Within(0.0, 1.0),
+    ),
+    real(
+        "zeta_z",
+        None,
+        "Structural damping ratio of z [structure.damping_ratio.z]",
+        "structure.damping_ratio.z",
+        Range::Within(0.0, 1.0),
+    ),
+    real(
+        "zeta_theta",
+        None,
+        "Structural damping ratio of theta [structure.damping_ratio.theta]",
+        "structure.damping_ratio.theta",
+        Range::Within(0.0, 1.0),
+    ),
+    switch(
+        "restrained_y",
+        "Hold y at zero [structure.restrained.y]",
+        "structure.restrained.y",
+    ),
+    switch(
+        "restrained_z",
+        "Hold z at zero [structure.restrained.z]",
+        "structure.restrained.z",
+    ),
+    switch(
+        "restrained_theta",
+        "Hold theta at zero [structure.restrained.theta]",
+        "structure.restrained.theta",
+    ),
     SE,
     BUF,
     SCHED,
     LIN,
     B1,
     VSTAR,
-    switch("start_at_equilibrium", "Start from the static equilibrium at the initial V [run.start_at_equilibrium]", "run.start_at_equilibrium"),
+    switch(
+        "start_at_equilibrium",
+        "Start from the static equilibrium at the initial V [run.start_at_equilibrium]",
+        "run.start_at_equilibrium",
+    ),
     DIVERGENCE,
     INTERNAL_STEP,
     CONFIG_FILE,
@@ -545,14 +627,14 @@ const FORCES: &[Variable] = &[
         "m",
         "Horizontal displacement y of the section",
         In::Y,
-        Range::Finite,
+        MOTION,
     ),
     input(
         "z",
         "m",
         "Vertical displacement z, up positive",
         In::Z,
-        Range::Finite,
+        MOTION,
     ),
     input(
         "theta",
@@ -561,41 +643,35 @@ const FORCES: &[Variable] = &[
         In::Theta,
         Range::Finite,
     ),
-    input(
-        "ydot",
-        "m/s",
-        "Horizontal velocity",
-        In::Ydot,
-        Range::Finite,
-    ),
-    input("zdot", "m/s", "Vertical velocity", In::Zdot, Range::Finite),
+    input("ydot", "m/s", "Horizontal velocity", In::Ydot, MOTION),
+    input("zdot", "m/s", "Vertical velocity", In::Zdot, MOTION),
     input(
         "thetadot",
         "rad/s",
         "Angular velocity",
         In::Thetadot,
-        Range::Finite,
+        MOTION,
     ),
     input(
         "ydd",
         "m/s2",
         "Horizontal acceleration (only for the RM added-mass term of the forces; default 0)",
         In::Ydd,
-        Range::Finite,
+        ACCELERATION,
     ),
     input(
         "zdd",
         "m/s2",
         "Vertical acceleration (only for the RM added-mass term of the forces; default 0)",
         In::Zdd,
-        Range::Finite,
+        ACCELERATION,
     ),
     input(
         "thetadd",
         "rad/s2",
         "Angular acceleration (only for the RM added-mass term of the forces; default 0)",
         In::Thetadd,
-        Range::Finite,
+        ACCELERATION,
     ),
     FY,
     FZ,

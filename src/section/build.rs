@@ -74,8 +74,7 @@ pub fn build_with_dataset(cfg: &Config, ds: &Dataset) -> Result<SectionModel, Mo
 pub fn rm_parameters(cfg: &Config, ds: &Dataset) -> Result<RmParameters, ModelError> {
     let err = |e: &dyn std::fmt::Display| ModelError::Rheology(e.to_string());
     if let Some(path) = &cfg.aero.rm.parameters {
-        return RmParameters::load(path)
-            .map_err(|e| ModelError::Rheology(format!("{}: {e}", path.display())));
+        return load_rm_parameters(path);
     }
     // the shipped parameters hold for a dataset equal to a built-in one, whether it was
     // named or loaded from an exported file (as the FMUs do from their resources/)
@@ -87,4 +86,23 @@ pub fn rm_parameters(cfg: &Config, ds: &Dataset) -> Result<RmParameters, ModelEr
     rheology::from_dataset::identify_dataset(ds, &Default::default(), &mut |_, _| {})
         .map(|(p, _, _)| p)
         .map_err(|e| err(&e))
+}
+
+/// The RM parameter file `path`; errors name the file and the line, never quote its text
+/// (a wrong path may name any file the process can read).
+fn load_rm_parameters(path: &std::path::Path) -> Result<RmParameters, ModelError> {
+    let err = |m: String| ModelError::Rheology(format!("{}: {m}", path.display()));
+    let text = crate::textfile::read(path).map_err(err)?;
+    let p: RmParameters = toml::from_str(&text).map_err(|e| {
+        let line = e
+            .span()
+            .map(|s| text[..s.start.min(text.len())].matches('\n').count() + 1)
+            .unwrap_or(0);
+        err(format!(
+            "line {line}: {} (not an RM parameter file written by `aerodeck identify`)",
+            e.message().trim()
+        ))
+    })?;
+    p.validate().map_err(|e| err(e.to_string()))?;
+    Ok(p)
 }

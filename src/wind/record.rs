@@ -135,7 +135,17 @@ impl WindRecord {
             u.push(cell(columns[1].0, columns[1].1)?);
             w.push(cell(columns[2].0, columns[2].1)?);
             mean_speed.push(match v_col {
-                Some(i) => cell("V", i)?,
+                Some(i) => match cell("V", i)? {
+                    v if v < 0.0 => {
+                        return Err(WindError::BadCell {
+                            path: origin.to_string(),
+                            line,
+                            column: "V".into(),
+                            message: format!("the mean wind speed {v} m/s is negative (V >= 0)"),
+                        })
+                    }
+                    v => v,
+                },
                 None => default_mean_speed,
             });
         }
