@@ -9,7 +9,7 @@ use aerodeck::fmi2::Fmu;
 use common::*;
 use fmi::fmi2::instance::{CoSimulation, Common, InstanceCS};
 use fmi::fmi2::Fmi2Error;
-use fmi::traits::{FmiImport, FmiInstance};
+use fmi::traits::{FmiImport, FmiInstance, FmiStatus};
 use std::ffi::CString;
 use std::time::{Duration, Instant};
 
@@ -467,7 +467,9 @@ fn each_fmu_instantiates_only_from_its_own_archive() {
         let res = resources(&import);
         quiet_instance(f, res.clone()).expect("its own GUID and resources");
         for other in Fmu::ALL.into_iter().filter(|o| *o != f) {
-            let err = quiet_instance(other, res.clone()).expect_err("another FMU's GUID");
+            let Err(err) = quiet_instance(other, res.clone()) else {
+                panic!("{other:?} instantiated from {f:?}'s resources");
+            };
             assert!(err.contains("GUID"), "{err}");
         }
         // through the C API: fmi2Instantiate of the other GUID returns NULL

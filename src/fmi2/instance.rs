@@ -935,12 +935,20 @@ impl Instance {
         if let Some(i) = inputs.iter().position(|x| !x.is_finite()) {
             return Err(FmuError::FmuState(format!("input {i} is not finite")));
         }
+        let mut used = [false; In::COUNT];
         for v in vars {
             if let Role::Input(i) = v.role {
+                used[i as usize] = true;
                 v.range
                     .check(inputs[i as usize])
                     .map_err(|rule| FmuError::FmuState(format!("input `{}` {rule}", v.name)))?;
             }
+        }
+        // inputs this FMU does not have stay at their start value 0
+        if let Some(i) = (0..In::COUNT).find(|&i| !used[i] && inputs[i] != 0.0) {
+            return Err(FmuError::FmuState(format!(
+                "input {i} is not one of this FMU's and must be 0"
+            )));
         }
         Ok(())
     }
