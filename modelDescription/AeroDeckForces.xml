@@ -45,40 +45,40 @@
   <DefaultExperiment startTime="0.0" stopTime="10.0" stepSize="0.01"/>
   <ModelVariables>
     <ScalarVariable name="V" valueReference="0" description="Mean wind speed V (the static equilibrium and frozen-schedule angle use its value at initialisation)" causality="input" variability="continuous">
-      <Real unit="m/s" min="0.0" start="13.3"/>
+      <Real unit="m/s" min="0.0" max="200.0" start="13.3"/>
     </ScalarVariable>
     <ScalarVariable name="u" valueReference="1" description="Along-wind fluctuation u" causality="input" variability="continuous">
-      <Real unit="m/s" start="0.0"/>
+      <Real unit="m/s" min="-200.0" max="200.0" start="0.0"/>
     </ScalarVariable>
     <ScalarVariable name="w" valueReference="2" description="Vertical wind fluctuation w, up positive" causality="input" variability="continuous">
-      <Real unit="m/s" start="0.0"/>
+      <Real unit="m/s" min="-200.0" max="200.0" start="0.0"/>
     </ScalarVariable>
     <ScalarVariable name="y" valueReference="3" description="Horizontal displacement y of the section" causality="input" variability="continuous">
-      <Real unit="m" start="0.0"/>
+      <Real unit="m" min="-1000.0" max="1000.0" start="0.0"/>
     </ScalarVariable>
     <ScalarVariable name="z" valueReference="4" description="Vertical displacement z, up positive" causality="input" variability="continuous">
-      <Real unit="m" start="0.0"/>
+      <Real unit="m" min="-1000.0" max="1000.0" start="0.0"/>
     </ScalarVariable>
     <ScalarVariable name="theta" valueReference="5" description="Rotation theta, nose up positive" causality="input" variability="continuous">
       <Real unit="rad" displayUnit="deg" start="0.0"/>
     </ScalarVariable>
     <ScalarVariable name="ydot" valueReference="6" description="Horizontal velocity" causality="input" variability="continuous">
-      <Real unit="m/s" start="0.0"/>
+      <Real unit="m/s" min="-1000.0" max="1000.0" start="0.0"/>
     </ScalarVariable>
     <ScalarVariable name="zdot" valueReference="7" description="Vertical velocity" causality="input" variability="continuous">
-      <Real unit="m/s" start="0.0"/>
+      <Real unit="m/s" min="-1000.0" max="1000.0" start="0.0"/>
     </ScalarVariable>
     <ScalarVariable name="thetadot" valueReference="8" description="Angular velocity" causality="input" variability="continuous">
-      <Real unit="rad/s" displayUnit="deg/s" start="0.0"/>
+      <Real unit="rad/s" displayUnit="deg/s" min="-1000.0" max="1000.0" start="0.0"/>
     </ScalarVariable>
     <ScalarVariable name="ydd" valueReference="9" description="Horizontal acceleration (only for the RM added-mass term of the forces; default 0)" causality="input" variability="continuous">
-      <Real unit="m/s2" start="0.0"/>
+      <Real unit="m/s2" min="-100000.0" max="100000.0" start="0.0"/>
     </ScalarVariable>
     <ScalarVariable name="zdd" valueReference="10" description="Vertical acceleration (only for the RM added-mass term of the forces; default 0)" causality="input" variability="continuous">
-      <Real unit="m/s2" start="0.0"/>
+      <Real unit="m/s2" min="-100000.0" max="100000.0" start="0.0"/>
     </ScalarVariable>
     <ScalarVariable name="thetadd" valueReference="11" description="Angular acceleration (only for the RM added-mass term of the forces; default 0)" causality="input" variability="continuous">
-      <Real unit="rad/s2" displayUnit="deg/s2" start="0.0"/>
+      <Real unit="rad/s2" displayUnit="deg/s2" min="-100000.0" max="100000.0" start="0.0"/>
     </ScalarVariable>
     <ScalarVariable name="Fy" valueReference="12" description="Aerodynamic drag force F_y on the section length L (QSTC + RM)" causality="output" variability="continuous">
       <Real unit="N"/>
@@ -98,14 +98,14 @@
     <ScalarVariable name="status" valueReference="17" description="0 ok, 1 the response diverged (fmi2DoStep returned fmi2Discard)" causality="output" variability="discrete">
       <Integer/>
     </ScalarVariable>
-    <ScalarVariable name="B" valueReference="18" description="Deck chord B (&gt; 0) [section.chord]" causality="parameter" variability="fixed">
-      <Real unit="m" start="1.17"/>
+    <ScalarVariable name="B" valueReference="18" description="Deck chord B [section.chord]" causality="parameter" variability="fixed">
+      <Real unit="m" min="0.01" max="1000.0" start="1.17"/>
     </ScalarVariable>
-    <ScalarVariable name="L" valueReference="19" description="Section length L (&gt; 0) over which forces and masses are integrated [section.length]" causality="parameter" variability="fixed">
-      <Real unit="m" start="1.0"/>
+    <ScalarVariable name="L" valueReference="19" description="Section length L over which forces and masses are integrated [section.length]" causality="parameter" variability="fixed">
+      <Real unit="m" min="0.001" max="10000.0" start="1.0"/>
     </ScalarVariable>
-    <ScalarVariable name="air_density" valueReference="20" description="Air density rho (&gt; 0) [section.air_density]" causality="parameter" variability="fixed">
-      <Real unit="kg/m3" start="1.225"/>
+    <ScalarVariable name="air_density" valueReference="20" description="Air density rho [section.air_density]" causality="parameter" variability="fixed">
+      <Real unit="kg/m3" min="0.1" max="10.0" start="1.225"/>
     </ScalarVariable>
     <ScalarVariable name="rm_self_excited" valueReference="21" description="Include the RM correction of the self-excited forces [aero.rm.self_excited]" causality="parameter" variability="fixed">
       <Boolean start="true"/>
@@ -122,16 +122,16 @@
     <ScalarVariable name="qstc_b1_correction" valueReference="25" description="Include the B1 rate terms of the QSTC [aero.qstc.b1_correction]" causality="parameter" variability="fixed">
       <Boolean start="true"/>
     </ScalarVariable>
-    <ScalarVariable name="slow_angle_vstar" valueReference="26" description="Reduced-velocity threshold V*_LF (&gt; 0) of the slow-angle filter [aero.rm.slow_angle_vstar]" causality="parameter" variability="fixed">
-      <Real start="20.0"/>
+    <ScalarVariable name="slow_angle_vstar" valueReference="26" description="Reduced-velocity threshold V*_LF of the slow-angle filter [aero.rm.slow_angle_vstar]" causality="parameter" variability="fixed">
+      <Real min="0.001" max="1000.0" start="20.0"/>
     </ScalarVariable>
-    <ScalarVariable name="divergence_angle" valueReference="27" description="|theta| above which the run is declared diverging (&gt; 0) [run.divergence_angle]" causality="parameter" variability="tunable">
-      <Real unit="rad" displayUnit="deg" start="0.5"/>
+    <ScalarVariable name="divergence_angle" valueReference="27" description="|theta| above which the run is declared diverging [run.divergence_angle]" causality="parameter" variability="tunable">
+      <Real unit="rad" displayUnit="deg" min="1e-6" max="3.141592653589793" start="0.5"/>
     </ScalarVariable>
-    <ScalarVariable name="internal_step" valueReference="28" description="Largest internal RK4 step (&gt; 0): each communication step H is split into ceil(H/internal_step) equal RK4 steps with the inputs held" causality="parameter" variability="tunable">
-      <Real unit="s" start="0.001"/>
+    <ScalarVariable name="internal_step" valueReference="28" description="Largest internal RK4 step: each communication step H is split into ceil(H/internal_step) equal RK4 steps with the inputs held (at most 1e5 per fmi2DoStep, else fmi2Error)" causality="parameter" variability="tunable">
+      <Real unit="s" min="1e-6" max="0.1" start="0.001"/>
     </ScalarVariable>
-    <ScalarVariable name="config_file" valueReference="29" description="Configuration TOML (relative to the FMU resources folder, or absolute); parameters not set explicitly take its values" causality="parameter" variability="fixed">
+    <ScalarVariable name="config_file" valueReference="29" description="Configuration TOML: a relative path is resolved inside the FMU resources folder and may not leave it; an absolute path is read as given on the importer&apos;s file system. Regular files up to 16 MiB only. Parameters not set explicitly take its values" causality="parameter" variability="fixed">
       <String start="bb3t-c1-test1-3.toml"/>
     </ScalarVariable>
   </ModelVariables>

@@ -47,13 +47,13 @@
   <DefaultExperiment startTime="0.0" stopTime="10.0" stepSize="0.01"/>
   <ModelVariables>
     <ScalarVariable name="V" valueReference="0" description="Mean wind speed V (the static equilibrium and frozen-schedule angle use its value at initialisation)" causality="input" variability="continuous">
-      <Real unit="m/s" min="0.0" start="13.3"/>
+      <Real unit="m/s" min="0.0" max="200.0" start="13.3"/>
     </ScalarVariable>
     <ScalarVariable name="u" valueReference="1" description="Along-wind fluctuation u" causality="input" variability="continuous">
-      <Real unit="m/s" start="0.0"/>
+      <Real unit="m/s" min="-200.0" max="200.0" start="0.0"/>
     </ScalarVariable>
     <ScalarVariable name="w" valueReference="2" description="Vertical wind fluctuation w, up positive" causality="input" variability="continuous">
-      <Real unit="m/s" start="0.0"/>
+      <Real unit="m/s" min="-200.0" max="200.0" start="0.0"/>
     </ScalarVariable>
     <ScalarVariable name="y" valueReference="3" description="Horizontal (along-wind) displacement y" causality="output" variability="continuous">
       <Real unit="m"/>
@@ -91,29 +91,29 @@
     <ScalarVariable name="status" valueReference="14" description="0 ok, 1 the response diverged (fmi2DoStep returned fmi2Discard)" causality="output" variability="discrete">
       <Integer/>
     </ScalarVariable>
-    <ScalarVariable name="B" valueReference="15" description="Deck chord B (&gt; 0) [section.chord]" causality="parameter" variability="fixed">
-      <Real unit="m" start="1.17"/>
+    <ScalarVariable name="B" valueReference="15" description="Deck chord B [section.chord]" causality="parameter" variability="fixed">
+      <Real unit="m" min="0.01" max="1000.0" start="1.17"/>
     </ScalarVariable>
-    <ScalarVariable name="L" valueReference="16" description="Section length L (&gt; 0) over which forces and masses are integrated [section.length]" causality="parameter" variability="fixed">
-      <Real unit="m" start="1.0"/>
+    <ScalarVariable name="L" valueReference="16" description="Section length L over which forces and masses are integrated [section.length]" causality="parameter" variability="fixed">
+      <Real unit="m" min="0.001" max="10000.0" start="1.0"/>
     </ScalarVariable>
-    <ScalarVariable name="air_density" valueReference="17" description="Air density rho (&gt; 0) [section.air_density]" causality="parameter" variability="fixed">
-      <Real unit="kg/m3" start="1.225"/>
+    <ScalarVariable name="air_density" valueReference="17" description="Air density rho [section.air_density]" causality="parameter" variability="fixed">
+      <Real unit="kg/m3" min="0.1" max="10.0" start="1.225"/>
     </ScalarVariable>
-    <ScalarVariable name="mass" valueReference="18" description="Mass per unit length m (&gt; 0) for y and z [structure.mass]" causality="parameter" variability="fixed">
-      <Real unit="kg/m" start="17.42"/>
+    <ScalarVariable name="mass" valueReference="18" description="Mass per unit length m for y and z [structure.mass]" causality="parameter" variability="fixed">
+      <Real unit="kg/m" min="0.001" max="10000000.0" start="17.42"/>
     </ScalarVariable>
-    <ScalarVariable name="inertia" valueReference="19" description="Mass moment of inertia per unit length I_theta (&gt; 0) [structure.inertia]" causality="parameter" variability="fixed">
-      <Real unit="kg.m2/m" start="2.59"/>
+    <ScalarVariable name="inertia" valueReference="19" description="Mass moment of inertia per unit length I_theta [structure.inertia]" causality="parameter" variability="fixed">
+      <Real unit="kg.m2/m" min="1e-6" max="10000000000.0" start="2.59"/>
     </ScalarVariable>
-    <ScalarVariable name="f_y" valueReference="20" description="Natural frequency of y at V = 0 (&gt;= 0; &gt; 0 unless restrained) [structure.frequency.y]" causality="parameter" variability="fixed">
-      <Real unit="Hz" min="0.0" start="0.0"/>
+    <ScalarVariable name="f_y" valueReference="20" description="Natural frequency of y at V = 0 (&gt; 0 unless restrained) [structure.frequency.y]" causality="parameter" variability="fixed">
+      <Real unit="Hz" min="0.0" max="100.0" start="0.0"/>
     </ScalarVariable>
-    <ScalarVariable name="f_z" valueReference="21" description="Natural frequency of z at V = 0 (&gt;= 0; &gt; 0 unless restrained) [structure.frequency.z]" causality="parameter" variability="fixed">
-      <Real unit="Hz" min="0.0" start="1.92"/>
+    <ScalarVariable name="f_z" valueReference="21" description="Natural frequency of z at V = 0 (&gt; 0 unless restrained) [structure.frequency.z]" causality="parameter" variability="fixed">
+      <Real unit="Hz" min="0.0" max="100.0" start="1.92"/>
     </ScalarVariable>
-    <ScalarVariable name="f_theta" valueReference="22" description="Natural frequency of theta at V = 0 (&gt;= 0; &gt; 0 unless restrained) [structure.frequency.theta]" causality="parameter" variability="fixed">
-      <Real unit="Hz" min="0.0" start="2.38"/>
+    <ScalarVariable name="f_theta" valueReference="22" description="Natural frequency of theta at V = 0 (&gt; 0 unless restrained) [structure.frequency.theta]" causality="parameter" variability="fixed">
+      <Real unit="Hz" min="0.0" max="100.0" start="2.38"/>
     </ScalarVariable>
     <ScalarVariable name="zeta_y" valueReference="23" description="Structural damping ratio of y (ratio, 0.0037 = 0.37 %) [structure.damping_ratio.y]" causality="parameter" variability="fixed">
       <Real min="0.0" max="1.0" start="0.0"/>
@@ -148,19 +148,19 @@
     <ScalarVariable name="qstc_b1_correction" valueReference="33" description="Include the B1 rate terms of the QSTC [aero.qstc.b1_correction]" causality="parameter" variability="fixed">
       <Boolean start="true"/>
     </ScalarVariable>
-    <ScalarVariable name="slow_angle_vstar" valueReference="34" description="Reduced-velocity threshold V*_LF (&gt; 0) of the slow-angle filter [aero.rm.slow_angle_vstar]" causality="parameter" variability="fixed">
-      <Real start="20.0"/>
+    <ScalarVariable name="slow_angle_vstar" valueReference="34" description="Reduced-velocity threshold V*_LF of the slow-angle filter [aero.rm.slow_angle_vstar]" causality="parameter" variability="fixed">
+      <Real min="0.001" max="1000.0" start="20.0"/>
     </ScalarVariable>
     <ScalarVariable name="start_at_equilibrium" valueReference="35" description="Start from the static equilibrium at the initial V [run.start_at_equilibrium]" causality="parameter" variability="fixed">
       <Boolean start="true"/>
     </ScalarVariable>
-    <ScalarVariable name="divergence_angle" valueReference="36" description="|theta| above which the run is declared diverging (&gt; 0) [run.divergence_angle]" causality="parameter" variability="tunable">
-      <Real unit="rad" displayUnit="deg" start="0.5"/>
+    <ScalarVariable name="divergence_angle" valueReference="36" description="|theta| above which the run is declared diverging [run.divergence_angle]" causality="parameter" variability="tunable">
+      <Real unit="rad" displayUnit="deg" min="1e-6" max="3.141592653589793" start="0.5"/>
     </ScalarVariable>
-    <ScalarVariable name="internal_step" valueReference="37" description="Largest internal RK4 step (&gt; 0): each communication step H is split into ceil(H/internal_step) equal RK4 steps with the inputs held" causality="parameter" variability="tunable">
-      <Real unit="s" start="0.001"/>
+    <ScalarVariable name="internal_step" valueReference="37" description="Largest internal RK4 step: each communication step H is split into ceil(H/internal_step) equal RK4 steps with the inputs held (at most 1e5 per fmi2DoStep, else fmi2Error)" causality="parameter" variability="tunable">
+      <Real unit="s" min="1e-6" max="0.1" start="0.001"/>
     </ScalarVariable>
-    <ScalarVariable name="config_file" valueReference="38" description="Configuration TOML (relative to the FMU resources folder, or absolute); parameters not set explicitly take its values" causality="parameter" variability="fixed">
+    <ScalarVariable name="config_file" valueReference="38" description="Configuration TOML: a relative path is resolved inside the FMU resources folder and may not leave it; an absolute path is read as given on the importer&apos;s file system. Regular files up to 16 MiB only. Parameters not set explicitly take its values" causality="parameter" variability="fixed">
       <String start="bb3t-c1-test1-3.toml"/>
     </ScalarVariable>
   </ModelVariables>
