@@ -21,7 +21,7 @@ static void logger(void *env, const char *name, int status, const char *cat, con
     (void)env; (void)name; (void)status; (void)cat; (void)fmt;
 }
 
-#define SYM(T, n) T n = (T)dlsym(lib, #n); if (!n) { fprintf(stderr, "missing %s\n", #n); return 2; }
+#define SYM(R, n, ...) R (*n)(__VA_ARGS__) = (R (*)(__VA_ARGS__))dlsym(lib, #n); if (!n) { fprintf(stderr, "missing %s\n", #n); return 2; }
 #define OK(x) do { int s_ = (x); if (s_ != 0) { fprintf(stderr, "cycle %d: %s -> %d\n", k, #x, s_); return 1; } } while (0)
 
 int main(int argc, char **argv) {
@@ -32,21 +32,21 @@ int main(int argc, char **argv) {
     int cycles = atoi(argv[4]);
     void *lib = dlopen(so, RTLD_NOW);
     if (!lib) { fprintf(stderr, "%s\n", dlerror()); return 2; }
-    SYM(C (*)(const char *, int, const char *, const char *, const Callbacks *, int, int), fmi2Instantiate)
-    SYM(void (*)(C), fmi2FreeInstance)
-    SYM(int (*)(C, int, double, double, int, double), fmi2SetupExperiment)
-    SYM(int (*)(C), fmi2EnterInitializationMode)
-    SYM(int (*)(C), fmi2ExitInitializationMode)
-    SYM(int (*)(C), fmi2Terminate)
-    SYM(int (*)(C, double, double, int), fmi2DoStep)
-    SYM(int (*)(C, const unsigned *, size_t, double *), fmi2GetReal)
-    SYM(int (*)(C, const unsigned *, size_t, const double *), fmi2SetReal)
-    SYM(int (*)(C, void **), fmi2GetFMUstate)
-    SYM(int (*)(C, void *), fmi2SetFMUstate)
-    SYM(int (*)(C, void **), fmi2FreeFMUstate)
-    SYM(int (*)(C, void *, size_t *), fmi2SerializedFMUstateSize)
-    SYM(int (*)(C, void *, char *, size_t), fmi2SerializeFMUstate)
-    SYM(int (*)(C, const char *, size_t, void **), fmi2DeSerializeFMUstate)
+    SYM(C, fmi2Instantiate, const char *, int, const char *, const char *, const Callbacks *, int, int)
+    SYM(void, fmi2FreeInstance, C)
+    SYM(int, fmi2SetupExperiment, C, int, double, double, int, double)
+    SYM(int, fmi2EnterInitializationMode, C)
+    SYM(int, fmi2ExitInitializationMode, C)
+    SYM(int, fmi2Terminate, C)
+    SYM(int, fmi2DoStep, C, double, double, int)
+    SYM(int, fmi2GetReal, C, const unsigned *, size_t, double *)
+    SYM(int, fmi2SetReal, C, const unsigned *, size_t, const double *)
+    SYM(int, fmi2GetFMUstate, C, void **)
+    SYM(int, fmi2SetFMUstate, C, void *)
+    SYM(int, fmi2FreeFMUstate, C, void **)
+    SYM(int, fmi2SerializedFMUstateSize, C, void *, size_t *)
+    SYM(int, fmi2SerializeFMUstate, C, void *, char *, size_t)
+    SYM(int, fmi2DeSerializeFMUstate, C, const char *, size_t, void **)
     Callbacks cb = {logger, calloc, free, NULL, NULL};
     /* value references 0..2 are V, u, w in both FMUs; 9..11 are Fy, Fz, Ftheta (Section)
      * and 12..14 (Forces): read the first 12 Reals, present in both */
