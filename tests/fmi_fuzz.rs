@@ -427,7 +427,9 @@ impl Fuzzer<'_> {
                     let s = self.call(|| unsafe {
                         (api.deserialize)(c, text.as_ptr() as _, text.len(), &mut q)
                     });
-                    self.judge(&format!("deserialize (valid {valid})"), valid, s);
+                    // a model-size mismatch is only known once the model is built: fmi2DeSerializeFMUstate
+                    // may accept such a state as long as fmi2SetFMUstate refuses it
+                    self.judge(&format!("deserialize (valid {valid})"), true, s);
                     if s == OK {
                         let s = self.call(|| unsafe { (api.set_state)(c, q) });
                         self.judge(&format!("setFMUstate (valid {valid})"), valid, s);
@@ -550,7 +552,8 @@ fn run_fuzz(sequences: u64, seed: u64) -> String {
         };
         let counts: Vec<u64> = stdout
             .lines()
-            .find_map(|l| l.strip_prefix("FUZZ-COUNTS "))
+            // libtest may print `test fuzz_child ... ` on the same line
+            .find_map(|l| l.split_once("FUZZ-COUNTS ").map(|(_, rest)| rest))
             .map(|l| l.split(' ').map(|x| x.parse().unwrap()).collect())
             .unwrap_or_else(|| vec![0; 5]);
         let line = format!(
