@@ -183,17 +183,14 @@ fn step_size(rng: &mut ChaCha8Rng) -> f64 {
 
 /// Mutations of a serialised state that make it invalid for this FMU.
 fn mutate(json: &mut serde_json::Value, rng: &mut ChaCha8Rng, other_guid: &str) {
-    let arr = |v: &mut serde_json::Value| v.as_array_mut().map(|a| a.len()).unwrap_or(0);
     match rng.gen_range(0..8) {
         0 => {
             json["params"].as_array_mut().unwrap().pop();
         }
         1 => json["guid"] = serde_json::json!(other_guid),
         2 => json["state"] = serde_json::json!("nowhere"),
-        3 => {
-            let n = arr(&mut json["inputs"]);
-            json["inputs"][rng.gen_range(0..n)] = serde_json::json!(1e300);
-        }
+        // w (input 2 of both FMUs) outside its ±200 m/s; θ of the force element has no bound
+        3 => json["inputs"][2] = serde_json::json!(1e300 * if rng.gen() { 1.0 } else { -1.0 }),
         4 => {
             let p = json["params"].as_array_mut().unwrap();
             let i = p.iter().position(|v| v.get("Boolean").is_some()).unwrap();
