@@ -39,4 +39,5 @@ pub mod section;
 pub mod signal;
 pub mod simulation;
 pub mod structure;
+pub mod textfile;
 pub mod wind;
