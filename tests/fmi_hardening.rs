@@ -114,10 +114,8 @@ fn do_step_is_bounded() {
         })
         .expect("a normal step after the refused ones");
     }
-    assert!(
-        MAX_INTERNAL_STEPS >= 1e4,
-        "a 10 s step at 1 ms must stay possible"
-    );
+    // a 10 s step at 1 ms must stay possible
+    const { assert!(MAX_INTERNAL_STEPS >= 1e4) };
 }
 
 #[test]

@@ -771,7 +771,7 @@ impl Instance {
             Model::Forces(el) => el.max_step,
         };
         let count = (h / internal).ceil();
-        if !(count <= MAX_INTERNAL_STEPS) {
+        if count.is_nan() || count > MAX_INTERNAL_STEPS {
             return Err(FmuError::Step(format!(
                 "communicationStepSize {h} s needs {count:.3e} internal RK4 steps of {internal:.3e} s, \
                  more than the {MAX_INTERNAL_STEPS:.0e} one fmi2DoStep may take: use shorter \
