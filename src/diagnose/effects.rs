@@ -2,7 +2,7 @@
 //! structural parameters that add each one, and whether it is aerodynamic (scales with
 //! the wind speed) or structural (does not).
 
-use crate::config::Config;
+use crate::config::{Config, ConfigError};
 use serde::Serialize;
 
 /// A candidate missing effect.
@@ -109,8 +109,15 @@ impl Effect {
     }
 
     /// `cfg` with the effect added: the switch set, and the parameters (same order as
-    /// [`Effect::parameters`]) at `values`.
+    /// [`Effect::parameters`]) at `values`, which must be admissible (a fitted set).
     pub fn apply(self, cfg: &Config, values: &[f64]) -> Config {
+        self.try_apply(cfg, values)
+            .expect("effect keys and fitted values are valid config")
+    }
+
+    /// [`Effect::apply`], refusing parameter values outside the configuration's admissible
+    /// ranges (a trial step of a fit, e.g. a damping ratio above 1).
+    pub fn try_apply(self, cfg: &Config, values: &[f64]) -> Result<Config, ConfigError> {
         let mut sets = Vec::new();
         if let Some((key, on)) = self.switch() {
             sets.push(format!("{key}={on}"));
@@ -118,9 +125,7 @@ impl Effect {
         for ((key, _, _), v) in self.parameters(cfg).iter().zip(values) {
             sets.push(format!("{key}={v:?}"));
         }
-        cfg.clone()
-            .with_overrides(&sets)
-            .expect("effect keys and values are valid config")
+        cfg.clone().with_overrides(&sets)
     }
 
     /// `cfg` with the effect taken back to what `base` had.

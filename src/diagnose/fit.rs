@@ -109,11 +109,12 @@ pub struct FitResult {
     pub std: Vec<f64>,
 }
 
-/// Fit `values0` of the parameters set by `make(values)` to the training blocks.
+/// Fit `values0` of the parameters set by `make(values)` to the training blocks; a trial
+/// set `make` refuses (`None`: outside the admissible range) counts as a failed step.
 /// `n_eff` is the effective number of independent residual samples (coloured residual),
 /// used for the covariance (RSS/N_eff)(JᵀJ)⁻¹ of the log-parameters.
 pub fn fit(
-    make: &(dyn Fn(&[f64]) -> Config + Sync),
+    make: &(dyn Fn(&[f64]) -> Option<Config> + Sync),
     values0: &[f64],
     recs: &[MeasuredRecord],
     blocks: &[Blocks],
@@ -124,7 +125,7 @@ pub fn fit(
     let p = values0.len();
     let eval = |theta: &[f64]| -> Option<Vec<f64>> {
         let values: Vec<f64> = theta.iter().map(|t| t.exp()).collect();
-        let cfg = make(&values);
+        let cfg = make(&values)?;
         let sims = simulate_all(&cfg, recs, &|r| blocks_of(recs, blocks, r).train.end).ok()?;
         Some(training_residual(recs, blocks, &sims))
     };

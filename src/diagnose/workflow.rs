@@ -487,7 +487,7 @@ pub fn diagnose(
             } else {
                 let start_values: Vec<f64> = params.iter().map(|p| p.1).collect();
                 let c0 = cfg.clone();
-                let make = move |v: &[f64]| eff.apply(&c0, v);
+                let make = move |v: &[f64]| eff.try_apply(&c0, v).ok();
                 let f = fit(
                     &make,
                     &start_values,
