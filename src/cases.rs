@@ -247,6 +247,36 @@ fn iabse_case() -> Case {
     }
 }
 
+/// IABSE TG3.1 step 11c (model-spec §8): 3-DOF Great Belt East section at V = 30 m/s (the
+/// benchmark sweeps 15..72 m/s); frequencies from the stiffnesses, f = √(k/m)/2π.
+fn iabse_11c_case() -> Case {
+    let mut cfg = iabse_case().config;
+    cfg.name = "iabse-11c".into();
+    let (m, i) = (22_740.0, 2.47e6);
+    let f = |k: f64, m: f64| (k / m).sqrt() / std::f64::consts::TAU;
+    cfg.structure.frequency = Dofs {
+        y: f(2427.49, m),
+        z: f(8977.39, m),
+        theta: f(7.536094e6, i),
+    };
+    cfg.structure.damping_ratio = Dofs {
+        y: 0.003,
+        z: 0.003,
+        theta: 0.003,
+    };
+    cfg.structure.restrained.y = false;
+    cfg.aero.dataset = "greatbelt".into();
+    if let Some(t) = cfg.wind.turbulence.as_mut() {
+        t.intensity_u = 0.10;
+        t.length_scale_u = 200.0;
+    }
+    Case {
+        name: "iabse-11c".into(),
+        description: "IABSE TG3.1 step 11c: 3-DOF Great Belt East section B = 31 m, D = 4 m, published flutter derivatives, von Kármán u and w (I_u 10 %, L_u 200 m, I_w 5 %, L_w 20 m), quasi-steady × Davenport buffeting, V = 30 m/s".into(),
+        config: cfg,
+    }
+}
+
 /// Every built-in case.
 pub fn all() -> Vec<Case> {
     let mut v: Vec<Case> = CONFIG1_TESTS
@@ -257,6 +287,7 @@ pub fn all() -> Vec<Case> {
     v.push(decay_case(Suspension::One));
     v.push(decay_case(Suspension::Two));
     v.push(iabse_case());
+    v.push(iabse_11c_case());
     v
 }
 

@@ -72,6 +72,10 @@ fn curved_dataset() -> Dataset {
         },
         flutter_derivatives: vec![],
         admittances: vec![],
+        depth: None,
+        drag_reference: Default::default(),
+        scanlan_derivatives: vec![],
+        admittance: Default::default(),
     }
 }
 
@@ -454,7 +458,7 @@ fn iabse_benchmark_rows_time_domain_within_stated_error() {
                 3.0 * eps
             );
         }
-        // the Davenport admittance only removes load (|χ|² ≤ 1)
+        // the Davenport admittance only removes load (χ_D ≤ 1)
         assert!(
             r.std_z_fd.unwrap() < r.std_z_fd_model.unwrap()
                 && r.std_theta_half_b_fd.unwrap() < r.std_theta_half_b_fd_model.unwrap()
@@ -508,10 +512,11 @@ fn pk_from_tabulated_derivatives_matches_rm_flutter_bb3nt() {
 
 /// Issue 3, must show 4: `aerodeck benchmark iabse-11a` — time domain (Theodorsen RMs, the
 /// Davenport admittance through its minimum-phase buffeting RM, von Kármán w) against the
-/// frequency domain (quasi-steady buffeting times the exact Davenport |χ|²) at every speed
-/// that is stable in time. Tolerance: 3 standard errors of σ̂ (the benchmark's record length
-/// targets 2 %; a false alarm once in ~370 independent records) plus the fit error of the
-/// minimum-phase filter, 2.4 % in |χ|² (aero::admittance), i.e. 1.2 % in σ.
+/// frequency domain (quasi-steady buffeting times the exact Davenport χ_D on the force
+/// amplitude, χ_D² on the PSD) at every speed that is stable in time. Tolerance: 3 standard
+/// errors of σ̂ (the benchmark's record length targets 2 %; a false alarm once in ~370
+/// independent records) plus the largest fit error of the minimum-phase filter in χ_D
+/// (aero::admittance::DAVENPORT_FIT_ERROR), which bounds its relative error in σ.
 #[test]
 fn iabse_11a_time_and_frequency_domain_agree_at_every_speed() {
     use aerodeck::analysis::benchmark::{run, Settings, WindSource};
@@ -550,7 +555,7 @@ fn iabse_11a_time_and_frequency_domain_agree_at_every_speed() {
                 100.0 * eps
             );
             assert!(
-                rel.abs() < 3.0 * eps + 0.012,
+                rel.abs() < 3.0 * eps + aerodeck::aero::admittance::DAVENPORT_FIT_ERROR,
                 "V {} m/s σ_{name}: TD {td} vs FD {fd}",
                 r.v
             );

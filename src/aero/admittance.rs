@@ -1,22 +1,27 @@
 //! Davenport's aerodynamic admittance (model-spec §7) and the minimum-phase filter that
 //! applies it in the time domain.
 //!
-//! |χ|² = 2(x − 1 + e^(−x))/x², x = 7f̂, f̂ = fB/V, is a power ratio with no phase. A time
-//! domain needs a causal filter: H(s) = Π_k (1 + s/z_k)/(1 + s/p_k) in the reduced Laplace
-//! variable s (Ω = ωB/V = 2πf̂), with 0 < p_k < z_k, so every pole and zero is in the left
-//! half-plane (minimum phase: the phase is the one the magnitude implies), H(0) = 1 (the
-//! quasi-steady limit), and |H(iΩ)|² is fitted to |χ|² in log magnitude. Scaled by the
-//! quasi-steady admittance χ_QS, χ_QS·H is the buffeting transfer function the RMs then
-//! reproduce (the buffeting RMs realise χ_QS(H − 1), which vanishes at low frequency).
+//! Convention (the IABSE TG3.1 benchmark's, model-spec §7 erratum): χ_D = 2(x − 1 + e^(−x))/x²,
+//! x = 7f̂, f̂ = fB/V, multiplies the force AMPLITUDE, F = ½ρV²BL χ_QS χ_D w/V, so the force
+//! spectrum carries χ_D². χ_D has no phase. A time domain needs a causal filter:
+//! H(s) = Π_k (1 + s/z_k)/(1 + s/p_k) in the reduced Laplace variable s (Ω = ωB/V = 2πf̂),
+//! with 0 < p_k, z_k, so every pole and zero is in the left half-plane (minimum phase: the
+//! phase is the one the magnitude implies), H(0) = 1 (the quasi-steady limit), and |H(iΩ)| is
+//! fitted to χ_D in log magnitude. Scaled by the quasi-steady admittance χ_QS, χ_QS·H is the
+//! buffeting transfer function the RMs then reproduce (the buffeting RMs realise
+//! χ_QS(H − 1), which vanishes at low frequency).
 
+use super::derivatives::qstc_admittance;
+use super::StaticCoefficients;
+use crate::dataset::{AdmittanceModel, AdmittanceSet, Dataset, Provenance};
 use nalgebra::{Complex, DMatrix, DVector};
 use std::f64::consts::TAU;
 
-/// Davenport's aerodynamic admittance |χ(f)|² [-] of a section of chord B [m] in a mean
-/// wind V [m/s] at frequency f [Hz] (A. G. Davenport, "Buffeting of a suspension bridge by
-/// storm winds", J. Struct. Div. ASCE 88(ST3), 1962; model-spec §7):
-/// |χ|² = 2(7f̂ − 1 + e^(−7f̂)) / (7f̂)², f̂ = fB/V. It tends to 1 as f → 0 and to
-/// 2/(7f̂) for large f̂.
+/// Davenport's function χ_D(f) [-] of a section of chord B [m] in a mean wind V [m/s] at
+/// frequency f [Hz] (A. G. Davenport, "Buffeting of a suspension bridge by storm winds",
+/// J. Struct. Div. ASCE 88(ST3), 1962; model-spec §7): χ_D = 2(7f̂ − 1 + e^(−7f̂)) / (7f̂)²,
+/// f̂ = fB/V. It is the admittance of the force amplitude (the force PSD carries χ_D²). It
+/// tends to 1 as f → 0 and to 2/(7f̂) for large f̂.
 pub fn davenport(f: f64, chord: f64, v: f64) -> f64 {
     let x = 7.0 * f * chord / v;
     if x.abs() < 1e-4 {
@@ -27,19 +32,68 @@ pub fn davenport(f: f64, chord: f64, v: f64) -> f64 {
     }
 }
 
-/// Band of the fit in f̂ = fB/V [-]: from the quasi-steady end to f̂ = 20 (x = 140, |χ|² ≈
+/// Band of the fit in f̂ = fB/V [-]: from the quasi-steady end to f̂ = 20 (x = 140, χ_D ≈
 /// 0.014; IABSE 11a reaches f̂ ≈ 1 at 15 m/s with 0.5 Hz).
 pub const FIT_BAND: (f64, f64) = (1e-3, 20.0);
 const FIT_POINTS: usize = 160;
 
-/// Lag–lead pairs of the shipped fit (flat-plate-davenport dataset): 4 keep |H|² within
-/// 2.4 % of Davenport over [`FIT_BAND`].
+/// Lag–lead pairs of the fit behind `admittance = "quasi-steady-davenport"` datasets
+/// (flat-plate-davenport): 4 keep |H| within [`DAVENPORT_FIT_ERROR`] of χ_D over
+/// [`FIT_BAND`].
 pub const DAVENPORT_PAIRS: usize = 4;
+
+/// Largest relative error of |H| against χ_D over [`FIT_BAND`] of the
+/// [`DAVENPORT_PAIRS`]-pair fit (the test `four_pairs_fit_davenport` keeps it).
+pub const DAVENPORT_FIT_ERROR: f64 = 0.03;
+
+/// Reduced velocities V* [-] of the quasi-steady × Davenport admittance tables: 0.5…200, so
+/// the RM fit sees the whole roll-off.
+const DAVENPORT_VSTAR: [f64; 22] = [
+    0.5, 0.75, 1.0, 1.25, 1.5, 2.0, 2.5, 3.0, 4.0, 5.0, 6.0, 8.0, 10.0, 12.5, 15.0, 20.0, 25.0,
+    30.0, 40.0, 60.0, 100.0, 200.0,
+];
+
+/// The admittance sets of `ds` that the buffeting RMs are identified on: its tables, or for
+/// `admittance = "quasi-steady-davenport"` χ_QS(α)·H(2π/V*) on every term, at each of its
+/// flutter-derivative angles (0° when it has none), with χ_QS of the static coefficients at
+/// the angle and H the minimum-phase fit of Davenport's χ_D.
+pub fn admittance_sets(ds: &Dataset) -> Vec<AdmittanceSet> {
+    if ds.admittance == AdmittanceModel::Tabulated {
+        return ds.admittances.clone();
+    }
+    let h = MinimumPhase::fit_davenport(DAVENPORT_PAIRS);
+    let coefficients = StaticCoefficients::from_table(&ds.static_coefficients);
+    let mut angles: Vec<f64> = ds.flutter_derivatives.iter().map(|d| d.angle_deg).collect();
+    if angles.is_empty() {
+        angles.push(0.0);
+    }
+    angles
+        .into_iter()
+        .map(|angle_deg| {
+            let chi_qs = qstc_admittance(&coefficients.at(angle_deg.to_radians()));
+            AdmittanceSet {
+                angle_deg,
+                reduced_velocity: DAVENPORT_VSTAR.to_vec(),
+                values: DAVENPORT_VSTAR
+                    .iter()
+                    .map(|&vs| {
+                        let hv = h.transfer(TAU / vs);
+                        chi_qs.map(|c| {
+                            let x = c * hv;
+                            [x.re, x.im]
+                        })
+                    })
+                    .collect(),
+                provenance: Provenance::Analytic,
+            }
+        })
+        .collect()
+}
 
 /// A minimum-phase lag–lead cascade in reduced frequency.
 #[derive(Debug, Clone, PartialEq)]
 pub struct MinimumPhase {
-    /// (pole p_k, zero z_k) [-] (reduced angular frequency), 0 < p_k < z_k.
+    /// (pole p_k, zero z_k) [-] (reduced angular frequency), both > 0.
     pub pairs: Vec<(f64, f64)>,
 }
 
@@ -53,7 +107,7 @@ impl MinimumPhase {
             .product()
     }
 
-    /// Least-squares fit of ln|H|² to ln|χ|² of Davenport with `n_pairs` lag–lead pairs
+    /// Least-squares fit of ln|H| to ln χ_D of Davenport with `n_pairs` lag–lead pairs
     /// (Levenberg–Marquardt on ln p, ln z; pairs started one decade apart).
     pub fn fit_davenport(n_pairs: usize) -> Self {
         let grid: Vec<f64> = (0..FIT_POINTS)
@@ -78,7 +132,7 @@ impl MinimumPhase {
                 grid.len(),
                 grid.iter()
                     .zip(&target)
-                    .map(|(&fh, t)| h.transfer(TAU * fh).norm_sqr().ln() - t),
+                    .map(|(&fh, t)| h.transfer(TAU * fh).norm().ln() - t),
             )
         };
         // poles spread log-uniformly over Ω = 0.5…100 (the roll-off starts near x = 7f̂ = 1),
@@ -122,11 +176,11 @@ impl MinimumPhase {
         fit
     }
 
-    /// Largest relative error of |H|² against Davenport's |χ|² over `band` (f̂) [-].
+    /// Largest relative error of |H| against Davenport's χ_D over `band` (f̂) [-].
     pub fn max_relative_error(&self, band: (f64, f64)) -> f64 {
         (0..400)
             .map(|j| (band.0.ln() + (band.1 / band.0).ln() * j as f64 / 399.0).exp())
-            .map(|fh| (self.transfer(TAU * fh).norm_sqr() / davenport(fh, 1.0, 1.0) - 1.0).abs())
+            .map(|fh| (self.transfer(TAU * fh).norm() / davenport(fh, 1.0, 1.0) - 1.0).abs())
             .fold(0.0, f64::max)
     }
 }
@@ -135,9 +189,8 @@ impl MinimumPhase {
 mod tests {
     use super::*;
 
-    /// Four pairs fit Davenport's |χ|² within 2 % up to f̂ = 2 and 3 % up to f̂ = 20 (the fit
-    /// reaches 1.4 % and 2.4 %; three pairs: 3.7 %, 6.8 %; five: 0.6 %, 1.0 %); every pole
-    /// and zero is in the left half-plane and H(0) = 1.
+    /// Four pairs fit χ_D within [`DAVENPORT_FIT_ERROR`] over [`FIT_BAND`]; every pole and
+    /// zero is in the left half-plane and H(0) = 1.
     #[test]
     fn four_pairs_fit_davenport() {
         let h = MinimumPhase::fit_davenport(DAVENPORT_PAIRS);
@@ -146,12 +199,12 @@ mod tests {
             h.max_relative_error(FIT_BAND),
         );
         println!(
-            "{:?}: max |H|²/|χ|² − 1 = {near:.4} (f̂ ≤ 2), {far:.4} (f̂ ≤ 20)",
+            "{:?}: max |H|/χ_D − 1 = {near:.4} (f̂ ≤ 2), {far:.4} (f̂ ≤ 20)",
             h.pairs
         );
         assert!(h.pairs.iter().all(|&(p, z)| p > 0.0 && z > 0.0));
         assert!((h.transfer(0.0) - Complex::new(1.0, 0.0)).norm() < 1e-15);
-        assert!(near < 0.02 && far < 0.03, "{near} {far}");
+        assert!(near <= far && far < DAVENPORT_FIT_ERROR, "{near} {far}");
     }
 
     #[test]

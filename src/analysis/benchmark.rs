@@ -158,8 +158,9 @@ pub fn run(
             ]
         };
         // the reference: quasi-steady buffeting (buffeting RMs off) times the exact Davenport
-        // |χ|²; the time domain applies Davenport through its minimum-phase buffeting RM, so
-        // the model's own spectrum (`as_model`) carries the fitted one
+        // χ_D on the force amplitude (χ_D² on the PSD, model-spec §7); the time domain applies
+        // it through its minimum-phase buffeting RM, so the model's own spectrum (`as_model`)
+        // carries the fitted one
         let quasi_steady = linearize(&build_model(
             &cfg_v
                 .clone()
@@ -167,7 +168,7 @@ pub fn run(
         )?);
         let with_admittance = spectral_response(
             &quasi_steady,
-            &|f| psd(f).map(|s| s * davenport(f, chord, v)),
+            &|f| psd(f).map(|s| s * davenport(f, chord, v).powi(2)),
             f_max,
         );
         let as_model: SpectralStats = spectral_response(&lin, &psd, f_max);
@@ -224,4 +225,168 @@ pub fn run(
         rows,
         notes,
     })
+}
+
+/// IABSE TG3.1 step 11c (model-spec §8): the frequency domain straight from the dataset's
+/// flutter derivatives at the mounting angle (p-k, no RM), quasi-steady buffeting from u and
+/// w times Davenport's amplitude admittance on every term.
+pub mod step_11c {
+    use super::super::derivative_fd::Buffeting;
+    use super::super::pk::FlutterSection;
+    use super::AnalysisError;
+    use crate::aero::derivatives::{motion_transfer, qstc_admittance, FlutterDerivatives};
+    use crate::aero::StaticCoefficients;
+    use crate::config::Config;
+    use crate::structure::Structure;
+    use nalgebra::Complex;
+    use serde::Serialize;
+    use std::f64::consts::TAU;
+
+    /// Speeds [m/s] of the torsional-mode table and of the response table (model-spec §8).
+    pub const MODE_SPEEDS: [f64; 3] = [45.0, 60.0, 72.0];
+    pub const RESPONSE_SPEEDS: [f64; 4] = [15.0, 30.0, 45.0, 60.0];
+    /// Continuation step of the p-k mode tracking [m/s].
+    const TRACK_STEP: f64 = 0.5;
+
+    /// Torsional mode at one speed.
+    #[derive(Debug, Clone, PartialEq, Serialize)]
+    pub struct TorsionRow {
+        /// Mean wind speed [m/s].
+        #[serde(rename = "V")]
+        pub v: f64,
+        /// |Im λ|/2π [Hz].
+        pub frequency: f64,
+        /// −Re λ/|λ| [-] (negative above flutter).
+        pub damping_ratio: f64,
+    }
+
+    /// Frequency-domain standard deviations at one speed [m].
+    #[derive(Debug, Clone, PartialEq, Serialize)]
+    pub struct ResponseRow {
+        #[serde(rename = "V")]
+        pub v: f64,
+        pub std_y_fd: f64,
+        pub std_z_fd: f64,
+        pub std_theta_half_b_fd: f64,
+    }
+
+    #[derive(Debug, Clone, PartialEq, Serialize)]
+    pub struct Benchmark {
+        /// p-k flutter speed [m/s] and frequency [Hz].
+        pub flutter_speed: f64,
+        pub flutter_frequency: f64,
+        pub torsion: Vec<TorsionRow>,
+        pub response: Vec<ResponseRow>,
+        pub notes: Vec<String>,
+    }
+
+    /// The section, its motion transfer functions and its buffeting inputs.
+    pub fn section(
+        cfg: &Config,
+    ) -> Result<
+        (
+            FlutterSection,
+            impl Fn(f64) -> [[Complex<f64>; 3]; 3],
+            Buffeting,
+        ),
+        AnalysisError,
+    > {
+        let ds = crate::dataset::load(&cfg.aero.dataset)
+            .map_err(|e| AnalysisError::BadInput(e.to_string()))?;
+        let derivatives = FlutterDerivatives::new(&ds.flutter_derivatives)
+            .map_err(|e| AnalysisError::BadInput(e.to_string()))?;
+        let angle = cfg.structure.mounting_angle_deg.to_radians();
+        let chi =
+            qstc_admittance(&StaticCoefficients::from_table(&ds.static_coefficients).at(angle));
+        let sec = FlutterSection {
+            structure: Structure::from_config(&cfg.structure, cfg.section.length),
+            chord: cfg.section.chord.unwrap_or(ds.chord),
+            air_density: cfg.section.air_density,
+            length: cfg.section.length,
+        };
+        let t = move |vstar: f64| motion_transfer(&derivatives.at(vstar, angle), vstar);
+        let b = Buffeting {
+            chi_qs: chi.map(|c| c.re),
+            davenport: true,
+        };
+        Ok((sec, t, b))
+    }
+
+    /// p-k eigenvalues [1/s] of every branch (order of the free DOFs y, z, θ) at `v` [m/s],
+    /// tracked from still air in steps of [`TRACK_STEP`].
+    fn modes_at(
+        sec: &FlutterSection,
+        t: super::super::pk::Transfer,
+        v: f64,
+    ) -> Result<Vec<Option<Complex<f64>>>, AnalysisError> {
+        let s = &sec.structure;
+        let mut lam: Vec<Option<Complex<f64>>> = (0..3)
+            .filter(|&d| !s.restrained[d])
+            .map(|d| Some(Complex::new(0.0, (s.stiffness[d] / s.mass[d]).sqrt())))
+            .collect();
+        let n = (v / TRACK_STEP).ceil().max(1.0) as usize;
+        for k in 1..=n {
+            lam = sec.pk_eigenvalues(t, v * k as f64 / n as f64, &lam)?;
+        }
+        Ok(lam)
+    }
+
+    /// Run step 11c for `cfg` (the `iabse-11c` case or a variant).
+    pub fn run(cfg: &Config) -> Result<Benchmark, AnalysisError> {
+        let turb =
+            cfg.wind.turbulence.clone().ok_or_else(|| {
+                AnalysisError::BadInput("the benchmark needs wind.turbulence".into())
+            })?;
+        let (sec, t, b) = section(cfg)?;
+        let speeds: Vec<f64> = (1..=200).map(|k| k as f64).collect();
+        let fl = sec.pk_flutter(&t, &speeds, 1e-3)?;
+        let torsion_branch = (0..3).filter(|&d| !sec.structure.restrained[d]).count() - 1;
+        let mut torsion = vec![];
+        for v in MODE_SPEEDS {
+            if let Some(p) = modes_at(&sec, &t, v)?[torsion_branch] {
+                torsion.push(TorsionRow {
+                    v,
+                    frequency: p.im.abs() / TAU,
+                    damping_ratio: -p.re / p.norm(),
+                });
+            }
+        }
+        let f_max = turb.max_frequency.unwrap_or(0.5 / cfg.run.dt);
+        let mut response = vec![];
+        let mut notes = vec![
+            "frequency domain from the flutter derivatives (p-k receptance, no RM); buffeting quasi-steady times Davenport's amplitude admittance on every term".to_string(),
+        ];
+        let half_b = 0.5 * sec.chord;
+        for v in RESPONSE_SPEEDS {
+            if v >= fl.speed {
+                notes.push(format!("V = {v} m/s: above the flutter speed, no response"));
+                continue;
+            }
+            let modes: Vec<Complex<f64>> = modes_at(&sec, &t, v)?.into_iter().flatten().collect();
+            let (su, sw) = (turb.intensity_u * v, turb.intensity_w * v);
+            let psd = |f: f64| {
+                [
+                    crate::wind::turbulence::von_karman_u(f, su, turb.length_scale_u, v) / (v * v),
+                    crate::wind::turbulence::von_karman_w(f, sw, turb.length_scale_w, v) / (v * v),
+                ]
+            };
+            let stats = sec.buffeting_response(&t, &b, v, &psd, &modes, f_max)?;
+            response.push(ResponseRow {
+                v,
+                std_y_fd: stats.sigma[0],
+                std_z_fd: stats.sigma[1],
+                std_theta_half_b_fd: stats.sigma[2] * half_b,
+            });
+        }
+        notes.push(
+            "time domain not run for 11c: it needs RMs identified on the Great Belt derivatives that are stable at every speed (issue 15 items 1-3)".into(),
+        );
+        Ok(Benchmark {
+            flutter_speed: fl.speed,
+            flutter_frequency: fl.frequency,
+            torsion,
+            response,
+            notes,
+        })
+    }
 }

@@ -1,6 +1,7 @@
 //! Buffeting. Frequency domain: H(ω) = C(iωI − A)⁻¹B from the linearised model (so the
 //! RM states, the slow angle and any added mass are included), input PSD of b = (u/V, w/V)
-//! (von Kármán, model-spec §7, optionally times the Davenport admittance |χ|²), response
+//! (von Kármán, model-spec §7, optionally times Davenport's χ_D², the PSD of the benchmark's
+//! amplitude admittance), response
 //! PSD integrated adaptively → σ of each DOF, and the statistical bandwidth
 //! B_e = (∫G df)²/∫G² df that sets the sampling error of a time-domain estimate:
 //! for a Gaussian record of length T ≫ 1/B_e, ε(σ̂²) = 1/√(B_e T), ε(σ̂) = 1/(2√(B_e T))
@@ -17,18 +18,8 @@ use crate::wind::WindField;
 use nalgebra::{Complex, DMatrix};
 use std::f64::consts::TAU;
 
-/// One-sided von Kármán PSD of u [(m/s)²/Hz] at frequency `f` [Hz] (model-spec §7).
-pub fn von_karman_u(f: f64, sigma: f64, length_scale: f64, v: f64) -> f64 {
-    let n = f * length_scale / v;
-    sigma * sigma * 4.0 * length_scale / v / (1.0 + 70.8 * n * n).powf(5.0 / 6.0)
-}
-
-/// One-sided von Kármán PSD of w [(m/s)²/Hz] at frequency `f` [Hz] (model-spec §7).
-pub fn von_karman_w(f: f64, sigma: f64, length_scale: f64, v: f64) -> f64 {
-    let n = f * length_scale / v;
-    sigma * sigma * 4.0 * length_scale / v * (1.0 + 755.2 * n * n)
-        / (1.0 + 283.2 * n * n).powf(11.0 / 6.0)
-}
+/// The von Kármán spectra of the wind layer (model-spec §7), re-exported for the analyses.
+pub use crate::wind::turbulence::{von_karman_u, von_karman_w};
 
 /// Frequency-domain response statistics per DOF (y, z, θ); zero on restrained DOFs.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -80,19 +71,31 @@ pub fn spectral_response(
 ) -> SpectralStats {
     let ac = lin.a.map(|x| Complex::new(x, 0.0));
     let bc = lin.b.map(|x| Complex::new(x, 0.0));
-    // integrand: [G_y, G_z, G_θ, G_y², G_z², G_θ²]
-    let integrand = |f: f64| -> [f64; 6] {
-        let g = response_psd(lin, &ac, &bc, f, s_b(f));
-        [g[0], g[1], g[2], g[0] * g[0], g[1] * g[1], g[2] * g[2]]
-    };
-    let mut breaks = vec![0.0, f_max];
     // modal peaks as integration breakpoints (none if the eigenvalues fail: plain quadrature)
-    for l in super::eigen::eigenvalues(&lin.a)
+    let poles: Vec<(f64, f64)> = super::eigen::eigenvalues(&lin.a)
         .unwrap_or_default()
         .iter()
         .filter(|l| l.im > 0.0)
-    {
-        let (fk, xi) = (l.norm() / TAU, (-l.re / l.norm()).abs().max(1e-4));
+        .map(|l| (l.norm() / TAU, (-l.re / l.norm()).abs().max(1e-4)))
+        .collect();
+    integrate_response(&|f| response_psd(lin, &ac, &bc, f, s_b(f)), &poles, f_max)
+}
+
+/// σ and B_e of the one-sided response PSD `g(f)` of (y, z, θ) [unit²/Hz], integrated over
+/// (0, `f_max`] [Hz] by adaptive Simpson with break points around every lightly damped pole
+/// (`poles`: natural frequency [Hz], damping ratio [-]; relative accuracy ≈ 1e-8).
+pub fn integrate_response(
+    g: &dyn Fn(f64) -> [f64; 3],
+    poles: &[(f64, f64)],
+    f_max: f64,
+) -> SpectralStats {
+    // integrand: [G_y, G_z, G_θ, G_y², G_z², G_θ²]
+    let integrand = |f: f64| -> [f64; 6] {
+        let g = g(f);
+        [g[0], g[1], g[2], g[0] * g[0], g[1] * g[1], g[2] * g[2]]
+    };
+    let mut breaks = vec![0.0, f_max];
+    for &(fk, xi) in poles {
         for m in [-20.0, -5.0, -2.0, -1.0, -0.5, 0.0, 0.5, 1.0, 2.0, 5.0, 20.0] {
             let b = fk * (1.0 + m * xi);
             if b > 0.0 && b < f_max {

@@ -6,6 +6,7 @@
 
 pub mod benchmark;
 pub mod buffeting;
+pub mod derivative_fd;
 pub mod eigen;
 pub mod flutter;
 pub mod linearize;

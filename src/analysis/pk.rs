@@ -68,7 +68,7 @@ impl FlutterSection {
 
     /// Q/ω² at reduced velocity V* on the free DOFs [kg, kg m, kg m²]: with V = V*ωB/2π,
     /// ½ρV²BL·s_r·T_rc·w_c = ω²·½ρBL(V*B/2π)²·s_r·T_rc·ŵ_c, ŵ = (−i2π/(V*B), −i2π/(V*B), 1).
-    fn reduced_aero(&self, t: Transfer, vstar: f64) -> DMatrix<Complex<f64>> {
+    pub(crate) fn reduced_aero(&self, t: Transfer, vstar: f64) -> DMatrix<Complex<f64>> {
         let b = self.chord;
         let tm = t(vstar);
         let scale = 0.5 * self.air_density * b * self.length * (vstar * b / TAU).powi(2);

@@ -1,4 +1,5 @@
-//! `aerodeck benchmark iabse-11a [--set …] [--json] [--no-time-domain] [--target-error E]`
+//! `aerodeck benchmark (iabse-11a | iabse-11c) [--set …] [--json] [--no-time-domain]
+//! [--target-error E]`
 
 use super::{CaseArgs, CliError};
 use crate::analysis::benchmark::{self, Settings, WindSource};
@@ -8,7 +9,7 @@ use clap::Args;
 
 #[derive(Args, Debug)]
 pub struct BenchmarkArgs {
-    /// Benchmark name (only `iabse-11a`).
+    /// Benchmark name: `iabse-11a` or `iabse-11c`.
     pub name: String,
     /// Override a config key of the benchmark case (repeatable).
     #[arg(long = "set", value_name = "KEY=VALUE")]
@@ -35,12 +36,65 @@ fn cell(v: Option<f64>, scale: f64, prec: usize) -> String {
         .unwrap_or_else(|| "-".into())
 }
 
+fn run_11c(a: &BenchmarkArgs) -> Result<(), CliError> {
+    let cfg = CaseArgs {
+        case: Some("iabse-11c".into()),
+        config: None,
+        sets: a.sets.clone(),
+    }
+    .load()?;
+    let b = benchmark::step_11c::run(&cfg)?;
+    if a.json {
+        let mut json = serde_json::to_value(&b).expect("JSON of numbers");
+        json["units"] = serde_json::json!({
+            "flutter_speed": "m/s", "flutter_frequency": "Hz", "V": "m/s", "frequency": "Hz",
+            "damping_ratio": "- (ratio)", "std_y_fd": "m", "std_z_fd": "m", "std_theta_half_b_fd": "m"
+        });
+        println!(
+            "{}",
+            serde_json::to_string_pretty(&json).expect("JSON of numbers")
+        );
+        return Ok(());
+    }
+    println!(
+        "IABSE TG3.1 step 11c: flutter speed {:.2} m/s, flutter frequency {:.4} Hz",
+        b.flutter_speed, b.flutter_frequency
+    );
+    println!("{:>7} {:>10} {:>9}", "V [m/s]", "f_θ [Hz]", "ξ_θ [%]");
+    for r in &b.torsion {
+        println!(
+            "{:>7.1} {:>10.4} {:>9.3}",
+            r.v,
+            r.frequency,
+            100.0 * r.damping_ratio
+        );
+    }
+    println!(
+        "{:>7} {:>11} {:>11} {:>11}",
+        "V [m/s]", "σy FD [m]", "σz FD [m]", "σθB/2 FD[m]"
+    );
+    for r in &b.response {
+        println!(
+            "{:>7.1} {:>11.4} {:>11.4} {:>11.4}",
+            r.v, r.std_y_fd, r.std_z_fd, r.std_theta_half_b_fd
+        );
+    }
+    for n in &b.notes {
+        println!("note: {n}");
+    }
+    Ok(())
+}
+
 pub fn run(a: &BenchmarkArgs) -> Result<(), CliError> {
-    if a.name != "iabse-11a" {
-        return Err(CliError::BadInput(format!(
-            "unknown benchmark `{}` (available: iabse-11a)",
-            a.name
-        )));
+    match a.name.as_str() {
+        "iabse-11a" => {}
+        "iabse-11c" => return run_11c(a),
+        _ => {
+            return Err(CliError::BadInput(format!(
+                "unknown benchmark `{}` (available: iabse-11a, iabse-11c)",
+                a.name
+            )))
+        }
     }
     if !(a.target_error > 0.0 && a.target_error < 1.0) {
         return Err(CliError::BadInput(format!(

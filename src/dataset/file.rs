@@ -11,6 +11,7 @@ const BUILTIN: &[(&str, &str)] = &[
         "flat-plate-davenport",
         include_str!("../../data/flat-plate-davenport.toml"),
     ),
+    ("greatbelt", include_str!("../../data/greatbelt.toml")),
 ];
 
 /// Names of the built-in datasets.
@@ -39,7 +40,9 @@ pub fn load(name_or_path: &str) -> Result<Dataset, DatasetError> {
     Err(DatasetError::Unknown(name_or_path.into()))
 }
 
-fn parse(text: &str, origin: &str) -> Result<Dataset, DatasetError> {
+/// Parse, validate and normalise ([`Dataset::normalised`]) a dataset TOML text; `origin`
+/// names it in errors, which give the line of the offending field.
+pub fn parse(text: &str, origin: &str) -> Result<Dataset, DatasetError> {
     let ds: Dataset = toml::from_str(text).map_err(|e| {
         let line = e
             .span()
@@ -51,6 +54,50 @@ fn parse(text: &str, origin: &str) -> Result<Dataset, DatasetError> {
             message: e.message().trim().to_string(),
         }
     })?;
-    ds.validate(origin)?;
-    Ok(ds)
+    ds.validate(origin).map_err(|e| match e {
+        DatasetError::Invalid {
+            file,
+            field,
+            reason,
+        } => DatasetError::InvalidAt {
+            line: field_line(text, &field),
+            file,
+            field,
+            reason,
+        },
+        e => e,
+    })?;
+    Ok(ds.normalised())
+}
+
+/// Line [1-based] of `field` (`table[k].key`, `table.key` or `key`) in a TOML text: the
+/// key's line after the k-th `[[table]]` (or `[table]`) header; 0 when not found.
+fn field_line(text: &str, field: &str) -> usize {
+    let (table, key) = field.rsplit_once('.').unwrap_or(("", field));
+    let (name, index) = match table.split_once('[') {
+        Some((n, i)) => (n, i.trim_end_matches(']').parse::<usize>().unwrap_or(0)),
+        None => (table, 0),
+    };
+    let lines: Vec<&str> = text.lines().collect();
+    let mut start = 0;
+    if !name.is_empty() {
+        let headers = [format!("[[{name}]]"), format!("[{name}]")];
+        let Some(h) = lines
+            .iter()
+            .enumerate()
+            .filter(|(_, l)| headers.iter().any(|h| l.trim() == h))
+            .nth(index)
+        else {
+            return 0;
+        };
+        start = h.0 + 1;
+    }
+    lines[start..]
+        .iter()
+        .position(|l| {
+            l.trim_start()
+                .strip_prefix(key)
+                .is_some_and(|r| r.trim_start().starts_with('='))
+        })
+        .map_or(0, |i| start + i + 1)
 }

@@ -4,11 +4,12 @@
 //! Built-in datasets are embedded in the binary from `data/` and can be exported as files;
 //! a dataset TOML on disk with the same schema can be used instead (`aero.dataset = "x.toml"`).
 
+pub mod convert;
 mod error;
 mod file;
 
 pub use error::DatasetError;
-pub use file::{builtin, builtin_names, load};
+pub use file::{builtin, builtin_names, load, parse};
 
 use serde::{Deserialize, Serialize};
 
@@ -47,6 +48,84 @@ pub struct Dataset {
     /// Complex admittances against V* at each mean angle; empty when none.
     #[serde(default)]
     pub admittances: Vec<AdmittanceSet>,
+    /// Depth D [m] of the section; needed when `drag_reference = "depth"`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub depth: Option<f64>,
+    /// Length the drag column (and its slope) is referenced to: `chord` (B, the default) or
+    /// `depth` (D; converted to B on loading, C_D,B = C_D,D·D/B).
+    #[serde(default, skip_serializing_if = "LengthReference::is_chord")]
+    pub drag_reference: LengthReference,
+    /// Flutter derivatives in Scanlan notation, converted to PoliMi on loading (model-spec §4,
+    /// [`convert`]); they join `flutter_derivatives`.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub scanlan_derivatives: Vec<ScanlanSet>,
+    /// Where the buffeting admittances come from: `tabulated` (the `admittances` tables, the
+    /// default) or `quasi-steady-davenport` (χ_QS of the static coefficients times
+    /// Davenport's amplitude admittance, model-spec §7, on every term).
+    #[serde(default, skip_serializing_if = "AdmittanceModel::is_tabulated")]
+    pub admittance: AdmittanceModel,
+}
+
+/// Reference length of a force coefficient.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum LengthReference {
+    /// The chord B.
+    #[default]
+    Chord,
+    /// The depth D.
+    Depth,
+}
+
+impl LengthReference {
+    fn is_chord(&self) -> bool {
+        *self == Self::Chord
+    }
+}
+
+/// The buffeting admittances of a dataset.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum AdmittanceModel {
+    /// The `admittances` tables (none: quasi-steady buffeting).
+    #[default]
+    Tabulated,
+    /// Quasi-steady admittances times Davenport's function on the force amplitude (the IABSE
+    /// TG3.1 convention): χ = χ_QS·χ_D, the time domain through a minimum-phase fit of χ_D
+    /// (`aero::admittance`).
+    QuasiSteadyDavenport,
+}
+
+impl AdmittanceModel {
+    fn is_tabulated(&self) -> bool {
+        *self == Self::Tabulated
+    }
+}
+
+/// Reduced velocity of a published table: V/(fB) (PoliMi's V*) or V/(ωB).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum VelocityBasis {
+    #[serde(rename = "V/(fB)")]
+    Frequency,
+    #[serde(rename = "V/(omega B)")]
+    Circular,
+}
+
+/// Flutter derivatives in Scanlan notation at one mean angle, as a paper tabulates them:
+/// rows [P1..P6, H1..H6, A1..A6] [-] (Simiu & Scanlan, K = ωB/V; the coupling each one
+/// carries is in [`convert`]), against the reduced velocity of `reduced_velocity_basis`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ScanlanSet {
+    /// Mean angle of attack [deg].
+    pub angle_deg: f64,
+    /// Reduced velocities [-], strictly increasing, on `reduced_velocity_basis`.
+    pub reduced_velocity: Vec<f64>,
+    /// What `reduced_velocity` is: "V/(fB)" or "V/(omega B)" (no default: papers use both).
+    pub reduced_velocity_basis: VelocityBasis,
+    /// Row per reduced velocity: [P1..P6, H1..H6, A1..A6].
+    pub values: Vec<[f64; 18]>,
+    pub provenance: Provenance,
 }
 
 /// Static coefficients C_D, C_L, C_M [-] at angles [deg], referenced to ½ρV²B (moment
@@ -145,6 +224,40 @@ impl Dataset {
                 d.reduced_velocity.len(),
             )?;
         }
+        for (k, d) in self.scanlan_derivatives.iter().enumerate() {
+            let field = format!("scanlan_derivatives[{k}].reduced_velocity");
+            check_axis(origin, &field, &d.reduced_velocity)?;
+            check_len(
+                origin,
+                &format!("scanlan_derivatives[{k}].values"),
+                d.values.len(),
+                d.reduced_velocity.len(),
+            )?;
+            if d.reduced_velocity[0] <= 0.0 {
+                return Err(DatasetError::Invalid {
+                    file: origin.into(),
+                    field,
+                    reason: format!("starts at {}, not > 0", d.reduced_velocity[0]),
+                });
+            }
+        }
+        if self.drag_reference == LengthReference::Depth
+            && !self.depth.is_some_and(|d| d.is_finite() && d > 0.0)
+        {
+            return Err(DatasetError::Invalid {
+                file: origin.into(),
+                field: "depth".into(),
+                reason: "must be given (> 0 m) when drag_reference = \"depth\"".into(),
+            });
+        }
+        if self.admittance == AdmittanceModel::QuasiSteadyDavenport && !self.admittances.is_empty()
+        {
+            return Err(DatasetError::Invalid {
+                file: origin.into(),
+                field: "admittance".into(),
+                reason: "is \"quasi-steady-davenport\" and [[admittances]] tables are given too: keep one".into(),
+            });
+        }
         for (k, a) in self.admittances.iter().enumerate() {
             let field = format!("admittances[{k}].reduced_velocity");
             check_axis(origin, &field, &a.reduced_velocity)?;
@@ -156,6 +269,26 @@ impl Dataset {
             )?;
         }
         Ok(())
+    }
+}
+
+impl Dataset {
+    /// The dataset in the crate's own convention: drag on the chord, Scanlan sets converted
+    /// to PoliMi (V* = V/(fB)) and appended to `flutter_derivatives`. Call after
+    /// [`Dataset::validate`].
+    pub fn normalised(mut self) -> Self {
+        if self.drag_reference == LengthReference::Depth {
+            let ratio = self.depth.unwrap_or(self.chord) / self.chord;
+            for c in &mut self.static_coefficients.drag {
+                *c *= ratio;
+            }
+            self.drag_reference = LengthReference::Chord;
+        }
+        for set in std::mem::take(&mut self.scanlan_derivatives) {
+            self.flutter_derivatives
+                .push(convert::scanlan_set_to_polimi(&set));
+        }
+        self
     }
 }
 

@@ -4,6 +4,7 @@
 
 use super::identify::{self, FitOptions, FitTarget, IdentifyError, TermFit, TermTargets};
 use super::{ForceComponent, InputComponent, RmParameters};
+use crate::aero::admittance::admittance_sets;
 use crate::aero::derivatives::{motion_transfer, qstc_admittance, qstc_motion_transfer};
 use crate::aero::{B1Lengths, StaticCoefficients};
 use crate::dataset::Dataset;
@@ -55,7 +56,7 @@ pub fn targets(ds: &Dataset) -> Vec<TermTargets> {
                 angles_deg: vec![],
                 targets: vec![],
             };
-            for set in &ds.admittances {
+            for set in &admittance_sets(ds) {
                 let c = coefficients.at(set.angle_deg.to_radians());
                 let qstc = qstc_admittance(&c)[2 * i + j];
                 let mut target = FitTarget {

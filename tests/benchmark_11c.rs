@@ -1,0 +1,158 @@
+//! IABSE TG3.1 steps 11a/11c in the frequency domain from flutter derivatives, and the
+//! benchmark's admittance convention (Davenport's χ_D on the force amplitude, model-spec §7).
+
+use aerodeck::aero::admittance::davenport;
+use aerodeck::analysis::benchmark::step_11c::{self, section, MODE_SPEEDS, RESPONSE_SPEEDS};
+use aerodeck::analysis::derivative_fd::Buffeting;
+
+fn case(name: &str) -> aerodeck::config::Config {
+    aerodeck::cases::get(name).expect("built-in case")
+}
+
+/// The response PSD with Davenport on is the one without times χ_D² at every frequency and
+/// speed of a sweep (amplitude admittance: the force spectrum carries its square). Pure
+/// arithmetic: 1e-12 relative.
+#[test]
+fn davenport_enters_the_response_psd_squared() {
+    let cfg = case("iabse-11c");
+    let (sec, t, b) = section(&cfg).unwrap();
+    let plain = Buffeting {
+        davenport: false,
+        ..b
+    };
+    for v in [0.1, 2.0, 15.0, 45.0] {
+        for k in 0..40 {
+            let f = 0.002 * 1.2f64.powi(k);
+            let (with, without) = (
+                sec.buffeting_psd(&t, &b, v, f, [1e-3, 2e-3]),
+                sec.buffeting_psd(&t, &plain, v, f, [1e-3, 2e-3]),
+            );
+            let chi2 = davenport(f, sec.chord, v).powi(2);
+            for d in 0..3 {
+                assert!(
+                    (with[d] - chi2 * without[d]).abs() <= 1e-12 * without[d],
+                    "V {v} f {f} dof {d}: {} vs χ_D² {chi2} × {}",
+                    with[d],
+                    without[d]
+                );
+            }
+        }
+    }
+}
+
+/// The minimum-phase filter the time domain applies fits χ_D (amplitude) within its stated
+/// error over the fit band, for 3 to 6 pairs (more pairs, no worse).
+#[test]
+fn davenport_filter_fits_the_amplitude_admittance() {
+    use aerodeck::aero::admittance::{
+        MinimumPhase, DAVENPORT_FIT_ERROR, DAVENPORT_PAIRS, FIT_BAND,
+    };
+    let mut previous = f64::INFINITY;
+    for n in 3..=6 {
+        let e = MinimumPhase::fit_davenport(n).max_relative_error(FIT_BAND);
+        println!("{n} pairs: max |H|/χ_D − 1 = {e:.4}");
+        assert!(e <= previous * 1.001, "{n} pairs: {e} after {previous}");
+        if n == DAVENPORT_PAIRS {
+            assert!(e < DAVENPORT_FIT_ERROR, "{e}");
+        }
+        previous = e;
+    }
+}
+
+/// Step 11c: the p-k flutter speed agrees with the k-method on the same derivatives (both
+/// solve det = 0 at flutter; 0.5 % is their iteration tolerance), every number is finite,
+/// the torsional damping falls with speed, σ grows with speed, and the JSON has no NaN.
+#[test]
+fn step_11c_frequency_domain_is_consistent() {
+    let cfg = case("iabse-11c");
+    let b = step_11c::run(&cfg).unwrap();
+    let (sec, t, _) = section(&cfg).unwrap();
+    let vstars: Vec<f64> = (1..=400).map(|k| 0.1 * k as f64).collect();
+    let km = sec.k_flutter(&t, &vstars, 1e-8).unwrap();
+    println!("{b:#?}\nk-method {km:?}");
+    assert!(
+        (km.speed / b.flutter_speed - 1.0).abs() < 5e-3,
+        "k-method {} vs p-k {} m/s",
+        km.speed,
+        b.flutter_speed
+    );
+    assert_eq!(b.torsion.len(), MODE_SPEEDS.len());
+    for w in b.torsion.windows(2) {
+        assert!(w[1].damping_ratio < w[0].damping_ratio, "{w:?}");
+    }
+    for r in &b.torsion {
+        // the torsional mode stays near its still-air 0.278 Hz (coupled flutter lowers it)
+        assert!(r.frequency > 0.15 && r.frequency < 0.3, "{r:?}");
+        assert_eq!(r.damping_ratio < 0.0, r.v > b.flutter_speed, "{r:?}");
+    }
+    let below: Vec<_> = RESPONSE_SPEEDS
+        .iter()
+        .filter(|&&v| v < b.flutter_speed)
+        .collect();
+    assert_eq!(b.response.len(), below.len());
+    for w in b.response.windows(2) {
+        assert!(
+            w[1].std_y_fd > w[0].std_y_fd
+                && w[1].std_z_fd > w[0].std_z_fd
+                && w[1].std_theta_half_b_fd > w[0].std_theta_half_b_fd,
+            "{w:?}"
+        );
+    }
+    let text = serde_json::to_string(&b).unwrap();
+    assert!(!text.contains("NaN") && !text.contains("null"), "{text}");
+}
+
+/// Two independent routes to the 11a frequency-domain σ agree: the benchmark's linearised
+/// model (structure + QSTC + Theodorsen RMs, quasi-steady buffeting × exact χ_D²) and the
+/// receptance straight from the flat plate's Theodorsen derivatives. Tolerance 3 %: the RM
+/// fit of the Theodorsen transfer functions (fit errors 1–2 %, data/rm/flat-plate-errors.csv)
+/// moves the aeroelastic damping the resonant σ depends on.
+#[test]
+fn step_11a_derivative_route_matches_the_linearised_model() {
+    use aerodeck::analysis::benchmark::{run, Settings};
+    let cfg = case("iabse-11a");
+    let settings = Settings {
+        speeds: vec![15.0, 45.0],
+        ..Settings::default()
+    };
+    let lin = run(&cfg, &settings, None).unwrap();
+    let (sec, t, b) = section(&cfg).unwrap();
+    let turb = cfg.wind.turbulence.clone().unwrap();
+    for r in &lin.rows {
+        let v = r.v;
+        let psd = |f: f64| {
+            [
+                0.0,
+                aerodeck::wind::turbulence::von_karman_w(
+                    f,
+                    turb.intensity_w * v,
+                    turb.length_scale_w,
+                    v,
+                ) / (v * v),
+            ]
+        };
+        let modes: Vec<_> = sec
+            .pk_eigenvalues(
+                &t,
+                v,
+                &[
+                    Some(nalgebra::Complex::new(0.0, std::f64::consts::TAU * 0.1)),
+                    Some(nalgebra::Complex::new(0.0, std::f64::consts::TAU * 0.278)),
+                ],
+            )
+            .unwrap()
+            .into_iter()
+            .flatten()
+            .collect();
+        let s = sec
+            .buffeting_response(&t, &b, v, &psd, &modes, turb.max_frequency.unwrap())
+            .unwrap();
+        let (z, th) = (s.sigma[1], s.sigma[2] * 15.5);
+        println!(
+            "V {v}: σz lin {:?} deriv {z:.4e}; σθB/2 lin {:?} deriv {th:.4e}",
+            r.std_z_fd, r.std_theta_half_b_fd
+        );
+        assert!((r.std_z_fd.unwrap() / z - 1.0).abs() < 0.03);
+        assert!((r.std_theta_half_b_fd.unwrap() / th - 1.0).abs() < 0.03);
+    }
+}
