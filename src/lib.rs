@@ -11,12 +11,18 @@
 //! - [`integrate`] RK4 and Dormand–Prince; [`simulation`] a stateful run; [`force_element`]
 //!   the aerodynamic states alone, driven by prescribed motion;
 //! - [`wind`] wind inputs; [`signal`] spectra and statistics;
-//! - [`analysis`] linearisation, modal and flutter analysis; [`diagnose`] the discrepancy
+//! - [`analysis`] linearisation, modal and flutter analysis; [`batch`] many sections
+//!   advanced together; [`bridge`] a multimode bridge deck; [`diagnose`] the discrepancy
 //!   workflow; [`cases`] the built-in cases; [`report`] output files and plots;
 //! - [`fmi2`] the FMI 2.0 layer (the only `unsafe` code).
 
+// Unsafe code is refused everywhere but in the C ABI (`fmi2::ffi`, which allows it).
+#![deny(unsafe_code)]
+
 pub mod aero;
 pub mod analysis;
+pub mod batch;
+pub mod bridge;
 pub mod cases;
 pub mod cli;
 pub mod config;
@@ -33,4 +39,5 @@ pub mod section;
 pub mod signal;
 pub mod simulation;
 pub mod structure;
+pub mod textfile;
 pub mod wind;
