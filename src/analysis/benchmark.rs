@@ -281,6 +281,8 @@ pub mod step_11c {
     }
 
     /// The section, its motion transfer functions and its buffeting inputs.
+    // an `impl Fn` in the tuple cannot go into a type alias
+    #[allow(clippy::type_complexity)]
     pub fn section(
         cfg: &Config,
     ) -> Result<
