@@ -17,22 +17,12 @@
 
 use super::aeroelastic::Aeroelastic;
 use super::BridgeError;
+use crate::aero::admittance::davenport;
 use crate::aero::derivatives::qstc_admittance;
 use crate::wind::field::coherence;
 use crate::wind::turbulence::{von_karman_u, von_karman_w};
 use nalgebra::{Complex, DMatrix};
 use std::f64::consts::TAU;
-
-/// Davenport's admittance on the force amplitude, χ(f̂) = 2(7f̂ − 1 + e^(−7f̂))/(7f̂)²,
-/// f̂ = fB/V [-] (model-spec §7; the data README §4): f [Hz], chord B [m], V [m/s].
-pub fn davenport_amplitude(f: f64, chord: f64, v: f64) -> f64 {
-    let x = 7.0 * f * chord / v;
-    if x.abs() < 1e-4 {
-        1.0 - x / 3.0 + x * x / 12.0
-    } else {
-        2.0 * (x + (-x).exp_m1()) / (x * x)
-    }
-}
 
 /// Options of the buffeting integration.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -136,7 +126,7 @@ impl<'a> Buffeting<'a> {
         let t = &model.turbulence;
         let sec = &model.section;
         let chi = if self.options.admittance {
-            davenport_amplitude(f, sec.chord, v)
+            davenport(f, sec.chord, v)
         } else {
             1.0
         };

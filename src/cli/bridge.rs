@@ -2,9 +2,10 @@
 //! (data/iabse-2a/) in the frequency domain, and its coherent wind field for a master.
 
 use super::CliError;
+use crate::aero::admittance::davenport;
 use crate::aero::derivatives::motion_transfer;
 use crate::bridge::aeroelastic::Aeroelastic;
-use crate::bridge::buffeting::{davenport_amplitude, Buffeting, BuffetingOptions};
+use crate::bridge::buffeting::{Buffeting, BuffetingOptions};
 use crate::bridge::{bb3_derivatives, BridgeError, BridgeModel};
 use crate::config::TurbulenceConfig;
 use crate::wind::field::{generate_filtered, FieldSpec};
@@ -231,7 +232,7 @@ fn wind(a: &WindArgs) -> Result<(), CliError> {
     let v = a.speed;
     let filter = |f: f64| {
         if a.admittance {
-            davenport_amplitude(f, chord, v)
+            davenport(f, chord, v)
         } else {
             1.0
         }
