@@ -139,7 +139,11 @@ fn panic_message(p: Box<dyn std::any::Any + Send>) -> String {
 
 /// Run `f` on the component behind `c` after the state-machine check of `function`;
 /// log and map errors and panics to an fmi2Status.
-fn with<F>(c: fmi2Component, function: Function, f: F) -> fmi2Status
+///
+/// # Safety
+/// `c` is NULL or a pointer returned by [`fmi2Instantiate`], not yet freed, and not in use by
+/// another thread (the FMI 2.0 contract on the importer).
+unsafe fn with<F>(c: fmi2Component, function: Function, f: F) -> fmi2Status
 where
     F: FnOnce(&mut Component) -> Result<(), FmuError>,
 {
@@ -304,7 +308,7 @@ pub unsafe extern "C" fn fmi2FreeInstance(c: fmi2Component) {
 // Initialisation, termination, reset
 
 #[no_mangle]
-pub extern "C" fn fmi2SetupExperiment(
+pub unsafe extern "C" fn fmi2SetupExperiment(
     c: fmi2Component,
     tolerance_defined: fmi2Boolean,
     tolerance: fmi2Real,
@@ -322,26 +326,26 @@ pub extern "C" fn fmi2SetupExperiment(
 }
 
 #[no_mangle]
-pub extern "C" fn fmi2EnterInitializationMode(c: fmi2Component) -> fmi2Status {
+pub unsafe extern "C" fn fmi2EnterInitializationMode(c: fmi2Component) -> fmi2Status {
     with(c, Function::EnterInitializationMode, |comp| {
         comp.instance.enter_initialization_mode()
     })
 }
 
 #[no_mangle]
-pub extern "C" fn fmi2ExitInitializationMode(c: fmi2Component) -> fmi2Status {
+pub unsafe extern "C" fn fmi2ExitInitializationMode(c: fmi2Component) -> fmi2Status {
     with(c, Function::ExitInitializationMode, |comp| {
         comp.instance.exit_initialization_mode()
     })
 }
 
 #[no_mangle]
-pub extern "C" fn fmi2Terminate(c: fmi2Component) -> fmi2Status {
+pub unsafe extern "C" fn fmi2Terminate(c: fmi2Component) -> fmi2Status {
     with(c, Function::Terminate, |comp| comp.instance.terminate())
 }
 
 #[no_mangle]
-pub extern "C" fn fmi2Reset(c: fmi2Component) -> fmi2Status {
+pub unsafe extern "C" fn fmi2Reset(c: fmi2Component) -> fmi2Status {
     with(c, Function::Reset, |comp| comp.instance.reset())
 }
 
@@ -634,7 +638,7 @@ pub unsafe extern "C" fn fmi2DeSerializeFMUstate(
 // Not provided (capability flags false in modelDescription.xml)
 
 #[no_mangle]
-pub extern "C" fn fmi2GetDirectionalDerivative(
+pub unsafe extern "C" fn fmi2GetDirectionalDerivative(
     c: fmi2Component,
     _unknown: *const fmi2ValueReference,
     _n_unknown: usize,
@@ -651,7 +655,7 @@ pub extern "C" fn fmi2GetDirectionalDerivative(
 }
 
 #[no_mangle]
-pub extern "C" fn fmi2SetRealInputDerivatives(
+pub unsafe extern "C" fn fmi2SetRealInputDerivatives(
     c: fmi2Component,
     _vr: *const fmi2ValueReference,
     _n: usize,
@@ -666,7 +670,7 @@ pub extern "C" fn fmi2SetRealInputDerivatives(
 }
 
 #[no_mangle]
-pub extern "C" fn fmi2GetRealOutputDerivatives(
+pub unsafe extern "C" fn fmi2GetRealOutputDerivatives(
     c: fmi2Component,
     _vr: *const fmi2ValueReference,
     _n: usize,
@@ -681,7 +685,7 @@ pub extern "C" fn fmi2GetRealOutputDerivatives(
 }
 
 #[no_mangle]
-pub extern "C" fn fmi2CancelStep(c: fmi2Component) -> fmi2Status {
+pub unsafe extern "C" fn fmi2CancelStep(c: fmi2Component) -> fmi2Status {
     // allowed only in stepInProgress, which a synchronous fmi2DoStep never leaves behind
     with(c, Function::CancelStep, |_| {
         Err(FmuError::Unsupported(
@@ -694,7 +698,7 @@ pub extern "C" fn fmi2CancelStep(c: fmi2Component) -> fmi2Status {
 // Co-simulation stepping and status
 
 #[no_mangle]
-pub extern "C" fn fmi2DoStep(
+pub unsafe extern "C" fn fmi2DoStep(
     c: fmi2Component,
     t: fmi2Real,
     h: fmi2Real,
@@ -704,7 +708,7 @@ pub extern "C" fn fmi2DoStep(
 }
 
 #[no_mangle]
-pub extern "C" fn fmi2GetStatus(
+pub unsafe extern "C" fn fmi2GetStatus(
     c: fmi2Component,
     _kind: fmi2StatusKind,
     _value: *mut fmi2Status,
@@ -734,7 +738,7 @@ pub unsafe extern "C" fn fmi2GetRealStatus(
 }
 
 #[no_mangle]
-pub extern "C" fn fmi2GetIntegerStatus(
+pub unsafe extern "C" fn fmi2GetIntegerStatus(
     c: fmi2Component,
     _kind: fmi2StatusKind,
     _value: *mut fmi2Integer,
@@ -764,7 +768,7 @@ pub unsafe extern "C" fn fmi2GetBooleanStatus(
 }
 
 #[no_mangle]
-pub extern "C" fn fmi2GetStringStatus(
+pub unsafe extern "C" fn fmi2GetStringStatus(
     c: fmi2Component,
     _kind: fmi2StatusKind,
     _value: *mut fmi2String,
@@ -774,4 +778,43 @@ pub extern "C" fn fmi2GetStringStatus(
             "fmi2GetStringStatus (fmi2DoStep is synchronous: no pending status)",
         ))
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    thread_local! {
+        /// Whether the host's panic hook saw a panic on this thread.
+        static HOST_HOOK_SAW: Cell<bool> = const { Cell::new(false) };
+    }
+
+    #[test]
+    fn a_panic_inside_a_call_is_fatal_with_its_place_and_stays_off_the_host_hook() {
+        let host = std::panic::take_hook();
+        std::panic::set_hook(Box::new(move |info| {
+            HOST_HOOK_SAW.with(|s| s.set(true));
+            host(info)
+        }));
+        install_panic_hook();
+
+        let result: Result<(), FmuError> = guarded(|| panic!("index out of bounds"));
+        let err = result.expect_err("a panic is an error");
+        assert_eq!(err.status(), Status::Fatal);
+        let text = err.to_string();
+        assert!(text.contains("index out of bounds"), "{text}");
+        assert!(text.contains("ffi.rs:"), "no location in {text}");
+        assert!(
+            !HOST_HOOK_SAW.with(Cell::get),
+            "the host's hook saw an FMU panic"
+        );
+        assert!(!IN_CALL.with(Cell::get), "IN_CALL left set after the call");
+
+        // A panic outside an fmi2 call is the host's: its hook still sees it.
+        let _ = catch_unwind(|| panic!("the host's own panic"));
+        assert!(
+            HOST_HOOK_SAW.with(Cell::get),
+            "the host's hook was replaced"
+        );
+    }
 }
