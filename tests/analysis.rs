@@ -320,10 +320,10 @@ fn theodorsen_flutter_pk_vs_k_method_and_selberg() {
     // with the RM bank fitted to Theodorsen (rheology work), the time-domain model must
     // flutter where the p-k does
     let model = model_at(&cfg, 30.0).unwrap();
-    if model.aero.rm.n_states() == 0 {
-        println!("RM bank empty (QSTC only): p-k vs RM time-domain-linearised flutter comparison not run");
-        return;
-    }
+    assert!(
+        model.aero.rm.n_states() > 0,
+        "iabse-11a ships RM parameters (data/rm): the bank must not be empty"
+    );
     let f = flutter::find(&cfg, &speeds, 0.01).unwrap();
     assert!(
         (f.flutter_speed / pk.speed - 1.0).abs() < 0.01,

@@ -69,57 +69,48 @@ const AFTER_INIT: u16 = State::INITIALIZATION_MODE.0
     | State::STEP_CANCELED.0
     | State::TERMINATED.0;
 
-/// (function, allowed states), FMI 2.0.4 §4.2.4 and the Reference FMUs.
-const ALLOWED: &[(Function, u16)] = &[
-    (Function::SetDebugLogging, ANY),
-    (Function::FreeInstance, FREE),
-    (Function::SetupExperiment, State::INSTANTIATED.0),
-    (Function::EnterInitializationMode, State::INSTANTIATED.0),
-    (
-        Function::ExitInitializationMode,
-        State::INITIALIZATION_MODE.0,
-    ),
-    (
-        Function::Terminate,
-        State::STEP_COMPLETE.0 | State::STEP_FAILED.0,
-    ),
-    (Function::Reset, FREE),
-    (Function::GetValue, AFTER_INIT),
-    (
-        Function::SetValue,
-        State::INSTANTIATED.0 | State::INITIALIZATION_MODE.0 | State::STEP_COMPLETE.0,
-    ),
-    (Function::FmuState, FREE),
-    (Function::GetDirectionalDerivative, AFTER_INIT),
-    (
-        Function::SetRealInputDerivatives,
-        State::INSTANTIATED.0 | State::INITIALIZATION_MODE.0 | State::STEP_COMPLETE.0,
-    ),
-    (
-        Function::GetRealOutputDerivatives,
-        State::STEP_COMPLETE.0
-            | State::STEP_FAILED.0
-            | State::STEP_CANCELED.0
-            | State::TERMINATED.0,
-    ),
-    (Function::DoStep, State::STEP_COMPLETE.0),
-    (Function::CancelStep, State::STEP_IN_PROGRESS.0),
-    (
-        Function::GetStatus,
-        State::STEP_COMPLETE.0
-            | State::STEP_IN_PROGRESS.0
-            | State::STEP_FAILED.0
-            | State::TERMINATED.0,
-    ),
-];
+impl Function {
+    /// The states this function may be called in (FMI 2.0.4 §4.2.4 and the Reference FMUs).
+    /// A match without a wildcard: a new function does not compile without its mask.
+    const fn allowed_states(self) -> u16 {
+        match self {
+            Function::SetDebugLogging => ANY,
+            Function::FreeInstance => FREE,
+            Function::SetupExperiment => State::INSTANTIATED.0,
+            Function::EnterInitializationMode => State::INSTANTIATED.0,
+            Function::ExitInitializationMode => State::INITIALIZATION_MODE.0,
+            Function::Terminate => State::STEP_COMPLETE.0 | State::STEP_FAILED.0,
+            Function::Reset => FREE,
+            Function::GetValue => AFTER_INIT,
+            Function::SetValue => {
+                State::INSTANTIATED.0 | State::INITIALIZATION_MODE.0 | State::STEP_COMPLETE.0
+            }
+            Function::FmuState => FREE,
+            Function::GetDirectionalDerivative => AFTER_INIT,
+            Function::SetRealInputDerivatives => {
+                State::INSTANTIATED.0 | State::INITIALIZATION_MODE.0 | State::STEP_COMPLETE.0
+            }
+            Function::GetRealOutputDerivatives => {
+                State::STEP_COMPLETE.0
+                    | State::STEP_FAILED.0
+                    | State::STEP_CANCELED.0
+                    | State::TERMINATED.0
+            }
+            Function::DoStep => State::STEP_COMPLETE.0,
+            Function::CancelStep => State::STEP_IN_PROGRESS.0,
+            Function::GetStatus => {
+                State::STEP_COMPLETE.0
+                    | State::STEP_IN_PROGRESS.0
+                    | State::STEP_FAILED.0
+                    | State::TERMINATED.0
+            }
+        }
+    }
+}
 
 /// Whether `function` may be called in `state`.
 pub fn check(function: Function, state: State) -> Result<(), super::FmuError> {
-    let mask = ALLOWED
-        .iter()
-        .find(|(f, _)| *f == function)
-        .map_or(0, |(_, m)| *m);
-    if mask & state.0 != 0 {
+    if function.allowed_states() & state.0 != 0 {
         Ok(())
     } else {
         Err(super::FmuError::IllegalCall {
@@ -132,31 +123,6 @@ pub fn check(function: Function, state: State) -> Result<(), super::FmuError> {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn every_function_has_a_mask() {
-        use Function::*;
-        for f in [
-            SetDebugLogging,
-            FreeInstance,
-            SetupExperiment,
-            EnterInitializationMode,
-            ExitInitializationMode,
-            Terminate,
-            Reset,
-            GetValue,
-            SetValue,
-            FmuState,
-            GetDirectionalDerivative,
-            SetRealInputDerivatives,
-            GetRealOutputDerivatives,
-            DoStep,
-            CancelStep,
-            GetStatus,
-        ] {
-            assert_eq!(ALLOWED.iter().filter(|(g, _)| *g == f).count(), 1, "{f:?}");
-        }
-    }
 
     #[test]
     fn lifecycle_order() {
