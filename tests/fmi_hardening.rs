@@ -425,6 +425,52 @@ fn config_file_reads_only_regular_files_inside_the_resources() {
 }
 
 #[test]
+fn a_config_file_that_fails_leaves_the_values_of_the_call_unapplied() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut cfg = aerodeck::cases::get(aerodeck::cases::DEFAULT_CASE).unwrap();
+    let write = |name: &str, angle: f64, cfg: &mut aerodeck::config::Config| {
+        cfg.run.divergence_angle = angle;
+        let path = dir.path().join(name);
+        std::fs::write(&path, cfg.to_toml()).unwrap();
+        path.to_str().unwrap().to_string()
+    };
+    let (first, second) = (
+        write("a.toml", 0.3, &mut cfg),
+        write("b.toml", 0.25, &mut cfg),
+    );
+    for f in Fmu::ALL {
+        let import = import(f);
+        let mut inst = quiet_instance(f, resources(&import)).unwrap();
+        set_config(&mut inst, f, &first).unwrap();
+        let cf = vr(f, "config_file");
+        let err = inst
+            .set(
+                &[cf, cf],
+                vec![
+                    Value::String(second.clone()),
+                    Value::String("missing.toml".into()),
+                ],
+                Type::String,
+            )
+            .expect_err("a missing config_file accepted");
+        assert!(err.to_string().contains("missing.toml"), "{f:?}: {err}");
+        inst.enter_initialization_mode().unwrap();
+        let file = inst.get(&[cf], Type::String).unwrap();
+        assert_eq!(
+            file,
+            vec![Value::String(first.clone())],
+            "{f:?}: config_file"
+        );
+        let angle = inst.get(&[vr(f, "divergence_angle")], Type::Real).unwrap();
+        assert_eq!(
+            angle,
+            vec![Value::Real(0.3)],
+            "{f:?}: the failed call's b.toml applied"
+        );
+    }
+}
+
+#[test]
 fn errors_name_the_file_and_line_never_its_contents() {
     let dir = tempfile::tempdir().unwrap();
     let secret_text = "token: s3cr3t-value-Do-Not-Print\nsecond line\n";

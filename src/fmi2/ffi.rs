@@ -450,9 +450,7 @@ pub unsafe extern "C" fn fmi2GetString(
             comp.strings.clear();
         }
         let s = match v {
-            Value::String(s) => {
-                CString::new(s).map_err(|_| FmuError::FmuState("string with NUL".into()))?
-            }
+            Value::String(s) => CString::new(s).map_err(|_| FmuError::NulInString { index: i })?,
             _ => unreachable!("typed get"),
         };
         out[i] = s.as_ptr();

@@ -91,6 +91,8 @@ pub enum FmuError {
     Unsupported(&'static str),
     #[error("FMU state: {0}")]
     FmuState(String),
+    #[error("string value {index} of the call contains a NUL byte, which a C string cannot carry")]
+    NulInString { index: usize },
     #[error("output `{name}` = {value} is not finite: the inputs or parameters are outside what the model can represent")]
     NotFinite { name: &'static str, value: f64 },
     #[error("internal error (panic): {0}")]
@@ -510,7 +512,8 @@ impl Instance {
             .collect()
     }
 
-    /// Set `vrs` to `values` (all checked before any is applied).
+    /// Set `vrs` to `values`: all checked before any is applied, and a `config_file` that
+    /// fails to load leaves every value as it was before the call.
     pub fn set(&mut self, vrs: &[u32], values: Vec<Value>, ty: Type) -> Result<(), FmuError> {
         self.check(Function::SetValue)?;
         let before_init =
@@ -542,6 +545,31 @@ impl Instance {
             }
             checked.push((*vr, v, value));
         }
+        let reads_file = checked
+            .iter()
+            .any(|(_, v, _)| matches!(v.role, Role::Param(Param::ConfigFile)));
+        let saved = reads_file.then(|| {
+            (
+                self.inputs.clone(),
+                self.params.clone(),
+                self.explicit.clone(),
+            )
+        });
+        let applied = self.apply_checked(checked, before_init);
+        if let (Err(_), Some((inputs, params, explicit))) = (&applied, saved) {
+            self.inputs = inputs;
+            self.params = params;
+            self.explicit = explicit;
+        }
+        applied
+    }
+
+    /// Apply values that [`Instance::set`] has checked.
+    fn apply_checked(
+        &mut self,
+        checked: Vec<(u32, &'static Variable, Value)>,
+        before_init: bool,
+    ) -> Result<(), FmuError> {
         for (vr, v, value) in checked {
             match (v.role, &value) {
                 (Role::Input(i), Value::Real(x)) => self.inputs[i as usize] = *x,
