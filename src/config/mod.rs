@@ -142,10 +142,9 @@ pub struct AeroConfig {
 
 /// Switches of the quasi-steady part.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(default, deny_unknown_fields)]
 pub struct QstcConfig {
     /// Include the B1 rate terms (θ̇ in the angle of attack, eq. 1-13..1-15). Default true.
-    #[serde(default = "yes")]
     pub b1_correction: bool,
 }
 
@@ -169,34 +168,22 @@ pub struct StaticConfig {
 
 /// Rheological-model (RM) switches and parameters.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(default, deny_unknown_fields)]
 pub struct RmConfig {
     /// Include the RM correction of the self-excited forces. Default true.
-    #[serde(default = "yes")]
     pub self_excited: bool,
     /// Include the buffeting RMs (aerodynamic admittance). Default true.
-    #[serde(default = "yes")]
     pub buffeting: bool,
     /// Schedule the RM parameters on the slow angle of attack (false = frozen at the
     /// static angle). Default true.
-    #[serde(default = "yes")]
     pub schedule_on_slow_angle: bool,
     /// Reduced-velocity threshold V*_LF [-] of the slow-angle low-pass filter, cut-off
     /// f_c = V/(B V*_LF). Default 20 (the BB3 derivatives are flat above V* ≈ 15–25,
     /// model-spec §5).
-    #[serde(default = "vstar_lf")]
     pub slow_angle_vstar: f64,
     /// Identified RM parameters (file written by `aerodeck identify`). Default: identify
     /// from the dataset at start-up (cached per dataset).
-    #[serde(default)]
     pub parameters: Option<PathBuf>,
-}
-
-fn vstar_lf() -> f64 {
-    20.0
-}
-fn yes() -> bool {
-    true
 }
 
 impl Default for RmConfig {
@@ -205,7 +192,7 @@ impl Default for RmConfig {
             self_excited: true,
             buffeting: true,
             schedule_on_slow_angle: true,
-            slow_angle_vstar: vstar_lf(),
+            slow_angle_vstar: 20.0,
             parameters: None,
         }
     }
@@ -246,39 +233,36 @@ pub struct HarmonicConfig {
 
 /// von Kármán turbulence by the spectral representation method (model-spec §7).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(default, deny_unknown_fields)]
 pub struct TurbulenceConfig {
     /// Turbulence intensity of u, I_u = σ_u/V [-]. Default 0.
-    #[serde(default)]
     pub intensity_u: f64,
     /// Turbulence intensity of w, I_w = σ_w/V [-]. Default 0.
-    #[serde(default)]
     pub intensity_w: f64,
     /// Integral length scale of u, L_u [m]. Default 20 m.
-    #[serde(default = "length_scale")]
     pub length_scale_u: f64,
     /// Integral length scale of w, L_w [m]. Default 20 m (IABSE 11a).
-    #[serde(default = "length_scale")]
     pub length_scale_w: f64,
     /// Random seed of the phases. Default 1.
-    #[serde(default = "seed")]
     pub seed: u64,
     /// Highest frequency represented [Hz]. Default: half the output sample rate.
-    #[serde(default)]
     pub max_frequency: Option<f64>,
     /// Number of frequency lines. Default 4096.
-    #[serde(default = "lines")]
     pub frequency_lines: usize,
 }
 
-fn length_scale() -> f64 {
-    20.0
-}
-fn seed() -> u64 {
-    1
-}
-fn lines() -> usize {
-    4096
+impl Default for TurbulenceConfig {
+    fn default() -> Self {
+        Self {
+            intensity_u: 0.0,
+            intensity_w: 0.0,
+            length_scale_u: 20.0,
+            length_scale_w: 20.0,
+            seed: 1,
+            max_frequency: None,
+            frequency_lines: 4096,
+        }
+    }
 }
 
 /// Interpolation of recorded wind between samples.
@@ -294,70 +278,42 @@ pub enum Interpolation {
 
 /// Integration and output settings.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(default, deny_unknown_fields)]
 pub struct RunConfig {
     /// Simulated duration [s]. Default 60 s.
-    #[serde(default = "duration")]
     pub duration: f64,
     /// Output sample interval [s]. Default 0.005 s (200 Hz).
-    #[serde(default = "dt")]
     pub dt: f64,
     /// RK4 sub-steps per output interval. Default 1.
-    #[serde(default = "substeps")]
     pub substeps: usize,
     /// Integrator. Default `rk4`.
-    #[serde(default)]
     pub integrator: IntegratorKind,
     /// Relative tolerance of the adaptive integrator [-]. Default 1e-8.
-    #[serde(default = "rtol")]
     pub rtol: f64,
     /// Absolute tolerance of the adaptive integrator [state units]. Default 1e-10.
-    #[serde(default = "atol")]
     pub atol: f64,
     /// Start from the static equilibrium (Newton). Default true.
-    #[serde(default = "yes")]
     pub start_at_equilibrium: bool,
     /// A run is declared diverging when |θ| exceeds this [rad]. Default 0.5 rad.
-    #[serde(default = "divergence_angle")]
     pub divergence_angle: f64,
     /// Hold the wind over each output interval `run.dt` at its value at the interval start
     /// (zero-order hold, as an FMI master sets inputs once per communication step). With
     /// `run.dt` = the communication step H and `run.substeps` = H / internal_step, a run
     /// reproduces the AeroDeckSection FMU. Default false (the wind varies within the step).
-    #[serde(default)]
     pub input_hold: bool,
-}
-
-fn duration() -> f64 {
-    60.0
-}
-fn dt() -> f64 {
-    0.005
-}
-fn substeps() -> usize {
-    1
-}
-fn rtol() -> f64 {
-    1e-8
-}
-fn atol() -> f64 {
-    1e-10
-}
-fn divergence_angle() -> f64 {
-    0.5
 }
 
 impl Default for RunConfig {
     fn default() -> Self {
         Self {
-            duration: duration(),
-            dt: dt(),
-            substeps: substeps(),
+            duration: 60.0,
+            dt: 0.005,
+            substeps: 1,
             integrator: IntegratorKind::default(),
-            rtol: rtol(),
-            atol: atol(),
+            rtol: 1e-8,
+            atol: 1e-10,
             start_at_equilibrium: true,
-            divergence_angle: divergence_angle(),
+            divergence_angle: 0.5,
             input_hold: false,
         }
     }
