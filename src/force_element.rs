@@ -3,7 +3,7 @@
 //! each advance), for coupling to a structure simulated elsewhere. Plain physics: the FMI
 //! force-element FMU is one user.
 
-use crate::aero::{AeroInputs, AeroModel, AeroOutputs};
+use crate::aero_state::{AeroInputs, AeroModel, AeroOutputs};
 use crate::integrate::{substeps, OdeSystem, Rk4};
 use crate::simulation::SimError;
 use nalgebra::DVector;

@@ -7,6 +7,7 @@
 //! Architecture (physics knows nothing of FMI):
 //! - [`config`] the TOML run configuration; [`dataset`] aerodynamic data with provenance;
 //! - [`aero`] static coefficients, QSTC forces, flutter derivatives; [`rheology`] RMs;
+//!   [`aero_state`] the aerodynamic state model (QSTC + slow angle + RM states);
 //! - [`structure`] sectional mass/damping/stiffness; [`section`] the assembled model;
 //! - [`integrate`] RK4 and Dormand–Prince; [`simulation`] a stateful run; [`force_element`]
 //!   the aerodynamic states alone, driven by prescribed motion;
@@ -20,6 +21,7 @@
 #![deny(unsafe_code)]
 
 pub mod aero;
+pub mod aero_state;
 pub mod analysis;
 pub mod batch;
 pub mod bridge;

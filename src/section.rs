@@ -10,7 +10,8 @@ mod equilibrium;
 pub use build::{build_model, build_with_dataset};
 pub use equilibrium::{Equilibrium, EquilibriumError};
 
-use crate::aero::{AeroInputs, AeroModel, AeroOutputs, Motion};
+use crate::aero::Motion;
+use crate::aero_state::{AeroInputs, AeroModel, AeroOutputs};
 use crate::integrate::OdeSystem;
 use crate::structure::Structure;
 use crate::wind::{WindField, WindSample};

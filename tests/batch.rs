@@ -2,7 +2,8 @@
 //! same bits (no tolerance), over decks, RM switches, speeds from still air to above
 //! flutter, per-section gusts, thread counts; and its divergence and input errors.
 
-use aerodeck::aero::{AeroInputs, Motion};
+use aerodeck::aero::Motion;
+use aerodeck::aero_state::AeroInputs;
 use aerodeck::batch::{BatchError, ElementBatch, SectionBatch, MIN_SECTIONS_PER_THREAD};
 use aerodeck::cases;
 use aerodeck::config::Config;

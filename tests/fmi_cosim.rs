@@ -4,7 +4,8 @@
 
 mod common;
 
-use aerodeck::aero::{AeroInputs, Motion};
+use aerodeck::aero::Motion;
+use aerodeck::aero_state::AeroInputs;
 use aerodeck::config::IntegratorKind;
 use aerodeck::fmi2::Fmu;
 use aerodeck::force_element::{ElementInputs, ForceElement};

@@ -1,7 +1,7 @@
 //! N force elements: each section's aerodynamic states driven by its own prescribed motion.
 
 use super::{BatchError, BatchSnapshot, BatchSystem, Engine};
-use crate::aero::{AeroModel, AeroOutputs};
+use crate::aero_state::{AeroModel, AeroOutputs};
 use crate::force_element::{extrapolated, motion_divergence, ElementInputs};
 
 /// N sections of one [`AeroModel`], each advanced as a

@@ -5,7 +5,7 @@
 //! Storage is one flat buffer, per section a block of 7 state-length slices (state, backup,
 //! k1..k4, stage), so an advance allocates nothing and a section's work stays in one run of
 //! cache lines; the right-hand side is the single section's ([`crate::section::SectionModel`],
-//! [`crate::aero::AeroModel`]: the RM bank's structure-of-arrays kernels), the RK4 stages
+//! [`crate::aero_state::AeroModel`]: the RM bank's structure-of-arrays kernels), the RK4 stages
 //! [`crate::integrate::step_slices`]. Each section's arithmetic is therefore the single run's,
 //! operation for operation: a batch of N gives the N single runs' results bit for bit.
 //! Large batches split over scoped threads ([`Engine::threads`]).

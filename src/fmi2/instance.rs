@@ -6,7 +6,8 @@ use super::state_machine::{check, Function, State};
 use super::variables::{
     config_value, Causality, Fmu, In, Out, Param, Role, Type, Value, Variability, Variable,
 };
-use crate::aero::{AeroInputs, AeroModel, Motion};
+use crate::aero::Motion;
+use crate::aero_state::{AeroInputs, AeroModel};
 use crate::config::{Config, ConfigError, IntegratorKind};
 use crate::force_element::{ElementInputs, ElementSnapshot, ForceElement};
 use crate::section::{build_model, ModelError, SectionModel, StateLayout};
@@ -548,13 +549,7 @@ impl Instance {
         let reads_file = checked
             .iter()
             .any(|(_, v, _)| matches!(v.role, Role::Param(Param::ConfigFile)));
-        let saved = reads_file.then(|| {
-            (
-                self.inputs.clone(),
-                self.params.clone(),
-                self.explicit.clone(),
-            )
-        });
+        let saved = reads_file.then(|| (self.inputs, self.params.clone(), self.explicit.clone()));
         let applied = self.apply_checked(checked, before_init);
         if let (Err(_), Some((inputs, params, explicit))) = (&applied, saved) {
             self.inputs = inputs;

@@ -2,7 +2,8 @@
 //! static equilibrium (then optional linearisation of the coefficients at the static angle).
 
 use super::{equilibrium, ModelError, SectionModel, StateLayout};
-use crate::aero::{AeroModel, B1Lengths, Qstc, StaticCoefficients};
+use crate::aero::{B1Lengths, Qstc, StaticCoefficients};
+use crate::aero_state::AeroModel;
 use crate::config::Config;
 use crate::dataset::{self, Dataset};
 use crate::rheology::{self, RmBank, RmParameters};

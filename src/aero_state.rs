@@ -1,8 +1,9 @@
 //! The aerodynamic state model: QSTC forces + slow angle of attack + RM states. It takes
 //! wind and section motion and returns forces; it knows nothing of the structure, so the
-//! same model drives the section FMU and the force-element FMU.
+//! same model drives the section FMU and the force-element FMU. It sits above [`crate::aero`]
+//! and [`crate::rheology`] (the RMs correct the QSTC and are identified against it).
 
-use super::{Motion, Qstc};
+use crate::aero::{Motion, Qstc};
 use crate::rheology::{RmBank, RmInputs};
 use crate::wind::WindSample;
 
@@ -59,7 +60,7 @@ impl AeroModel {
     pub fn kinematic_angle(inp: &AeroInputs) -> f64 {
         let m = &inp.motion;
         m.disp[2]
-            + super::qstc::flow_angle(
+            + crate::aero::qstc::flow_angle(
                 inp.wind.w - m.vel[1],
                 inp.wind.mean_speed + inp.wind.u - m.vel[0],
             )
