@@ -253,7 +253,7 @@ fn qstc_flutter_to_a_hundredth_consistent_with_modal_damping_and_pk() {
 }
 
 #[test]
-fn theodorsen_fallback_matches_spec_derivatives() {
+fn flat_plate_transfer_matches_spec_derivatives() {
     // model-spec §4: h1..h4, a1..a4 at V* = 5 and 10 (printed to 3 decimals)
     let spec = [
         (
