@@ -11,7 +11,7 @@
 //! - [`structure`] sectional mass/damping/stiffness; [`section`] the assembled model;
 //! - [`integrate`] RK4 and Dormand–Prince; [`simulation`] a stateful run; [`force_element`]
 //!   the aerodynamic states alone, driven by prescribed motion;
-//! - [`wind`] wind inputs; [`signal`] spectra and statistics;
+//! - [`wind`] wind inputs; [`signal`] spectra and statistics; [`table`] the CSV reader;
 //! - [`analysis`] linearisation, modal and flutter analysis; [`batch`] many sections
 //!   advanced together; [`bridge`] a multimode bridge deck; [`diagnose`] the discrepancy
 //!   workflow; [`cases`] the built-in cases; [`report`] output files and plots;
@@ -41,5 +41,6 @@ pub mod section;
 pub mod signal;
 pub mod simulation;
 pub mod structure;
+pub mod table;
 pub mod textfile;
 pub mod wind;

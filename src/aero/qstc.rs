@@ -35,9 +35,9 @@ pub struct QstcMatrices {
 }
 
 /// Angle [rad] of the relative wind (horizontal, vertical) components [m/s]: atan2, taken
-/// as atan(vertical/horizontal) for the forward flow of every non-diverged run. glibc's
-/// atan runs 49 instructions a call here against atan2's 117 (callgrind); the two differ by
-/// the rounding of one division, ~1e-16 rad.
+/// as atan(vertical/horizontal) for the forward flow of every non-diverged run (atan is the
+/// cheaper of the two in the RK4 hot path); the two differ by the rounding of one
+/// division, ~1e-16 rad.
 #[inline]
 pub fn flow_angle(vertical: f64, horizontal: f64) -> f64 {
     if horizontal > 0.0 {

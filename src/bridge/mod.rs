@@ -32,6 +32,8 @@ pub enum BridgeError {
     #[error(transparent)]
     Dataset(#[from] crate::dataset::DatasetError),
     #[error(transparent)]
+    Table(#[from] crate::table::TableError),
+    #[error(transparent)]
     Analysis(#[from] crate::analysis::AnalysisError),
     #[error("no flutter between {from} and {to} m/s (smallest damping ratio {min_damping:.4} at the top of the scan)")]
     NoFlutter {

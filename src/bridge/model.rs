@@ -5,6 +5,7 @@
 
 use super::BridgeError;
 use crate::aero::Coefficients;
+use crate::table::Table;
 use crate::wind::field::Decay;
 use serde::Deserialize;
 
@@ -101,45 +102,26 @@ fn data_err(file: &str, line: usize, message: impl Into<String>) -> BridgeError 
     }
 }
 
-/// Rows of a CSV text (comment lines `#` skipped) as (line number, header-keyed fields).
+/// Rows of a CSV text ([`crate::table`]) as (line number, the cells of `columns` in order).
 fn csv_rows(
     (file, text): (&str, &str),
     columns: &[&str],
 ) -> Result<Vec<(usize, Vec<String>)>, BridgeError> {
-    let mut lines = text
-        .lines()
-        .enumerate()
-        .map(|(i, l)| (i + 1, l.trim()))
-        .filter(|(_, l)| !l.is_empty() && !l.starts_with('#'));
-    let (hline, header) = lines
-        .next()
-        .ok_or_else(|| data_err(file, 1, "empty file"))?;
-    let names: Vec<&str> = header.split(',').map(str::trim).collect();
+    let table = Table::parse(text, file)?;
     let index: Vec<usize> = columns
         .iter()
-        .map(|c| {
-            names
-                .iter()
-                .position(|n| n == c)
-                .ok_or_else(|| data_err(file, hline, format!("missing column `{c}`")))
-        })
+        .map(|c| table.require(c))
         .collect::<Result<_, _>>()?;
-    lines
-        .map(|(ln, l)| {
-            let cells: Vec<&str> = l.split(',').map(str::trim).collect();
-            index
-                .iter()
-                .zip(columns)
-                .map(|(&i, c)| {
-                    cells
-                        .get(i)
-                        .map(|s| s.to_string())
-                        .ok_or_else(|| data_err(file, ln, format!("column `{c}` missing")))
-                })
-                .collect::<Result<Vec<_>, _>>()
-                .map(|v| (ln, v))
+    Ok(table
+        .rows
+        .into_iter()
+        .map(|row| {
+            (
+                row.line,
+                index.iter().map(|&i| row.cells[i].clone()).collect(),
+            )
         })
-        .collect()
+        .collect())
 }
 
 fn num(file: &str, line: usize, column: &str, s: &str) -> Result<f64, BridgeError> {

@@ -127,7 +127,8 @@ fn default_restrained() -> Restraints {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct AeroConfig {
-    /// Built-in dataset name (`bb3t`, `bb3nt`, `flat-plate`) or a path to a dataset TOML.
+    /// Built-in dataset name (`bb3t`, `bb3nt`, `flat-plate`, `flat-plate-davenport`,
+    /// `greatbelt`) or a path to a dataset TOML.
     pub dataset: String,
     /// Dataset variant (e.g. bb3t has none; reserved for future datasets). Default none.
     #[serde(default)]

@@ -20,6 +20,8 @@ pub enum DiagnoseError {
         column: String,
         known: String,
     },
+    #[error(transparent)]
+    Table(#[from] crate::table::TableError),
     #[error("{path}:{line}: column `{column}`: {message}")]
     BadCell {
         path: String,

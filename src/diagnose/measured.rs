@@ -5,6 +5,7 @@
 use super::DiagnoseError;
 use crate::config::Interpolation;
 use crate::run::CHANNELS;
+use crate::table::Table;
 use crate::wind::WindRecord;
 use std::path::Path;
 
@@ -83,15 +84,8 @@ impl MeasuredRecord {
     ) -> Result<Self, DiagnoseError> {
         let known = response_channels();
         let known_list = || format!("time, u, w, V, {}", known.join(", "));
-        let mut lines = text
-            .lines()
-            .enumerate()
-            .filter(|(_, l)| !l.trim_start().starts_with('#') && !l.trim().is_empty());
-        let (_, header) = lines.next().ok_or_else(|| DiagnoseError::Invalid {
-            path: origin.into(),
-            message: "empty file (no header row)".into(),
-        })?;
-        let names: Vec<String> = header.split(',').map(|s| s.trim().to_string()).collect();
+        let table = Table::parse(text, origin)?;
+        let names = &table.header;
         for (i, n) in names.iter().enumerate() {
             if !matches!(n.as_str(), "time" | "u" | "w" | "V") && !known.contains(&n.as_str()) {
                 return Err(DiagnoseError::UnknownColumn {
@@ -99,12 +93,6 @@ impl MeasuredRecord {
                     index: i + 1,
                     column: n.clone(),
                     known: known_list(),
-                });
-            }
-            if names[..i].contains(n) {
-                return Err(DiagnoseError::Invalid {
-                    path: origin.into(),
-                    message: format!("column `{n}` appears twice"),
                 });
             }
         }
@@ -124,46 +112,18 @@ impl MeasuredRecord {
                 known: known.join(", "),
             });
         }
-        let mut cols: Vec<Vec<f64>> = vec![Vec::new(); names.len()];
-        for (i, line) in lines {
-            let cells: Vec<&str> = line.split(',').collect();
-            if cells.len() != names.len() {
-                return Err(DiagnoseError::BadCell {
-                    path: origin.into(),
-                    line: i + 1,
-                    column: names
-                        .get(cells.len())
-                        .cloned()
-                        .unwrap_or_else(|| names[names.len() - 1].clone()),
-                    message: format!("{} cells, the header has {}", cells.len(), names.len()),
-                });
-            }
-            for (k, cell) in cells.iter().enumerate() {
-                let cell = cell.trim();
-                let bad = |m: String| DiagnoseError::BadCell {
-                    path: origin.into(),
-                    line: i + 1,
-                    column: names[k].clone(),
-                    message: m,
-                };
-                let v: f64 = cell
-                    .parse()
-                    .map_err(|_| bad(format!("`{cell}` is not a number")))?;
-                if !v.is_finite() {
-                    return Err(bad(format!("`{cell}` is not finite")));
-                }
-                cols[k].push(v);
-            }
-            let t = &cols[names.iter().position(|n| n == "time").expect("checked")];
-            if t.len() >= 2 && t[t.len() - 1] <= t[t.len() - 2] {
-                return Err(DiagnoseError::NonMonotonicTime {
-                    path: origin.into(),
-                    line: i + 1,
-                    time: t[t.len() - 1],
-                });
-            }
+        let cols: Vec<Vec<f64>> = (0..names.len())
+            .map(|k| table.numbers(k))
+            .collect::<Result<_, _>>()?;
+        let line_of_row: Vec<usize> = table.rows.iter().map(|r| r.line).collect();
+        let t = &cols[table.require("time")?];
+        if let Some(k) = (1..t.len()).find(|&k| t[k] <= t[k - 1]) {
+            return Err(DiagnoseError::NonMonotonicTime {
+                path: origin.into(),
+                line: line_of_row[k],
+                time: t[k],
+            });
         }
-        let line_of_row = row_lines(text);
         let col = |n: &str| names.iter().position(|x| x == n).map(|i| cols[i].clone());
         let time = col("time").expect("checked");
         let n = time.len();
@@ -251,14 +211,4 @@ impl MeasuredRecord {
             message: e.to_string(),
         })
     }
-}
-
-/// 1-based file line of each data row (row 0 = first row after the header).
-fn row_lines(text: &str) -> Vec<usize> {
-    text.lines()
-        .enumerate()
-        .filter(|(_, l)| !l.trim_start().starts_with('#') && !l.trim().is_empty())
-        .skip(1)
-        .map(|(i, _)| i + 1)
-        .collect()
 }

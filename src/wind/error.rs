@@ -20,6 +20,8 @@ pub enum WindError {
         line: usize,
         time: f64,
     },
+    #[error(transparent)]
+    Table(crate::table::TableError),
     #[error("{path}: {message}")]
     Invalid { path: String, message: String },
     #[error("turbulence: {0}")]

@@ -9,6 +9,7 @@
 
 use super::{WindError, WindField, WindSample};
 use crate::config::Interpolation;
+use crate::table::{Table, TableError};
 use std::io::Read;
 use std::path::Path;
 
@@ -64,82 +65,42 @@ impl WindRecord {
             path: origin.to_string(),
             message: e.to_string(),
         })?;
-        let mut rdr = csv::ReaderBuilder::new()
-            .comment(Some(b'#'))
-            .trim(csv::Trim::All)
-            .has_headers(true)
-            .from_reader(data.as_slice());
-        let csv_err = |e: csv::Error| {
-            let message = e.to_string();
-            match e.into_kind() {
-                csv::ErrorKind::Io(_) => WindError::Io {
-                    path: origin.to_string(),
-                    message,
-                },
-                _ => WindError::Invalid {
-                    path: origin.to_string(),
-                    message,
-                },
-            }
-        };
-        let headers = rdr.headers().map_err(csv_err)?.clone();
-        let find = |name: &str| headers.iter().position(|h| h == name);
-        let require = |name: &str| {
-            find(name).ok_or_else(|| WindError::MissingColumn {
-                path: origin.to_string(),
-                column: name.to_string(),
-            })
-        };
-        let columns = [
-            ("time", require("time")?),
-            ("u", require("u")?),
-            ("w", require("w")?),
-        ];
-        let v_col = find("V");
-
-        let (mut time, mut u, mut w, mut mean_speed) =
-            (Vec::new(), Vec::new(), Vec::new(), Vec::new());
-        let mut record = csv::StringRecord::new();
-        while rdr.read_record(&mut record).map_err(csv_err)? {
-            let line = record.position().map_or(0, |p| record_line(&data, p));
-            let cell = |name: &str, index: usize| -> Result<f64, WindError> {
-                let bad = |message: String| WindError::BadCell {
-                    path: origin.to_string(),
-                    line,
-                    column: name.to_string(),
-                    message,
-                };
-                let text = record
-                    .get(index)
-                    .ok_or_else(|| bad("missing cell".into()))?;
-                let value: f64 = text
-                    .parse()
-                    .map_err(|_| bad(format!("`{text}` is not a number")))?;
-                if value.is_finite() {
-                    Ok(value)
-                } else {
-                    Err(bad(format!("`{text}` is not finite")))
-                }
-            };
-            let t = cell(columns[0].0, columns[0].1)?;
+        let text = String::from_utf8(data).map_err(|_| WindError::Invalid {
+            path: origin.to_string(),
+            message: "not UTF-8 text".into(),
+        })?;
+        let table = Table::parse(&text, origin).map_err(table_error)?;
+        let require = |name: &str| table.require(name).map_err(table_error);
+        let (time_col, u_col, w_col) = (require("time")?, require("u")?, require("w")?);
+        let v_col = table.column("V");
+        let n = table.rows.len();
+        let (mut time, mut u, mut w, mut mean_speed) = (
+            Vec::with_capacity(n),
+            Vec::with_capacity(n),
+            Vec::with_capacity(n),
+            Vec::with_capacity(n),
+        );
+        for row in &table.rows {
+            let cell = |index: usize| table.number(row, index).map_err(table_error);
+            let t = cell(time_col)?;
             if let Some(&last) = time.last() {
                 if t <= last {
                     return Err(WindError::NonMonotonicTime {
                         path: origin.to_string(),
-                        line,
+                        line: row.line,
                         time: t,
                     });
                 }
             }
             time.push(t);
-            u.push(cell(columns[1].0, columns[1].1)?);
-            w.push(cell(columns[2].0, columns[2].1)?);
+            u.push(cell(u_col)?);
+            w.push(cell(w_col)?);
             mean_speed.push(match v_col {
-                Some(i) => match cell("V", i)? {
+                Some(i) => match cell(i)? {
                     v if v < 0.0 => {
                         return Err(WindError::BadCell {
                             path: origin.to_string(),
-                            line,
+                            line: row.line,
                             column: "V".into(),
                             message: format!("the mean wind speed {v} m/s is negative (V >= 0)"),
                         })
@@ -248,22 +209,20 @@ impl WindRecord {
     }
 }
 
-/// 1-based line of the record that csv reports at `pos`. csv 1.x gives a record the
-/// position where parsing resumed, which is the first of any comment or blank lines skipped
-/// before it; step over those to the record's own line.
-fn record_line(data: &[u8], pos: &csv::Position) -> usize {
-    let mut line = pos.line() as usize;
-    let mut offset = pos.byte() as usize;
-    while offset < data.len() && matches!(data[offset], b'#' | b'\n' | b'\r') {
-        let rest = &data[offset..];
-        let eol = rest
-            .iter()
-            .position(|&b| b == b'\n')
-            .map_or(rest.len(), |i| i + 1);
-        line += 1;
-        offset += eol;
+/// A table error in the wind layer's terms (a bad cell or a missing column stays one).
+fn table_error(e: TableError) -> WindError {
+    match e {
+        TableError::BadCell { at, message } => WindError::BadCell {
+            path: at.file,
+            line: at.line,
+            column: at.column.unwrap_or_default(),
+            message,
+        },
+        TableError::MissingColumn { file, column, .. } => {
+            WindError::MissingColumn { path: file, column }
+        }
+        shape => WindError::Table(shape),
     }
-    line
 }
 
 impl WindField for WindRecord {
