@@ -3,13 +3,18 @@
 //! model with its full static curves; the starting model has them linearised, so the run
 //! goes through one full round of tests, fits and scoring, a second round and the verdict.
 //!
-//! `cargo run --release --example diagnose_bench`
+//! `cargo bench --bench diagnose` (under `cargo test --all-targets` it only says so: the
+//! 600 s record is a benchmark, not a test).
 
 use aerodeck::cases;
 use aerodeck::diagnose::synthetic::{synthesize, test_dataset_toml, TruthSpec};
 use aerodeck::diagnose::{diagnose, Options};
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
+    if !std::env::args().any(|a| a == "--bench") {
+        println!("diagnose benchmark: run with `cargo bench --bench diagnose`");
+        return Ok(());
+    }
     let path = std::env::temp_dir().join("aerodeck-diagnose-bench-dataset.toml");
     std::fs::write(&path, test_dataset_toml())?;
     let sets = [
