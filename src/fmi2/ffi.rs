@@ -7,6 +7,7 @@
 #![allow(non_snake_case, non_camel_case_types)]
 
 use super::instance::{resource_path, FmuError, Instance, LogFn, SavedState, Status};
+use super::package;
 use super::state_machine::Function;
 use super::variables::{Fmu, Type, Value};
 use std::cell::{Cell, RefCell};
@@ -262,14 +263,22 @@ pub unsafe extern "C" fn fmi2Instantiate(
             )));
         }
         let guid = text(guid, "fmuGUID")?;
-        let fmu = Fmu::from_guid(guid).ok_or_else(|| {
-            FmuError::Instantiate(format!(
-                "GUID {guid} is neither AeroDeckSection's {} nor AeroDeckForces's {}",
-                Fmu::Section.guid(),
-                Fmu::Forces.guid()
-            ))
-        })?;
         let resources = resource_path(text(resource_location, "fmuResourceLocation")?)?;
+        let strip = package::unpacked_strip(&resources);
+        let fmu = Fmu::from_guid(guid)
+            .or(strip.filter(|s| s.guid() == guid))
+            .ok_or_else(|| {
+                FmuError::Instantiate(format!(
+                    "GUID {guid} is neither AeroDeckSection's {} nor AeroDeckForces's {}{}",
+                    Fmu::Section.guid(),
+                    Fmu::Forces.guid(),
+                    strip.map_or(String::new(), |s| format!(
+                        " nor {}'s {}",
+                        s.file_stem(),
+                        s.guid()
+                    ))
+                ))
+            })?;
         let mut instance = Instance::new(fmu, resources, c_logger(functions, &name))?;
         instance.set_debug_logging(logging_on != 0, &[])?;
         Ok(instance)

@@ -1,5 +1,5 @@
 //! One FMU instance in safe Rust: parameters, inputs, the model (a [`Simulation`] of the
-//! section or a [`ForceElement`]), time, status, logging and FMU state snapshots. The
+//! section, a [`ForceElement`] or a [`SectionBatch`] of a strip), time, status, logging and FMU state snapshots. The
 //! `ffi` layer only converts C arguments and calls these methods.
 
 use super::state_machine::{check, Function, State};
@@ -7,10 +7,11 @@ use super::variables::{
     config_value, Causality, Fmu, In, Out, Param, Role, Type, Value, Variability, Variable,
 };
 use crate::aero::{AeroInputs, AeroModel, Motion};
+use crate::batch::{BatchError, BatchSnapshot, SectionBatch};
 use crate::config::{Config, ConfigError, IntegratorKind};
 use crate::force_element::{ElementInputs, ElementSnapshot, ForceElement};
-use crate::section::{build_model, ModelError, SectionModel, StateLayout};
-use crate::simulation::{SimError, Simulation, Snapshot, StepSettings};
+use crate::section::{build_model, ModelError, SectionModel, SectionOutputs, StateLayout};
+use crate::simulation::{rk4_step, SimError, Simulation, Snapshot, StepSettings};
 use crate::wind::WindSample;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
@@ -87,6 +88,11 @@ pub enum FmuError {
     Step(String),
     #[error("fmi2DoStep: {0}")]
     Diverged(SimError),
+    /// A section of a strip diverged (every section kept at the last successful time).
+    #[error("fmi2DoStep: {0}")]
+    StripDiverged(BatchError),
+    #[error("strip: {0}")]
+    Batch(BatchError),
     #[error("{0} is not supported by this FMU")]
     Unsupported(&'static str),
     #[error("FMU state: {0}")]
@@ -101,7 +107,7 @@ impl FmuError {
     /// The fmi2Status an entry point returns for this error.
     pub fn status(&self) -> Status {
         match self {
-            FmuError::Diverged(_) => Status::Discard,
+            FmuError::Diverged(_) | FmuError::StripDiverged(_) => Status::Discard,
             FmuError::Panic(_) => Status::Fatal,
             _ => Status::Error,
         }
@@ -168,13 +174,14 @@ pub fn resolve_chord(mut cfg: Config) -> Result<Config, FmuError> {
 enum EngineSnapshot {
     Section(Snapshot),
     Forces(ElementSnapshot),
+    Strip(BatchSnapshot),
 }
 
 /// What a model was built from (parameters and inputs at initialisation).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 struct BuildKey {
     params: Vec<Option<Value>>,
-    inputs: [f64; In::COUNT],
+    inputs: Vec<f64>,
     start_time: f64,
 }
 
@@ -185,6 +192,7 @@ struct BuildKey {
 enum Model {
     Section(Simulation),
     Forces(ForceElement),
+    Strip(SectionBatch),
 }
 
 #[derive(Debug, Clone)]
@@ -203,7 +211,7 @@ pub struct SavedState {
     state: String,
     params: Vec<Option<Value>>,
     explicit: Vec<bool>,
-    inputs: [f64; In::COUNT],
+    inputs: Vec<f64>,
     start_time: f64,
     last_successful_time: f64,
     terminated: bool,
@@ -267,9 +275,11 @@ impl Outputs {
     }
 }
 
-/// One instance of either FMU.
+/// One instance of any of the FMUs.
 pub struct Instance {
     pub fmu: Fmu,
+    /// The variable table of `fmu` (looked up once).
+    vars: &'static [Variable],
     log: LogFn,
     debug_logging: bool,
     /// Categories logged when debug logging is on.
@@ -280,9 +290,10 @@ pub struct Instance {
     params: Vec<Option<Value>>,
     /// Parameters set explicitly (kept when `config_file` changes).
     explicit: Vec<bool>,
-    inputs: [f64; In::COUNT],
+    /// Input values, [`In::COUNT`] per section ([`slot`]).
+    inputs: Vec<f64>,
     /// Values at instantiation (fmi2Reset returns to them).
-    initial: (Vec<Option<Value>>, [f64; In::COUNT]),
+    initial: (Vec<Option<Value>>, Vec<f64>),
     engine: Option<Engine>,
     start_time: f64,
     /// stopTime of fmi2SetupExperiment, when defined: fmi2DoStep never steps past it.
@@ -308,21 +319,22 @@ impl Instance {
                 }
             })
             .collect();
-        let mut inputs = [0.0; In::COUNT];
+        let mut inputs = vec![0.0; fmu.sections() * In::COUNT];
         for v in vars {
             if let (Role::Input(i), Some(Value::Real(x))) = (v.role, v.start(&cfg)) {
-                inputs[i as usize] = x;
+                inputs[slot(v, i)] = x;
             }
         }
         Ok(Self {
             fmu,
+            vars,
             log,
             debug_logging: false,
             categories: LOG_CATEGORIES.iter().map(|c| c.0).collect(),
             state: State::INSTANTIATED,
             resources,
             explicit: vec![false; vars.len()],
-            initial: (params.clone(), inputs),
+            initial: (params.clone(), inputs.clone()),
             params,
             inputs,
             engine: None,
@@ -450,8 +462,8 @@ impl Instance {
     }
 
     fn variable(&self, vr: u32) -> Result<&'static Variable, FmuError> {
-        self.fmu
-            .variable(vr)
+        self.vars
+            .get(vr as usize)
             .ok_or(FmuError::UnknownValueReference(vr))
     }
 
@@ -483,19 +495,20 @@ impl Instance {
         } else {
             None
         };
+        let of = |v: &Variable| {
+            outputs
+                .as_ref()
+                .map(|o| &o[v.section.unwrap_or(0) as usize])
+        };
         vars.iter()
             .zip(vrs)
             .map(|(v, vr)| match v.role {
-                Role::Input(i) => Value::Real(self.inputs[i as usize]),
+                Role::Input(i) => Value::Real(self.inputs[slot(v, i)]),
                 Role::Param(_) => self.params[*vr as usize]
                     .clone()
                     .expect("every parameter has a value"),
-                Role::Output(Out::Status) => {
-                    Value::Integer(outputs.as_ref().map_or(0, |o| o.status))
-                }
-                Role::Output(o) => {
-                    Value::Real(outputs.as_ref().map_or(0.0, |out| out.real[o as usize]))
-                }
+                Role::Output(Out::Status) => Value::Integer(of(v).map_or(0, |o| o.status)),
+                Role::Output(o) => Value::Real(of(v).map_or(0.0, |out| out.real[o as usize])),
             })
             .collect::<Vec<_>>()
             .into_iter()
@@ -544,7 +557,7 @@ impl Instance {
         }
         for (vr, v, value) in checked {
             match (v.role, &value) {
-                (Role::Input(i), Value::Real(x)) => self.inputs[i as usize] = *x,
+                (Role::Input(i), Value::Real(x)) => self.inputs[slot(v, i)] = *x,
                 (Role::Param(Param::ConfigFile), Value::String(file)) => {
                     self.use_config_file(file)?
                 }
@@ -567,7 +580,7 @@ impl Instance {
     fn use_config_file(&mut self, file: &str) -> Result<(), FmuError> {
         let cfg = load_config(&self.resources, file)?;
         let mut params = self.params.clone();
-        for (i, v) in self.fmu.variables().iter().enumerate() {
+        for (i, v) in self.vars.iter().enumerate() {
             if let Role::Param(Param::Config(key)) = v.role {
                 if !self.explicit[i] {
                     params[i] = config_value(&cfg, key, v.ty);
@@ -586,7 +599,7 @@ impl Instance {
     }
 
     fn real_param(&self, which: Param) -> f64 {
-        real_param_in(self.fmu, &self.params, which)
+        real_param_in(self.vars, &self.params, which)
     }
 
     /// Push tunable parameters into the running model.
@@ -602,6 +615,10 @@ impl Instance {
                 el.max_step = step;
                 el.divergence_angle = angle;
             }
+            Some(Model::Strip(batch)) => {
+                batch.settings.max_step = step;
+                batch.settings.divergence_angle = angle;
+            }
             None => {}
         }
     }
@@ -612,17 +629,13 @@ impl Instance {
         self.config_of(&self.params, &self.inputs)
     }
 
-    fn config_of(
-        &self,
-        params: &[Option<Value>],
-        inputs: &[f64; In::COUNT],
-    ) -> Result<Config, FmuError> {
-        let file = match param_in(self.fmu, params, Param::ConfigFile) {
+    fn config_of(&self, params: &[Option<Value>], inputs: &[f64]) -> Result<Config, FmuError> {
+        let file = match param_in(self.vars, params, Param::ConfigFile) {
             Value::String(s) => s.clone(),
             other => unreachable!("config_file is a String, found {other:?}"),
         };
         let mut sets = vec![format!("wind.mean_speed={:?}", inputs[In::V as usize])];
-        for (v, value) in self.fmu.variables().iter().zip(params) {
+        for (v, value) in self.vars.iter().zip(params) {
             if let (Role::Param(Param::Config(key)), Some(value)) = (v.role, value) {
                 sets.push(format!("{key}={}", value.to_toml()));
             }
@@ -631,7 +644,12 @@ impl Instance {
     }
 
     fn wind(&self) -> WindSample {
-        wind_of(&self.inputs)
+        wind_of(&self.inputs, 0)
+    }
+
+    /// The wind of every section.
+    fn winds(&self) -> Vec<WindSample> {
+        winds_of(&self.inputs, self.fmu.sections())
     }
 
     fn element_inputs(&self) -> ElementInputs {
@@ -641,7 +659,7 @@ impl Instance {
     fn build(&self) -> Result<Engine, FmuError> {
         self.build_from(BuildKey {
             params: self.params.clone(),
-            inputs: self.inputs,
+            inputs: self.inputs.clone(),
             start_time: self.start_time,
         })
     }
@@ -650,23 +668,35 @@ impl Instance {
     fn build_from(&self, key: BuildKey) -> Result<Engine, FmuError> {
         let cfg = self.config_of(&key.params, &key.inputs)?;
         let model = build_model(&cfg)?;
-        let max_step = real_param_in(self.fmu, &key.params, Param::InternalStep);
+        let max_step = real_param_in(self.vars, &key.params, Param::InternalStep);
+        let settings = StepSettings {
+            integrator: IntegratorKind::Rk4,
+            max_step,
+            ..StepSettings::from_run(&cfg.run)
+        };
+        let offset = cfg.structure.initial_offset.as_array();
         let model = match self.fmu {
-            Fmu::Section => {
-                let settings = StepSettings {
-                    integrator: IntegratorKind::Rk4,
-                    max_step,
-                    ..StepSettings::from_run(&cfg.run)
-                };
-                let offset = cfg.structure.initial_offset.as_array();
-                Model::Section(Simulation::new(
-                    model,
-                    settings,
-                    key.start_time,
-                    &wind_of(&key.inputs),
-                    cfg.run.start_at_equilibrium,
-                    offset,
-                ))
+            Fmu::Section => Model::Section(Simulation::new(
+                model,
+                settings,
+                key.start_time,
+                &wind_of(&key.inputs, 0),
+                cfg.run.start_at_equilibrium,
+                offset,
+            )),
+            Fmu::Strip(_) => {
+                let winds = winds_of(&key.inputs, self.fmu.sections());
+                Model::Strip(
+                    SectionBatch::new(
+                        model,
+                        settings,
+                        key.start_time,
+                        &winds,
+                        cfg.run.start_at_equilibrium,
+                        &vec![offset; winds.len()],
+                    )
+                    .map_err(FmuError::Batch)?,
+                )
             }
             Fmu::Forces => {
                 let inputs = element_inputs_of(&key.inputs).aero;
@@ -689,15 +719,20 @@ impl Instance {
         Ok(self.engine.as_mut().expect("just built"))
     }
 
-    /// The outputs now. With `right_hand_side` false only the values read from the state
-    /// are computed (motion, slow angle, status: the section FMU's usual reads cost no
-    /// right-hand side); the others are NaN then, and [`Self::get`] never returns them.
-    fn outputs(&mut self, right_hand_side: bool) -> Result<Outputs, FmuError> {
+    /// The outputs now, one per section. With `right_hand_side` false only the values read
+    /// from the state are computed (motion, slow angle, status: the section FMU's usual
+    /// reads cost no right-hand side); the others are NaN then, and [`Self::get`] never
+    /// returns them.
+    fn outputs(&mut self, right_hand_side: bool) -> Result<Vec<Outputs>, FmuError> {
         let wind = self.wind();
         let inputs = self.element_inputs();
+        let winds = match self.fmu {
+            Fmu::Strip(_) if right_hand_side => self.winds(),
+            _ => Vec::new(),
+        };
         let engine = self.ensure_engine()?;
         let unread = [f64::NAN; 3];
-        Ok(match &mut engine.model {
+        Ok(vec![match &mut engine.model {
             Model::Section(sim) => {
                 let status = sim.diverged_at().is_some() as i32;
                 let (disp, vel, force, alpha, slow_angle) = if right_hand_side {
@@ -726,13 +761,15 @@ impl Instance {
                 };
                 Outputs::new(m.disp, m.vel, force, alpha, slow_angle, status)
             }
-        })
+            Model::Strip(batch) => return strip_outputs(batch, &winds, right_hand_side),
+        }])
     }
 
     fn model_time(&self) -> f64 {
         match self.engine.as_ref().map(|e| &e.model) {
             Some(Model::Section(sim)) => sim.time(),
             Some(Model::Forces(el)) => el.time(),
+            Some(Model::Strip(batch)) => batch.time(),
             None => self.start_time,
         }
     }
@@ -762,6 +799,10 @@ impl Instance {
             }
         }
         let (wind, inputs) = (self.wind(), self.element_inputs());
+        let winds = match self.fmu {
+            Fmu::Strip(_) => self.winds(),
+            _ => Vec::new(),
+        };
         let engine = self
             .engine
             .as_mut()
@@ -769,6 +810,7 @@ impl Instance {
         let internal = match &engine.model {
             Model::Section(sim) => sim.rk4_step(wind.mean_speed),
             Model::Forces(el) => el.max_step,
+            Model::Strip(batch) => rk4_step(&batch.model, batch.settings.max_step, wind.mean_speed),
         };
         let count = (h / internal).ceil();
         if count.is_nan() || count > MAX_INTERNAL_STEPS {
@@ -779,20 +821,22 @@ impl Instance {
             )));
         }
         let result = match &mut engine.model {
-            Model::Section(sim) => sim.advance_held(h, wind),
-            Model::Forces(el) => el.advance_extrapolated(h, &inputs),
+            Model::Section(sim) => sim.advance_held(h, wind).map_err(step_error),
+            Model::Forces(el) => el.advance_extrapolated(h, &inputs).map_err(step_error),
+            Model::Strip(batch) => batch.advance_held(h, &winds).map_err(strip_step_error),
         };
         match result {
             Ok(()) => {
                 self.last_successful_time = self.model_time();
                 Ok(())
             }
-            Err(e @ SimError::Diverged { .. }) => {
-                self.state = State::STEP_FAILED;
-                self.terminated = true;
-                Err(FmuError::Diverged(e))
+            Err(e) => {
+                if e.status() == Status::Discard {
+                    self.state = State::STEP_FAILED;
+                    self.terminated = true;
+                }
+                Err(e)
             }
-            Err(e) => Err(FmuError::Step(e.to_string())),
         }
     }
 
@@ -815,7 +859,7 @@ impl Instance {
             state: self.state.name().into(),
             params: self.params.clone(),
             explicit: self.explicit.clone(),
-            inputs: self.inputs,
+            inputs: self.inputs.clone(),
             start_time: self.start_time,
             last_successful_time: self.last_successful_time,
             terminated: self.terminated,
@@ -823,6 +867,7 @@ impl Instance {
                 let snap = match &e.model {
                     Model::Section(sim) => EngineSnapshot::Section(sim.snapshot()),
                     Model::Forces(el) => EngineSnapshot::Forces(el.snapshot()),
+                    Model::Strip(batch) => EngineSnapshot::Strip(batch.snapshot()),
                 };
                 (e.key.clone(), snap)
             }),
@@ -855,7 +900,7 @@ impl Instance {
         .into_iter()
         .find(|st| st.name() == s.state)
         .ok_or_else(|| FmuError::FmuState(format!("unknown state `{}`", s.state)))?;
-        let n = self.fmu.variables().len();
+        let n = self.vars.len();
         if s.explicit.len() != n {
             return bad(format!(
                 "the state has {} flags, the FMU {n} variables",
@@ -889,6 +934,23 @@ impl Instance {
                         [&x.aux[..], &[x.diverged.unwrap_or(0.0)]].concat(),
                         Fmu::Forces,
                     ),
+                    EngineSnapshot::Strip(x) => {
+                        let n = self.fmu.sections();
+                        let counts = [x.steps.len(), x.outside_table.len()];
+                        if x.states.len() % n != 0 || counts != [n; 2] {
+                            return bad(format!(
+                                "a strip snapshot of {} state values and {counts:?} counters \
+                                 is not one of {n} sections",
+                                x.states.len()
+                            ));
+                        }
+                        let extra = [x.diverged.unwrap_or(0.0)];
+                        (
+                            x.time,
+                            [&x.states[..], &extra].concat(),
+                            Fmu::strip(n).map_err(FmuError::FmuState)?,
+                        )
+                    }
                 };
                 if kind != self.fmu {
                     return bad(format!("a model snapshot of {kind:?}, not {:?}", self.fmu));
@@ -906,12 +968,8 @@ impl Instance {
 
     /// Parameters of the type and range of the variable table (`None` exactly for the
     /// variables that are not parameters), and inputs in their ranges.
-    fn validate_values(
-        &self,
-        params: &[Option<Value>],
-        inputs: &[f64; In::COUNT],
-    ) -> Result<(), FmuError> {
-        let vars = self.fmu.variables();
+    fn validate_values(&self, params: &[Option<Value>], inputs: &[f64]) -> Result<(), FmuError> {
+        let vars = self.vars;
         if params.len() != vars.len() {
             return Err(FmuError::FmuState(format!(
                 "the state has {} variables, the FMU {}",
@@ -935,20 +993,27 @@ impl Instance {
                 )));
             }
         }
+        let count = self.fmu.sections() * In::COUNT;
+        if inputs.len() != count {
+            return Err(FmuError::FmuState(format!(
+                "the state has {} input values, the FMU {count}",
+                inputs.len()
+            )));
+        }
         if let Some(i) = inputs.iter().position(|x| !x.is_finite()) {
             return Err(FmuError::FmuState(format!("input {i} is not finite")));
         }
-        let mut used = [false; In::COUNT];
+        let mut used = vec![false; count];
         for v in vars {
             if let Role::Input(i) = v.role {
-                used[i as usize] = true;
+                used[slot(v, i)] = true;
                 v.range
-                    .check(inputs[i as usize])
+                    .check(inputs[slot(v, i)])
                     .map_err(|rule| FmuError::FmuState(format!("input `{}` {rule}", v.name)))?;
             }
         }
         // inputs this FMU does not have stay at their start value 0
-        if let Some(i) = (0..In::COUNT).find(|&i| !used[i] && inputs[i] != 0.0) {
+        if let Some(i) = (0..count).find(|&i| !used[i] && inputs[i] != 0.0) {
             return Err(FmuError::FmuState(format!(
                 "input {i} is not one of this FMU's and must be 0"
             )));
@@ -968,18 +1033,25 @@ impl Instance {
                     None => self.build_from(key.clone())?,
                 };
                 let restored = match (&mut engine.model, snap) {
-                    (Model::Section(sim), EngineSnapshot::Section(x)) => sim.restore(x),
-                    (Model::Forces(el), EngineSnapshot::Forces(x)) => el.restore(x),
-                    _ => return Err(FmuError::FmuState("snapshot of the other FMU".into())),
+                    (Model::Section(sim), EngineSnapshot::Section(x)) => {
+                        sim.restore(x).map_err(|e| e.to_string())
+                    }
+                    (Model::Forces(el), EngineSnapshot::Forces(x)) => {
+                        el.restore(x).map_err(|e| e.to_string())
+                    }
+                    (Model::Strip(batch), EngineSnapshot::Strip(x)) => {
+                        batch.restore(x).map_err(|e| e.to_string())
+                    }
+                    _ => return Err(FmuError::FmuState("snapshot of another FMU".into())),
                 };
-                restored.map_err(|e| FmuError::FmuState(e.to_string()))?;
+                restored.map_err(FmuError::FmuState)?;
                 Some(engine)
             }
         };
         self.engine = engine;
         self.params = s.params.clone();
         self.explicit = s.explicit.clone();
-        self.inputs = s.inputs;
+        self.inputs = s.inputs.clone();
         self.start_time = s.start_time;
         self.stop_time = s.stop_time;
         self.last_successful_time = s.last_successful_time;
@@ -1016,34 +1088,88 @@ fn load_config(resources: &Path, file: &str) -> Result<Config, FmuError> {
     resolve_chord(Config::from_file(&path)?)
 }
 
-fn param_in(fmu: Fmu, params: &[Option<Value>], which: Param) -> &Value {
-    let i = fmu
-        .variables()
+/// The value of parameter `which` of the table `vars` (searched from the end, where a
+/// strip's parameters follow its channels).
+fn param_in<'a>(vars: &[Variable], params: &'a [Option<Value>], which: Param) -> &'a Value {
+    let i = vars
         .iter()
-        .position(|v| v.role == Role::Param(which))
+        .rposition(|v| v.role == Role::Param(which))
         .expect("parameter in the table");
     params[i].as_ref().expect("every parameter has a value")
 }
 
-fn real_param_in(fmu: Fmu, params: &[Option<Value>], which: Param) -> f64 {
-    match param_in(fmu, params, which) {
+fn real_param_in(vars: &[Variable], params: &[Option<Value>], which: Param) -> f64 {
+    match param_in(vars, params, which) {
         Value::Real(x) => *x,
         other => unreachable!("{which:?} is Real, found {other:?}"),
     }
 }
 
-fn wind_of(x: &[f64; In::COUNT]) -> WindSample {
+/// Index of input `which` of variable `v` in an instance's inputs: [`In::COUNT`] values per
+/// section, section after section (a variable of the whole instance is section 0's).
+fn slot(v: &Variable, which: In) -> usize {
+    v.section.unwrap_or(0) as usize * In::COUNT + which as usize
+}
+
+/// The wind of section `section`: its gusts and the deck's mean speed (section 0's slot).
+fn wind_of(x: &[f64], section: usize) -> WindSample {
+    let at = section * In::COUNT;
     WindSample {
         mean_speed: x[In::V as usize],
-        u: x[In::U as usize],
-        w: x[In::W as usize],
+        u: x[at + In::U as usize],
+        w: x[at + In::W as usize],
     }
 }
 
-fn element_inputs_of(x: &[f64; In::COUNT]) -> ElementInputs {
+fn winds_of(x: &[f64], sections: usize) -> Vec<WindSample> {
+    (0..sections).map(|s| wind_of(x, s)).collect()
+}
+
+/// fmi2DoStep's error for a failed single-section advance.
+fn step_error(e: SimError) -> FmuError {
+    match e {
+        SimError::Diverged { .. } => FmuError::Diverged(e),
+        e => FmuError::Step(e.to_string()),
+    }
+}
+
+/// fmi2DoStep's error for a failed strip advance.
+fn strip_step_error(e: BatchError) -> FmuError {
+    match e {
+        BatchError::Diverged { .. } => FmuError::StripDiverged(e),
+        e => FmuError::Step(e.to_string()),
+    }
+}
+
+/// The outputs of every section of a strip (see [`Instance::outputs`]).
+fn strip_outputs(
+    batch: &mut SectionBatch,
+    winds: &[WindSample],
+    right_hand_side: bool,
+) -> Result<Vec<Outputs>, FmuError> {
+    let status = batch.diverged_at().is_some() as i32;
+    if right_hand_side {
+        let mut out = vec![SectionOutputs::default(); batch.len()];
+        batch.outputs(winds, &mut out).map_err(FmuError::Batch)?;
+        return Ok(out
+            .iter()
+            .map(|o| Outputs::new(o.disp, o.vel, o.force, o.alpha, o.slow_angle, status))
+            .collect());
+    }
+    Ok((0..batch.len())
+        .map(|s| {
+            let x = batch.state(s);
+            let (disp, vel) = ([x[0], x[1], x[2]], [x[3], x[4], x[5]]);
+            let slow_angle = x[StateLayout::SLOW_ANGLE];
+            Outputs::new(disp, vel, [f64::NAN; 3], f64::NAN, slow_angle, status)
+        })
+        .collect())
+}
+
+fn element_inputs_of(x: &[f64]) -> ElementInputs {
     ElementInputs {
         aero: AeroInputs {
-            wind: wind_of(x),
+            wind: wind_of(x, 0),
             motion: Motion {
                 disp: [x[In::Y as usize], x[In::Z as usize], x[In::Theta as usize]],
                 vel: [

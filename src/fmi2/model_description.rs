@@ -42,8 +42,18 @@ fn direct_feedthrough(fmu: Fmu, out: Out) -> bool {
     match out {
         Out::Fy | Out::Fz | Out::Ftheta | Out::Alpha => true,
         // the force element passes its motion inputs through
-        Out::Y | Out::Z | Out::Theta | Out::Ydot | Out::Zdot | Out::Thetadot => fmu == Fmu::Forces,
+        Out::Y | Out::Z | Out::Theta | Out::Ydot | Out::Zdot | Out::Thetadot => {
+            fmu.base() == Fmu::Forces
+        }
         Out::SlowAngle | Out::Status => false,
+    }
+}
+
+/// `structured` for a strip (`z[1]`, FMI 2.0 §2.2.9), `flat` otherwise.
+fn naming_convention(fmu: Fmu) -> &'static str {
+    match fmu {
+        Fmu::Strip(_) => "structured",
+        _ => "flat",
     }
 }
 
@@ -153,7 +163,7 @@ pub fn model_description(fmu: Fmu) -> Result<String, FmuError> {
                 "generationTool",
                 format!("aerodeck {}", env!("CARGO_PKG_VERSION")),
             ),
-            ("variableNamingConvention", "flat".into()),
+            ("variableNamingConvention", naming_convention(fmu).into()),
             ("numberOfEventIndicators", "0".into()),
         ],
     );
@@ -227,19 +237,23 @@ pub fn model_description(fmu: Fmu) -> Result<String, FmuError> {
     }
     end(&mut w, "ModelVariables");
 
-    // ScalarVariable indices are 1-based positions in ModelVariables
-    let inputs: Vec<String> = vars
-        .iter()
-        .enumerate()
-        .filter(|(_, v)| v.causality == Causality::Input)
-        .map(|(i, _)| (i + 1).to_string())
-        .collect();
+    // ScalarVariable indices are 1-based positions in ModelVariables; an output of a
+    // strip's section depends on that section's inputs and the deck's (V)
+    let inputs_of = |section: Option<u32>| -> String {
+        vars.iter()
+            .enumerate()
+            .filter(|(_, v)| v.causality == Causality::Input)
+            .filter(|(_, v)| v.section.is_none() || v.section == section)
+            .map(|(i, _)| (i + 1).to_string())
+            .collect::<Vec<_>>()
+            .join(" ")
+    };
     start(&mut w, "ModelStructure", &[]);
     start(&mut w, "Outputs", &[]);
     for (i, v) in vars.iter().enumerate() {
         if let Role::Output(o) = v.role {
             let deps = if direct_feedthrough(fmu, o) {
-                inputs.join(" ")
+                inputs_of(v.section)
             } else {
                 String::new()
             };

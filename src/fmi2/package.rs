@@ -38,6 +38,16 @@ pub fn check_unpacked_from(fmu: Fmu, resources: &std::path::Path) -> Result<(), 
     Ok(())
 }
 
+/// The file in `resources/` of a strip's archive holding its section count: fmi2Instantiate
+/// reads it to know which strip's GUID to expect (each N is its own FMU).
+pub const STRIP_FILE: &str = "aerodeck-strip-sections.txt";
+
+/// The strip whose archive was unpacked at `resources`, if it is a strip's.
+pub fn unpacked_strip(resources: &std::path::Path) -> Option<Fmu> {
+    let text = crate::textfile::read(&resources.join(STRIP_FILE)).ok()?;
+    Fmu::strip(text.trim().parse().ok()?).ok()
+}
+
 /// (archive path, contents) of every file but the binary.
 pub fn files(fmu: Fmu) -> Result<Vec<(String, Vec<u8>)>, FmuError> {
     let mut cfg = crate::cases::get(crate::cases::DEFAULT_CASE)?;
@@ -69,6 +79,12 @@ pub fn files(fmu: Fmu) -> Result<Vec<(String, Vec<u8>)>, FmuError> {
         format!("resources/{GUID_FILE}"),
         format!("{}\n", fmu.guid()).into_bytes(),
     ));
+    if let Fmu::Strip(n) = fmu {
+        out.push((
+            format!("resources/{STRIP_FILE}"),
+            format!("{n}\n").into_bytes(),
+        ));
+    }
     for name in crate::dataset::builtin_names() {
         let text = crate::dataset::builtin(name).expect("listed built-in dataset");
         out.push((format!("resources/{name}.toml"), text.as_bytes().to_vec()));
@@ -111,6 +127,14 @@ pub fn documentation(fmu: Fmu) -> Result<String, FmuError> {
              the slow angle α<sub>s</sub> and the RM states are integrated with the motion held over each step. \
              The accelerations (ydd, zdd, thetadd; default 0) only enter the RM added-mass feed-through \
              F += A<sub>m</sub> ẍ; with the RMs off they have no effect. Forces are on the section length L.</p>",
+        Fmu::Strip(_) => "<p>The strip: N sections of one deck model, each the AeroDeckSection model \
+             (M ẍ + R ẋ + K x = F<sub>aero</sub>, structure, slow angle and RM states integrated together), \
+             advanced together by one fmi2DoStep. Section i has its own gusts <code>u[i]</code>, <code>w[i]</code> \
+             and outputs <code>z[i]</code>, <code>Fz[i]</code>, …; the mean speed <code>V</code> and every \
+             parameter are the deck's. Each channel is one contiguous block of value references, so a master \
+             sets or gets all N values of it in one call. The sections are not coupled: each gives what an \
+             AeroDeckSection instance gives with the same inputs, bit for bit. A section that diverges makes \
+             the step fmi2Discard for the whole strip, every section kept at the last successful time.</p>",
     };
     Ok(format!(
         "<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>{id}</title></head><body>\n\

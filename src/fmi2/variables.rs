@@ -5,7 +5,7 @@
 use crate::config::Config;
 use serde::{Deserialize, Serialize};
 
-/// Which of the two FMUs an instance is.
+/// Which FMU an instance is.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
 pub enum Fmu {
     /// The deck section: structure + aerodynamics integrated together; wind in, motion out.
@@ -13,19 +13,60 @@ pub enum Fmu {
     /// The aerodynamic force element: wind and motion in, forces out (auxiliary aerodynamic
     /// states integrated with the motion held over each step).
     Forces,
+    /// `AeroDeckStrip`: N deck sections ([`Fmu::Section`]) in one instance, N fixed when
+    /// the FMU is built ([`super::strip`]).
+    Strip(u32),
 }
 
 /// File name of the default configuration in the FMU's `resources/` folder.
 pub const DEFAULT_CONFIG_FILE: &str = "bb3t-c1-test1-3.toml";
 
 impl Fmu {
+    /// The single-section FMUs (the strips are built per size, [`Fmu::strip`]).
     pub const ALL: [Fmu; 2] = [Fmu::Section, Fmu::Forces];
+
+    /// The strip of `sections` sections, if the count is in 1..=[`super::strip::MAX_SECTIONS`].
+    pub fn strip(sections: usize) -> Result<Fmu, String> {
+        match u32::try_from(sections) {
+            Ok(n) if (1..=super::strip::MAX_SECTIONS).contains(&n) => Ok(Fmu::Strip(n)),
+            _ => Err(format!(
+                "a strip has 1 to {} sections, not {sections}",
+                super::strip::MAX_SECTIONS
+            )),
+        }
+    }
+
+    /// The single-section FMU whose physics each section of `self` is (itself for those).
+    pub fn base(self) -> Fmu {
+        match self {
+            Fmu::Section | Fmu::Strip(_) => Fmu::Section,
+            Fmu::Forces => Fmu::Forces,
+        }
+    }
+
+    /// Number of sections an instance carries (1 for the single-section FMUs).
+    pub fn sections(self) -> usize {
+        match self {
+            Fmu::Section | Fmu::Forces => 1,
+            Fmu::Strip(n) => n as usize,
+        }
+    }
 
     /// modelIdentifier (also the name of the shared library in `binaries/`).
     pub fn model_identifier(self) -> &'static str {
         match self {
             Fmu::Section => "AeroDeckSection",
             Fmu::Forces => "AeroDeckForces",
+            Fmu::Strip(_) => "AeroDeckStrip",
+        }
+    }
+
+    /// File stem of the archive: the modelIdentifier, with the section count for a strip
+    /// (`AeroDeckStrip64.fmu`).
+    pub fn file_stem(self) -> String {
+        match self {
+            Fmu::Strip(n) => format!("{}{n}", self.model_identifier()),
+            _ => self.model_identifier().into(),
         }
     }
 
@@ -33,6 +74,7 @@ impl Fmu {
         match self {
             Fmu::Section => "Bridge-deck section in the wind: 3-DOF structure with nonlinear corrected quasi-steady forces and rheological-model states; wind in, motion and forces out",
             Fmu::Forces => "Aerodynamic force element of a bridge-deck section: nonlinear corrected quasi-steady forces with slow-angle and rheological-model states; wind and motion in, forces out",
+            Fmu::Strip(_) => "Strip of N bridge-deck sections of one deck model (each as AeroDeckSection) advanced together in one instance; one mean speed V, per-section gusts u[i], w[i] in, per-section motion and forces out",
         }
     }
 
@@ -41,7 +83,23 @@ impl Fmu {
         match self {
             Fmu::Section => SECTION,
             Fmu::Forces => FORCES,
+            Fmu::Strip(_) => super::strip::table(self),
         }
+    }
+
+    /// Value references of channel `name` (`"z"`: `z[1]`…`z[N]` of a strip, one
+    /// contiguous block; the variable itself for a single-section FMU or a shared one).
+    pub fn channel(self, name: &str) -> Option<std::ops::Range<u32>> {
+        let vars = self.variables();
+        let is = |v: &Variable| {
+            v.name == name
+                || v.name
+                    .strip_prefix(name)
+                    .is_some_and(|r| r.starts_with('['))
+        };
+        let first = vars.iter().position(is)?;
+        let len = vars[first..].iter().take_while(|v| is(v)).count();
+        Some(first as u32..(first + len) as u32)
     }
 
     /// The variable with value reference `vr`.
@@ -53,31 +111,40 @@ impl Fmu {
     /// interface (every name, type, causality, variability and unit of the table), so it
     /// changes whenever the interface does.
     pub fn guid(self) -> String {
-        let mut text = format!("{} {}", env!("CARGO_PKG_VERSION"), self.model_identifier());
-        for v in self.variables() {
-            text.push_str(&format!(
-                "|{} {:?} {:?} {:?} {:?}",
-                v.name, v.ty, v.causality, v.variability, v.unit
-            ));
+        match self {
+            Fmu::Strip(_) => super::strip::guid(self),
+            _ => guid_of(self.model_identifier(), self.variables()),
         }
-        let (a, b) = (
-            fnv1a(&text, 0xcbf2_9ce4_8422_2325),
-            fnv1a(&text, 0x8422_2325_cbf2_9ce4),
-        );
-        format!(
-            "{{{:08x}-{:04x}-{:04x}-{:04x}-{:012x}}}",
-            a >> 32,
-            (a >> 16) & 0xffff,
-            a & 0xffff,
-            b >> 48,
-            b & 0xffff_ffff_ffff
-        )
     }
 
-    /// The FMU whose GUID is `guid`.
+    /// The single-section FMU whose GUID is `guid` (a strip's GUID is found from its
+    /// archive, [`super::package::unpacked_strip`]).
     pub fn from_guid(guid: &str) -> Option<Fmu> {
         Fmu::ALL.into_iter().find(|f| f.guid() == guid)
     }
+}
+
+/// The GUID of the interface `vars` of `model_identifier`.
+pub(super) fn guid_of(model_identifier: &str, vars: &[Variable]) -> String {
+    let mut text = format!("{} {}", env!("CARGO_PKG_VERSION"), model_identifier);
+    for v in vars {
+        text.push_str(&format!(
+            "|{} {:?} {:?} {:?} {:?}",
+            v.name, v.ty, v.causality, v.variability, v.unit
+        ));
+    }
+    let (a, b) = (
+        fnv1a(&text, 0xcbf2_9ce4_8422_2325),
+        fnv1a(&text, 0x8422_2325_cbf2_9ce4),
+    );
+    format!(
+        "{{{:08x}-{:04x}-{:04x}-{:04x}-{:012x}}}",
+        a >> 32,
+        (a >> 16) & 0xffff,
+        a & 0xffff,
+        b >> 48,
+        b & 0xffff_ffff_ffff
+    )
 }
 
 fn fnv1a(text: &str, seed: u64) -> u64 {
@@ -233,6 +300,9 @@ pub struct Variable {
     pub description: &'static str,
     pub range: Range,
     pub role: Role,
+    /// The section (0-based) of a strip's per-section channel; `None` for a variable of the
+    /// whole instance (every variable of a single-section FMU).
+    pub section: Option<u32>,
 }
 
 /// A value of any FMI type.
@@ -310,6 +380,7 @@ const fn input(
         description,
         range,
         role: Role::Input(which),
+        section: None,
     }
 }
 
@@ -328,6 +399,7 @@ const fn output(
         description,
         range: Range::Finite,
         role: Role::Output(which),
+        section: None,
     }
 }
 
@@ -347,6 +419,7 @@ const fn real(
         description,
         range,
         role: Role::Param(Param::Config(key)),
+        section: None,
     }
 }
 
@@ -360,6 +433,7 @@ const fn switch(name: &'static str, description: &'static str, key: &'static str
         description,
         range: Range::Finite,
         role: Role::Param(Param::Config(key)),
+        section: None,
     }
 }
 
@@ -425,6 +499,7 @@ const STATUS: Variable = Variable {
     description: "0 ok, 1 the response diverged (fmi2DoStep returned fmi2Discard)",
     range: Range::Finite,
     role: Role::Output(Out::Status),
+    section: None,
 };
 
 const CHORD: Variable = real(
@@ -485,6 +560,7 @@ const INTERNAL_STEP: Variable = Variable {
     description: "Largest internal RK4 step: each communication step H is split into ceil(H/internal_step) equal RK4 steps with the inputs held (at most 1e5 per fmi2DoStep, else fmi2Error)",
     range: Range::Within(1e-6, 0.1),
     role: Role::Param(Param::InternalStep),
+    section: None,
 };
 const DIVERGENCE: Variable = Variable {
     name: "divergence_angle",
@@ -495,6 +571,7 @@ const DIVERGENCE: Variable = Variable {
     description: "|theta| above which the run is declared diverging [run.divergence_angle]",
     range: Range::Within(1e-6, std::f64::consts::PI),
     role: Role::Param(Param::Config("run.divergence_angle")),
+    section: None,
 };
 const CONFIG_FILE: Variable = Variable {
     name: "config_file",
@@ -505,6 +582,7 @@ const CONFIG_FILE: Variable = Variable {
     description: "Configuration TOML: a relative path is resolved inside the FMU resources folder and may not leave it; an absolute path is read as given on the importer's file system. Regular files up to 16 MiB only. Parameters not set explicitly take its values",
     range: Range::Finite,
     role: Role::Param(Param::ConfigFile),
+    section: None,
 };
 
 const SECTION: &[Variable] = &[

@@ -9,7 +9,7 @@ use fmi::fmi2::instance::{Common, InstanceCS};
 use fmi::traits::FmiInstance;
 use std::io::Write;
 use std::path::PathBuf;
-use std::sync::OnceLock;
+use std::sync::{Mutex, OnceLock};
 
 /// The cdylib cargo built with the lib for this test run: `target/<profile>/deps/` (cargo
 /// does not copy a dependency's cdylib up to `target/<profile>/`).
@@ -27,32 +27,44 @@ pub fn library() -> PathBuf {
     so
 }
 
-/// Path of a packed `<modelIdentifier>.fmu` (packed once per test process). The FMUs go to
+/// Path of a packed `<file stem>.fmu` (packed once per test process). The FMUs go to
 /// `target/tmp/<test binary>/`, overwritten by the next run and removed by `cargo clean`: a
 /// `TempDir` held in a static is never dropped, so each run would leave its FMUs behind.
+/// The single-section FMUs are packed on first use, a strip when first asked for.
 pub fn fmu_file(fmu: Fmu) -> PathBuf {
     static DIR: OnceLock<PathBuf> = OnceLock::new();
+    static PACKED: Mutex<Vec<Fmu>> = Mutex::new(Vec::new());
     let dir = DIR.get_or_init(|| {
         let exe = std::env::current_exe().expect("test binary path");
         let binary = exe.file_stem().expect("test binary name");
         let dir = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join(binary);
         std::fs::create_dir_all(&dir).expect("create target/tmp dir");
-        let so = std::fs::read(library()).expect("read cdylib");
         for f in Fmu::ALL {
-            let path = dir.join(format!("{}.fmu", f.model_identifier()));
-            let mut zip = zip::ZipWriter::new(std::fs::File::create(&path).expect("create fmu"));
-            let mut files = package::files(f).expect("FMU files");
-            files.push((package::binary_path(f), so.clone()));
-            for (name, data) in files {
-                zip.start_file(name, zip::write::SimpleFileOptions::default())
-                    .expect("zip entry");
-                zip.write_all(&data).expect("zip write");
-            }
-            zip.finish().expect("zip finish");
+            pack(f, &dir);
         }
+        PACKED.lock().unwrap().extend(Fmu::ALL);
         dir
     });
-    dir.join(format!("{}.fmu", fmu.model_identifier()))
+    let mut packed = PACKED.lock().unwrap();
+    if !packed.contains(&fmu) {
+        pack(fmu, dir);
+        packed.push(fmu);
+    }
+    dir.join(format!("{}.fmu", fmu.file_stem()))
+}
+
+fn pack(f: Fmu, dir: &std::path::Path) {
+    let so = std::fs::read(library()).expect("read cdylib");
+    let path = dir.join(format!("{}.fmu", f.file_stem()));
+    let mut zip = zip::ZipWriter::new(std::fs::File::create(&path).expect("create fmu"));
+    let mut files = package::files(f).expect("FMU files");
+    files.push((package::binary_path(f), so));
+    for (name, data) in files {
+        zip.start_file(name, zip::write::SimpleFileOptions::default())
+            .expect("zip entry");
+        zip.write_all(&data).expect("zip write");
+    }
+    zip.finish().expect("zip finish");
 }
 
 /// Import (unpack) an FMU into its own temp dir.
