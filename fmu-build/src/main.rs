@@ -1,6 +1,7 @@
 //! `cargo run --release -p fmu-build` builds the aerodeck cdylib in release, packs
-//! `target/fmu/AeroDeckSection.fmu` and `target/fmu/AeroDeckForces.fmu`, then loads the
-//! section FMU through the FMI 2.0 API and runs the default case for a few seconds.
+//! `target/fmu/AeroDeckSection.fmu`, `target/fmu/AeroDeckForces.fmu` and the strips
+//! `target/fmu/AeroDeckStrip<N>.fmu` (N = [`DEFAULT_STRIPS`], or `--strips 8,100`), then
+//! loads the section FMU through the FMI 2.0 API and runs the default case for a few seconds.
 //!
 //! `cargo run -p fmu-build -- --write-model-descriptions` regenerates the checked-in
 //! `modelDescription/<modelIdentifier>.xml` files (a test fails when they drift).
@@ -15,6 +16,9 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, ExitCode};
 
 type Error = Box<dyn std::error::Error>;
+
+/// Section counts of the strips built by default.
+const DEFAULT_STRIPS: &str = "16,64,256";
 
 fn workspace() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR"))
@@ -45,9 +49,9 @@ fn build_library() -> Result<PathBuf, Error> {
     Ok(target_dir().join("release").join("libaerodeck.so"))
 }
 
-/// Write `<out>/<modelIdentifier>.fmu` with the shared library `so`.
+/// Write `<out>/<file stem>.fmu` with the shared library `so`.
 fn pack(fmu: Fmu, so: &Path, out: &Path) -> Result<PathBuf, Error> {
-    let path = out.join(format!("{}.fmu", fmu.model_identifier()));
+    let path = out.join(format!("{}.fmu", fmu.file_stem()));
     let mut zip = zip::ZipWriter::new(std::fs::File::create(&path)?);
     let options = zip::write::SimpleFileOptions::default()
         .compression_method(zip::CompressionMethod::Deflated);
@@ -128,12 +132,7 @@ fn run() -> Result<(), Error> {
         }
         return Ok(());
     }
-    if let Some(a) = args.iter().find(|a| a.as_str() != "--skip-build") {
-        return Err(format!(
-            "unknown argument `{a}` (use --write-model-descriptions or --skip-build)"
-        )
-        .into());
-    }
+    let strips = strips(&args)?;
     let so = if args.iter().any(|a| a == "--skip-build") {
         target_dir().join("release").join("libaerodeck.so")
     } else {
@@ -142,7 +141,7 @@ fn run() -> Result<(), Error> {
     let out = target_dir().join("fmu");
     std::fs::create_dir_all(&out)?;
     let mut section = None;
-    for fmu in Fmu::ALL {
+    for fmu in Fmu::ALL.into_iter().chain(strips) {
         let path = pack(fmu, &so, &out)?;
         println!("wrote {} (GUID {})", path.display(), fmu.guid());
         if fmu == Fmu::Section {
@@ -154,6 +153,40 @@ fn run() -> Result<(), Error> {
         .map(|c| c.run.duration)
         .unwrap_or(80.0);
     smoke_run(&section.expect("the section FMU is packed"), duration)
+}
+
+/// The strips `--strips N,N,…` asks for ([`DEFAULT_STRIPS`] without it); refuses any other
+/// argument but `--skip-build`.
+fn strips(args: &[String]) -> Result<Vec<Fmu>, Error> {
+    let mut list = DEFAULT_STRIPS.to_string();
+    let mut rest = args.iter();
+    while let Some(a) = rest.next() {
+        match a.as_str() {
+            "--skip-build" => {}
+            "--strips" => {
+                list = rest
+                    .next()
+                    .ok_or("--strips needs a list of section counts, e.g. --strips 16,64")?
+                    .clone()
+            }
+            _ => {
+                return Err(format!(
+                "unknown argument `{a}` (use --write-model-descriptions, --skip-build or --strips N,N,…)"
+            )
+                .into())
+            }
+        }
+    }
+    list.split(',')
+        .filter(|n| !n.trim().is_empty())
+        .map(|n| {
+            let count = n
+                .trim()
+                .parse::<usize>()
+                .map_err(|_| format!("--strips: `{n}` is not a section count"))?;
+            Ok(Fmu::strip(count).map_err(|e| format!("--strips: {e}"))?)
+        })
+        .collect()
 }
 
 fn main() -> ExitCode {

@@ -24,6 +24,7 @@ def built():
     paths = {
         "section": TARGET / "fmu" / "AeroDeckSection.fmu",
         "forces": TARGET / "fmu" / "AeroDeckForces.fmu",
+        "strip16": TARGET / "fmu" / "AeroDeckStrip16.fmu",
         "cli": TARGET / "release" / "aerodeck",
     }
     for name, path in paths.items():
@@ -39,6 +40,11 @@ def section_fmu(built):
 @pytest.fixture(scope="session")
 def forces_fmu(built):
     return str(built["forces"])
+
+
+@pytest.fixture(scope="session")
+def strip_fmu(built):
+    return str(built["strip16"])
 
 
 @pytest.fixture(scope="session")
