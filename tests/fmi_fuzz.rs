@@ -1,11 +1,13 @@
-//! A call-sequence fuzzer of both FMUs through the C API: random valid and invalid call
+//! A call-sequence fuzzer of the FMUs (both single-section FMUs and a strip of [`STRIP`]
+//! sections) through the C API: random valid and invalid call
 //! sequences, values across the whole float range, mutated states before restore. Each
 //! call is judged against the FMI 2.0 co-simulation state model. The sequences run in
 //! child processes (a crash is counted, not fatal to the count) with a per-call watchdog
 //! (a call longer than [`CALL_LIMIT`] is a hang). Counted, all must be zero: crashes,
 //! hangs, illegal calls answered fmi2OK, non-finite outputs under fmi2OK.
 //!
-//! `AERODECK_FUZZ_SEQUENCES` (default 5000 per FMU) sets the length; `scripts/fuzz-fmus`
+//! `AERODECK_FUZZ_SEQUENCES` (default 5000 per FMU, a tenth of it for the strip, whose calls
+//! are the section's over N values) sets the length; `scripts/fuzz-fmus`
 //! runs a longer one. The counts go to `target/fuzz/<name>.txt` and stderr.
 
 mod common;
@@ -23,6 +25,8 @@ const CALL_LIMIT: Duration = Duration::from_secs(10);
 const CHILD_ENV: &str = "AERODECK_FUZZ_CHILD";
 const OK: c_int = 0;
 const DISCARD: c_int = 2;
+/// The strip fuzzed: 3 sections (per-section blocks of more than one value).
+const STRIP: Fmu = Fmu::Strip(3);
 
 type Component = *mut c_void;
 type LoggerFixed = unsafe extern "C" fn(
@@ -210,11 +214,11 @@ fn mutate(json: &mut serde_json::Value, rng: &mut ChaCha8Rng, other_guid: &str) 
             } else {
                 let snap = json["engine"][1].as_object_mut().unwrap();
                 let inner = snap.values_mut().next().unwrap();
-                let key = if inner.get("state").is_some() {
-                    "state"
-                } else {
-                    "aux"
-                };
+                // the section's, the force element's or the strip's state vector
+                let key = ["state", "aux", "states"]
+                    .into_iter()
+                    .find(|k| inner.get(k).is_some())
+                    .unwrap();
                 inner[key].as_array_mut().unwrap().pop();
             }
         }
@@ -479,17 +483,18 @@ impl Fuzzer<'_> {
     }
 }
 
-/// The child side: `AERODECK_FUZZ_CHILD=<Section|Forces>,<seed>,<sequences>`.
+/// The child side: `AERODECK_FUZZ_CHILD=<Section|Forces|N>,<seed>,<sequences>` (N: the strip
+/// of N sections).
 #[test]
 fn fuzz_child() {
     let Ok(spec) = std::env::var(CHILD_ENV) else {
         return;
     };
     let parts: Vec<&str> = spec.split(',').collect();
-    let fmu = if parts[0] == "Section" {
-        Fmu::Section
-    } else {
-        Fmu::Forces
+    let fmu = match parts[0] {
+        "Section" => Fmu::Section,
+        "Forces" => Fmu::Forces,
+        n => Fmu::strip(n.parse().unwrap()).unwrap(),
     };
     let (seed, sequences): (u64, u64) = (parts[1].parse().unwrap(), parts[2].parse().unwrap());
     let import = common::import(fmu);
@@ -529,16 +534,28 @@ fn fuzz_child() {
     );
 }
 
+/// How the child is told which FMU to fuzz.
+fn child_name(fmu: Fmu) -> String {
+    match fmu {
+        Fmu::Strip(n) => n.to_string(),
+        _ => format!("{fmu:?}"),
+    }
+}
+
 /// Run `sequences` per FMU in child processes; returns the report.
 fn run_fuzz(sequences: u64, seed: u64) -> String {
     let exe = std::env::current_exe().unwrap();
     let mut report = String::new();
     let mut bad = 0;
-    for fmu in Fmu::ALL {
+    for fmu in Fmu::ALL.into_iter().chain([STRIP]) {
+        let sequences = match fmu {
+            Fmu::Strip(_) => sequences.div_ceil(10),
+            _ => sequences,
+        };
         let started = Instant::now();
         let out = std::process::Command::new(&exe)
             .args(["fuzz_child", "--exact", "--nocapture", "--test-threads=1"])
-            .env(CHILD_ENV, format!("{fmu:?},{seed},{sequences}"))
+            .env(CHILD_ENV, format!("{},{seed},{sequences}", child_name(fmu)))
             .output()
             .unwrap();
         let stdout = String::from_utf8_lossy(&out.stdout);
@@ -555,7 +572,7 @@ fn run_fuzz(sequences: u64, seed: u64) -> String {
             .unwrap_or_else(|| vec![0; 5]);
         let line = format!(
             "{}: seed {seed}, {} sequences, {} calls in {:.1} s: crashes {crashes}, hangs {hangs}, illegal calls answered OK {}, non-finite outputs under OK {} (legal calls refused: {})\n",
-            fmu.model_identifier(),
+            fmu.file_stem(),
             counts[0],
             counts[1],
             started.elapsed().as_secs_f64(),
