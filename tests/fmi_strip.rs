@@ -302,3 +302,88 @@ fn strip_state_serialises_into_fresh_instance() {
         "a section's state"
     );
 }
+
+/// Inputs of force element `s` at time `t`: its gusts and a prescribed motion (heave and
+/// pitch oscillations with their rates and accelerations, different per element).
+fn element_inputs(s: usize, t: f64) -> [(&'static str, f64); 11] {
+    let (u, w) = gusts(s, t);
+    let om = 2.0 * std::f64::consts::PI * (1.9 + 0.1 * s as f64); // [rad/s]
+    let (z, th) = (0.002 * (s as f64 + 1.0), 0.004 + 0.001 * s as f64); // [m], [rad]
+    let (c, sn) = ((om * t).cos(), (om * t).sin());
+    [
+        ("u", u),
+        ("w", w),
+        ("y", 0.0),
+        ("z", z * sn),
+        ("theta", 0.05 + th * c),
+        ("ydot", 0.0),
+        ("zdot", z * om * c),
+        ("thetadot", -th * om * sn),
+        ("ydd", 0.0),
+        ("zdd", -z * om * om * sn),
+        ("thetadd", -th * om * om * c),
+    ]
+}
+
+/// The force-element strip against N `AeroDeckForces` instances with the same wind and
+/// motion: equal bit for bit (tolerance 0, the single element's arithmetic), every output
+/// after every step, full model and QSTC only, V from 0.2 m/s.
+#[test]
+fn forces_strip_equals_single_elements_bit_for_bit() {
+    let n = 3;
+    let strip = Fmu::forces_strip(n).unwrap();
+    let (strip_import, single_import) = (import(strip), import(Fmu::Forces));
+    for v in [0.2, 13.3] {
+        for rm in [true, false] {
+            let case = Case {
+                reals: vec![("V", v)],
+                switches: vec![("rm_self_excited", rm), ("rm_buffeting", rm)],
+            };
+            let mut s = strip_import.instantiate_cs("strip", false, false).unwrap();
+            configure(&mut s, strip, &case);
+            let mut singles: Vec<InstanceCS> = (0..n)
+                .map(|i| {
+                    let name = format!("element{i}");
+                    let mut inst = single_import.instantiate_cs(&name, false, false).unwrap();
+                    configure(&mut inst, Fmu::Forces, &case);
+                    initialize(&mut inst);
+                    inst
+                })
+                .collect();
+            initialize(&mut s);
+            let mut forces = vec![(f64::INFINITY, f64::NEG_INFINITY); n];
+            for k in 0..100 {
+                let t = k as f64 * 0.01;
+                let rows: Vec<_> = (0..n).map(|i| element_inputs(i, t)).collect();
+                let names: Vec<&str> = rows[0].iter().map(|(name, _)| *name).collect();
+                let values: Vec<f64> = (0..names.len())
+                    .flat_map(|c| rows.iter().map(move |r| r[c].1))
+                    .collect();
+                s.set_real(&blocks(strip, &names), &values).unwrap();
+                s.do_step(t, 0.01, true).unwrap();
+                let from_strip = strip_outputs(&mut s, strip);
+                for (i, single) in singles.iter_mut().enumerate() {
+                    let (names, values): (Vec<&str>, Vec<f64>) = rows[i].iter().copied().unzip();
+                    set(single, Fmu::Forces, &names, &values).unwrap();
+                    single.do_step(t, 0.01, true).unwrap();
+                    let mut expected = get(single, Fmu::Forces, &CHANNELS);
+                    let mut status = [0];
+                    single
+                        .get_integer(&[vr(Fmu::Forces, "status")], &mut status)
+                        .unwrap();
+                    expected.push(status[0] as f64);
+                    let bits = |r: &[f64]| r.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+                    assert_eq!(
+                        bits(&from_strip[i]),
+                        bits(&expected),
+                        "V {v}, RMs {rm}, element {i}, step {k}"
+                    );
+                    let fz = from_strip[i][7];
+                    forces[i] = (forces[i].0.min(fz), forces[i].1.max(fz));
+                }
+            }
+            assert!(forces.iter().all(|(lo, hi)| hi > lo), "{forces:?}");
+            Common::terminate(&mut s).unwrap();
+        }
+    }
+}

@@ -1,6 +1,7 @@
 //! `cargo run --release -p fmu-build` builds the aerodeck cdylib in release, packs
 //! `target/fmu/AeroDeckSection.fmu`, `target/fmu/AeroDeckForces.fmu` and the strips
-//! `target/fmu/AeroDeckStrip<N>.fmu` (N = [`DEFAULT_STRIPS`], or `--strips 8,100`), then
+//! `target/fmu/AeroDeckStrip<N>.fmu`, `AeroDeckForcesStrip<N>.fmu` (N = [`DEFAULT_STRIPS`],
+//! or `--strips 8,100`), then
 //! loads the section FMU through the FMI 2.0 API and runs the default case for a few seconds.
 //!
 //! `cargo run -p fmu-build -- --write-model-descriptions` regenerates the checked-in
@@ -155,8 +156,8 @@ fn run() -> Result<(), Error> {
     smoke_run(&section.expect("the section FMU is packed"), duration)
 }
 
-/// The strips `--strips N,N,…` asks for ([`DEFAULT_STRIPS`] without it); refuses any other
-/// argument but `--skip-build`.
+/// The strips `--strips N,N,…` asks for ([`DEFAULT_STRIPS`] without it), of sections and of
+/// force elements for each N; refuses any other argument but `--skip-build`.
 fn strips(args: &[String]) -> Result<Vec<Fmu>, Error> {
     let mut list = DEFAULT_STRIPS.to_string();
     let mut rest = args.iter();
@@ -184,9 +185,11 @@ fn strips(args: &[String]) -> Result<Vec<Fmu>, Error> {
                 .trim()
                 .parse::<usize>()
                 .map_err(|_| format!("--strips: `{n}` is not a section count"))?;
-            Ok(Fmu::strip(count).map_err(|e| format!("--strips: {e}"))?)
+            let strip = Fmu::strip(count).map_err(|e| format!("--strips: {e}"))?;
+            Ok([strip, Fmu::forces_strip(count)?])
         })
-        .collect()
+        .collect::<Result<Vec<_>, Error>>()
+        .map(|pairs| pairs.concat())
 }
 
 fn main() -> ExitCode {

@@ -1,13 +1,14 @@
 //! One FMU instance in safe Rust: parameters, inputs, the model (a [`Simulation`] of the
-//! section, a [`ForceElement`] or a [`SectionBatch`] of a strip), time, status, logging and FMU state snapshots. The
+//! section, a [`ForceElement`], or a [`SectionBatch`] or [`ElementBatch`] of a strip), time, status, logging and FMU state snapshots. The
 //! `ffi` layer only converts C arguments and calls these methods.
 
 use super::state_machine::{check, Function, State};
 use super::variables::{
     config_value, Causality, Fmu, In, Out, Param, Role, Type, Value, Variability, Variable,
 };
+use crate::aero::AeroOutputs;
 use crate::aero::{AeroInputs, AeroModel, Motion};
-use crate::batch::{BatchError, BatchSnapshot, SectionBatch};
+use crate::batch::{BatchError, BatchSnapshot, ElementBatch, SectionBatch};
 use crate::config::{Config, ConfigError, IntegratorKind};
 use crate::force_element::{ElementInputs, ElementSnapshot, ForceElement};
 use crate::section::{build_model, ModelError, SectionModel, SectionOutputs, StateLayout};
@@ -88,7 +89,7 @@ pub enum FmuError {
     Step(String),
     #[error("fmi2DoStep: {0}")]
     Diverged(SimError),
-    /// A section of a strip diverged (every section kept at the last successful time).
+    /// A section or element of a strip diverged (every section kept at the last successful time).
     #[error("fmi2DoStep: {0}")]
     StripDiverged(BatchError),
     #[error("strip: {0}")]
@@ -174,6 +175,7 @@ pub fn resolve_chord(mut cfg: Config) -> Result<Config, FmuError> {
 enum EngineSnapshot {
     Section(Snapshot),
     Forces(ElementSnapshot),
+    /// Either strip's (the GUID tells which).
     Strip(BatchSnapshot),
 }
 
@@ -193,6 +195,7 @@ enum Model {
     Section(Simulation),
     Forces(ForceElement),
     Strip(SectionBatch),
+    ForcesStrip(ElementBatch),
 }
 
 #[derive(Debug, Clone)]
@@ -619,6 +622,10 @@ impl Instance {
                 batch.settings.max_step = step;
                 batch.settings.divergence_angle = angle;
             }
+            Some(Model::ForcesStrip(batch)) => {
+                batch.max_step = step;
+                batch.divergence_angle = angle;
+            }
             None => {}
         }
     }
@@ -647,13 +654,26 @@ impl Instance {
         wind_of(&self.inputs, 0)
     }
 
-    /// The wind of every section.
+    /// The wind of every section of a section strip (none for the other FMUs).
     fn winds(&self) -> Vec<WindSample> {
-        winds_of(&self.inputs, self.fmu.sections())
+        match self.fmu {
+            Fmu::Strip(n) => winds_of(&self.inputs, n as usize),
+            _ => Vec::new(),
+        }
     }
 
     fn element_inputs(&self) -> ElementInputs {
-        element_inputs_of(&self.inputs)
+        element_inputs_of(&self.inputs, 0)
+    }
+
+    /// The inputs of every element of a force-element strip (none for the other FMUs).
+    fn elements(&self) -> Vec<ElementInputs> {
+        match self.fmu {
+            Fmu::ForcesStrip(n) => (0..n as usize)
+                .map(|s| element_inputs_of(&self.inputs, s))
+                .collect(),
+            _ => Vec::new(),
+        }
     }
 
     fn build(&self) -> Result<Engine, FmuError> {
@@ -698,8 +718,20 @@ impl Instance {
                     .map_err(FmuError::Batch)?,
                 )
             }
+            Fmu::ForcesStrip(n) => {
+                let inputs: Vec<ElementInputs> = (0..n as usize)
+                    .map(|s| element_inputs_of(&key.inputs, s))
+                    .collect();
+                Model::ForcesStrip(ElementBatch::new(
+                    model.aero,
+                    max_step,
+                    cfg.run.divergence_angle,
+                    key.start_time,
+                    &inputs,
+                ))
+            }
             Fmu::Forces => {
-                let inputs = element_inputs_of(&key.inputs).aero;
+                let inputs = element_inputs_of(&key.inputs, 0).aero;
                 Model::Forces(ForceElement::new(
                     model.aero,
                     max_step,
@@ -726,10 +758,7 @@ impl Instance {
     fn outputs(&mut self, right_hand_side: bool) -> Result<Vec<Outputs>, FmuError> {
         let wind = self.wind();
         let inputs = self.element_inputs();
-        let winds = match self.fmu {
-            Fmu::Strip(_) if right_hand_side => self.winds(),
-            _ => Vec::new(),
-        };
+        let (winds, elements) = (self.winds(), self.elements());
         let engine = self.ensure_engine()?;
         let unread = [f64::NAN; 3];
         Ok(vec![match &mut engine.model {
@@ -762,6 +791,9 @@ impl Instance {
                 Outputs::new(m.disp, m.vel, force, alpha, slow_angle, status)
             }
             Model::Strip(batch) => return strip_outputs(batch, &winds, right_hand_side),
+            Model::ForcesStrip(batch) => {
+                return forces_strip_outputs(batch, &elements, right_hand_side)
+            }
         }])
     }
 
@@ -770,6 +802,7 @@ impl Instance {
             Some(Model::Section(sim)) => sim.time(),
             Some(Model::Forces(el)) => el.time(),
             Some(Model::Strip(batch)) => batch.time(),
+            Some(Model::ForcesStrip(batch)) => batch.time(),
             None => self.start_time,
         }
     }
@@ -799,10 +832,7 @@ impl Instance {
             }
         }
         let (wind, inputs) = (self.wind(), self.element_inputs());
-        let winds = match self.fmu {
-            Fmu::Strip(_) => self.winds(),
-            _ => Vec::new(),
-        };
+        let (winds, elements) = (self.winds(), self.elements());
         let engine = self
             .engine
             .as_mut()
@@ -811,6 +841,7 @@ impl Instance {
             Model::Section(sim) => sim.rk4_step(wind.mean_speed),
             Model::Forces(el) => el.max_step,
             Model::Strip(batch) => rk4_step(&batch.model, batch.settings.max_step, wind.mean_speed),
+            Model::ForcesStrip(batch) => batch.max_step,
         };
         let count = (h / internal).ceil();
         if count.is_nan() || count > MAX_INTERNAL_STEPS {
@@ -824,6 +855,9 @@ impl Instance {
             Model::Section(sim) => sim.advance_held(h, wind).map_err(step_error),
             Model::Forces(el) => el.advance_extrapolated(h, &inputs).map_err(step_error),
             Model::Strip(batch) => batch.advance_held(h, &winds).map_err(strip_step_error),
+            Model::ForcesStrip(batch) => batch
+                .advance_extrapolated(h, &elements)
+                .map_err(strip_step_error),
         };
         match result {
             Ok(()) => {
@@ -868,6 +902,7 @@ impl Instance {
                     Model::Section(sim) => EngineSnapshot::Section(sim.snapshot()),
                     Model::Forces(el) => EngineSnapshot::Forces(el.snapshot()),
                     Model::Strip(batch) => EngineSnapshot::Strip(batch.snapshot()),
+                    Model::ForcesStrip(batch) => EngineSnapshot::Strip(batch.snapshot()),
                 };
                 (e.key.clone(), snap)
             }),
@@ -944,12 +979,11 @@ impl Instance {
                                 x.states.len()
                             ));
                         }
+                        if !self.fmu.is_strip() {
+                            return bad(format!("a strip's snapshot, not {:?}'s", self.fmu));
+                        }
                         let extra = [x.diverged.unwrap_or(0.0)];
-                        (
-                            x.time,
-                            [&x.states[..], &extra].concat(),
-                            Fmu::strip(n).map_err(FmuError::FmuState)?,
-                        )
+                        (x.time, [&x.states[..], &extra].concat(), self.fmu)
                     }
                 };
                 if kind != self.fmu {
@@ -1040,6 +1074,9 @@ impl Instance {
                         el.restore(x).map_err(|e| e.to_string())
                     }
                     (Model::Strip(batch), EngineSnapshot::Strip(x)) => {
+                        batch.restore(x).map_err(|e| e.to_string())
+                    }
+                    (Model::ForcesStrip(batch), EngineSnapshot::Strip(x)) => {
                         batch.restore(x).map_err(|e| e.to_string())
                     }
                     _ => return Err(FmuError::FmuState("snapshot of another FMU".into())),
@@ -1166,24 +1203,45 @@ fn strip_outputs(
         .collect())
 }
 
-fn element_inputs_of(x: &[f64]) -> ElementInputs {
+/// The outputs of every element of a force-element strip (see [`Instance::outputs`]).
+fn forces_strip_outputs(
+    batch: &mut ElementBatch,
+    inputs: &[ElementInputs],
+    right_hand_side: bool,
+) -> Result<Vec<Outputs>, FmuError> {
+    let status = batch.diverged_at().is_some() as i32;
+    let mut out = vec![AeroOutputs::default(); batch.len()];
+    if right_hand_side {
+        batch.outputs(inputs, &mut out).map_err(FmuError::Batch)?;
+    }
+    Ok(inputs
+        .iter()
+        .zip(&out)
+        .enumerate()
+        .map(|(s, (input, o))| {
+            let m = input.aero.motion;
+            let (force, alpha, slow_angle) = if right_hand_side {
+                (o.force, o.alpha, o.slow_angle)
+            } else {
+                ([f64::NAN; 3], f64::NAN, batch.aux(s)[AeroModel::SLOW_ANGLE])
+            };
+            Outputs::new(m.disp, m.vel, force, alpha, slow_angle, status)
+        })
+        .collect())
+}
+
+/// The inputs of element `section` (the mean speed is the deck's, section 0's slot).
+fn element_inputs_of(x: &[f64], section: usize) -> ElementInputs {
+    let at = |i: In| x[section * In::COUNT + i as usize];
     ElementInputs {
         aero: AeroInputs {
-            wind: wind_of(x, 0),
+            wind: wind_of(x, section),
             motion: Motion {
-                disp: [x[In::Y as usize], x[In::Z as usize], x[In::Theta as usize]],
-                vel: [
-                    x[In::Ydot as usize],
-                    x[In::Zdot as usize],
-                    x[In::Thetadot as usize],
-                ],
+                disp: [at(In::Y), at(In::Z), at(In::Theta)],
+                vel: [at(In::Ydot), at(In::Zdot), at(In::Thetadot)],
             },
         },
-        acc: [
-            x[In::Ydd as usize],
-            x[In::Zdd as usize],
-            x[In::Thetadd as usize],
-        ],
+        acc: [at(In::Ydd), at(In::Zdd), at(In::Thetadd)],
     }
 }
 

@@ -51,9 +51,10 @@ fn direct_feedthrough(fmu: Fmu, out: Out) -> bool {
 
 /// `structured` for a strip (`z[1]`, FMI 2.0 §2.2.9), `flat` otherwise.
 fn naming_convention(fmu: Fmu) -> &'static str {
-    match fmu {
-        Fmu::Strip(_) => "structured",
-        _ => "flat",
+    if fmu.is_strip() {
+        "structured"
+    } else {
+        "flat"
     }
 }
 

@@ -38,14 +38,20 @@ pub fn check_unpacked_from(fmu: Fmu, resources: &std::path::Path) -> Result<(), 
     Ok(())
 }
 
-/// The file in `resources/` of a strip's archive holding its section count: fmi2Instantiate
-/// reads it to know which strip's GUID to expect (each N is its own FMU).
-pub const STRIP_FILE: &str = "aerodeck-strip-sections.txt";
+/// The file in `resources/` of a strip's archive naming it, `<modelIdentifier> <N>`:
+/// fmi2Instantiate reads it to know which strip's GUID to expect (each N is its own FMU).
+pub const STRIP_FILE: &str = "aerodeck-strip.txt";
 
 /// The strip whose archive was unpacked at `resources`, if it is a strip's.
 pub fn unpacked_strip(resources: &std::path::Path) -> Option<Fmu> {
     let text = crate::textfile::read(&resources.join(STRIP_FILE)).ok()?;
-    Fmu::strip(text.trim().parse().ok()?).ok()
+    let (id, n) = text.trim().split_once(' ')?;
+    let n = n.parse().ok()?;
+    match id {
+        "AeroDeckStrip" => Fmu::strip(n).ok(),
+        "AeroDeckForcesStrip" => Fmu::forces_strip(n).ok(),
+        _ => None,
+    }
 }
 
 /// (archive path, contents) of every file but the binary.
@@ -79,11 +85,9 @@ pub fn files(fmu: Fmu) -> Result<Vec<(String, Vec<u8>)>, FmuError> {
         format!("resources/{GUID_FILE}"),
         format!("{}\n", fmu.guid()).into_bytes(),
     ));
-    if let Fmu::Strip(n) = fmu {
-        out.push((
-            format!("resources/{STRIP_FILE}"),
-            format!("{n}\n").into_bytes(),
-        ));
+    if fmu.is_strip() {
+        let text = format!("{} {}\n", fmu.model_identifier(), fmu.sections());
+        out.push((format!("resources/{STRIP_FILE}"), text.into_bytes()));
     }
     for name in crate::dataset::builtin_names() {
         let text = crate::dataset::builtin(name).expect("listed built-in dataset");
@@ -135,6 +139,14 @@ pub fn documentation(fmu: Fmu) -> Result<String, FmuError> {
              sets or gets all N values of it in one call. The sections are not coupled: each gives what an \
              AeroDeckSection instance gives with the same inputs, bit for bit. A section that diverges makes \
              the step fmi2Discard for the whole strip, every section kept at the last successful time.</p>",
+        Fmu::ForcesStrip(_) => "<p>The force-element strip: N force elements of one deck model, each the \
+             AeroDeckForces model (wind and motion in, slow angle and RM states integrated with the motion \
+             extrapolated over each step, forces out), advanced together by one fmi2DoStep: what a global bridge \
+             model (modes) couples per deck section. Section i has its own gusts and motion \
+             (<code>w[i]</code>, <code>z[i]</code>, <code>thetadot[i]</code>, …) and forces <code>Fz[i]</code>, …; \
+             the mean speed <code>V</code> and every parameter are the deck's. Each channel is one contiguous \
+             block of value references. Each element gives what an AeroDeckForces instance gives with the same \
+             inputs, bit for bit.</p>",
     };
     Ok(format!(
         "<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>{id}</title></head><body>\n\

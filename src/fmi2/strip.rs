@@ -1,4 +1,5 @@
-//! The variable table of a strip FMU ([`Fmu::Strip`]): the base FMU's table with every
+//! The variable table of a strip FMU ([`Fmu::Strip`], [`Fmu::ForcesStrip`]): the base FMU's
+//! table with every
 //! per-section input and output repeated N times as one contiguous block of value
 //! references (`z[1]`…`z[N]`, FMI 2.0 structured naming), so a master sets or gets a whole
 //! channel with one call. The mean wind speed `V` and the parameters belong to the deck
@@ -79,10 +80,12 @@ mod tests {
 
     #[test]
     fn channels_are_contiguous_blocks_and_guids_differ_by_size() {
-        for n in [1, 3, 64] {
-            let strip = Fmu::strip(n).unwrap();
+        for (n, strip) in [1, 3, 64]
+            .into_iter()
+            .flat_map(|n| [Fmu::strip(n).unwrap(), Fmu::forces_strip(n).unwrap()].map(|s| (n, s)))
+        {
             let vars = strip.variables();
-            for v in Fmu::Section.variables() {
+            for v in strip.base().variables() {
                 let block = strip.channel(v.name).unwrap();
                 let expected = if per_section(v) { n } else { 1 };
                 assert_eq!(block.len(), expected, "{}", v.name);
@@ -99,10 +102,15 @@ mod tests {
                 }
             }
             let inputs = vars.iter().filter(|v| v.causality == Causality::Input);
-            assert_eq!(inputs.count(), 1 + 2 * n);
-            assert_ne!(strip.guid(), Fmu::Section.guid());
+            let base_inputs = strip.base().variables().iter();
+            let base_inputs = base_inputs
+                .filter(|v| v.causality == Causality::Input)
+                .count();
+            assert_eq!(inputs.count(), 1 + (base_inputs - 1) * n);
+            assert_ne!(strip.guid(), strip.base().guid());
         }
         assert_ne!(Fmu::Strip(16).guid(), Fmu::Strip(64).guid());
+        assert_ne!(Fmu::Strip(16).guid(), Fmu::ForcesStrip(16).guid());
         assert!(Fmu::strip(0).is_err());
         assert!(Fmu::strip(MAX_SECTIONS as usize + 1).is_err());
     }

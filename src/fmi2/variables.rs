@@ -16,6 +16,9 @@ pub enum Fmu {
     /// `AeroDeckStrip`: N deck sections ([`Fmu::Section`]) in one instance, N fixed when
     /// the FMU is built ([`super::strip`]).
     Strip(u32),
+    /// `AeroDeckForcesStrip`: N force elements ([`Fmu::Forces`]) in one instance, for a
+    /// global bridge model that couples the forces of N deck sections to its own structure.
+    ForcesStrip(u32),
 }
 
 /// File name of the default configuration in the FMU's `resources/` folder.
@@ -25,30 +28,35 @@ impl Fmu {
     /// The single-section FMUs (the strips are built per size, [`Fmu::strip`]).
     pub const ALL: [Fmu; 2] = [Fmu::Section, Fmu::Forces];
 
-    /// The strip of `sections` sections, if the count is in 1..=[`super::strip::MAX_SECTIONS`].
+    /// The strip of `sections` deck sections, if the count is in
+    /// 1..=[`super::strip::MAX_SECTIONS`].
     pub fn strip(sections: usize) -> Result<Fmu, String> {
-        match u32::try_from(sections) {
-            Ok(n) if (1..=super::strip::MAX_SECTIONS).contains(&n) => Ok(Fmu::Strip(n)),
-            _ => Err(format!(
-                "a strip has 1 to {} sections, not {sections}",
-                super::strip::MAX_SECTIONS
-            )),
-        }
+        strip_count(sections).map(Fmu::Strip)
+    }
+
+    /// The strip of `sections` force elements (same range).
+    pub fn forces_strip(sections: usize) -> Result<Fmu, String> {
+        strip_count(sections).map(Fmu::ForcesStrip)
     }
 
     /// The single-section FMU whose physics each section of `self` is (itself for those).
     pub fn base(self) -> Fmu {
         match self {
             Fmu::Section | Fmu::Strip(_) => Fmu::Section,
-            Fmu::Forces => Fmu::Forces,
+            Fmu::Forces | Fmu::ForcesStrip(_) => Fmu::Forces,
         }
+    }
+
+    /// Whether the FMU is a strip of sections (its channels are blocks).
+    pub fn is_strip(self) -> bool {
+        matches!(self, Fmu::Strip(_) | Fmu::ForcesStrip(_))
     }
 
     /// Number of sections an instance carries (1 for the single-section FMUs).
     pub fn sections(self) -> usize {
         match self {
             Fmu::Section | Fmu::Forces => 1,
-            Fmu::Strip(n) => n as usize,
+            Fmu::Strip(n) | Fmu::ForcesStrip(n) => n as usize,
         }
     }
 
@@ -58,6 +66,7 @@ impl Fmu {
             Fmu::Section => "AeroDeckSection",
             Fmu::Forces => "AeroDeckForces",
             Fmu::Strip(_) => "AeroDeckStrip",
+            Fmu::ForcesStrip(_) => "AeroDeckForcesStrip",
         }
     }
 
@@ -65,7 +74,7 @@ impl Fmu {
     /// (`AeroDeckStrip64.fmu`).
     pub fn file_stem(self) -> String {
         match self {
-            Fmu::Strip(n) => format!("{}{n}", self.model_identifier()),
+            Fmu::Strip(n) | Fmu::ForcesStrip(n) => format!("{}{n}", self.model_identifier()),
             _ => self.model_identifier().into(),
         }
     }
@@ -75,6 +84,7 @@ impl Fmu {
             Fmu::Section => "Bridge-deck section in the wind: 3-DOF structure with nonlinear corrected quasi-steady forces and rheological-model states; wind in, motion and forces out",
             Fmu::Forces => "Aerodynamic force element of a bridge-deck section: nonlinear corrected quasi-steady forces with slow-angle and rheological-model states; wind and motion in, forces out",
             Fmu::Strip(_) => "Strip of N bridge-deck sections of one deck model (each as AeroDeckSection) advanced together in one instance; one mean speed V, per-section gusts u[i], w[i] in, per-section motion and forces out",
+            Fmu::ForcesStrip(_) => "Strip of N aerodynamic force elements of one deck model (each as AeroDeckForces) advanced together in one instance; one mean speed V, per-section gusts and motion in, per-section forces out",
         }
     }
 
@@ -83,7 +93,7 @@ impl Fmu {
         match self {
             Fmu::Section => SECTION,
             Fmu::Forces => FORCES,
-            Fmu::Strip(_) => super::strip::table(self),
+            Fmu::Strip(_) | Fmu::ForcesStrip(_) => super::strip::table(self),
         }
     }
 
@@ -112,7 +122,7 @@ impl Fmu {
     /// changes whenever the interface does.
     pub fn guid(self) -> String {
         match self {
-            Fmu::Strip(_) => super::strip::guid(self),
+            Fmu::Strip(_) | Fmu::ForcesStrip(_) => super::strip::guid(self),
             _ => guid_of(self.model_identifier(), self.variables()),
         }
     }
@@ -121,6 +131,16 @@ impl Fmu {
     /// archive, [`super::package::unpacked_strip`]).
     pub fn from_guid(guid: &str) -> Option<Fmu> {
         Fmu::ALL.into_iter().find(|f| f.guid() == guid)
+    }
+}
+
+fn strip_count(sections: usize) -> Result<u32, String> {
+    match u32::try_from(sections) {
+        Ok(n) if (1..=super::strip::MAX_SECTIONS).contains(&n) => Ok(n),
+        _ => Err(format!(
+            "a strip has 1 to {} sections, not {sections}",
+            super::strip::MAX_SECTIONS
+        )),
     }
 }
 
