@@ -3,25 +3,61 @@
 use super::{Dataset, DatasetError};
 use std::path::Path;
 
-const BUILTIN: &[(&str, &str)] = &[
-    ("bb3t", include_str!("../../data/bb3t.toml")),
-    ("bb3nt", include_str!("../../data/bb3nt.toml")),
-    ("flat-plate", include_str!("../../data/flat-plate.toml")),
-    (
-        "flat-plate-davenport",
-        include_str!("../../data/flat-plate-davenport.toml"),
-    ),
-    ("greatbelt", include_str!("../../data/greatbelt.toml")),
+/// A built-in dataset: its TOML and, where shipped, its identified RM parameters (written by
+/// `aerodeck identify` and checked in under `data/rm/`; a test checks they are reproducible).
+struct Builtin {
+    name: &'static str,
+    dataset: &'static str,
+    rm_parameters: Option<&'static str>,
+}
+
+/// The one list of built-in datasets.
+const BUILTIN: &[Builtin] = &[
+    Builtin {
+        name: "bb3t",
+        dataset: include_str!("../../data/bb3t.toml"),
+        rm_parameters: Some(include_str!("../../data/rm/bb3t.toml")),
+    },
+    Builtin {
+        name: "bb3nt",
+        dataset: include_str!("../../data/bb3nt.toml"),
+        rm_parameters: Some(include_str!("../../data/rm/bb3nt.toml")),
+    },
+    Builtin {
+        name: "flat-plate",
+        dataset: include_str!("../../data/flat-plate.toml"),
+        rm_parameters: Some(include_str!("../../data/rm/flat-plate.toml")),
+    },
+    Builtin {
+        name: "flat-plate-davenport",
+        dataset: include_str!("../../data/flat-plate-davenport.toml"),
+        rm_parameters: Some(include_str!("../../data/rm/flat-plate-davenport.toml")),
+    },
+    Builtin {
+        name: "greatbelt",
+        dataset: include_str!("../../data/greatbelt.toml"),
+        rm_parameters: None,
+    },
 ];
+
+fn find(name: &str) -> Option<&'static Builtin> {
+    BUILTIN.iter().find(|b| b.name == name)
+}
 
 /// Names of the built-in datasets.
 pub fn builtin_names() -> Vec<&'static str> {
-    BUILTIN.iter().map(|(n, _)| *n).collect()
+    BUILTIN.iter().map(|b| b.name).collect()
 }
 
 /// The TOML text of a built-in dataset (for `aerodeck cases --export` and the FMU resources).
 pub fn builtin(name: &str) -> Option<&'static str> {
-    BUILTIN.iter().find(|(n, _)| *n == name).map(|(_, t)| *t)
+    find(name).map(|b| b.dataset)
+}
+
+/// The shipped RM parameters (TOML) of a built-in dataset; None for a dataset identified on
+/// first use (and cached) or a user dataset.
+pub fn builtin_rm_parameters(name: &str) -> Option<&'static str> {
+    find(name).and_then(|b| b.rm_parameters)
 }
 
 /// Load a dataset by built-in name or path.

@@ -9,7 +9,7 @@ mod error;
 mod file;
 
 pub use error::DatasetError;
-pub use file::{builtin, builtin_names, load, parse};
+pub use file::{builtin, builtin_names, builtin_rm_parameters, load, parse};
 
 use serde::{Deserialize, Serialize};
 

@@ -31,14 +31,8 @@ pub struct RmInputs {
     pub rotation_rate: f64,
 }
 
-/// Identified parameters shipped for the built-in datasets (written by `aerodeck identify`
-/// and checked in under `data/rm/`; a test checks they are reproducible).
+/// Identified parameters shipped for the built-in datasets (the list is
+/// [`crate::dataset::builtin_rm_parameters`]).
 pub fn builtin_parameters(dataset: &str) -> Option<&'static str> {
-    match dataset {
-        "bb3t" => Some(include_str!("../../data/rm/bb3t.toml")),
-        "bb3nt" => Some(include_str!("../../data/rm/bb3nt.toml")),
-        "flat-plate" => Some(include_str!("../../data/rm/flat-plate.toml")),
-        "flat-plate-davenport" => Some(include_str!("../../data/rm/flat-plate-davenport.toml")),
-        _ => None,
-    }
+    crate::dataset::builtin_rm_parameters(dataset)
 }
