@@ -11,7 +11,7 @@
 use aerodeck::cases;
 use aerodeck::config::Config;
 use aerodeck::diagnose::synthetic::{synthesize, test_dataset_toml, TruthSpec};
-use aerodeck::diagnose::{diagnose, MeasuredRecord, Options, Report, Verdict};
+use aerodeck::diagnose::{diagnose, noise_floor_of, MeasuredRecord, Options, Report, Verdict};
 use std::sync::OnceLock;
 
 const DURATION: f64 = 300.0;
@@ -81,6 +81,18 @@ fn show(label: &str, r: &Report) {
     }
     for n in &r.notes {
         eprintln!("   note: {n}");
+    }
+    for c in &r.noise_floor.channels {
+        eprintln!(
+            "   floor {} {}: {:.2} % (noise {:.2} %, inter-sample {:.3} %, free bins {:.2}, {:?})",
+            c.record,
+            c.channel,
+            c.floor_percent,
+            c.sensor_noise_percent,
+            c.inter_sample_input_percent,
+            c.free_bin_fraction,
+            c.noise
+        );
     }
 }
 
@@ -407,4 +419,244 @@ fn cli_writes_report_model_and_plots() {
         dir.path().join("sim").to_str().unwrap(),
     ]);
     assert_eq!(code, 0, "model.toml does not simulate: {stderr}");
+}
+
+// ---- the thesis's own protocol: harmonic gusts of several tests, both configurations ----
+
+/// Record of built-in case `case` with `truth_sets`, 200 s at 50 Hz (the training block,
+/// 20–120 s, holds 2.5 periods of the slowest 0.025 Hz gust and ~200 of the modes), 3 %
+/// AR(1) sensor noise; `turbulent` adds von Kármán turbulence (I_u 4 %, I_w 3 %).
+fn case_record(case: &str, truth_sets: &[String], turbulent: bool, seed: u64) -> MeasuredRecord {
+    let truth = cases::get(case)
+        .unwrap()
+        .with_overrides(truth_sets)
+        .unwrap();
+    let mut spec = TruthSpec::new(truth, 200.0, 0.02, seed);
+    if !turbulent {
+        spec.intensity_u = 0.0;
+        spec.intensity_w = 0.0;
+    }
+    synthesize(&spec).unwrap_or_else(|e| panic!("{e}"))
+}
+
+fn case_diagnosis(
+    case: &str,
+    truth_sets: &[String],
+    model_sets: &[String],
+    turbulent: bool,
+    seed: u64,
+) -> Report {
+    let rec = case_record(case, truth_sets, turbulent, seed);
+    let model = cases::get(case)
+        .unwrap()
+        .with_overrides(model_sets)
+        .unwrap();
+    let r = diagnose(&model, &[rec], &Options::default()).unwrap();
+    show(
+        &format!("{case} turbulent={turbulent} truth {truth_sets:?} model {model_sets:?}"),
+        &r,
+    );
+    assert!(r.noise_floor_percent.is_finite() && r.noise_floor_percent > 0.0);
+    assert!(r.gap_before.overall_gap_percent.is_finite());
+    r
+}
+
+fn names(r: &Report) -> Vec<&'static str> {
+    r.missing_effects.iter().map(|e| e.name).collect()
+}
+
+/// The fitted sensor noise against the noise injected (the same record made without noise,
+/// subtracted): harmonic-only and turbulent records of both configurations and of the
+/// validation setup (100 Hz), sensor noise 1, 3 and 5 %.
+#[test]
+fn noise_floor_matches_the_injected_noise() {
+    let mut rows = Vec::new();
+    let mut wrong = Vec::new();
+    for (label, truth, dt, duration) in [
+        (
+            "bb3t-c1-test1-3",
+            cases::get("bb3t-c1-test1-3").unwrap(),
+            0.02,
+            200.0,
+        ),
+        (
+            "bb3t-c2-test2-2",
+            cases::get("bb3t-c2-test2-2").unwrap(),
+            0.02,
+            200.0,
+        ),
+        ("validation 1-1 10 m/s", config(10.0, &[]), DT, DURATION),
+    ] {
+        for turbulent in [false, true] {
+            for (i, noise) in [0.01, 0.03, 0.05].into_iter().enumerate() {
+                let mut spec = TruthSpec::new(truth.clone(), duration, dt, 40 + i as u64);
+                if !turbulent {
+                    spec.intensity_u = 0.0;
+                    spec.intensity_w = 0.0;
+                }
+                spec.noise_fraction = noise;
+                let rec = synthesize(&spec).unwrap();
+                spec.noise_fraction = 0.0;
+                let clean = synthesize(&spec).unwrap();
+                let floor = noise_floor_of(&truth, std::slice::from_ref(&rec), &Options::default())
+                    .unwrap();
+                for ((name, y), (_, c)) in rec.channels.iter().zip(&clean.channels) {
+                    let held = (0.6 * y.len() as f64) as usize..y.len();
+                    let e: Vec<f64> = y[held.clone()]
+                        .iter()
+                        .zip(&c[held.clone()])
+                        .map(|(a, b)| a - b)
+                        .collect();
+                    let injected = aerodeck::signal::stats(&e).std;
+                    let f = floor.channels.iter().find(|f| &f.channel == name).unwrap();
+                    let ratio = f.noise_std / injected;
+                    rows.push(format!(
+                        "{label:22} turb={turbulent:5} noise {:.0} % {name:5}: fitted/injected σ {ratio:.3} (corner {:?} Hz, free bins {:.2})",
+                        100.0 * noise,
+                        f.noise.and_then(|m| m.corner_hz()),
+                        f.free_bin_fraction
+                    ));
+                    // the fit's statistical error (a few % on ≥ 3 groups of ≥ 16 χ²₂ bins
+                    // extrapolated from the response-free band) ×3
+                    if (ratio - 1.0).abs() > 0.15 {
+                        wrong.push(rows.last().unwrap().clone());
+                    }
+                }
+            }
+        }
+    }
+    eprintln!("{}", rows.join("\n"));
+    assert!(wrong.is_empty(), "{wrong:#?}");
+}
+
+/// The failures: harmonic-only records of tests 1-3, 2-1 (slow-angle schedule
+/// hidden) and 1-4, 2-2 (a mode frequency changed) are named, and the gap after is within
+/// the noise floor plus a point (the floor's own statistical error on 100 s is ~1 %).
+#[test]
+fn harmonic_gusts_of_both_configurations_name_the_hidden_effect() {
+    let schedule = || vec!["aero.rm.schedule_on_slow_angle=false".to_string()];
+    let cases: [(&str, Vec<String>, Vec<String>, &str); 3] = [
+        (
+            "bb3t-c1-test1-3",
+            vec![],
+            schedule(),
+            "aoa-dependent-unsteady-forces",
+        ),
+        (
+            "bb3t-c2-test2-1",
+            vec![],
+            schedule(),
+            "aoa-dependent-unsteady-forces",
+        ),
+        (
+            "bb3t-c1-test1-4",
+            vec!["structure.frequency.z=2.0".into()],
+            vec![],
+            "structural-frequency",
+        ),
+    ];
+    let mut wrong = Vec::new();
+    for (case, t, m, effect) in cases {
+        let r = case_diagnosis(case, &t, &m, false, 21);
+        let ok = r.verdict == Verdict::EffectsFound
+            && names(&r) == vec![effect]
+            && r.gap_after.overall_gap_percent <= r.noise_floor_percent + 1.0;
+        if !ok {
+            wrong.push(format!(
+                "{case}: {} {:?} gap {:.2} → {:.2} %, floor {:.2} %",
+                r.verdict.as_str(),
+                names(&r),
+                r.gap_before.overall_gap_percent,
+                r.gap_after.overall_gap_percent,
+                r.noise_floor_percent
+            ));
+        }
+    }
+    assert!(wrong.is_empty(), "{wrong:#?}");
+}
+
+/// Turbulent record of another gust family (1-1): the slow-angle schedule hidden is named.
+#[test]
+fn turbulent_record_names_the_slow_angle_schedule() {
+    let r = case_diagnosis(
+        "bb3t-c1-test1-1",
+        &[],
+        &["aero.rm.schedule_on_slow_angle=false".into()],
+        true,
+        22,
+    );
+    assert_eq!(names(&r), vec!["aoa-dependent-unsteady-forces"]);
+}
+
+/// The test 2-2 case, f_θ 2.08 → 2.15 Hz on harmonic gusts.
+#[test]
+fn harmonic_test2_2_frequency_shift_is_named() {
+    let r = case_diagnosis(
+        "bb3t-c2-test2-2",
+        &["structure.frequency.theta=2.15".into()],
+        &[],
+        false,
+        21,
+    );
+    assert_eq!(names(&r), vec!["structural-frequency"]);
+    assert!(r.gap_after.overall_gap_percent <= r.noise_floor_percent + 1.0);
+}
+
+/// Controls (truth = model): within the floor, turbulent and harmonic-only.
+#[test]
+fn controls_of_both_configurations_are_within_the_floor() {
+    for (case, turbulent) in [("bb3t-c2-test2-2", true), ("bb3t-c1-test1-9", false)] {
+        let r = case_diagnosis(case, &[], &[], turbulent, 23);
+        assert_eq!(r.verdict, Verdict::NoMissingEffect, "{case}");
+        assert!(
+            r.gap_before.overall_gap_percent.powi(2)
+                <= r.noise_floor_percent.powi(2) * r.noise_floor.tolerance_factor,
+            "{case}"
+        );
+    }
+}
+
+/// The simulator's own `timeseries.csv` fed back as the record: no missing effect, a finite
+/// gap, and the restrained (constant) `y` channel left out with a note, never NaN.
+#[test]
+fn own_simulation_fed_back_is_no_missing_effect() {
+    let dir = tempfile::tempdir().unwrap();
+    let sim = dir.path().join("sim");
+    let (code, _, stderr) = cli(&[
+        "simulate",
+        "--case",
+        "bb3t-c1-test1-3",
+        "--duration",
+        "90",
+        "--out",
+        sim.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{stderr}");
+    let out = dir.path().join("diag");
+    let (code, stdout, stderr) = cli(&[
+        "diagnose",
+        "--measured",
+        sim.join("timeseries.csv").to_str().unwrap(),
+        "--case",
+        "bb3t-c1-test1-3",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{stderr}");
+    assert!(!stdout.contains("NaN"), "{stdout}");
+    let text = std::fs::read_to_string(out.join("report.json")).unwrap();
+    assert!(!text.contains("NaN"), "{text}");
+    let json: serde_json::Value = serde_json::from_str(&text).unwrap();
+    assert_eq!(json["verdict"], "no-missing-effect", "{stdout}");
+    assert!(json["gap_before"]["overall_gap_percent"]
+        .as_f64()
+        .unwrap()
+        .is_finite());
+    assert!(json["noise_floor_percent"].as_f64().unwrap().is_finite());
+    let left = json["records"][0]["channels_left_out"].as_array().unwrap();
+    assert!(
+        left.iter().any(|c| c.as_str().unwrap().starts_with("y:")),
+        "{left:?}"
+    );
+    assert!(stderr.contains("channel `y` left out"), "{stderr}");
 }

@@ -6,6 +6,9 @@ use clap::Args;
 use std::path::PathBuf;
 
 #[derive(Args, Debug)]
+#[command(
+    after_help = "Verdicts: `no-missing-effect` when the held-out gap is within the noise floor (report.json `noise_floor_percent`), `effects-found` when added effects bring it there, `unexplained` otherwise. What a record needs, each effect and its signature, how the floor is found and how to read report.md and the plots: docs/diagnose.md"
+)]
 pub struct DiagnoseArgs {
     #[command(flatten)]
     pub case: CaseArgs,
@@ -47,10 +50,11 @@ pub fn run(a: &DiagnoseArgs) -> Result<(), CliError> {
     )?;
     let files = write_outputs(&report, &records, &a.measured, &a.out)?;
     println!(
-        "verdict: {}; held-out gap {:.2} % → {:.2} %; effects: [{}]",
+        "verdict: {}; held-out gap {:.2} % → {:.2} % (noise floor {:.2} %); effects: [{}]",
         report.verdict.as_str(),
         report.gap_before.overall_gap_percent,
         report.gap_after.overall_gap_percent,
+        report.noise_floor_percent,
         report
             .missing_effects
             .iter()

@@ -7,24 +7,32 @@
 //! Files: [`measured`] reads records; [`spectral`] FFT tools and surrogates;
 //! [`blocks`] the warm-up / training / held-out split and the gap figures;
 //! [`signature`] the statistics; [`effects`] the library; [`fit`] parameter fitting;
-//! [`workflow`] the loop; [`output`] report.json, report.md, model.toml and plots;
+//! [`validate`] the channels used; [`floor`] the noise floor; [`lines`] evidence on line
+//! spectra; [`workflow`] the loop, one function per step; [`report`] what it returns;
+//! [`output`] report.json, report.md, model.toml and plots;
 //! [`synthetic`] truth-model records for validation.
 
 mod blocks;
 mod effects;
 mod error;
 mod fit;
+mod floor;
+mod lines;
 mod measured;
 mod output;
+mod report;
 mod signature;
 pub mod spectral;
 pub mod synthetic;
+mod validate;
 mod workflow;
 
 pub use blocks::{BandGap, ChannelGap, Gap};
 pub use effects::{Effect, EFFECTS};
 pub use error::DiagnoseError;
+pub use floor::{ChannelFloor, NoiseFloor, NoiseModel};
 pub use measured::{response_channels, MeasuredRecord, MIN_DURATION, MIN_SAMPLES};
 pub use output::write_outputs;
+pub use report::{AddedEffect, Parameter, RecordInfo, Report, Trial, Verdict};
 pub use signature::Evidence;
-pub use workflow::{diagnose, AddedEffect, Options, Parameter, Report, Verdict};
+pub use workflow::{diagnose, noise_floor_of, Options};

@@ -77,7 +77,7 @@ pub fn write_outputs(
     let md = dir.join("report.md");
     std::fs::write(&md, markdown(report, &model)).map_err(|e| out_err(&md, e))?;
     files.push(md);
-    files.extend(plots(report, records, dir)?);
+    files.extend(plots(report, &report.used_records, dir)?);
     Ok(files)
 }
 
@@ -93,6 +93,29 @@ fn markdown(r: &Report, model: &Path) -> String {
         "Held-out gap (RMS over channels of ‖y − ŷ‖/‖y − ȳ‖): {:.2} % before, {:.2} % after.\n",
         r.gap_before.overall_gap_percent, r.gap_after.overall_gap_percent
     );
+    let _ = writeln!(
+        s,
+        "Noise floor (the gap sensor noise alone gives): {:.2} %; a gap is within it when G² ≤ F² × {:.3}. Method: {}.\n\n| record | channel | floor [%] | sensor noise [%] | inter-sample input [%] | noise σ | noise corner [Hz] | response-free bins [%] |\n|---|---|---|---|---|---|---|---|",
+        r.noise_floor.overall_percent, r.noise_floor.tolerance_factor, r.noise_floor.method
+    );
+    for c in &r.noise_floor.channels {
+        let _ = writeln!(
+            s,
+            "| {} | {} | {:.2} | {:.2} | {:.3} | {:.3e} {} | {} | {:.0} |",
+            c.record,
+            c.channel,
+            c.floor_percent,
+            c.sensor_noise_percent,
+            c.inter_sample_input_percent,
+            c.noise_std,
+            super::blocks::unit(&c.channel),
+            c.noise
+                .and_then(|m| m.corner_hz())
+                .map_or("white".to_string(), |f| format!("{f:.2}")),
+            100.0 * c.free_bin_fraction
+        );
+    }
+    let _ = writeln!(s);
     let _ = writeln!(s, "## Records\n\n| record | V [m/s] | dt [s] | duration [s] | channels | training [s] | held out [s] |\n|---|---|---|---|---|---|---|");
     for x in &r.records {
         let _ = writeln!(
@@ -166,7 +189,7 @@ fn markdown(r: &Report, model: &Path) -> String {
         }
     }
     if !r.trials.is_empty() {
-        let _ = writeln!(s, "\n## Candidates fitted\n\n| round | effect | held-out gap [%] | Δcriterion | parameters |\n|---|---|---|---|---|");
+        let _ = writeln!(s, "\n## Candidates fitted (every candidate, every round; the held-out criterion decides)\n\n| round | effect | significance rank | best p | held-out gap [%] | Δcriterion | excess over floor closed [%] | parameters |\n|---|---|---|---|---|---|---|---|");
         for t in &r.trials {
             let ps: Vec<String> = t
                 .parameters
@@ -175,11 +198,14 @@ fn markdown(r: &Report, model: &Path) -> String {
                 .collect();
             let _ = writeln!(
                 s,
-                "| {} | {} | {:.2} | {:.1} | {} |",
+                "| {} | {} | {} | {:.1e} | {:.2} | {:.1} | {:.0} | {} |",
                 t.round,
                 t.name,
+                t.significance_rank,
+                t.best_p_value,
                 t.held_out_gap_percent,
                 t.delta_criterion,
+                100.0 * t.excess_closed,
                 ps.join("; ")
             );
         }

@@ -1,25 +1,36 @@
-//! The loop: gap → signature tests → fit the significant candidates on the training
-//! blocks → score on the held-out blocks → add the best → repeat → drop what no longer
-//! earns its place → verdict.
+//! The loop, one function per step: validate the records → the gap and the noise floor →
+//! (while the gap is above the floor) evidence → fit and score every candidate → add the
+//! best → prune what no longer earns its place → the report.
 //!
-//! Score: a BIC-like criterion on the held-out blocks, N·ln(G²) + k·ln(N), with G² the
-//! mean over channels of the squared normalised held-out residual ‖y − ŷ‖²/‖y − ȳ‖²,
-//! N the effective number of independent held-out residual samples of the current model
-//! (N_eff = 2·B_s·T from the residual's Welch spectrum, Bendat & Piersol §8.2.1) and k the
-//! number of fitted parameters (a switch counts as one). Several records (one per wind
-//! speed) share one model: structural parameters are fitted jointly over every speed,
-//! so an aerodynamic effect (which grows with V) and a structural one (which does not)
-//! are told apart by which explains all records on their held-out blocks.
+//! Decision: every candidate of the library the model lacks is fitted on the training
+//! blocks and scored on the held-out blocks, whatever its signature's significance (which
+//! ranks the candidates and explains the choice). Score: a BIC-like criterion on the
+//! held-out blocks, N·ln(G²) + k·ln(N), with G² the mean over channels of the squared
+//! normalised held-out residual ‖y − ŷ‖²/‖y − ȳ‖², N the effective number of independent
+//! held-out residual samples of the current model (N_eff = 2·B_s·T from the residual's
+//! Welch spectrum, Bendat & Piersol §8.2.1) and k the number of fitted parameters (a switch
+//! counts as one). A candidate is added when it lowers the criterion and closes at least
+//! half of the excess G² − F² over the noise floor F² (less is a side effect of fitting
+//! something else, e.g. a damping that absorbs part of a sensor lag). The search stops when
+//! the gap is within the floor. Several records (one per wind speed) share one model, so
+//! an aerodynamic effect (which grows with V) and a structural one (which does not) are
+//! told apart by which explains all records on their held-out blocks.
 
-use super::blocks::{bands, channel_gap, overall, Band, Blocks, Gap};
+use super::blocks::{channel_gap, overall, Band, Blocks, Gap};
 use super::fit::{fit, simulate_all, Simulated};
+use super::floor::{
+    channel_floor, inter_sample_shift, noise_floor, noise_model, within, NoiseFloor,
+};
+use super::lines::{line_centres, line_tests};
+use super::report::{AddedEffect, OptionsInfo, Parameter, RecordInfo, Report, Trial, Verdict};
 use super::signature::{
     build_tests, line_bins, significance, ChannelData, Evidence, RecordSignals,
 };
 use super::spectral::Spectrum;
+use super::validate::validate;
 use super::{DiagnoseError, Effect, MeasuredRecord, EFFECTS};
-use crate::config::Config;
-use serde::Serialize;
+use crate::config::{Config, Interpolation};
+use crate::wind::WindRecord;
 
 /// Settings of the workflow.
 #[derive(Debug, Clone, PartialEq)]
@@ -48,112 +59,8 @@ impl Default for Options {
     }
 }
 
-/// Outcome.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum Verdict {
-    EffectsFound,
-    NoMissingEffect,
-    Unexplained,
-}
-
-impl Verdict {
-    pub fn as_str(self) -> &'static str {
-        match self {
-            Verdict::EffectsFound => "effects-found",
-            Verdict::NoMissingEffect => "no-missing-effect",
-            Verdict::Unexplained => "unexplained",
-        }
-    }
-}
-
-/// A fitted parameter.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct Parameter {
-    pub key: String,
-    pub value: f64,
-    /// One standard deviation, from (RSS/N_eff)(JᵀJ)⁻¹ on the training blocks.
-    pub std: f64,
-    pub unit: &'static str,
-    pub start_value: f64,
-}
-
-/// An effect the workflow added.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct AddedEffect {
-    pub name: &'static str,
-    pub kind: &'static str,
-    pub switch: Option<String>,
-    pub evidence: Vec<Evidence>,
-    pub parameters: Vec<Parameter>,
-    pub gap_before: Gap,
-    pub gap_after: Gap,
-    /// Change of the held-out criterion when added [-] (negative = better).
-    pub delta_criterion: f64,
-    #[serde(skip)]
-    pub effect: Effect,
-}
-
-/// A candidate fitted in a round (also those not added).
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct Trial {
-    pub round: usize,
-    pub name: &'static str,
-    pub parameters: Vec<Parameter>,
-    pub held_out_gap_percent: f64,
-    pub delta_criterion: f64,
-}
-
-/// Everything the workflow found.
-#[derive(Debug, Clone, Serialize)]
-pub struct Report {
-    pub verdict: Verdict,
-    pub records: Vec<RecordInfo>,
-    pub gap_before: Gap,
-    pub gap_after: Gap,
-    pub missing_effects: Vec<AddedEffect>,
-    /// Significant statistics left after the last effect (what is unexplained).
-    pub unexplained_evidence: Vec<Evidence>,
-    /// Every statistic of the first round.
-    pub initial_tests: Vec<Evidence>,
-    pub trials: Vec<Trial>,
-    /// Effects added and then dropped by the final pass.
-    pub dropped: Vec<&'static str>,
-    pub notes: Vec<String>,
-    pub options: OptionsInfo,
-    #[serde(skip)]
-    pub base_config: Config,
-    #[serde(skip)]
-    pub config: Config,
-    /// Simulations of the base and final models (for plots).
-    #[serde(skip)]
-    pub sims_before: Vec<Simulated>,
-    #[serde(skip)]
-    pub sims_after: Vec<Simulated>,
-    #[serde(skip)]
-    pub blocks: Vec<Blocks>,
-    #[serde(skip)]
-    pub bands: Vec<Vec<Band>>,
-}
-
-#[derive(Debug, Clone, Serialize)]
-pub struct RecordInfo {
-    pub origin: String,
-    pub samples: usize,
-    pub sample_interval_s: f64,
-    pub duration_s: f64,
-    pub mean_speed_m_per_s: f64,
-    pub channels: Vec<String>,
-    pub training_block_s: [f64; 2],
-    pub held_out_block_s: [f64; 2],
-}
-
-#[derive(Debug, Clone, Serialize)]
-pub struct OptionsInfo {
-    pub surrogates: usize,
-    pub family_alpha: f64,
-    pub criterion: &'static str,
-}
+/// Share of the excess G² − F² a candidate must close to be added.
+const MIN_EXCESS_CLOSED: f64 = 0.5;
 
 /// State of one model against the records.
 struct Assessed {
@@ -181,16 +88,30 @@ fn n_eff(r: &[f64], dt: f64) -> f64 {
     }
 }
 
+fn diff(a: &[f64], b: &[f64]) -> Vec<f64> {
+    a.iter().zip(b).map(|(x, y)| x - y).collect()
+}
+
 struct Study<'a> {
-    recs: &'a [MeasuredRecord],
+    recs: Vec<MeasuredRecord>,
     blocks: Vec<Blocks>,
     bands: Vec<Vec<Band>>,
     opts: &'a Options,
 }
 
+/// A candidate fitted and scored.
+struct Candidate {
+    effect: Effect,
+    cfg: Config,
+    assessed: Assessed,
+    parameters: Vec<Parameter>,
+    delta: f64,
+    excess_closed: f64,
+}
+
 impl Study<'_> {
     fn assess(&self, cfg: &Config) -> Result<Assessed, String> {
-        let sims = simulate_all(cfg, self.recs, &|r| r.len())?;
+        let sims = simulate_all(cfg, &self.recs, &|r| r.len())?;
         let mut channels = Vec::new();
         let (mut nh, mut nt) = (0.0, 0.0);
         for (((rec, b), sim), bands) in self
@@ -202,26 +123,10 @@ impl Study<'_> {
         {
             let (mut h, mut t) = (0.0, 0.0);
             for ((name, y), s) in rec.channels.iter().zip(&sim.channels) {
-                channels.push(channel_gap(
-                    &rec.origin,
-                    name,
-                    &y[b.held.clone()],
-                    &s[b.held.clone()],
-                    rec.dt,
-                    bands,
-                ));
-                let rh: Vec<f64> = y[b.held.clone()]
-                    .iter()
-                    .zip(&s[b.held.clone()])
-                    .map(|(a, c)| a - c)
-                    .collect();
-                let rt: Vec<f64> = y[b.train.clone()]
-                    .iter()
-                    .zip(&s[b.train.clone()])
-                    .map(|(a, c)| a - c)
-                    .collect();
-                h += n_eff(&rh, rec.dt);
-                t += n_eff(&rt, rec.dt);
+                let (yh, sh) = (&y[b.held.clone()], &s[b.held.clone()]);
+                channels.push(channel_gap(&rec.origin, name, yh, sh, rec.dt, bands));
+                h += n_eff(&diff(yh, sh), rec.dt);
+                t += n_eff(&diff(&y[b.train.clone()], &s[b.train.clone()]), rec.dt);
             }
             nh += h / rec.channels.len() as f64;
             nt += t / rec.channels.len() as f64;
@@ -244,22 +149,21 @@ impl Study<'_> {
         })
     }
 
+    fn criterion(&self, a: &Assessed, n: f64, k: usize) -> f64 {
+        n * a.g2.max(1e-300).ln() + k as f64 * n.ln()
+    }
+
     fn channel_data(&self, sims: &[Simulated]) -> (Vec<ChannelData>, Vec<RecordSignals>) {
         let mut data = Vec::new();
         let mut signals = Vec::new();
         for (i, ((rec, b), sim)) in self.recs.iter().zip(&self.blocks).zip(sims).enumerate() {
             let tr = b.train.clone();
             for ((name, y), s) in rec.channels.iter().zip(&sim.channels) {
-                let r: Vec<f64> = y[tr.clone()]
-                    .iter()
-                    .zip(&s[tr.clone()])
-                    .map(|(a, c)| a - c)
-                    .collect();
                 data.push(ChannelData {
                     record: i,
                     record_name: rec.origin.clone(),
                     channel: name.clone(),
-                    r: Spectrum::of(&r, rec.dt),
+                    r: Spectrum::of(&diff(&y[tr.clone()], &s[tr.clone()]), rec.dt),
                     y: Spectrum::of(&s[tr.clone()], rec.dt),
                     t0: tr.start as f64 * rec.dt,
                 });
@@ -281,41 +185,38 @@ impl Study<'_> {
         (data, signals)
     }
 
-    /// Every test of a round for model `cfg` with simulations `sims`.
-    fn tests(
+    /// Spectra of the change each RM switch makes to the simulated response (for its score
+    /// test); switches that diverge or change nothing are returned as `inert` with a note.
+    #[allow(clippy::type_complexity)]
+    fn switch_sensitivities(
         &self,
         cfg: &Config,
         sims: &[Simulated],
         round: usize,
         notes: &mut Vec<String>,
-    ) -> Result<Vec<Evidence>, String> {
-        let candidates: Vec<Effect> = EFFECTS
-            .iter()
-            .copied()
-            .filter(|e| e.is_candidate(cfg))
-            .collect();
-        let (data, signals) = self.channel_data(sims);
+    ) -> (Vec<(Effect, Vec<Spectrum>)>, Vec<Effect>) {
         let mut sens = Vec::new();
-        for e in candidates.iter().copied().filter(|e| {
-            matches!(
-                e,
-                Effect::B1RateCorrection
-                    | Effect::UnsteadySelfExcitedForces
-                    | Effect::AerodynamicAdmittance
-            )
+        let mut inert = Vec::new();
+        for e in EFFECTS.iter().copied().filter(|e| {
+            e.is_candidate(cfg)
+                && matches!(
+                    e,
+                    Effect::B1RateCorrection
+                        | Effect::UnsteadySelfExcitedForces
+                        | Effect::AerodynamicAdmittance
+                )
         }) {
-            // A switch that makes the model diverge cannot be given a signature (and its
-            // trial would be skipped): note it and test the rest.
-            let on = match simulate_all(&e.apply(cfg, &[]), self.recs, &|r| r.len()) {
+            let switch = e.switch().map(|s| s.0).unwrap_or("");
+            let on = match simulate_all(&e.apply(cfg, &[]), &self.recs, &|r| r.len()) {
                 Ok(on) => on,
                 Err(err) => {
                     if round == 0 {
                         notes.push(format!(
-                            "`{}`: setting `{}` makes the model diverge ({err}), so the effect cannot be tested",
-                            e.name(),
-                            e.switch().map(|s| s.0).unwrap_or("")
+                            "`{}`: setting `{switch}` makes the model diverge ({err}), so the effect cannot be tested",
+                            e.name()
                         ));
                     }
+                    inert.push(e);
                     continue;
                 }
             };
@@ -323,42 +224,325 @@ impl Study<'_> {
             let mut any = false;
             for ((b, s0), s1) in self.blocks.iter().zip(sims).zip(&on) {
                 for (c0, c1) in s0.channels.iter().zip(&s1.channels) {
-                    let d: Vec<f64> = c1[b.train.clone()]
-                        .iter()
-                        .zip(&c0[b.train.clone()])
-                        .map(|(a, c)| a - c)
-                        .collect();
+                    let d = diff(&c1[b.train.clone()], &c0[b.train.clone()]);
                     any |= d.iter().any(|v| *v != 0.0);
                     g.push(Spectrum::of(&d, self.recs[0].dt));
                 }
             }
             if any {
                 sens.push((e, g));
-            } else if round == 0 {
-                notes.push(format!(
-                    "`{}`: setting `{}` changes nothing with this dataset (its rheological-model bank is empty), so the effect cannot be tested",
-                    e.name(),
-                    e.switch().map(|s| s.0).unwrap_or("")
-                ));
+            } else {
+                if round == 0 {
+                    notes.push(format!(
+                        "`{}`: setting `{switch}` changes nothing with this dataset (its rheological-model bank is empty), so the effect cannot be tested",
+                        e.name()
+                    ));
+                }
+                inert.push(e);
             }
         }
-        let tests = build_tests(&data, &signals, &candidates, &sens);
-        Ok(significance(
-            &tests,
-            &data,
-            self.opts.surrogates,
-            self.opts.alpha,
-            self.opts.seed + round as u64,
-        ))
+        (sens, inert)
     }
+}
 
-    fn criterion(&self, a: &Assessed, n: f64, k: usize) -> f64 {
-        n * a.g2.max(1e-300).ln() + k as f64 * n.ln()
+/// Step: the gap of the given model and the noise floor of every channel.
+fn gap_and_floor(
+    study: &Study,
+    base: &Config,
+    start: &Assessed,
+) -> Result<NoiseFloor, DiagnoseError> {
+    let shifted: Vec<MeasuredRecord> = study
+        .recs
+        .iter()
+        .map(|r| {
+            let mut s = r.clone();
+            s.wind = WindRecord::from_samples(
+                r.wind.time.clone(),
+                r.wind.mean_speed.clone(),
+                inter_sample_shift(&r.wind.u),
+                inter_sample_shift(&r.wind.w),
+                Interpolation::Linear,
+            )
+            .map_err(|e| DiagnoseError::Invalid {
+                path: r.origin.clone(),
+                message: e.to_string(),
+            })?;
+            Ok(s)
+        })
+        .collect::<Result<_, DiagnoseError>>()?;
+    let sims_shift = simulate_all(base, &shifted, &|r| r.len())
+        .map_err(|e| DiagnoseError::Model(format!("the given model: {e}")))?;
+    let mut channels = Vec::new();
+    for (((rec, b), sim), sh) in study
+        .recs
+        .iter()
+        .zip(&study.blocks)
+        .zip(&start.sims)
+        .zip(&sims_shift)
+    {
+        for (((name, y), s), s2) in rec.channels.iter().zip(&sim.channels).zip(&sh.channels) {
+            channels.push(channel_floor(
+                &rec.origin,
+                name,
+                &y[b.held.clone()],
+                &s[b.held.clone()],
+                &s2[b.held.clone()],
+                rec.dt,
+            ));
+        }
     }
+    Ok(noise_floor(channels, start.n_eff_held))
+}
+
+/// Step: every statistic of a round for model `cfg` with simulations `sims` — the surrogate
+/// tests of [`super::signature`] and the line tests of [`super::lines`], Bonferroni over
+/// all of them. Returns the evidence and the switch effects that cannot be tested.
+fn evidence(
+    study: &Study,
+    cfg: &Config,
+    sims: &[Simulated],
+    round: usize,
+    notes: &mut Vec<String>,
+) -> (Vec<Evidence>, Vec<Effect>) {
+    let candidates: Vec<Effect> = EFFECTS
+        .iter()
+        .copied()
+        .filter(|e| e.is_candidate(cfg))
+        .collect();
+    let (data, signals) = study.channel_data(sims);
+    let (sens, inert) = study.switch_sensitivities(cfg, sims, round, notes);
+    let tests = build_tests(&data, &signals, &candidates, &sens);
+    let mut all = significance(
+        &tests,
+        &data,
+        study.opts.surrogates,
+        study.opts.alpha,
+        study.opts.seed + round as u64,
+    );
+    let mut c = 0;
+    for ((rec, b), sim) in study.recs.iter().zip(&study.blocks).zip(sims) {
+        let sig = &signals[data[c].record];
+        let wind: Vec<f64> = {
+            let (u, w) = (
+                Spectrum::of(&rec.wind.u[b.train.clone()], rec.dt),
+                Spectrum::of(&rec.wind.w[b.train.clone()], rec.dt),
+            );
+            u.bins
+                .iter()
+                .zip(&w.bins)
+                .map(|(a, b)| a.norm_sqr() + b.norm_sqr())
+                .collect()
+        };
+        let centres = line_centres(&sig.lines, &wind);
+        for ((_, y), s) in rec.channels.iter().zip(&sim.channels) {
+            let (yt, st) = (&y[b.train.clone()], &s[b.train.clone()]);
+            if let Some((noise, _)) = noise_model(&diff(yt, st), st, rec.dt) {
+                all.extend(line_tests(&data[c], &noise, &centres, sig.bands[0].f_hi_hz));
+            }
+            c += 1;
+        }
+    }
+    let alpha_per_test = study.opts.alpha / all.len().max(1) as f64;
+    for e in &mut all {
+        e.alpha_per_test = alpha_per_test;
+        e.significant = e.p_value < alpha_per_test;
+    }
+    (all, inert)
+}
+
+/// The effects a piece of evidence points to: its own, and for a significant gap around a
+/// mode in that mode's own channel both structural explanations.
+fn pointed(e: &Evidence) -> Vec<Effect> {
+    let mut v: Vec<Effect> = e
+        .effect
+        .and_then(|n| EFFECTS.iter().copied().find(|x| x.name() == n))
+        .into_iter()
+        .collect();
+    if e.band.strip_prefix("mode-").is_some_and(|d| d == e.channel) {
+        v.extend([Effect::StructuralDamping, Effect::StructuralFrequency]);
+    }
+    v
+}
+
+/// Smallest p-value of the evidence pointing to `eff` (1 when none).
+fn best_p(eff: Effect, ev: &[Evidence]) -> f64 {
+    ev.iter()
+        .filter(|e| pointed(e).contains(&eff))
+        .map(|e| e.p_value)
+        .fold(1.0, f64::min)
 }
 
 fn param_count(e: Effect, cfg: &Config) -> usize {
     e.parameters(cfg).len().max(1)
+}
+
+/// Step: fit every candidate (in the order of its significance) on the training blocks and
+/// score it on the held-out blocks against `current`.
+#[allow(clippy::too_many_arguments)]
+fn trials(
+    study: &Study,
+    cfg: &Config,
+    current: &Assessed,
+    f2: f64,
+    round: usize,
+    ev: &[Evidence],
+    skip: &[Effect],
+    log: &mut Vec<Trial>,
+    notes: &mut Vec<String>,
+) -> Result<Vec<Candidate>, DiagnoseError> {
+    let mut order: Vec<(Effect, f64)> = EFFECTS
+        .iter()
+        .copied()
+        .filter(|e| e.is_candidate(cfg) && !skip.contains(e))
+        .map(|e| (e, best_p(e, ev)))
+        .collect();
+    order.sort_by(|a, b| a.1.total_cmp(&b.1));
+    let n = current.n_eff_held;
+    let base_crit = study.criterion(current, n, 0);
+    let mut out = Vec::new();
+    for (rank, (eff, p)) in order.into_iter().enumerate() {
+        let params = eff.parameters(cfg);
+        let (new_cfg, fitted) = if params.is_empty() {
+            (eff.apply(cfg, &[]), Vec::new())
+        } else {
+            let start_values: Vec<f64> = params.iter().map(|p| p.1).collect();
+            let c0 = cfg.clone();
+            let make = move |v: &[f64]| eff.try_apply(&c0, v).ok();
+            let f = fit(
+                &make,
+                &start_values,
+                &study.recs,
+                &study.blocks,
+                current.n_eff_train,
+            )?;
+            let ps = params
+                .iter()
+                .zip(f.values.iter().zip(&f.std))
+                .map(|((key, v0, unit), (v, s))| Parameter {
+                    key: key.clone(),
+                    value: *v,
+                    std: *s,
+                    unit,
+                    start_value: *v0,
+                })
+                .collect::<Vec<_>>();
+            (eff.apply(cfg, &f.values), ps)
+        };
+        let Ok(a) = study.assess(&new_cfg) else {
+            notes.push(format!(
+                "round {round}: `{}` makes the model diverge; skipped",
+                eff.name()
+            ));
+            continue;
+        };
+        let delta = study.criterion(&a, n, param_count(eff, cfg)) - base_crit;
+        let excess = current.g2 - f2;
+        let excess_closed = if excess > 0.0 {
+            (current.g2 - a.g2) / excess
+        } else {
+            0.0
+        };
+        log.push(Trial {
+            round,
+            name: eff.name(),
+            significance_rank: rank + 1,
+            best_p_value: p,
+            parameters: fitted.clone(),
+            held_out_gap_percent: a.gap.overall_gap_percent,
+            delta_criterion: delta,
+            excess_closed,
+        });
+        out.push(Candidate {
+            effect: eff,
+            cfg: new_cfg,
+            assessed: a,
+            parameters: fitted,
+            delta,
+            excess_closed,
+        });
+    }
+    Ok(out)
+}
+
+fn added_effect(c: Candidate, before: &Gap, ev: &[Evidence]) -> (AddedEffect, Config, Assessed) {
+    let eff = c.effect;
+    let evidence = ev
+        .iter()
+        .filter(|t| t.significant && pointed(t).contains(&eff))
+        .cloned()
+        .collect();
+    (
+        AddedEffect {
+            name: eff.name(),
+            kind: if eff.is_aerodynamic() {
+                "aerodynamic"
+            } else {
+                "structural"
+            },
+            switch: eff.switch().map(|(k, v)| format!("{k}={v}")),
+            evidence,
+            parameters: c.parameters,
+            gap_before: before.clone(),
+            gap_after: c.assessed.gap.clone(),
+            delta_criterion: c.delta,
+            excess_closed: c.excess_closed,
+            effect: eff,
+        },
+        c.cfg,
+        c.assessed,
+    )
+}
+
+/// Step: drop any effect whose removal does not worsen the held-out criterion.
+fn prune(
+    study: &Study,
+    base: &Config,
+    added: &mut Vec<AddedEffect>,
+    cfg: &mut Config,
+    current: &mut Assessed,
+) -> Vec<&'static str> {
+    let mut dropped = Vec::new();
+    if added.len() < 2 {
+        return dropped;
+    }
+    let mut i = 0;
+    while i < added.len() {
+        let eff = added[i].effect;
+        let without = eff.revert(cfg, base);
+        let n = current.n_eff_held;
+        if let Ok(a) = study.assess(&without) {
+            let keep = study.criterion(current, n, param_count(eff, base));
+            if study.criterion(&a, n, 0) <= keep {
+                dropped.push(eff.name());
+                added.remove(i);
+                *cfg = without;
+                *current = a;
+                continue;
+            }
+        }
+        i += 1;
+    }
+    dropped
+}
+
+/// The noise floor of `records` against model `base` alone (the workflow's second step),
+/// for checking it against a known sensor noise.
+pub fn noise_floor_of(
+    base: &Config,
+    records: &[MeasuredRecord],
+    opts: &Options,
+) -> Result<NoiseFloor, DiagnoseError> {
+    let v = validate(base, records, opts, &mut Vec::new())?;
+    let study = Study {
+        recs: v.records,
+        blocks: v.blocks,
+        bands: v.bands,
+        opts,
+    };
+    let start = study
+        .assess(base)
+        .map_err(|e| DiagnoseError::Model(format!("the given model: {e}")))?;
+    gap_and_floor(&study, base, &start)
 }
 
 /// Run the workflow on `records` (one per wind speed) from model `base`.
@@ -367,293 +551,151 @@ pub fn diagnose(
     records: &[MeasuredRecord],
     opts: &Options,
 ) -> Result<Report, DiagnoseError> {
-    if records.is_empty() {
-        return Err(DiagnoseError::Invalid {
-            path: "<arguments>".into(),
-            message: "no measured record given".into(),
-        });
-    }
-    let model_err = DiagnoseError::Model;
-    let mut study = Study {
-        recs: records,
-        blocks: Vec::new(),
-        bands: Vec::new(),
+    let mut notes = Vec::new();
+    let v = validate(base, records, opts, &mut notes)?;
+    let study = Study {
+        recs: v.records,
+        blocks: v.blocks,
+        bands: v.bands,
         opts,
     };
-    for rec in records {
-        study
-            .blocks
-            .push(Blocks::new(rec.len(), opts.warmup, opts.train_end));
-        let b = bands(base, rec.mean_speed()).map_err(model_err)?;
-        let f_min = b
-            .iter()
-            .filter_map(|b| b.mode_frequency_hz)
-            .fold(f64::INFINITY, f64::min);
-        let train_s = (opts.train_end - opts.warmup) * rec.duration();
-        if f_min.is_finite() && train_s * b[0].f_hi_hz < 4.0 {
-            return Err(DiagnoseError::TooShort {
-                path: rec.origin.clone(),
-                message: format!(
-                    "the training block ({train_s:.1} s) holds fewer than 4 periods of the low band's upper edge {:.3} Hz",
-                    b[0].f_hi_hz
-                ),
-            });
-        }
-        if 0.5 / rec.dt < 1.5 * b.iter().map(|b| b.f_hi_hz).fold(0.0, f64::max) {
-            return Err(DiagnoseError::Invalid {
-                path: rec.origin.clone(),
-                message: format!(
-                    "sample rate {:.1} Hz is too low for the structural modes (up to {:.2} Hz)",
-                    1.0 / rec.dt,
-                    f_min
-                ),
-            });
-        }
-        study.bands.push(b);
-    }
-    let mut notes = Vec::new();
-    let mut cfg = base.clone();
     let start = study
-        .assess(&cfg)
+        .assess(base)
         .map_err(|e| DiagnoseError::Model(format!("the given model: {e}")))?;
+    let floor = gap_and_floor(&study, base, &start)?;
+    let f2 = (floor.overall_percent / 100.0).powi(2);
+    if floor.channels.iter().any(|c| c.noise.is_none()) {
+        notes.push("a channel has no frequency band free of model response: its noise floor is taken as 0 %, so any gap there counts as unexplained".into());
+    }
     let gap_before = start.gap.clone();
     let sims_before = start.sims.clone();
+    let mut cfg = base.clone();
     let mut current = start;
     let mut added: Vec<AddedEffect> = Vec::new();
-    let mut trials = Vec::new();
-    let mut initial_tests = Vec::new();
-    let mut last_tests;
+    let mut log = Vec::new();
+    let (mut last_ev, mut skip) = evidence(&study, &cfg, &current.sims, 0, &mut notes);
+    let initial_tests = last_ev.clone();
     let mut round = 0;
-    loop {
-        let tests = study
-            .tests(&cfg, &current.sims, round, &mut notes)
-            .map_err(model_err)?;
-        if round == 0 {
-            initial_tests = tests.clone();
+    while !within(current.g2, f2, current.n_eff_held) && round < EFFECTS.len() {
+        if round > 0 {
+            (last_ev, skip) = evidence(&study, &cfg, &current.sims, round, &mut notes);
         }
-        last_tests = tests.clone();
-        let mut sig: Vec<Effect> = Vec::new();
-        for e in tests.iter().filter(|e| e.significant) {
-            // a gap concentrated around a mode in that mode's own channel is a case for both
-            // structural explanations, whatever statistic shows it
-            let own_mode = e.band.strip_prefix("mode-").is_some_and(|d| d == e.channel);
-            let named = e.effect.map(|name| {
-                EFFECTS
-                    .iter()
-                    .copied()
-                    .find(|x| x.name() == name)
-                    .expect("library name")
-            });
-            let structural = if own_mode {
-                vec![Effect::StructuralDamping, Effect::StructuralFrequency]
-            } else {
-                vec![]
-            };
-            for eff in named.into_iter().chain(structural) {
-                if !sig.contains(&eff)
-                    && eff.is_candidate(&cfg)
-                    && !added
-                        .iter()
-                        .any(|a| a.effect == eff && eff.switch().is_some())
-                {
-                    sig.push(eff);
-                }
-            }
-        }
-        if tests.iter().any(|t| t.significant) {
-            // a significant gap: every switch effect the model lacks is worth one
-            // simulation on the held-out blocks (its signature may be weaker than the
-            // structural ones it also produces, e.g. a damping change with the angle)
-            for eff in EFFECTS
-                .iter()
-                .copied()
-                .filter(|e| e.switch().is_some() && e.is_candidate(&cfg))
-            {
-                if !sig.contains(&eff) {
-                    sig.push(eff);
-                }
-            }
-        }
-        if sig.is_empty() || round >= EFFECTS.len() {
-            break;
-        }
-        let n = current.n_eff_held;
-        let base_crit = study.criterion(&current, n, 0);
-        let mut best: Option<(f64, Effect, Config, Assessed, Vec<Parameter>)> = None;
-        for eff in sig {
-            let params = eff.parameters(&cfg);
-            let (new_cfg, fitted) = if params.is_empty() {
-                (eff.apply(&cfg, &[]), Vec::new())
-            } else {
-                let start_values: Vec<f64> = params.iter().map(|p| p.1).collect();
-                let c0 = cfg.clone();
-                let make = move |v: &[f64]| eff.try_apply(&c0, v).ok();
-                let f = fit(
-                    &make,
-                    &start_values,
-                    records,
-                    &study.blocks,
-                    current.n_eff_train,
-                )?;
-                let ps = params
-                    .iter()
-                    .zip(f.values.iter().zip(&f.std))
-                    .map(|((key, v0, unit), (v, s))| Parameter {
-                        key: key.clone(),
-                        value: *v,
-                        std: *s,
-                        unit,
-                        start_value: *v0,
-                    })
-                    .collect::<Vec<_>>();
-                (eff.apply(&cfg, &f.values), ps)
-            };
-            let Ok(a) = study.assess(&new_cfg) else {
-                notes.push(format!(
-                    "round {round}: `{}` makes the model diverge; skipped",
-                    eff.name()
-                ));
-                continue;
-            };
-            let d = study.criterion(&a, n, param_count(eff, &cfg)) - base_crit;
-            trials.push(Trial {
-                round,
-                name: eff.name(),
-                parameters: fitted.clone(),
-                held_out_gap_percent: a.gap.overall_gap_percent,
-                delta_criterion: d,
-            });
-            if d < 0.0 && best.as_ref().is_none_or(|b| d < b.0) {
-                best = Some((d, eff, new_cfg, a, fitted));
-            }
-        }
-        let Some((d, eff, new_cfg, a, fitted)) = best else {
+        // structural parameters already refitted are not refitted again
+        skip.extend(added.iter().map(|a| a.effect));
+        let cands = trials(
+            &study, &cfg, &current, f2, round, &last_ev, &skip, &mut log, &mut notes,
+        )?;
+        let Some(best) = cands
+            .into_iter()
+            .filter(|c| c.delta < 0.0 && c.excess_closed >= MIN_EXCESS_CLOSED)
+            .min_by(|a, b| a.delta.total_cmp(&b.delta))
+        else {
             break;
         };
-        added.retain(|x| x.effect != eff); // a refit of the same structural effect replaces it
-        added.push(AddedEffect {
-            name: eff.name(),
-            kind: if eff.is_aerodynamic() {
-                "aerodynamic"
-            } else {
-                "structural"
-            },
-            switch: eff.switch().map(|(k, v)| format!("{k}={v}")),
-            evidence: tests
-                .iter()
-                .filter(|t| {
-                    t.effect == Some(eff.name())
-                        || (t.significant
-                            && t.effect.is_none()
-                            && (eff.is_aerodynamic()
-                                || t.band.strip_prefix("mode-").is_some_and(|d| d == t.channel)))
-                })
-                .cloned()
-                .collect(),
-            parameters: fitted,
-            gap_before: current.gap.clone(),
-            gap_after: a.gap.clone(),
-            delta_criterion: d,
-            effect: eff,
-        });
-        cfg = new_cfg;
-        current = a;
+        let (a, c, s) = added_effect(best, &current.gap, &last_ev);
+        added.push(a);
+        cfg = c;
+        current = s;
         round += 1;
     }
-    // final pass: drop any effect whose removal does not worsen the held-out criterion
-    let mut dropped = Vec::new();
-    if added.len() > 1 {
-        let mut i = 0;
-        while i < added.len() {
-            let eff = added[i].effect;
-            let without = eff.revert(&cfg, base);
-            let n = current.n_eff_held;
-            if let Ok(a) = study.assess(&without) {
-                let keep = study.criterion(&current, n, param_count(eff, base));
-                let drop = study.criterion(&a, n, 0);
-                if drop <= keep {
-                    dropped.push(eff.name());
-                    added.remove(i);
-                    cfg = without;
-                    current = a;
-                    last_tests = study
-                        .tests(&cfg, &current.sims, round + 1, &mut notes)
-                        .map_err(model_err)?;
-                    continue;
-                }
-            }
-            i += 1;
-        }
-    }
-    let unexplained: Vec<Evidence> = last_tests.into_iter().filter(|t| t.significant).collect();
-    let verdict = if !unexplained.is_empty() {
-        Verdict::Unexplained
-    } else if added.is_empty() {
-        Verdict::NoMissingEffect
-    } else {
-        Verdict::EffectsFound
+    let dropped = prune(&study, base, &mut added, &mut cfg, &mut current);
+    let explained = within(current.g2, f2, current.n_eff_held);
+    let verdict = match (explained, added.is_empty()) {
+        (true, true) => Verdict::NoMissingEffect,
+        (true, false) => Verdict::EffectsFound,
+        (false, _) => Verdict::Unexplained,
     };
-    if verdict == Verdict::Unexplained && !added.is_empty() {
-        // an effect that leaves a significant signature in the bands it was added for
-        // did not explain its gap: do not name it
-        let bands_left: Vec<(String, String, String)> = unexplained
-            .iter()
-            .map(|e| (e.record.clone(), e.channel.clone(), e.band.clone()))
-            .collect();
-        let mut i = 0;
-        while i < added.len() {
-            let a = &added[i];
-            if a.evidence.iter().any(|e| {
-                bands_left.contains(&(e.record.clone(), e.channel.clone(), e.band.clone()))
-            }) {
-                notes.push(format!(
-                    "`{}` was added but left a significant gap in the band it was added for: it did not explain that gap, so it is not named and is taken out of the model",
-                    a.name
-                ));
-                dropped.push(a.name);
-                cfg = a.effect.revert(&cfg, base);
-                added.remove(i);
-                current = study.assess(&cfg).map_err(model_err)?;
-            } else {
-                i += 1;
-            }
+    let unexplained_evidence = if explained {
+        Vec::new()
+    } else {
+        if round > 0 || !dropped.is_empty() {
+            last_ev = evidence(&study, &cfg, &current.sims, round + 1, &mut notes).0;
         }
-    }
-    let records_info = records
+        notes.push(format!(
+            "held-out gap {:.2} % stays above the noise floor {:.2} % (tolerance ×{:.3} on G²): no candidate of the library closes the rest",
+            current.gap.overall_gap_percent, floor.overall_percent, floor.tolerance_factor
+        ));
+        last_ev.into_iter().filter(|t| t.significant).collect()
+    };
+    Ok(report(
+        &study,
+        v.left_out,
+        verdict,
+        base,
+        cfg,
+        floor,
+        gap_before,
+        sims_before,
+        current,
+        added,
+        unexplained_evidence,
+        initial_tests,
+        log,
+        dropped,
+        notes,
+    ))
+}
+
+/// Step: the report.
+#[allow(clippy::too_many_arguments)]
+fn report(
+    study: &Study,
+    left_out: Vec<Vec<String>>,
+    verdict: Verdict,
+    base: &Config,
+    cfg: Config,
+    floor: NoiseFloor,
+    gap_before: Gap,
+    sims_before: Vec<Simulated>,
+    current: Assessed,
+    added: Vec<AddedEffect>,
+    unexplained_evidence: Vec<Evidence>,
+    initial_tests: Vec<Evidence>,
+    trials: Vec<Trial>,
+    dropped: Vec<&'static str>,
+    notes: Vec<String>,
+) -> Report {
+    let records = study
+        .recs
         .iter()
         .zip(&study.blocks)
-        .map(|(r, b)| RecordInfo {
+        .zip(left_out)
+        .map(|((r, b), left)| RecordInfo {
             origin: r.origin.clone(),
             samples: r.len(),
             sample_interval_s: r.dt,
             duration_s: r.duration(),
             mean_speed_m_per_s: r.mean_speed(),
             channels: r.channels.iter().map(|c| c.0.clone()).collect(),
+            channels_left_out: left,
             training_block_s: [b.train.start as f64 * r.dt, b.train.end as f64 * r.dt],
             held_out_block_s: [b.held.start as f64 * r.dt, (b.held.end - 1) as f64 * r.dt],
         })
         .collect();
-    Ok(Report {
+    Report {
         verdict,
-        records: records_info,
+        records,
         gap_before,
         gap_after: current.gap.clone(),
+        noise_floor_percent: floor.overall_percent,
+        noise_floor: floor,
         missing_effects: added,
-        unexplained_evidence: unexplained,
+        unexplained_evidence,
         initial_tests,
         trials,
         dropped,
         notes,
         options: OptionsInfo {
-            surrogates: opts.surrogates,
-            family_alpha: opts.alpha,
-            criterion: "N_eff·ln(G²) + k·ln(N_eff) on the held-out blocks (G² mean squared normalised residual, k fitted parameters, a switch counts 1)",
+            surrogates: study.opts.surrogates,
+            family_alpha: study.opts.alpha,
+            criterion: "N_eff·ln(G²) + k·ln(N_eff) on the held-out blocks (G² mean squared normalised residual, k fitted parameters, a switch counts 1); a candidate is added when it lowers it and closes ≥ half of G² − F² (F the noise floor); the search stops within the floor",
         },
         base_config: base.clone(),
         config: cfg,
+        used_records: study.recs.clone(),
         sims_before,
         sims_after: current.sims,
-        blocks: study.blocks,
-        bands: study.bands,
-    })
+        blocks: study.blocks.clone(),
+        bands: study.bands.clone(),
+    }
 }

@@ -1,0 +1,263 @@
+//! Detection benchmark of `aerodeck diagnose`: every built-in bb3t gust case of both
+//! configurations × every effect of the library hidden (the truth has it, the starting model
+//! lacks it) × {harmonic gusts only, harmonic + von Kármán turbulence (I_u 4 %, I_w 3 %,
+//! L 10 m)} × AR(1) sensor noise {1, 3, 5 %} × seeds, plus negative controls (truth = model)
+//! and two effects hidden at once (slow-angle schedule + structural frequency). Prints the
+//! confusion matrix (hidden → named), the detection rate, the false-effect rate on the
+//! controls, the median held-out gap before → after and the time per record.
+//!
+//! Records are synthetic (a truth model integrated 4× finer, `diagnose::synthetic`), of
+//! `--duration` s at `--dt` s. Hidden structural changes: damping ratios ×2.5, frequencies
+//! +4 % (f_z 1.92 → 2.00 Hz is the case).
+//!
+//! `cargo run --release --example diagnose_matrix -- [--seeds N] [--duration S] [--dt S]`
+
+use aerodeck::cases;
+use aerodeck::config::Config;
+use aerodeck::diagnose::synthetic::{synthesize, TruthSpec};
+use aerodeck::diagnose::{diagnose, Effect, Options, Report, EFFECTS};
+use indicatif::{ProgressBar, ProgressStyle};
+use std::collections::BTreeMap;
+
+/// (truth overrides, model overrides) that hide `e` from the model of `cfg`.
+fn hide(e: Effect, cfg: &Config) -> (Vec<String>, Vec<String>) {
+    let s = &cfg.structure;
+    match e.switch() {
+        Some((key, on)) => (vec![], vec![format!("{key}={}", !on)]),
+        None => match e {
+            Effect::StructuralDamping => (
+                vec![
+                    format!("structure.damping_ratio.z={}", 2.5 * s.damping_ratio.z),
+                    format!(
+                        "structure.damping_ratio.theta={}",
+                        2.5 * s.damping_ratio.theta
+                    ),
+                ],
+                vec![],
+            ),
+            _ => (
+                vec![
+                    format!("structure.frequency.z={}", 1.04 * s.frequency.z),
+                    format!("structure.frequency.theta={}", 1.04 * s.frequency.theta),
+                ],
+                vec![],
+            ),
+        },
+    }
+}
+
+struct Row {
+    hidden: Vec<&'static str>,
+    named: Vec<&'static str>,
+    verdict: &'static str,
+    gap_before: f64,
+    gap_after: f64,
+    floor: f64,
+    seconds: f64,
+}
+
+fn median(mut v: Vec<f64>) -> f64 {
+    if v.is_empty() {
+        return f64::NAN;
+    }
+    v.sort_by(f64::total_cmp);
+    v[v.len() / 2]
+}
+
+fn arg(name: &str, default: f64) -> f64 {
+    let a: Vec<String> = std::env::args().collect();
+    a.iter()
+        .position(|x| x == name)
+        .and_then(|i| a.get(i + 1))
+        .map(|v| v.parse().expect("a number"))
+        .unwrap_or(default)
+}
+
+fn main() -> Result<(), Box<dyn std::error::Error>> {
+    let seeds = arg("--seeds", 2.0) as u64;
+    let duration = arg("--duration", 160.0);
+    let dt = arg("--dt", 0.02);
+    let gust_cases: Vec<String> = cases::all()
+        .into_iter()
+        .filter(|c| c.name.starts_with("bb3t-c") && !c.config.wind.harmonics.is_empty())
+        .map(|c| c.name)
+        .collect();
+    // (case, hidden effects, turbulent, noise, seed)
+    let mut jobs: Vec<(String, Vec<Effect>, bool, f64, u64)> = Vec::new();
+    for c in &gust_cases {
+        for turb in [false, true] {
+            for noise in [0.01, 0.03, 0.05] {
+                for seed in 1..=seeds {
+                    for e in EFFECTS {
+                        jobs.push((c.clone(), vec![e], turb, noise, seed));
+                    }
+                    jobs.push((c.clone(), vec![], turb, noise, seed));
+                }
+            }
+            for seed in 1..=seeds {
+                jobs.push((
+                    c.clone(),
+                    vec![
+                        Effect::AoaDependentUnsteadyForces,
+                        Effect::StructuralFrequency,
+                    ],
+                    turb,
+                    0.03,
+                    seed,
+                ));
+            }
+        }
+    }
+    let bar = ProgressBar::new(jobs.len() as u64);
+    bar.set_style(
+        ProgressStyle::with_template("{bar:40} {pos}/{len} records, {elapsed} elapsed, eta {eta}")
+            .expect("template"),
+    );
+    let mut rows = Vec::new();
+    let mut failed = 0;
+    for (k, (case, hidden, turb, noise, seed)) in jobs.iter().enumerate() {
+        let base = cases::get(case)?;
+        let (mut ts, mut ms) = (Vec::new(), Vec::new());
+        for e in hidden {
+            let (t, m) = hide(*e, &base);
+            ts.extend(t);
+            ms.extend(m);
+        }
+        let truth = base.clone().with_overrides(&ts)?;
+        let model = base.clone().with_overrides(&ms)?;
+        let mut spec = TruthSpec::new(truth, duration, dt, 1000 * seed + k as u64);
+        spec.noise_fraction = *noise;
+        if !turb {
+            spec.intensity_u = 0.0;
+            spec.intensity_w = 0.0;
+        }
+        let t0 = std::time::Instant::now();
+        let r: Result<Report, _> = synthesize(&spec).and_then(|rec| {
+            diagnose(
+                &model,
+                &[rec],
+                &Options {
+                    seed: *seed,
+                    ..Options::default()
+                },
+            )
+        });
+        match r {
+            Ok(r) => rows.push(Row {
+                hidden: hidden.iter().map(|e| e.name()).collect(),
+                named: r.missing_effects.iter().map(|e| e.name).collect(),
+                verdict: r.verdict.as_str(),
+                gap_before: r.gap_before.overall_gap_percent,
+                gap_after: r.gap_after.overall_gap_percent,
+                floor: r.noise_floor_percent,
+                seconds: t0.elapsed().as_secs_f64(),
+            }),
+            Err(e) => {
+                failed += 1;
+                bar.println(format!("{case} {hidden:?} turb={turb} noise={noise}: {e}"));
+            }
+        }
+        bar.inc(1);
+    }
+    bar.finish();
+    print_summary(&rows, failed, seeds, duration, dt);
+    Ok(())
+}
+
+fn print_summary(rows: &[Row], failed: usize, seeds: u64, duration: f64, dt: f64) {
+    println!(
+        "\n{} records ({} failed to run), {seeds} seed(s), {duration} s at {} Hz each\n",
+        rows.len(),
+        failed,
+        1.0 / dt
+    );
+    // confusion: hidden (single) → named set
+    let mut conf: BTreeMap<(String, String), usize> = BTreeMap::new();
+    for r in rows {
+        let h = if r.hidden.is_empty() {
+            "(control)".to_string()
+        } else {
+            r.hidden.join(" + ")
+        };
+        let n = if r.named.is_empty() {
+            format!("({})", r.verdict)
+        } else {
+            let mut v = r.named.clone();
+            v.sort();
+            v.join(" + ")
+        };
+        *conf.entry((h, n)).or_default() += 1;
+    }
+    println!("| hidden | named | records |\n|---|---|---|");
+    for ((h, n), c) in &conf {
+        println!("| {h} | {n} | {c} |");
+    }
+    let exact = |r: &Row| {
+        let (mut a, mut b) = (r.hidden.clone(), r.named.clone());
+        a.sort();
+        b.sort();
+        a == b
+    };
+    let hidden: Vec<&Row> = rows.iter().filter(|r| !r.hidden.is_empty()).collect();
+    let controls: Vec<&Row> = rows.iter().filter(|r| r.hidden.is_empty()).collect();
+    let big: Vec<&&Row> = hidden
+        .iter()
+        .filter(|r| r.gap_before > 3.0 * r.floor)
+        .collect();
+    let pct = |a: usize, b: usize| 100.0 * a as f64 / b.max(1) as f64;
+    println!("\n| figure | value |\n|---|---|");
+    println!(
+        "| hidden effects named exactly | {:.1} % ({}/{}) |",
+        pct(hidden.iter().filter(|r| exact(r)).count(), hidden.len()),
+        hidden.iter().filter(|r| exact(r)).count(),
+        hidden.len()
+    );
+    println!(
+        "| … of those with gap > 3× floor | {:.1} % ({}/{}) |",
+        pct(big.iter().filter(|r| exact(r)).count(), big.len()),
+        big.iter().filter(|r| exact(r)).count(),
+        big.len()
+    );
+    println!(
+        "| false effects on controls | {:.1} % ({}/{}) |",
+        pct(
+            controls.iter().filter(|r| !r.named.is_empty()).count(),
+            controls.len()
+        ),
+        controls.iter().filter(|r| !r.named.is_empty()).count(),
+        controls.len()
+    );
+    println!(
+        "| controls called no-missing-effect | {:.1} % |",
+        pct(
+            controls
+                .iter()
+                .filter(|r| r.verdict == "no-missing-effect")
+                .count(),
+            controls.len()
+        )
+    );
+    println!(
+        "| median held-out gap before → after (hidden) | {:.2} % → {:.2} % |",
+        median(hidden.iter().map(|r| r.gap_before).collect()),
+        median(hidden.iter().map(|r| r.gap_after).collect())
+    );
+    println!(
+        "| median noise floor (hidden) | {:.2} % |",
+        median(hidden.iter().map(|r| r.floor).collect())
+    );
+    println!(
+        "| gap after within floor + 1 point (hidden, named exactly) | {:.1} % |",
+        pct(
+            hidden
+                .iter()
+                .filter(|r| exact(r) && r.gap_after <= r.floor + 1.0)
+                .count(),
+            hidden.iter().filter(|r| exact(r)).count()
+        )
+    );
+    println!(
+        "| median time per record (synthesis + diagnosis) | {:.2} s |",
+        median(rows.iter().map(|r| r.seconds).collect())
+    );
+}

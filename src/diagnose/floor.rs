@@ -1,0 +1,376 @@
+//! The noise floor: the part of the held-out gap that sensor noise explains.
+//!
+//! Method (per channel, on the held-out residual r = y − ŷ of the given model, both
+//! Hann-windowed so that the leakage of strong response lines does not mask the noise):
+//! bins where the model has no response — the simulated power, max-filtered over ±3 bins,
+//! is below a tenth of the local median residual power — hold noise only. Their powers are
+//! grouped in log-spaced frequency groups (ratio 1.15, ≥ 16 bins each); each group's
+//! median / ln 2 is its mean power (noise periodograms are χ²₂; the median rejects lines an
+//! unmodelled effect may put there). A sampled first-order sensor noise (AR(1), density
+//! with its aliases, [`NoiseModel`]) is fitted to the groups in log power over a grid of
+//! poles; a group more than 3 standard deviations above the fit holds another source's
+//! power and is capped, and the fitted density may nowhere exceed the residual's own
+//! density (the residual is the noise plus independent parts), which ties the level below
+//! the response-free band when turbulence fills the band below the noise corner. The floor
+//! is 100·σ_n/σ_y [%] (σ_y the measured deviation over the block), the gap a noise-only
+//! residual gives. The wind between samples is not measured either: its part is the change
+//! of the simulated response when the wind samples are shifted by the linear-interpolation
+//! error −(x₊ − 2x + x₋)/8; the two parts add in quadrature. Other unmeasured inputs that
+//! excite the model's own response bands are not in the floor (they cannot be told from a
+//! model error there).
+
+use super::spectral::Spectrum;
+use serde::Serialize;
+
+/// Fitted sensor-noise density of one channel: a first-order (low-pass) noise sampled at
+/// interval Δt, i.e. an AR(1) sequence of pole a = e^(−2π f_c Δt), whose one-sided density
+/// including its aliases is D(f) = 2Δt σ²(1 − a²)/(1 − 2a cos 2πfΔt + a²) [unit²/Hz]
+/// (white when a = 0). The continuous first-order density D₀/(1 + (f/f_c)²) lacks the
+/// aliases: fitted near the Nyquist frequency it reads the corner high and σ low.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct NoiseModel {
+    /// Noise variance σ² = ∫₀^{f_N} D df [unit²].
+    pub variance: f64,
+    /// AR(1) pole a [-] (0: white).
+    pub pole: f64,
+    /// Sample interval Δt [s].
+    pub dt: f64,
+}
+
+impl NoiseModel {
+    /// Shape 1/(1 − 2a cos 2πfΔt + a²) of the density at `f` [Hz], up to its level.
+    fn shape(pole: f64, f: f64, dt: f64) -> f64 {
+        1.0 / (1.0 - 2.0 * pole * (std::f64::consts::TAU * f * dt).cos() + pole * pole)
+    }
+
+    /// One-sided density at `f` [unit²/Hz].
+    pub fn density(&self, f: f64) -> f64 {
+        let a = self.pole;
+        2.0 * self.dt * self.variance * (1.0 - a * a) * Self::shape(a, f, self.dt)
+    }
+
+    /// Expected |X_k|² of the DFT of n samples at frequency f (E|X_k|² = n·D/(2Δt)).
+    pub fn bin_power(&self, f: f64, n: usize) -> f64 {
+        n as f64 * self.density(f) / (2.0 * self.dt)
+    }
+
+    /// Corner frequency f_c = −ln a/(2πΔt) of the first-order noise [Hz] (None: white).
+    pub fn corner_hz(&self) -> Option<f64> {
+        (self.pole > 0.0).then(|| -self.pole.ln() / (std::f64::consts::TAU * self.dt))
+    }
+}
+
+/// Floor of one channel of one record.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ChannelFloor {
+    pub record: String,
+    pub channel: String,
+    /// Floor of the channel: the sensor-noise and inter-sample-input parts in quadrature [%].
+    pub floor_percent: f64,
+    /// Gap a noise-only residual gives, 100·σ_n/σ_y [%].
+    pub sensor_noise_percent: f64,
+    /// Gap the unmeasured wind between samples can make, 100·‖ŷ(shifted wind) − ŷ‖/σ_y [%].
+    pub inter_sample_input_percent: f64,
+    /// Sensor-noise standard deviation σ_n [channel unit].
+    pub noise_std: f64,
+    pub noise: Option<NoiseModel>,
+    /// Share of the positive-frequency bins free of model response [-].
+    pub free_bin_fraction: f64,
+}
+
+/// The noise floor of a study.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct NoiseFloor {
+    /// RMS over channels of the channel floors [%] (as the overall gap).
+    pub overall_percent: f64,
+    pub method: &'static str,
+    /// A gap is within the floor when G² ≤ F²(1 + 6/√N_eff): three standard deviations of
+    /// the difference of two mean squares of N_eff independent samples [-] (this factor).
+    pub tolerance_factor: f64,
+    pub channels: Vec<ChannelFloor>,
+}
+
+pub const METHOD: &str = "sensor noise: sampled first-order (AR(1)) density with its aliases fitted to the Hann-windowed held-out residual spectrum in the bins where the given model has no response (simulated power < 0.1 x local median residual power, +-3 bins; else the quietest tenth), group medians / ln 2 in log-spaced groups, groups > 3 sd above the fit capped, the fit bounded by the residual density at every frequency, 100 sigma_noise / sigma_measured; in quadrature with the inter-sample input part: the model's response change when the wind samples are shifted by the linear-interpolation error -(x+ - 2x + x-)/8";
+
+/// Power threshold of a response-free bin relative to the local mean residual power.
+const FREE_FRACTION: f64 = 0.1;
+/// Half-width of the max filter on the simulated power (leakage of a line) [bins].
+const LEAK_BINS: usize = 3;
+/// Half-width of the running median of the residual power [bins].
+const MEDIAN_HALF: usize = 16;
+/// Fewest free bins in a group.
+const GROUP_MIN: usize = 16;
+/// 1/share of the quietest bins used when fewer bins are response-free.
+const QUIETEST_SHARE: usize = 10;
+/// Ratio of the edges of a frequency group.
+const GROUP_RATIO: f64 = 1.15;
+/// Corners tried between the frequency resolution and the Nyquist frequency.
+const CORNER_GRID: usize = 200;
+/// Standard deviations above the fit beyond which a group holds another source's power.
+const CAP: f64 = 3.0;
+/// Refits of the level with the groups above the cap left out.
+const CAP_ITERATIONS: usize = 20;
+
+fn median(v: &mut [f64]) -> f64 {
+    v.sort_by(f64::total_cmp);
+    let n = v.len();
+    if n % 2 == 1 {
+        v[n / 2]
+    } else {
+        0.5 * (v[n / 2 - 1] + v[n / 2])
+    }
+}
+
+/// Fit the noise model to the residual `r` given the simulated response `s` (same block).
+/// Returns the model and the share of response-free bins, or None when fewer than three
+/// frequency groups are free of model response.
+pub fn noise_model(r: &[f64], s: &[f64], dt: f64) -> Option<(NoiseModel, f64)> {
+    let n = r.len();
+    // Hann window: the leakage of the strong response lines and of the low-frequency
+    // response falls as 1/Δk⁶ instead of 1/Δk², so it does not mask the noise far from them
+    let hann: Vec<f64> = (0..n)
+        .map(|k| 0.5 * (1.0 - (std::f64::consts::TAU * k as f64 / n as f64).cos()))
+        .collect();
+    let windowed = |x: &[f64]| {
+        let mean = x.iter().sum::<f64>() / n as f64;
+        x.iter()
+            .zip(&hann)
+            .map(|(v, w)| (v - mean) * w)
+            .collect::<Vec<f64>>()
+    };
+    let w2: f64 = hann.iter().map(|w| w * w).sum();
+    let (rs, ss) = (
+        Spectrum::of(&windowed(r), dt),
+        Spectrum::of(&windowed(s), dt),
+    );
+    let half = n.div_ceil(2);
+    if half < 4 * GROUP_MIN {
+        return None;
+    }
+    let p: Vec<f64> = (0..half).map(|k| rs.bins[k].norm_sqr()).collect();
+    let q: Vec<f64> = (0..half).map(|k| ss.bins[k].norm_sqr()).collect();
+    // running median of p on every 4th bin, held in between (speed)
+    let mut local = vec![0.0; half];
+    let mut buf = Vec::with_capacity(2 * MEDIAN_HALF + 1);
+    for c in (1..half).step_by(4) {
+        buf.clear();
+        buf.extend_from_slice(
+            &p[c.saturating_sub(MEDIAN_HALF).max(1)..(c + MEDIAN_HALF + 1).min(half)],
+        );
+        let m = median(&mut buf) / std::f64::consts::LN_2;
+        local[c..(c + 4).min(half)].iter_mut().for_each(|l| *l = m);
+    }
+    // model power (max over the leakage width) relative to the local residual power
+    let ratio: Vec<f64> = (0..half)
+        .map(|k| {
+            let qm = q[k.saturating_sub(LEAK_BINS)..(k + LEAK_BINS + 1).min(half)]
+                .iter()
+                .fold(0.0f64, |m, v| m.max(*v));
+            if local[k] > 0.0 {
+                qm / local[k]
+            } else {
+                f64::INFINITY
+            }
+        })
+        .collect();
+    // where the model answers everywhere (turbulence up to the Nyquist frequency), the
+    // tenth of the bins where it answers least stands in for the response-free bins
+    let mut sorted: Vec<f64> = ratio[1..].to_vec();
+    sorted.sort_by(f64::total_cmp);
+    let threshold = FREE_FRACTION.max(sorted[sorted.len() / QUIETEST_SHARE]);
+    let free: Vec<bool> = (0..half).map(|k| k > 0 && ratio[k] <= threshold).collect();
+    let df = 1.0 / (n as f64 * dt);
+    // (frequency, density, bins) of log-spaced groups of the bins `use_bin` accepts
+    let grouped = |use_bin: &dyn Fn(usize) -> bool| {
+        let mut groups: Vec<(f64, f64, f64)> = Vec::new();
+        let mut lo = 1usize;
+        while lo < half {
+            let hi = (((lo as f64) * GROUP_RATIO).ceil() as usize)
+                .max(lo + GROUP_MIN)
+                .min(half);
+            let mut vals: Vec<f64> = (lo..hi).filter(|k| use_bin(*k)).map(|k| p[k]).collect();
+            if vals.len() >= GROUP_MIN {
+                let mut ks: Vec<f64> = (lo..hi).filter(|k| use_bin(*k)).map(|k| k as f64).collect();
+                let f = median(&mut ks) * df;
+                let mean_power = median(&mut vals) / std::f64::consts::LN_2;
+                let density = 2.0 * dt * mean_power / w2;
+                if density > 0.0 {
+                    groups.push((f, density, vals.len() as f64));
+                }
+            }
+            lo = hi;
+        }
+        groups
+    };
+    let groups = grouped(&|k| free[k]);
+    // every bin: the residual is the noise plus independent other parts, so its density
+    // bounds the noise density from above at every frequency (this is what ties the level
+    // below the response-free band when those bins lie above the noise corner only)
+    let bound = grouped(&|_| true);
+    if groups.len() < 3 {
+        return None;
+    }
+    // for each pole on a grid of corners from the frequency resolution to the Nyquist
+    // frequency (and white; the aliases let the sampled first-order shape tell a corner
+    // below the response-free band), the level in log density by least squares with a
+    // one-sided cap: a group more than CAP standard deviations above the fit holds power
+    // from another source (unmodelled response to wind between samples or outside the
+    // record, drift), which only adds power; it costs CAP² and does not pull the fit.
+    // The standard deviation of ln(median/ln 2) of m exponential bins is √(2.08/m),
+    // × √1.5 for the Hann window's correlated neighbours.
+    let sd = |m: f64| (1.5 * 2.08 / m).sqrt();
+    let ln_level_max = |pole: f64| {
+        bound
+            .iter()
+            .map(|g| g.1.ln() - NoiseModel::shape(pole, g.0, dt).ln() + CAP * sd(g.2))
+            .fold(f64::INFINITY, f64::min)
+    };
+    let fit = |pole: f64| {
+        let ln_shape = |f: f64| NoiseModel::shape(pole, f, dt).ln();
+        let z =
+            |g: &(f64, f64, f64), ln_level: f64| (g.1.ln() - ln_level - ln_shape(g.0)) / sd(g.2);
+        let mut keep = vec![true; groups.len()];
+        let mut ln_level = 0.0;
+        for _ in 0..CAP_ITERATIONS {
+            let (num, den) = groups
+                .iter()
+                .zip(&keep)
+                .filter(|(_, k)| **k)
+                .fold((0.0, 0.0), |(a, b), (g, _)| {
+                    (a + g.2 * (g.1.ln() - ln_shape(g.0)), b + g.2)
+                });
+            ln_level = (num / den).min(ln_level_max(pole));
+            let next: Vec<bool> = groups.iter().map(|g| z(g, ln_level) <= CAP).collect();
+            if next == keep || next.iter().filter(|k| **k).count() < 3 {
+                break;
+            }
+            keep = next;
+        }
+        let loss: f64 = groups.iter().map(|g| z(g, ln_level).min(CAP).powi(2)).sum();
+        (
+            loss,
+            NoiseModel {
+                variance: ln_level.exp() / (2.0 * dt * (1.0 - pole * pole)),
+                pole,
+                dt,
+            },
+        )
+    };
+    let mut best = fit(0.0);
+    let (f_lo, f_hi) = (df, 0.5 / dt);
+    for i in 0..=CORNER_GRID {
+        let fc = f_lo * (f_hi / f_lo).powf(i as f64 / CORNER_GRID as f64);
+        let c = fit((-std::f64::consts::TAU * fc * dt).exp());
+        if c.0 < best.0 {
+            best = c;
+        }
+    }
+    let free_fraction = free.iter().filter(|f| **f).count() as f64 / (half - 1) as f64;
+    Some((best.1, free_fraction))
+}
+
+/// The wind between samples is not measured: linear interpolation misses −(Δt²/8)·ẅ at
+/// mid-interval. This returns the samples `x` shifted by that amount, −(x₊ − 2x + x₋)/8, so
+/// that the model's response to `x` and to the shifted input differ by what the unmeasured
+/// inter-sample wind can make.
+pub fn inter_sample_shift(x: &[f64]) -> Vec<f64> {
+    let n = x.len();
+    (0..n)
+        .map(|k| {
+            if k == 0 || k + 1 == n {
+                x[k]
+            } else {
+                x[k] - (x[k + 1] - 2.0 * x[k] + x[k - 1]) / 8.0
+            }
+        })
+        .collect()
+}
+
+/// Floor of one channel: measured `y`, simulated `s` and `s_shift` (the model driven by the
+/// inter-sample-shifted wind, [`inter_sample_shift`]) over the held-out block.
+pub fn channel_floor(
+    record: &str,
+    channel: &str,
+    y: &[f64],
+    s: &[f64],
+    s_shift: &[f64],
+    dt: f64,
+) -> ChannelFloor {
+    let r: Vec<f64> = y.iter().zip(s).map(|(a, b)| a - b).collect();
+    let sy = crate::signal::stats(y).std;
+    let pct = |x: f64| if sy > 0.0 { 100.0 * x / sy } else { 0.0 };
+    let d: Vec<f64> = s_shift.iter().zip(s).map(|(a, b)| a - b).collect();
+    let input = pct((d.iter().map(|v| v * v).sum::<f64>() / d.len().max(1) as f64).sqrt());
+    let (noise, free, sn) = match noise_model(&r, s, dt) {
+        Some((m, free)) => (Some(m), free, m.variance.sqrt()),
+        None => (None, 0.0, 0.0),
+    };
+    ChannelFloor {
+        record: record.into(),
+        channel: channel.into(),
+        floor_percent: pct(sn).hypot(input),
+        sensor_noise_percent: pct(sn),
+        inter_sample_input_percent: input,
+        noise_std: sn,
+        noise,
+        free_bin_fraction: free,
+    }
+}
+
+/// Whether a mean squared normalised gap `g2` is within the floor `f2` given `n_eff`
+/// independent held-out samples.
+pub fn within(g2: f64, f2: f64, n_eff: f64) -> bool {
+    g2 <= f2 * tolerance_factor(n_eff)
+}
+
+/// 1 + 6/√N_eff (see [`NoiseFloor::tolerance_factor`]).
+pub fn tolerance_factor(n_eff: f64) -> f64 {
+    1.0 + 6.0 / n_eff.max(1.0).sqrt()
+}
+
+/// The floor of every channel and its overall RMS.
+pub fn noise_floor(channels: Vec<ChannelFloor>, n_eff: f64) -> NoiseFloor {
+    let m = channels
+        .iter()
+        .map(|c| (c.floor_percent / 100.0).powi(2))
+        .sum::<f64>()
+        / channels.len().max(1) as f64;
+    NoiseFloor {
+        overall_percent: 100.0 * m.sqrt(),
+        method: METHOD,
+        tolerance_factor: tolerance_factor(n_eff),
+        channels,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::{Rng, SeedableRng};
+
+    /// AR(1) noise of known variance plus a strong line the "model" reproduces: the fitted
+    /// noise standard deviation matches the true one within 10 % (the fit uses ~100 groups
+    /// of ≥ 16 χ²₂ bins: its statistical error is a few %).
+    #[test]
+    fn recovers_coloured_noise_level_next_to_a_line() {
+        let (n, dt, tau, sigma): (usize, f64, f64, f64) = (20_000, 0.01, 0.05, 0.3);
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(3);
+        let a = (-dt / tau).exp();
+        let mut x = 0.0;
+        let noise: Vec<f64> = (0..n)
+            .map(|_| {
+                let g: f64 = (0..12).map(|_| rng.gen::<f64>()).sum::<f64>() - 6.0;
+                x = a * x + (1.0 - a * a).sqrt() * g;
+                sigma * x
+            })
+            .collect();
+        let s: Vec<f64> = (0..n)
+            .map(|k| 10.0 * (std::f64::consts::TAU * 2.2 * k as f64 * dt).sin())
+            .collect();
+        let (m, free) = noise_model(&noise, &s, dt).unwrap();
+        let sn = m.variance.sqrt();
+        let true_sn = crate::signal::stats(&noise).std;
+        assert!((sn / true_sn - 1.0).abs() < 0.1, "{sn} vs {true_sn}");
+        assert!(free > 0.9, "{free}");
+    }
+}
