@@ -511,14 +511,17 @@ fn noise_floor_matches_the_injected_noise() {
                     let f = floor.channels.iter().find(|f| &f.channel == name).unwrap();
                     let ratio = f.noise_std / injected;
                     rows.push(format!(
-                        "{label:22} turb={turbulent:5} noise {:.0} % {name:5}: fitted/injected σ {ratio:.3} (corner {:?} Hz, free bins {:.2})",
+                        "{label:22} turb={turbulent:5} noise {:.0} % {name:5}: fitted/injected σ {ratio:.3} ± {:.3} (corner {:?} Hz, free bins {:.2})",
                         100.0 * noise,
+                        f.noise_std_error / injected,
                         f.noise.and_then(|m| m.corner_hz()),
                         f.free_bin_fraction
                     ));
-                    // the fit's statistical error (a few % on ≥ 3 groups of ≥ 16 χ²₂ bins
-                    // extrapolated from the response-free band) ×3
-                    if (ratio - 1.0).abs() > 0.15 {
+                    // three standard errors of the fit (its own, from the groups' χ²₂
+                    // scatter and the pole's profile); the fit must also say something:
+                    // three standard errors under half the level
+                    let rel = f.noise_std_error / f.noise_std;
+                    if (ratio - 1.0).abs() > 3.0 * rel || 3.0 * rel > 0.5 {
                         wrong.push(rows.last().unwrap().clone());
                     }
                 }

@@ -107,6 +107,8 @@ pub struct FitResult {
     pub values: Vec<f64>,
     /// Standard deviations in the parameters' units.
     pub std: Vec<f64>,
+    /// Training cost Σr² at `values` (sum of squared normalised gaps) [-].
+    pub cost: f64,
 }
 
 /// Fit `values0` of the parameters set by `make(values)` to the training blocks; a trial
@@ -202,7 +204,7 @@ pub fn fit(
     let std = (0..p)
         .map(|j| values[j] * cov[(j, j)].max(0.0).sqrt())
         .collect();
-    Ok(FitResult { values, std })
+    Ok(FitResult { values, std, cost })
 }
 
 fn blocks_of<'a>(recs: &[MeasuredRecord], blocks: &'a [Blocks], r: &MeasuredRecord) -> &'a Blocks {

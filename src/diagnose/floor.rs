@@ -35,6 +35,12 @@ pub struct NoiseModel {
     pub pole: f64,
     /// Sample interval Δt [s].
     pub dt: f64,
+    /// Standard error of ln σ² [-]: the least-squares error of the level (the groups'
+    /// χ²₂ scatter) and the spread of ln σ² over the poles whose loss is within 1 of the
+    /// best (profile likelihood, one standard deviation), in quadrature, scaled by the
+    /// Birge ratio √(loss/dof) when the groups scatter more than χ² statistics allow (a
+    /// corner the response-free band cannot fix shows up here as a wide spread).
+    pub ln_variance_sd: f64,
 }
 
 impl NoiseModel {
@@ -73,6 +79,8 @@ pub struct ChannelFloor {
     pub inter_sample_input_percent: f64,
     /// Sensor-noise standard deviation σ_n [channel unit].
     pub noise_std: f64,
+    /// Standard error of σ_n from the fit, σ_n·sd(ln σ²)/2 [channel unit].
+    pub noise_std_error: f64,
     pub noise: Option<NoiseModel>,
     /// Share of the positive-frequency bins free of model response [-].
     pub free_bin_fraction: f64,
@@ -83,9 +91,14 @@ pub struct ChannelFloor {
 pub struct NoiseFloor {
     /// RMS over channels of the channel floors [%] (as the overall gap).
     pub overall_percent: f64,
+    /// Standard error of the overall floor's square F² from the channels' fits, relative
+    /// to F² [-].
+    pub relative_error_of_square: f64,
     pub method: &'static str,
-    /// A gap is within the floor when G² ≤ F²(1 + 6/√N_eff): three standard deviations of
-    /// the difference of two mean squares of N_eff independent samples [-] (this factor).
+    /// A gap is within the floor when G² ≤ F²·(this factor): three standard deviations of
+    /// G² − F², the difference of two mean squares of N_eff independent samples (each of
+    /// relative sd √(2/N_eff)) plus the floor's own fit error, 1 + 3√(4/N_eff + e²) with e
+    /// [`NoiseFloor::relative_error_of_square`], at the given model's N_eff [-].
     pub tolerance_factor: f64,
     pub channels: Vec<ChannelFloor>,
 }
@@ -247,26 +260,61 @@ pub fn noise_model(r: &[f64], s: &[f64], dt: f64) -> Option<(NoiseModel, f64)> {
             keep = next;
         }
         let loss: f64 = groups.iter().map(|g| z(g, ln_level).min(CAP).powi(2)).sum();
+        // least-squares variance of the level: 1/Σ(1/sd²) over the groups kept
+        let kept: Vec<&(f64, f64, f64)> = groups
+            .iter()
+            .zip(&keep)
+            .filter(|(_, k)| **k)
+            .map(|(g, _)| g)
+            .collect();
+        let level_var = 1.0 / kept.iter().map(|g| 1.0 / sd(g.2).powi(2)).sum::<f64>();
+        let kept_loss: f64 = kept.iter().map(|g| z(g, ln_level).powi(2)).sum();
         (
             loss,
             NoiseModel {
                 variance: ln_level.exp() / (2.0 * dt * (1.0 - pole * pole)),
                 pole,
                 dt,
+                ln_variance_sd: level_var.sqrt(),
             },
+            kept.len(),
+            kept_loss,
         )
     };
-    let mut best = fit(0.0);
     let (f_lo, f_hi) = (df, 0.5 / dt);
-    for i in 0..=CORNER_GRID {
-        let fc = f_lo * (f_hi / f_lo).powf(i as f64 / CORNER_GRID as f64);
-        let c = fit((-std::f64::consts::TAU * fc * dt).exp());
-        if c.0 < best.0 {
-            best = c;
-        }
-    }
+    let profile: Vec<Profiled> = std::iter::once(fit(0.0))
+        .chain((0..=CORNER_GRID).map(|i| {
+            let fc = f_lo * (f_hi / f_lo).powf(i as f64 / CORNER_GRID as f64);
+            fit((-std::f64::consts::TAU * fc * dt).exp())
+        }))
+        .collect();
+    let best = profile
+        .iter()
+        .min_by(|a, b| a.0.total_cmp(&b.0))
+        .expect("the profile has the white fit")
+        .clone();
+    let mut model = best.1;
+    model.ln_variance_sd = variance_error(&profile, &best);
     let free_fraction = free.iter().filter(|f| **f).count() as f64 / (half - 1) as f64;
-    Some((best.1, free_fraction))
+    Some((model, free_fraction))
+}
+
+/// One pole's fit: (loss, model, groups kept, loss of the groups kept).
+type Profiled = (f64, NoiseModel, usize, f64);
+
+/// Standard error of ln σ² of the best fit `best` of a `profile` over the poles (see [`NoiseModel::ln_variance_sd`]).
+fn variance_error(profile: &[Profiled], best: &Profiled) -> f64 {
+    // two parameters (level, pole) fitted to the groups kept; birge is the squared Birge
+    // ratio of the groups kept (the capped ones hold other sources by construction)
+    let dof = best.2.saturating_sub(2).max(1) as f64;
+    let birge = (best.3 / dof).max(1.0);
+    let ln_best = best.1.variance.ln();
+    let spread = profile
+        .iter()
+        .filter(|p| p.0 <= best.0 + birge)
+        .map(|p| (p.1.variance.ln() - ln_best).abs())
+        .fold(0.0f64, f64::max);
+    (best.1.ln_variance_sd.powi(2) * birge + spread.powi(2)).sqrt()
 }
 
 /// The wind between samples is not measured: linear interpolation misses −(Δt²/8)·ẅ at
@@ -305,6 +353,7 @@ pub fn channel_floor(
         Some((m, free)) => (Some(m), free, m.variance.sqrt()),
         None => (None, 0.0, 0.0),
     };
+    let sn_error = noise.map_or(0.0, |m| 0.5 * sn * m.ln_variance_sd);
     ChannelFloor {
         record: record.into(),
         channel: channel.into(),
@@ -312,35 +361,57 @@ pub fn channel_floor(
         sensor_noise_percent: pct(sn),
         inter_sample_input_percent: input,
         noise_std: sn,
+        noise_std_error: sn_error,
         noise,
         free_bin_fraction: free,
     }
 }
 
-/// Whether a mean squared normalised gap `g2` is within the floor `f2` given `n_eff`
-/// independent held-out samples.
-pub fn within(g2: f64, f2: f64, n_eff: f64) -> bool {
-    g2 <= f2 * tolerance_factor(n_eff)
+impl NoiseFloor {
+    /// Whether a mean squared normalised gap `g2` is within the floor given `n_eff`
+    /// independent held-out samples (see [`NoiseFloor::tolerance_factor`]).
+    pub fn within(&self, g2: f64, n_eff: f64) -> bool {
+        g2 <= (self.overall_percent / 100.0).powi(2) * self.factor(n_eff)
+    }
+
+    fn factor(&self, n_eff: f64) -> f64 {
+        1.0 + 3.0 * (4.0 / n_eff.max(1.0) + self.relative_error_of_square.powi(2)).sqrt()
+    }
 }
 
-/// 1 + 6/√N_eff (see [`NoiseFloor::tolerance_factor`]).
-pub fn tolerance_factor(n_eff: f64) -> f64 {
-    1.0 + 6.0 / n_eff.max(1.0).sqrt()
-}
-
-/// The floor of every channel and its overall RMS.
+/// The floor of every channel and its overall RMS, `n_eff` independent held-out samples
+/// of the given model.
 pub fn noise_floor(channels: Vec<ChannelFloor>, n_eff: f64) -> NoiseFloor {
+    let c = channels.len().max(1) as f64;
     let m = channels
         .iter()
         .map(|c| (c.floor_percent / 100.0).powi(2))
         .sum::<f64>()
-        / channels.len().max(1) as f64;
-    NoiseFloor {
+        / c;
+    // F² = mean of the channels' F_c²; the sensor part s_c² of F_c² has the error
+    // s_c²·sd(ln σ²) = 2 s_c² (σ_err/σ), the channels' fits are independent
+    let var = channels
+        .iter()
+        .map(|ch| {
+            let s2 = (ch.sensor_noise_percent / 100.0).powi(2);
+            let rel = if ch.noise_std > 0.0 {
+                2.0 * ch.noise_std_error / ch.noise_std
+            } else {
+                0.0
+            };
+            (s2 * rel).powi(2)
+        })
+        .sum::<f64>()
+        / (c * c);
+    let mut floor = NoiseFloor {
         overall_percent: 100.0 * m.sqrt(),
+        relative_error_of_square: if m > 0.0 { var.sqrt() / m } else { 0.0 },
         method: METHOD,
-        tolerance_factor: tolerance_factor(n_eff),
+        tolerance_factor: 0.0,
         channels,
-    }
+    };
+    floor.tolerance_factor = floor.factor(n_eff);
+    floor
 }
 
 #[cfg(test)]

@@ -8,7 +8,7 @@
 //! [`blocks`] the warm-up / training / held-out split and the gap figures;
 //! [`signature`] the statistics; [`effects`] the library; [`fit`] parameter fitting;
 //! [`validate`] the channels used; [`floor`] the noise floor; [`lines`] evidence on line
-//! spectra; [`workflow`] the loop, one function per step; [`report`] what it returns;
+//! spectra; [`peaks`] mode peaks (start of the frequency fit); [`workflow`] the loop, one function per step; [`report`] what it returns;
 //! [`output`] report.json, report.md, model.toml and plots;
 //! [`synthetic`] truth-model records for validation.
 
@@ -20,6 +20,7 @@ mod floor;
 mod lines;
 mod measured;
 mod output;
+mod peaks;
 mod report;
 mod signature;
 pub mod spectral;

@@ -19,9 +19,10 @@
 use super::blocks::{channel_gap, overall, Band, Blocks, Gap};
 use super::fit::{fit, simulate_all, Simulated};
 use super::floor::{
-    channel_floor, inter_sample_shift, noise_floor, noise_model, within, NoiseFloor,
+    channel_floor, inter_sample_shift, noise_floor, noise_model, NoiseFloor,
 };
 use super::lines::{line_centres, line_tests};
+use super::peaks::{mode_peak, shifted_frequency};
 use super::report::{AddedEffect, OptionsInfo, Parameter, RecordInfo, Report, Trial, Verdict};
 use super::signature::{
     build_tests, line_bins, significance, ChannelData, Evidence, RecordSignals,
@@ -408,13 +409,28 @@ fn trials(
             let start_values: Vec<f64> = params.iter().map(|p| p.1).collect();
             let c0 = cfg.clone();
             let make = move |v: &[f64]| eff.try_apply(&c0, v).ok();
-            let f = fit(
-                &make,
-                &start_values,
-                &study.recs,
-                &study.blocks,
-                current.n_eff_train,
-            )?;
+            let fit_from = |start: &[f64]| {
+                fit(
+                    &make,
+                    start,
+                    &study.recs,
+                    &study.blocks,
+                    current.n_eff_train,
+                )
+            };
+            let mut f = fit_from(&start_values)?;
+            // a frequency fit is also started where the measured mode peaks say; the
+            // lower training cost wins
+            if eff == Effect::StructuralFrequency {
+                if let Some(g) = peak_start(study, current, &params)
+                    .filter(|s| *s != start_values)
+                    .and_then(|s| fit_from(&s).ok())
+                {
+                    if g.cost < f.cost {
+                        f = g;
+                    }
+                }
+            }
             let ps = params
                 .iter()
                 .zip(f.values.iter().zip(&f.std))
@@ -462,6 +478,51 @@ fn trials(
         });
     }
     Ok(out)
+}
+
+/// Start values of the structural frequencies `params` (keys `structure.frequency.<dof>`)
+/// from the measured and simulated mode peaks of the training blocks, averaged over the
+/// records ([`super::peaks`]); None when no record shows a mode's peak in its own channel.
+fn peak_start(
+    study: &Study,
+    current: &Assessed,
+    params: &[(String, f64, &'static str)],
+) -> Option<Vec<f64>> {
+    let mut out = Vec::new();
+    for (key, f_s, _) in params {
+        let dof = key.rsplit('.').next()?;
+        let mut shifted = Vec::new();
+        for (((rec, b), sim), bands) in study
+            .recs
+            .iter()
+            .zip(&study.blocks)
+            .zip(&current.sims)
+            .zip(&study.bands)
+        {
+            let Some(band) = bands.iter().find(|x| x.name == format!("mode-{dof}")) else {
+                continue;
+            };
+            let Some(c) = rec.channels.iter().position(|(n, _)| n == dof) else {
+                continue;
+            };
+            let tr = b.train.clone();
+            let lines = line_bins(
+                &Spectrum::of(&rec.wind.u[tr.clone()], rec.dt),
+                &Spectrum::of(&rec.wind.w[tr.clone()], rec.dt),
+            );
+            let y = mode_peak(&rec.channels[c].1[tr.clone()], rec.dt, band, &lines);
+            let s = mode_peak(&sim.channels[c][tr.clone()], rec.dt, band, &lines);
+            if let (Some(y), Some(s)) = (y, s) {
+                shifted.push(shifted_frequency(*f_s, y, s));
+            }
+        }
+        if shifted.is_empty() {
+            out.push(*f_s);
+        } else {
+            out.push(shifted.iter().sum::<f64>() / shifted.len() as f64);
+        }
+    }
+    Some(out)
 }
 
 fn added_effect(c: Candidate, before: &Gap, ev: &[Evidence]) -> (AddedEffect, Config, Assessed) {
@@ -576,7 +637,7 @@ pub fn diagnose(
     let (mut last_ev, mut skip) = evidence(&study, &cfg, &current.sims, 0, &mut notes);
     let initial_tests = last_ev.clone();
     let mut round = 0;
-    while !within(current.g2, f2, current.n_eff_held) && round < EFFECTS.len() {
+    while !floor.within(current.g2, current.n_eff_held) && round < EFFECTS.len() {
         if round > 0 {
             (last_ev, skip) = evidence(&study, &cfg, &current.sims, round, &mut notes);
         }
@@ -599,7 +660,7 @@ pub fn diagnose(
         round += 1;
     }
     let dropped = prune(&study, base, &mut added, &mut cfg, &mut current);
-    let explained = within(current.g2, f2, current.n_eff_held);
+    let explained = floor.within(current.g2, current.n_eff_held);
     let verdict = match (explained, added.is_empty()) {
         (true, true) => Verdict::NoMissingEffect,
         (true, false) => Verdict::EffectsFound,
