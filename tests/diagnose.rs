@@ -472,6 +472,7 @@ fn names(r: &Report) -> Vec<&'static str> {
 fn noise_floor_matches_the_injected_noise() {
     let mut rows = Vec::new();
     let mut wrong = Vec::new();
+    let mut z2 = Vec::new();
     for (label, truth, dt, duration) in [
         (
             "bb3t-c1-test1-3",
@@ -517,11 +518,11 @@ fn noise_floor_matches_the_injected_noise() {
                         f.noise.and_then(|m| m.corner_hz()),
                         f.free_bin_fraction
                     ));
-                    // three standard errors of the fit (its own, from the groups' χ²₂
-                    // scatter and the pole's profile); the fit must also say something:
-                    // three standard errors under half the level
+                    // within three of the fit's own standard errors (the groups' χ²₂
+                    // scatter and the pole's profile, see NoiseModel::ln_variance_sd)
                     let rel = f.noise_std_error / f.noise_std;
-                    if (ratio - 1.0).abs() > 3.0 * rel || 3.0 * rel > 0.5 {
+                    z2.push(((ratio - 1.0) / rel).powi(2));
+                    if (ratio - 1.0).abs() > 3.0 * rel {
                         wrong.push(rows.last().unwrap().clone());
                     }
                 }
@@ -530,6 +531,14 @@ fn noise_floor_matches_the_injected_noise() {
     }
     eprintln!("{}", rows.join("\n"));
     assert!(wrong.is_empty(), "{wrong:#?}");
+    // and the errors are not inflated (nor too small): the mean squared standardised
+    // deviation of N rows is 1 within three of its standard deviations √(2/N) (χ²₁ rows)
+    let n = z2.len() as f64;
+    let mean = z2.iter().sum::<f64>() / n;
+    assert!(
+        (mean - 1.0).abs() <= 3.0 * (2.0 / n).sqrt(),
+        "mean squared standardised deviation {mean:.3} over {n} rows"
+    );
 }
 
 /// The failures: harmonic-only records of tests 1-3, 2-1 (slow-angle schedule
