@@ -10,7 +10,10 @@
 //! `--duration` s at `--dt` s. Hidden structural changes: damping ratios ×2.5, frequencies
 //! +4 % (f_z 1.92 → 2.00 Hz is the case).
 //!
-//! `cargo run --release --example diagnose_matrix -- [--seeds N] [--duration S] [--dt S]`
+//! `cargo run --release --example diagnose_matrix -- [--seeds N] [--duration S] [--dt S]
+//! [--cases 1-3,2-2] [--noise 0.03] [--excitation harmonic|turbulent|both]`: the lists
+//! filter the matrix (cases by the end of their name, noise fractions) so that a reduced
+//! matrix runs in minutes.
 
 use aerodeck::cases;
 use aerodeck::config::Config;
@@ -73,6 +76,15 @@ fn arg(name: &str, default: f64) -> f64 {
         .unwrap_or(default)
 }
 
+/// The comma-separated list after `name`, or None.
+fn list(name: &str) -> Option<Vec<String>> {
+    let a: Vec<String> = std::env::args().collect();
+    a.iter()
+        .position(|x| x == name)
+        .and_then(|i| a.get(i + 1))
+        .map(|v| v.split(',').map(|s| s.trim().to_string()).collect())
+}
+
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let seeds = arg("--seeds", 2.0) as u64;
     let duration = arg("--duration", 160.0);
@@ -81,12 +93,29 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         .into_iter()
         .filter(|c| c.name.starts_with("bb3t-c") && !c.config.wind.harmonics.is_empty())
         .map(|c| c.name)
+        .filter(|n| {
+            list("--cases").is_none_or(|l| l.iter().any(|c| n.ends_with(&format!("test{c}"))))
+        })
         .collect();
+    let noises: Vec<f64> = match list("--noise") {
+        Some(l) => l
+            .iter()
+            .map(|v| v.parse().expect("--noise: fractions such as 0.03"))
+            .collect(),
+        None => vec![0.01, 0.03, 0.05],
+    };
+    let excitations: Vec<bool> = match list("--excitation").as_deref() {
+        Some([e]) if e == "harmonic" => vec![false],
+        Some([e]) if e == "turbulent" => vec![true],
+        Some([e]) if e == "both" => vec![false, true],
+        None => vec![false, true],
+        Some(other) => panic!("--excitation: harmonic, turbulent or both, not {other:?}"),
+    };
     // (case, hidden effects, turbulent, noise, seed)
     let mut jobs: Vec<(String, Vec<Effect>, bool, f64, u64)> = Vec::new();
     for c in &gust_cases {
-        for turb in [false, true] {
-            for noise in [0.01, 0.03, 0.05] {
+        for &turb in &excitations {
+            for &noise in &noises {
                 for seed in 1..=seeds {
                     for e in EFFECTS {
                         jobs.push((c.clone(), vec![e], turb, noise, seed));

@@ -7,7 +7,7 @@ use std::path::PathBuf;
 
 #[derive(Args, Debug)]
 #[command(
-    after_help = "Verdicts: `no-missing-effect` when the held-out gap is within the noise floor (report.json `noise_floor_percent`), `effects-found` when added effects bring it there, `unexplained` otherwise. What a record needs, each effect and its signature, how the floor is found and how to read report.md and the plots: docs/diagnose.md"
+    after_help = "Verdicts: `no-missing-effect` when the held-out gap is within the noise floor (report.json `noise_floor_percent`), `effects-found` when added effects bring it there, `unexplained` when no candidate closes a gap above it, `inconclusive` when none closes it and the floor itself is too uncertain to call the gap noise (the notes say why, e.g. a record too short). What a record needs, each effect and its signature, how the floor is found and how to read report.md and the plots: docs/diagnose.md"
 )]
 pub struct DiagnoseArgs {
     #[command(flatten)]

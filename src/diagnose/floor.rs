@@ -374,6 +374,23 @@ impl NoiseFloor {
         g2 <= (self.overall_percent / 100.0).powi(2) * self.factor(n_eff)
     }
 
+    /// Whether the floor is told from zero: its fit error is under a third of F² (the
+    /// three-standard-error interval excludes 0). An undetermined floor cannot call a
+    /// gap noise.
+    pub fn is_determined(&self) -> bool {
+        3.0 * self.relative_error_of_square < 1.0
+    }
+
+    /// The floor's square a candidate's closed excess is measured against [-]: F², or 0
+    /// when the floor is undetermined (its lower three-standard-error bound).
+    pub fn square_for_excess(&self) -> f64 {
+        if self.is_determined() {
+            (self.overall_percent / 100.0).powi(2)
+        } else {
+            0.0
+        }
+    }
+
     fn factor(&self, n_eff: f64) -> f64 {
         1.0 + 3.0 * (4.0 / n_eff.max(1.0) + self.relative_error_of_square.powi(2)).sqrt()
     }

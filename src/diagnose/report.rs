@@ -20,6 +20,10 @@ pub enum Verdict {
     /// The held-out gap stays above the noise floor: no candidate (or no further
     /// candidate) closes it.
     Unexplained,
+    /// No candidate closes the gap and the noise floor is too uncertain to call the gap
+    /// noise: its three-standard-error interval reaches zero (see the notes: a longer
+    /// record, or one with response-free bins on both sides of the noise corner).
+    Inconclusive,
 }
 
 impl Verdict {
@@ -28,6 +32,7 @@ impl Verdict {
             Verdict::EffectsFound => "effects-found",
             Verdict::NoMissingEffect => "no-missing-effect",
             Verdict::Unexplained => "unexplained",
+            Verdict::Inconclusive => "inconclusive",
         }
     }
 }

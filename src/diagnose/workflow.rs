@@ -624,7 +624,7 @@ pub fn diagnose(
         .assess(base)
         .map_err(|e| DiagnoseError::Model(format!("the given model: {e}")))?;
     let floor = gap_and_floor(&study, base, &start)?;
-    let f2 = (floor.overall_percent / 100.0).powi(2);
+    let f2 = floor.square_for_excess();
     if floor.channels.iter().any(|c| c.noise.is_none()) {
         notes.push("a channel has no frequency band free of model response: its noise floor is taken as 0 %, so any gap there counts as unexplained".into());
     }
@@ -637,7 +637,8 @@ pub fn diagnose(
     let (mut last_ev, mut skip) = evidence(&study, &cfg, &current.sims, 0, &mut notes);
     let initial_tests = last_ev.clone();
     let mut round = 0;
-    while !floor.within(current.g2, current.n_eff_held) && round < EFFECTS.len() {
+    let settled = |a: &Assessed| floor.is_determined() && floor.within(a.g2, a.n_eff_held);
+    while !settled(&current) && round < EFFECTS.len() {
         if round > 0 {
             (last_ev, skip) = evidence(&study, &cfg, &current.sims, round, &mut notes);
         }
@@ -661,11 +662,15 @@ pub fn diagnose(
     }
     let dropped = prune(&study, base, &mut added, &mut cfg, &mut current);
     let explained = floor.within(current.g2, current.n_eff_held);
-    let verdict = match (explained, added.is_empty()) {
-        (true, true) => Verdict::NoMissingEffect,
-        (true, false) => Verdict::EffectsFound,
-        (false, _) => Verdict::Unexplained,
+    let verdict = match (explained, added.is_empty(), floor.is_determined()) {
+        (true, true, true) => Verdict::NoMissingEffect,
+        (true, true, false) => Verdict::Inconclusive,
+        (true, false, _) => Verdict::EffectsFound,
+        (false, _, _) => Verdict::Unexplained,
     };
+    if !floor.is_determined() {
+        notes.push(undetermined_floor_note(&floor));
+    }
     let unexplained_evidence = if explained {
         Vec::new()
     } else {
@@ -695,6 +700,33 @@ pub fn diagnose(
         dropped,
         notes,
     ))
+}
+
+/// Why the floor is undetermined: the channels whose noise level the record cannot fix.
+fn undetermined_floor_note(floor: &NoiseFloor) -> String {
+    let worst: Vec<String> = floor
+        .channels
+        .iter()
+        .filter(|c| c.noise_std > 0.0 && 3.0 * 2.0 * c.noise_std_error / c.noise_std >= 1.0)
+        .map(|c| {
+            format!(
+                "{} `{}` ({:.2} % ± {:.2} %, corner {})",
+                c.record,
+                c.channel,
+                c.sensor_noise_percent,
+                c.sensor_noise_percent * c.noise_std_error / c.noise_std,
+                c.noise
+                    .and_then(|m| m.corner_hz())
+                    .map_or("white".into(), |f| format!("{f:.3} Hz"))
+            )
+        })
+        .collect();
+    format!(
+        "the noise floor {:.2} % is undetermined (standard error {:.0} % of F²): the response-free bins of {} do not fix the sensor noise's level below its corner; a gap within it is not called noise. A longer record (more response-free bins on both sides of the noise corner) or a less broadband excitation separates them",
+        floor.overall_percent,
+        100.0 * floor.relative_error_of_square,
+        if worst.is_empty() { "the channels".to_string() } else { worst.join(", ") }
+    )
 }
 
 /// Step: the report.
