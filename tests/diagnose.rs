@@ -672,14 +672,3 @@ fn own_simulation_fed_back_is_no_missing_effect() {
     );
     assert!(stderr.contains("channel `y` left out"), "{stderr}");
 }
-
-#[test]
-fn scratch_cli_case() {
-    let truth = config(10.0, &[]);
-    let mut spec = TruthSpec::new(truth, 120.0, DT, 3);
-    spec.channels = vec!["z".into(), "theta".into()];
-    let rec = synthesize(&spec).unwrap();
-    let r = diagnose(&config(10.0, &["aero.static.linearized=true"]), &[rec], &Options::default()).unwrap();
-    show("scratch", &r);
-    eprintln!("tol {} rel {}", r.noise_floor.tolerance_factor, r.noise_floor.relative_error_of_square);
-}

@@ -18,9 +18,7 @@
 
 use super::blocks::{channel_gap, overall, Band, Blocks, Gap};
 use super::fit::{fit, simulate_all, Simulated};
-use super::floor::{
-    channel_floor, inter_sample_shift, noise_floor, noise_model, NoiseFloor,
-};
+use super::floor::{channel_floor, inter_sample_shift, noise_floor, noise_model, NoiseFloor};
 use super::lines::{line_centres, line_tests};
 use super::peaks::{mode_peak, shifted_frequency};
 use super::report::{AddedEffect, OptionsInfo, Parameter, RecordInfo, Report, Trial, Verdict};
