@@ -100,6 +100,8 @@ pub struct NoiseFloor {
     /// relative sd √(2/N_eff)) plus the floor's own fit error, 1 + 3√(4/N_eff + e²) with e
     /// [`NoiseFloor::relative_error_of_square`], at the given model's N_eff [-].
     pub tolerance_factor: f64,
+    /// Effective independent held-out samples of the given model [-].
+    pub n_eff: f64,
     pub channels: Vec<ChannelFloor>,
 }
 
@@ -374,11 +376,14 @@ impl NoiseFloor {
         g2 <= (self.overall_percent / 100.0).powi(2) * self.factor(n_eff)
     }
 
-    /// Whether the floor is told from zero: its fit error is under a third of F² (the
-    /// three-standard-error interval excludes 0). An undetermined floor cannot call a
-    /// gap noise.
+    /// Whether the floor is told from zero. It is not when its own fit error puts its
+    /// lower three-standard-error bound at zero: linearised (3e ≥ 1) and also in log
+    /// scale (the error is one of ln σ²), where the bound F²·e^(−3e) is below what the
+    /// held-out block resolves, three standard deviations 6F²/√N_eff of a mean square of
+    /// N_eff samples. An undetermined floor cannot call a gap noise.
     pub fn is_determined(&self) -> bool {
-        3.0 * self.relative_error_of_square < 1.0
+        let e = self.relative_error_of_square;
+        3.0 * e < 1.0 || (-3.0 * e).exp() > 6.0 / self.n_eff.max(1.0).sqrt()
     }
 
     /// The floor's square a candidate's closed excess is measured against [-]: F², or 0
@@ -425,6 +430,7 @@ pub fn noise_floor(channels: Vec<ChannelFloor>, n_eff: f64) -> NoiseFloor {
         relative_error_of_square: if m > 0.0 { var.sqrt() / m } else { 0.0 },
         method: METHOD,
         tolerance_factor: 0.0,
+        n_eff,
         channels,
     };
     floor.tolerance_factor = floor.factor(n_eff);

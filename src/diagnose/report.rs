@@ -21,7 +21,7 @@ pub enum Verdict {
     /// candidate) closes it.
     Unexplained,
     /// No candidate closes the gap and the noise floor is too uncertain to call the gap
-    /// noise: its three-standard-error interval reaches zero (see the notes: a longer
+    /// noise: it cannot be told from zero (see the notes: a longer
     /// record, or one with response-free bins on both sides of the noise corner).
     Inconclusive,
 }

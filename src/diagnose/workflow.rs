@@ -705,7 +705,14 @@ fn undetermined_floor_note(floor: &NoiseFloor) -> String {
     let worst: Vec<String> = floor
         .channels
         .iter()
-        .filter(|c| c.noise_std > 0.0 && 3.0 * 2.0 * c.noise_std_error / c.noise_std >= 1.0)
+        .filter(|c| {
+            let e = if c.noise_std > 0.0 {
+                2.0 * c.noise_std_error / c.noise_std
+            } else {
+                0.0
+            };
+            3.0 * e >= 1.0 && (-3.0 * e).exp() <= 6.0 / floor.n_eff.max(1.0).sqrt()
+        })
         .map(|c| {
             format!(
                 "{} `{}` ({:.2} % ± {:.2} %, corner {})",
@@ -720,9 +727,10 @@ fn undetermined_floor_note(floor: &NoiseFloor) -> String {
         })
         .collect();
     format!(
-        "the noise floor {:.2} % is undetermined (standard error {:.0} % of F²): the response-free bins of {} do not fix the sensor noise's level below its corner; a gap within it is not called noise. A longer record (more response-free bins on both sides of the noise corner) or a less broadband excitation separates them",
+        "the noise floor {:.2} % is undetermined (standard error {:.0} % of ln F², against the held-out block's resolution 6/√N_eff = {:.1} %): the response-free bins of {} do not fix the sensor noise's level below its corner; a gap within it is not called noise. A longer record (more response-free bins on both sides of the noise corner) or a less broadband excitation separates them",
         floor.overall_percent,
         100.0 * floor.relative_error_of_square,
+        600.0 / floor.n_eff.max(1.0).sqrt(),
         if worst.is_empty() { "the channels".to_string() } else { worst.join(", ") }
     )
 }
