@@ -95,8 +95,16 @@ fn markdown(r: &Report, model: &Path) -> String {
     );
     let _ = writeln!(
         s,
-        "Noise floor (the gap sensor noise alone gives): {:.2} %; a gap is within it when G² ≤ F² × {:.3}. Method: {}.\n\n| record | channel | floor [%] | sensor noise [%] | inter-sample input [%] | noise σ | noise corner [Hz] | response-free bins [%] |\n|---|---|---|---|---|---|---|---|",
-        r.noise_floor.overall_percent, r.noise_floor.tolerance_factor, r.noise_floor.method
+        "Noise floor (the gap sensor noise alone gives): {:.2} % (standard error of F² from the fit: {:.0} %, {}); a gap is within it when G² ≤ F² × {:.3}. Method: {}.\n\n| record | channel | floor [%] | sensor noise [%] | inter-sample input [%] | noise σ | noise corner [Hz] | response-free bins [%] |\n|---|---|---|---|---|---|---|---|",
+        r.noise_floor.overall_percent,
+        100.0 * r.noise_floor.relative_error_of_square,
+        if r.noise_floor.is_determined() {
+            "determined"
+        } else {
+            "undetermined: it cannot call a gap noise"
+        },
+        r.noise_floor.tolerance_factor,
+        r.noise_floor.method
     );
     for c in &r.noise_floor.channels {
         let _ = writeln!(

@@ -480,7 +480,8 @@ fn trials(
 
 /// Start values of the structural frequencies `params` (keys `structure.frequency.<dof>`)
 /// from the measured and simulated mode peaks of the training blocks, averaged over the
-/// records ([`super::peaks`]); None when no record shows a mode's peak in its own channel.
+/// records ([`super::peaks`]); a frequency no record shows its mode's peak for keeps its
+/// value. None when a key names no DOF.
 fn peak_start(
     study: &Study,
     current: &Assessed,
