@@ -290,11 +290,10 @@ pub fn noise_model(r: &[f64], s: &[f64], dt: f64) -> Option<(NoiseModel, f64)> {
             fit((-std::f64::consts::TAU * fc * dt).exp())
         }))
         .collect();
-    let best = profile
+    let best = *profile
         .iter()
         .min_by(|a, b| a.0.total_cmp(&b.0))
-        .expect("the profile has the white fit")
-        .clone();
+        .expect("the profile has the white fit");
     let mut model = best.1;
     model.ln_variance_sd = variance_error(&profile, &best);
     let free_fraction = free.iter().filter(|f| **f).count() as f64 / (half - 1) as f64;
