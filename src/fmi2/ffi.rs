@@ -366,15 +366,14 @@ unsafe fn get_values(
     vr: *const fmi2ValueReference,
     n: usize,
     ty: Type,
-    mut write: impl FnMut(&mut Component, usize, Value) -> Result<(), FmuError>,
+    mut write: impl FnMut(&mut Vec<CString>, usize, Value) -> Result<(), FmuError>,
 ) -> fmi2Status {
     with(c, Function::GetValue, |comp| {
         let vrs = slice(vr, n, "vr")?;
-        let values = comp.instance.get(vrs, ty)?;
-        values
-            .into_iter()
-            .enumerate()
-            .try_for_each(|(i, v)| write(comp, i, v))
+        let Component {
+            instance, strings, ..
+        } = comp;
+        instance.get_each(vrs, ty, |i, v| write(strings, i, v))
     })
 }
 
@@ -390,12 +389,8 @@ pub unsafe extern "C" fn fmi2GetReal(
             Err(FmuError::NullPointer("value"))
         });
     };
-    get_values(c, vr, n, Type::Real, |_, i, v| {
-        out[i] = match v {
-            Value::Real(x) => x,
-            _ => unreachable!("typed get"),
-        };
-        Ok(())
+    with(c, Function::GetValue, |comp| {
+        comp.instance.get_real(slice(vr, n, "vr")?, out)
     })
 }
 
@@ -411,12 +406,8 @@ pub unsafe extern "C" fn fmi2GetInteger(
             Err(FmuError::NullPointer("value"))
         });
     };
-    get_values(c, vr, n, Type::Integer, |_, i, v| {
-        out[i] = match v {
-            Value::Integer(x) => x,
-            _ => unreachable!("typed get"),
-        };
-        Ok(())
+    with(c, Function::GetValue, |comp| {
+        comp.instance.get_integer(slice(vr, n, "vr")?, out)
     })
 }
 
@@ -454,16 +445,16 @@ pub unsafe extern "C" fn fmi2GetString(
         });
     };
     let mut first = true;
-    get_values(c, vr, n, Type::String, |comp, i, v| {
+    get_values(c, vr, n, Type::String, |strings, i, v| {
         if std::mem::take(&mut first) {
-            comp.strings.clear();
+            strings.clear();
         }
         let s = match v {
             Value::String(s) => CString::new(s).map_err(|_| FmuError::NulInString { index: i })?,
             _ => unreachable!("typed get"),
         };
         out[i] = s.as_ptr();
-        comp.strings.push(s);
+        strings.push(s);
         Ok(())
     })
 }
@@ -493,7 +484,10 @@ pub unsafe extern "C" fn fmi2SetReal(
     n: usize,
     value: *const fmi2Real,
 ) -> fmi2Status {
-    set_values(c, vr, n, value, Type::Real, |v| Ok(Value::Real(v)))
+    with(c, Function::SetValue, |comp| {
+        let vrs = slice(vr, n, "vr")?;
+        comp.instance.set_real(vrs, slice(value, n, "value")?)
+    })
 }
 
 #[no_mangle]

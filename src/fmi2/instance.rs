@@ -256,7 +256,7 @@ impl SavedState {
     }
 }
 
-/// Values of the outputs at one instant.
+/// Values of the outputs of one section at one instant.
 struct Outputs {
     /// In the order of [`Out`]: y, z, θ, their rates, F_y, F_z, F_θ, α, α_s.
     real: [f64; 11],
@@ -280,11 +280,112 @@ impl Outputs {
     }
 }
 
+/// The outputs of every section at the model's current time and inputs, evaluated at the
+/// first get after a change and kept until the next change (a step, a set, a restored
+/// state): a master getting whole channels pays one evaluation per step, not one per call.
+#[derive(Debug, Default)]
+struct OutputCache {
+    /// Whether `values` belong to the current model, inputs and parameters.
+    current: bool,
+    /// Whether the forces and α of `values` were evaluated (otherwise they are NaN).
+    right_hand_side: bool,
+    /// The Real outputs, channel after channel in the order of [`Out`] (N values each), so
+    /// a channel's block of value references reads one run of memory.
+    real: Vec<f64>,
+    /// The status of each section.
+    status: Vec<i32>,
+    /// Scratch of a section strip's evaluation.
+    sections: Vec<SectionOutputs>,
+    /// Scratch of a force-element strip's evaluation.
+    elements: Vec<AeroOutputs>,
+}
+
+impl OutputCache {
+    fn new(sections: usize) -> Self {
+        Self {
+            current: false,
+            right_hand_side: false,
+            real: vec![f64::NAN; Out::Status as usize * sections],
+            status: vec![0; sections],
+            sections: vec![SectionOutputs::default(); sections],
+            elements: vec![AeroOutputs::default(); sections],
+        }
+    }
+
+    /// Store the outputs `o` of section `section`.
+    fn put(&mut self, section: usize, o: Outputs) {
+        let n = self.status.len();
+        for (which, x) in o.real.into_iter().enumerate() {
+            self.real[which * n + section] = x;
+        }
+        self.status[section] = o.status;
+    }
+
+    /// Whether `values` answer a get that needs the right-hand side or not.
+    fn answers(&self, right_hand_side: bool) -> bool {
+        self.current && (self.right_hand_side || !right_hand_side)
+    }
+}
+
+/// Where the value of one variable lives.
+#[derive(Debug, Clone, Copy)]
+enum Slot {
+    /// `inputs[index]`.
+    Input { index: u32 },
+    /// Output `which` in the [`OutputCache`] at `index` of its Real values (`which` Real) or
+    /// its statuses.
+    Output { index: u32, which: Out },
+    /// `params[vr]`.
+    Param,
+}
+
+/// A variable's type and [`Slot`], one per value reference, made once per instance so a
+/// get or set of a whole channel reads one small record per value.
+#[derive(Debug, Clone, Copy)]
+struct Access {
+    ty: Type,
+    slot: Slot,
+}
+
+impl Access {
+    /// The access of `v` in an FMU of `sections` sections.
+    fn of(v: &Variable, sections: usize) -> Self {
+        let slot = match v.role {
+            Role::Input(i) => Slot::Input {
+                index: slot(v, i) as u32,
+            },
+            Role::Output(which) => {
+                let section = v.section.unwrap_or(0) as usize;
+                let index = match which {
+                    Out::Status => section,
+                    _ => which as usize * sections + section,
+                };
+                Slot::Output {
+                    index: index as u32,
+                    which,
+                }
+            }
+            Role::Param(_) => Slot::Param,
+        };
+        Self { ty: v.ty, slot }
+    }
+}
+
+/// Every section's model inputs gathered from [`Instance::inputs`] (the winds for a section
+/// FMU, the element inputs for a force FMU), buffers kept so a step allocates nothing.
+#[derive(Debug, Default)]
+struct ModelInputs {
+    winds: Vec<WindSample>,
+    elements: Vec<ElementInputs>,
+}
+
 /// One instance of any of the FMUs.
 pub struct Instance {
     pub fmu: Fmu,
     /// The variable table of `fmu` (looked up once).
     vars: &'static [Variable],
+    /// [`Access`] of each variable of `vars`.
+    access: Vec<Access>,
     log: LogFn,
     debug_logging: bool,
     /// Categories logged when debug logging is on.
@@ -305,6 +406,8 @@ pub struct Instance {
     stop_time: Option<f64>,
     last_successful_time: f64,
     terminated: bool,
+    outputs: OutputCache,
+    model_inputs: ModelInputs,
 }
 
 impl Instance {
@@ -333,6 +436,7 @@ impl Instance {
         Ok(Self {
             fmu,
             vars,
+            access: vars.iter().map(|v| Access::of(v, fmu.sections())).collect(),
             log,
             debug_logging: false,
             categories: LOG_CATEGORIES.iter().map(|c| c.0).collect(),
@@ -347,6 +451,8 @@ impl Instance {
             stop_time: None,
             last_successful_time: 0.0,
             terminated: false,
+            outputs: OutputCache::new(fmu.sections()),
+            model_inputs: ModelInputs::default(),
         })
     }
 
@@ -422,6 +528,7 @@ impl Instance {
         self.stop_time = stop_time;
         self.last_successful_time = start_time;
         self.engine = None;
+        self.changed();
         self.debug(|| {
             format!(
                 "fmi2SetupExperiment: startTime {start_time} s (tolerance ignored: fixed-step RK4)"
@@ -458,6 +565,7 @@ impl Instance {
         (self.params, self.inputs) = self.initial.clone();
         self.explicit.iter_mut().for_each(|e| *e = false);
         self.engine = None;
+        self.changed();
         self.start_time = 0.0;
         self.stop_time = None;
         self.last_successful_time = 0.0;
@@ -484,48 +592,132 @@ impl Instance {
         Ok(v)
     }
 
-    /// Values of `vrs` of type `ty`; outputs are evaluated once for the whole call, with the
-    /// right-hand side only when a force or α is asked for.
+    /// The model, its inputs or its parameters changed: the outputs are evaluated anew.
+    fn changed(&mut self) {
+        self.outputs.current = false;
+    }
+
+    /// Values of `vrs` of type `ty` (see [`Self::get_each`]).
     pub fn get(&mut self, vrs: &[u32], ty: Type) -> Result<Vec<Value>, FmuError> {
+        let mut values = Vec::with_capacity(vrs.len());
+        self.get_each(vrs, ty, |_, v| {
+            values.push(v);
+            Ok(())
+        })?;
+        Ok(values)
+    }
+
+    /// Check that every one of `vrs` is a variable of type `ty` and make the outputs among
+    /// them current: from the [`OutputCache`], evaluated with the right-hand side only when
+    /// a force or α is asked for.
+    fn prepare_get(&mut self, vrs: &[u32], ty: Type) -> Result<(), FmuError> {
         self.check(Function::GetValue)?;
-        let vars = vrs
-            .iter()
-            .map(|vr| self.typed(*vr, ty))
-            .collect::<Result<Vec<_>, _>>()?;
-        let outputs = if vars.iter().any(|v| v.causality == Causality::Output) {
-            let right_hand_side = vars
-                .iter()
-                .any(|v| matches!(v.role, Role::Output(o) if o.needs_right_hand_side()));
-            Some(self.outputs(right_hand_side)?)
+        let (mut outputs, mut right_hand_side) = (false, false);
+        for &vr in vrs {
+            match self.access.get(vr as usize) {
+                Some(a) if a.ty == ty => {
+                    if let Slot::Output { which, .. } = a.slot {
+                        outputs = true;
+                        right_hand_side |= which.needs_right_hand_side();
+                    }
+                }
+                _ => return Err(self.access_error(vr, ty)),
+            }
+        }
+        if outputs && !self.outputs.answers(right_hand_side) {
+            self.evaluate_outputs(right_hand_side)?;
+        }
+        Ok(())
+    }
+
+    /// Why `vr` is not a variable of type `ty`.
+    #[cold]
+    fn access_error(&self, vr: u32, ty: Type) -> FmuError {
+        match self.typed(vr, ty) {
+            Err(e) => e,
+            Ok(v) => unreachable!("`{}` is a variable of type {ty:?}", v.name),
+        }
+    }
+
+    /// The value of `vr` at `slot` after [`Self::prepare_get`].
+    fn value_at(&self, vr: u32, slot: Slot) -> Value {
+        match slot {
+            Slot::Input { index } => Value::Real(self.inputs[index as usize]),
+            Slot::Param => self.params[vr as usize]
+                .clone()
+                .expect("every parameter has a value"),
+            Slot::Output { index, which } => match which {
+                Out::Status => Value::Integer(self.outputs.status[index as usize]),
+                _ => Value::Real(self.outputs.real[index as usize]),
+            },
+        }
+    }
+
+    /// An error naming `vr` if its Real value `x` is not finite.
+    fn finite(&self, vr: u32, x: f64) -> Result<f64, FmuError> {
+        if x.is_finite() {
+            Ok(x)
         } else {
-            None
-        };
-        let of = |v: &Variable| {
-            outputs
-                .as_ref()
-                .map(|o| &o[v.section.unwrap_or(0) as usize])
-        };
-        vars.iter()
-            .zip(vrs)
-            .map(|(v, vr)| match v.role {
-                Role::Input(i) => Value::Real(self.inputs[slot(v, i)]),
-                Role::Param(_) => self.params[*vr as usize]
-                    .clone()
-                    .expect("every parameter has a value"),
-                Role::Output(Out::Status) => Value::Integer(of(v).map_or(0, |o| o.status)),
-                Role::Output(o) => Value::Real(of(v).map_or(0.0, |out| out.real[o as usize])),
+            Err(FmuError::NotFinite {
+                name: self.vars[vr as usize].name,
+                value: x,
             })
-            .collect::<Vec<_>>()
-            .into_iter()
-            .zip(&vars)
-            .map(|(value, v)| match value {
-                Value::Real(x) if !x.is_finite() => Err(FmuError::NotFinite {
-                    name: v.name,
-                    value: x,
-                }),
-                value => Ok(value),
-            })
-            .collect()
+        }
+    }
+
+    /// Pass the value of each of `vrs` (type `ty`) with its index to `write`, allocating
+    /// nothing. Every reference is checked before any value is written; a non-finite output
+    /// stops the call with an error naming it.
+    pub fn get_each(
+        &mut self,
+        vrs: &[u32],
+        ty: Type,
+        mut write: impl FnMut(usize, Value) -> Result<(), FmuError>,
+    ) -> Result<(), FmuError> {
+        self.prepare_get(vrs, ty)?;
+        for (i, &vr) in vrs.iter().enumerate() {
+            let value = self.value_at(vr, self.access[vr as usize].slot);
+            if let Value::Real(x) = value {
+                self.finite(vr, x)?;
+            }
+            write(i, value)?;
+        }
+        Ok(())
+    }
+
+    /// [`Self::get_each`] of Real values into `out` (fmi2GetReal: a whole channel is one
+    /// pass over small records).
+    pub fn get_real(&mut self, vrs: &[u32], out: &mut [f64]) -> Result<(), FmuError> {
+        self.prepare_get(vrs, Type::Real)?;
+        for (o, &vr) in out.iter_mut().zip(vrs) {
+            *o = match self.access[vr as usize].slot {
+                Slot::Input { index } => self.inputs[index as usize],
+                Slot::Output { index, .. } => self.outputs.real[index as usize],
+                slot => match self.value_at(vr, slot) {
+                    Value::Real(x) => x,
+                    other => unreachable!("a Real variable holds {other:?}"),
+                },
+            };
+        }
+        match out.iter().position(|x| !x.is_finite()) {
+            Some(i) => self.finite(vrs[i], out[i]).map(|_| ()),
+            None => Ok(()),
+        }
+    }
+
+    /// [`Self::get_each`] of Integer values into `out` (fmi2GetInteger).
+    pub fn get_integer(&mut self, vrs: &[u32], out: &mut [i32]) -> Result<(), FmuError> {
+        self.prepare_get(vrs, Type::Integer)?;
+        for (o, &vr) in out.iter_mut().zip(vrs) {
+            *o = match self.access[vr as usize].slot {
+                Slot::Output { index, .. } => self.outputs.status[index as usize],
+                slot => match self.value_at(vr, slot) {
+                    Value::Integer(x) => x,
+                    other => unreachable!("an Integer variable holds {other:?}"),
+                },
+            };
+        }
+        Ok(())
     }
 
     /// Set `vrs` to `values`: all checked before any is applied, and a `config_file` that
@@ -536,29 +728,7 @@ impl Instance {
             self.state == State::INSTANTIATED || self.state == State::INITIALIZATION_MODE;
         let mut checked = Vec::with_capacity(vrs.len());
         for (vr, value) in vrs.iter().zip(values) {
-            let v = self.typed(*vr, ty)?;
-            if let Value::Real(x) = value {
-                v.range.check(x).map_err(|rule| FmuError::OutOfRange {
-                    name: v.name,
-                    value: format!("{x} {}", v.unit.unwrap_or("")).trim_end().into(),
-                    rule,
-                })?;
-            }
-            match (v.causality, v.variability) {
-                (Causality::Output, _) => {
-                    return Err(FmuError::NotSettable {
-                        name: v.name,
-                        reason: "it is an output",
-                    })
-                }
-                (Causality::Parameter, Variability::Fixed) if !before_init => {
-                    return Err(FmuError::NotSettable {
-                        name: v.name,
-                        reason: "fixed parameter, settable only before fmi2ExitInitializationMode",
-                    })
-                }
-                _ => {}
-            }
+            let v = self.settable(*vr, ty, &value, before_init)?;
             checked.push((*vr, v, value));
         }
         let reads_file = checked
@@ -577,7 +747,69 @@ impl Instance {
             self.params = params;
             self.explicit = explicit;
         }
+        self.changed();
         applied
+    }
+
+    /// [`Self::set`] of Real values, allocating nothing when every reference is an input
+    /// in its range (a master's per-step call); anything else takes [`Self::set`]'s path.
+    pub fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> Result<(), FmuError> {
+        self.check(Function::SetValue)?;
+        let plain_input = |vr: u32, x: f64| match self.access.get(vr as usize) {
+            Some(Access {
+                ty: Type::Real,
+                slot: Slot::Input { .. },
+            }) => self.vars[vr as usize].range.allows(x),
+            _ => false,
+        };
+        if !vrs.iter().zip(values).all(|(&vr, &x)| plain_input(vr, x)) {
+            let values = values.iter().map(|x| Value::Real(*x)).collect();
+            return self.set(vrs, values, Type::Real);
+        }
+        for (&vr, &x) in vrs.iter().zip(values) {
+            if let Slot::Input { index } = self.access[vr as usize].slot {
+                self.inputs[index as usize] = x;
+            }
+        }
+        let before_init =
+            self.state == State::INSTANTIATED || self.state == State::INITIALIZATION_MODE;
+        if before_init && !vrs.is_empty() {
+            self.engine = None;
+        }
+        self.changed();
+        Ok(())
+    }
+
+    /// The variable `vr` of type `ty` if `value` may be set to it now: in its range, not an
+    /// output, a fixed parameter only before initialisation ends.
+    fn settable(
+        &self,
+        vr: u32,
+        ty: Type,
+        value: &Value,
+        before_init: bool,
+    ) -> Result<&'static Variable, FmuError> {
+        let v = self.typed(vr, ty)?;
+        if let Value::Real(x) = *value {
+            v.range.check(x).map_err(|rule| FmuError::OutOfRange {
+                name: v.name,
+                value: format!("{x} {}", v.unit.unwrap_or("")).trim_end().into(),
+                rule,
+            })?;
+        }
+        match (v.causality, v.variability) {
+            (Causality::Output, _) => Err(FmuError::NotSettable {
+                name: v.name,
+                reason: "it is an output",
+            }),
+            (Causality::Parameter, Variability::Fixed) if !before_init => {
+                Err(FmuError::NotSettable {
+                    name: v.name,
+                    reason: "fixed parameter, settable only before fmi2ExitInitializationMode",
+                })
+            }
+            _ => Ok(v),
+        }
     }
 
     /// Apply values that [`Instance::set`] has checked.
@@ -678,29 +910,20 @@ impl Instance {
         Ok(load_config(&self.resources, &file)?.with_overrides(&sets)?)
     }
 
-    fn wind(&self) -> WindSample {
-        wind_of(&self.inputs, 0)
-    }
-
-    /// The wind of every section of a section strip (none for the other FMUs).
-    fn winds(&self) -> Vec<WindSample> {
+    /// Gather every section's model inputs from [`Self::inputs`] into [`Self::model_inputs`]
+    /// (the winds of a section FMU, the element inputs of a force FMU).
+    fn gather_inputs(&mut self) {
+        let (x, n) = (&self.inputs, self.fmu.sections());
+        let ModelInputs { winds, elements } = &mut self.model_inputs;
         match self.fmu {
-            Fmu::Strip(n) => winds_of(&self.inputs, n as usize),
-            _ => Vec::new(),
-        }
-    }
-
-    fn element_inputs(&self) -> ElementInputs {
-        element_inputs_of(&self.inputs, 0)
-    }
-
-    /// The inputs of every element of a force-element strip (none for the other FMUs).
-    fn elements(&self) -> Vec<ElementInputs> {
-        match self.fmu {
-            Fmu::ForcesStrip(n) => (0..n as usize)
-                .map(|s| element_inputs_of(&self.inputs, s))
-                .collect(),
-            _ => Vec::new(),
+            Fmu::Section | Fmu::Strip(_) => {
+                winds.clear();
+                winds.extend((0..n).map(|s| wind_of(x, s)));
+            }
+            Fmu::Forces | Fmu::ForcesStrip(_) => {
+                elements.clear();
+                elements.extend((0..n).map(|s| element_inputs_of(x, s)));
+            }
         }
     }
 
@@ -775,25 +998,27 @@ impl Instance {
     fn ensure_engine(&mut self) -> Result<&mut Engine, FmuError> {
         if self.engine.is_none() {
             self.engine = Some(self.build()?);
+            self.changed();
         }
         Ok(self.engine.as_mut().expect("just built"))
     }
 
-    /// The outputs now, one per section. With `right_hand_side` false only the values read
-    /// from the state are computed (motion, slow angle, status: the section FMU's usual
-    /// reads cost no right-hand side); the others are NaN then, and [`Self::get`] never
-    /// returns them.
-    fn outputs(&mut self, right_hand_side: bool) -> Result<Vec<Outputs>, FmuError> {
-        let wind = self.wind();
-        let inputs = self.element_inputs();
-        let (winds, elements) = (self.winds(), self.elements());
-        let engine = self.ensure_engine()?;
+    /// Evaluate the outputs now, one per section, into [`Self::outputs`]. With
+    /// `right_hand_side` false only the values read from the state are computed (motion,
+    /// slow angle, status: the section FMU's usual reads cost no right-hand side); the others
+    /// are NaN then, and [`Self::get_each`] never returns them.
+    fn evaluate_outputs(&mut self, right_hand_side: bool) -> Result<(), FmuError> {
+        self.ensure_engine()?;
+        self.gather_inputs();
+        let ModelInputs { winds, elements } = &self.model_inputs;
+        let cache = &mut self.outputs;
+        let engine = self.engine.as_mut().expect("just ensured");
         let unread = [f64::NAN; 3];
-        Ok(vec![match &mut engine.model {
+        match &mut engine.model {
             Model::Section(sim) => {
                 let status = sim.diverged_at().is_some() as i32;
                 let (disp, vel, force, alpha, slow_angle) = if right_hand_side {
-                    let o = sim.outputs(&wind);
+                    let o = sim.outputs(&winds[0]);
                     (o.disp, o.vel, o.force, o.alpha, o.slow_angle)
                 } else {
                     let m = SectionModel::motion(sim.state());
@@ -805,24 +1030,27 @@ impl Instance {
                         sim.state()[StateLayout::SLOW_ANGLE],
                     )
                 };
-                Outputs::new(disp, vel, force, alpha, slow_angle, status)
+                cache.put(0, Outputs::new(disp, vel, force, alpha, slow_angle, status));
             }
             Model::Forces(el) => {
                 let status = el.diverged_at().is_some() as i32;
-                let m = inputs.aero.motion;
+                let m = elements[0].aero.motion;
                 let (force, alpha, slow_angle) = if right_hand_side {
-                    let o = el.outputs(&inputs);
+                    let o = el.outputs(&elements[0]);
                     (o.force, o.alpha, o.slow_angle)
                 } else {
                     (unread, f64::NAN, el.aux()[AeroModel::SLOW_ANGLE])
                 };
-                Outputs::new(m.disp, m.vel, force, alpha, slow_angle, status)
+                cache.put(0, Outputs::new(m.disp, m.vel, force, alpha, slow_angle, status));
             }
-            Model::Strip(batch) => return strip_outputs(batch, &winds, right_hand_side),
+            Model::Strip(batch) => strip_outputs(batch, winds, right_hand_side, cache)?,
             Model::ForcesStrip(batch) => {
-                return forces_strip_outputs(batch, &elements, right_hand_side)
+                forces_strip_outputs(batch, elements, right_hand_side, cache)?
             }
-        }])
+        }
+        cache.current = true;
+        cache.right_hand_side = right_hand_side;
+        Ok(())
     }
 
     fn model_time(&self) -> f64 {
@@ -859,16 +1087,15 @@ impl Instance {
                 )));
             }
         }
-        let (wind, inputs) = (self.wind(), self.element_inputs());
-        let (winds, elements) = (self.winds(), self.elements());
+        let mean_speed = self.inputs[In::V as usize];
         let engine = self
             .engine
-            .as_mut()
+            .as_ref()
             .ok_or_else(|| FmuError::Step("the instance has no model (not initialised)".into()))?;
         let internal = match &engine.model {
-            Model::Section(sim) => sim.rk4_step(wind.mean_speed),
+            Model::Section(sim) => sim.rk4_step(mean_speed),
             Model::Forces(el) => el.max_step,
-            Model::Strip(batch) => rk4_step(&batch.model, batch.settings.max_step, wind.mean_speed),
+            Model::Strip(batch) => rk4_step(&batch.model, batch.settings.max_step, mean_speed),
             Model::ForcesStrip(batch) => batch.max_step,
         };
         let count = (h / internal).ceil();
@@ -879,12 +1106,16 @@ impl Instance {
                  communication steps"
             )));
         }
+        self.gather_inputs();
+        self.changed();
+        let ModelInputs { winds, elements } = &self.model_inputs;
+        let engine = self.engine.as_mut().expect("checked above");
         let result = match &mut engine.model {
-            Model::Section(sim) => sim.advance_held(h, wind).map_err(step_error),
-            Model::Forces(el) => el.advance_extrapolated(h, &inputs).map_err(step_error),
-            Model::Strip(batch) => batch.advance_held(h, &winds).map_err(strip_step_error),
+            Model::Section(sim) => sim.advance_held(h, winds[0]).map_err(step_error),
+            Model::Forces(el) => el.advance_extrapolated(h, &elements[0]).map_err(step_error),
+            Model::Strip(batch) => batch.advance_held(h, winds).map_err(strip_step_error),
             Model::ForcesStrip(batch) => batch
-                .advance_extrapolated(h, &elements)
+                .advance_extrapolated(h, elements)
                 .map_err(strip_step_error),
         };
         match result {
@@ -1114,6 +1345,7 @@ impl Instance {
             }
         };
         self.engine = engine;
+        self.changed();
         self.params = s.params.clone();
         self.explicit = s.explicit.clone();
         self.inputs = s.inputs.clone();
@@ -1206,56 +1438,59 @@ fn strip_step_error(e: BatchError) -> FmuError {
     }
 }
 
-/// The outputs of every section of a strip (see [`Instance::outputs`]).
+/// The outputs of every section of a strip into `cache` (see [`Instance::evaluate_outputs`]).
 fn strip_outputs(
     batch: &mut SectionBatch,
     winds: &[WindSample],
     right_hand_side: bool,
-) -> Result<Vec<Outputs>, FmuError> {
+    cache: &mut OutputCache,
+) -> Result<(), FmuError> {
     let status = batch.diverged_at().is_some() as i32;
     if right_hand_side {
-        let mut out = vec![SectionOutputs::default(); batch.len()];
-        batch.outputs(winds, &mut out).map_err(FmuError::Batch)?;
-        return Ok(out
-            .iter()
-            .map(|o| Outputs::new(o.disp, o.vel, o.force, o.alpha, o.slow_angle, status))
-            .collect());
+        batch
+            .outputs(winds, &mut cache.sections)
+            .map_err(FmuError::Batch)?;
+        for s in 0..batch.len() {
+            let o = &cache.sections[s];
+            let value = Outputs::new(o.disp, o.vel, o.force, o.alpha, o.slow_angle, status);
+            cache.put(s, value);
+        }
+        return Ok(());
     }
-    Ok((0..batch.len())
-        .map(|s| {
-            let x = batch.state(s);
-            let (disp, vel) = ([x[0], x[1], x[2]], [x[3], x[4], x[5]]);
-            let slow_angle = x[StateLayout::SLOW_ANGLE];
-            Outputs::new(disp, vel, [f64::NAN; 3], f64::NAN, slow_angle, status)
-        })
-        .collect())
+    for s in 0..batch.len() {
+        let x = batch.state(s);
+        let (disp, vel) = ([x[0], x[1], x[2]], [x[3], x[4], x[5]]);
+        let slow_angle = x[StateLayout::SLOW_ANGLE];
+        let value = Outputs::new(disp, vel, [f64::NAN; 3], f64::NAN, slow_angle, status);
+        cache.put(s, value);
+    }
+    Ok(())
 }
 
-/// The outputs of every element of a force-element strip (see [`Instance::outputs`]).
+/// The outputs of every element of a force-element strip into `cache` (see
+/// [`Instance::evaluate_outputs`]).
 fn forces_strip_outputs(
     batch: &mut ElementBatch,
     inputs: &[ElementInputs],
     right_hand_side: bool,
-) -> Result<Vec<Outputs>, FmuError> {
+    cache: &mut OutputCache,
+) -> Result<(), FmuError> {
     let status = batch.diverged_at().is_some() as i32;
-    let mut out = vec![AeroOutputs::default(); batch.len()];
     if right_hand_side {
-        batch.outputs(inputs, &mut out).map_err(FmuError::Batch)?;
+        batch
+            .outputs(inputs, &mut cache.elements)
+            .map_err(FmuError::Batch)?;
     }
-    Ok(inputs
-        .iter()
-        .zip(&out)
-        .enumerate()
-        .map(|(s, (input, o))| {
-            let m = input.aero.motion;
-            let (force, alpha, slow_angle) = if right_hand_side {
-                (o.force, o.alpha, o.slow_angle)
-            } else {
-                ([f64::NAN; 3], f64::NAN, batch.aux(s)[AeroModel::SLOW_ANGLE])
-            };
-            Outputs::new(m.disp, m.vel, force, alpha, slow_angle, status)
-        })
-        .collect())
+    for (s, input) in inputs.iter().enumerate() {
+        let (m, o) = (input.aero.motion, &cache.elements[s]);
+        let (force, alpha, slow_angle) = if right_hand_side {
+            (o.force, o.alpha, o.slow_angle)
+        } else {
+            ([f64::NAN; 3], f64::NAN, batch.aux(s)[AeroModel::SLOW_ANGLE])
+        };
+        cache.put(s, Outputs::new(m.disp, m.vel, force, alpha, slow_angle, status));
+    }
+    Ok(())
 }
 
 /// The inputs of element `section` (the mean speed is the deck's, section 0's slot).

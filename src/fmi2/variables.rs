@@ -211,15 +211,20 @@ pub enum Range {
 }
 
 impl Range {
-    /// Whether `v` is allowed; `Err` describes the rule.
-    pub fn check(self, v: f64) -> Result<(), String> {
-        let ok = match self {
+    /// Whether `v` is allowed.
+    #[inline]
+    pub fn allows(self, v: f64) -> bool {
+        match self {
             Range::Finite => v.is_finite(),
             Range::Positive => v.is_finite() && v > 0.0,
             Range::NonNegative => v.is_finite() && v >= 0.0,
             Range::Within(lo, hi) => v.is_finite() && (lo..=hi).contains(&v),
-        };
-        if ok {
+        }
+    }
+
+    /// Whether `v` is allowed; `Err` describes the rule.
+    pub fn check(self, v: f64) -> Result<(), String> {
+        if self.allows(v) {
             Ok(())
         } else {
             Err(match self {
