@@ -1,5 +1,5 @@
 //! Must-show 6 of the core: bad input → exit code 2 and a message naming the key, file or
-//! line; never a panic.
+//! line; never a panic. Also: the progress bars of long runs leave stdout as it was.
 
 use std::process::Command;
 
@@ -351,4 +351,49 @@ fn flutter_with_z_and_theta_restrained_says_why() {
             "flutter",
         ],
     );
+}
+
+/// stdout of `args` with `--quiet` and without, stderr a pipe (not a terminal) both times.
+fn with_and_without_quiet(args: &[&str]) -> [(String, String); 2] {
+    [vec![], vec!["--quiet"]].map(|quiet| {
+        let out = Command::new(env!("CARGO_BIN_EXE_aerodeck"))
+            .args(quiet.iter().chain(args))
+            .output()
+            .expect("runs");
+        assert!(out.status.success(), "{args:?}: {out:?}");
+        let stderr = String::from_utf8_lossy(&out.stderr).to_string();
+        // a drawn bar leaves carriage returns or terminal escapes behind
+        assert!(
+            !stderr.contains('\r') && !stderr.contains('\u{1b}'),
+            "{quiet:?} {args:?} drew on a piped stderr: {stderr:?}"
+        );
+        (String::from_utf8_lossy(&out.stdout).to_string(), stderr)
+    })
+}
+
+#[test]
+fn progress_bars_leave_stdout_unchanged_and_draw_nothing_on_a_pipe() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().display().to_string();
+    for args in [
+        vec!["modal", "--speeds", "0.1:2:12.1", "--out", &out],
+        vec!["flutter", "--speeds", "10:0.5:20"],
+    ] {
+        let [plain, quiet] = with_and_without_quiet(&args);
+        assert_eq!(plain.0, quiet.0, "{args:?}");
+        assert!(!plain.0.is_empty());
+    }
+    // simulate prints its own wall time: equal apart from that figure
+    let wall = |s: &str| {
+        s.lines()
+            .map(|l| match (l.find(" in "), l.find(" s wall")) {
+                (Some(a), Some(b)) if a < b => format!("{}{}", &l[..a], &l[b..]),
+                _ => l.to_string(),
+            })
+            .collect::<Vec<_>>()
+    };
+    let args = ["simulate", "--duration", "2", "--out", &out];
+    let [plain, quiet] = with_and_without_quiet(&args);
+    assert_eq!(wall(&plain.0), wall(&quiet.0));
+    assert!(plain.0.contains("s wall"), "{}", plain.0);
 }

@@ -2,7 +2,7 @@
 //! each), bracket the first sign change of the smallest structural damping ratio, refine by
 //! bisection to the requested tolerance.
 
-use super::modal::{modes_at, sweep, Dof, ModalPoint};
+use super::modal::{modes_at, sweep_reporting, Dof, ModalPoint};
 use super::{model_at, AnalysisError};
 use crate::config::Config;
 use serde::Serialize;
@@ -53,12 +53,28 @@ pub fn default_speeds(cfg: &Config) -> Result<Vec<f64>, AnalysisError> {
 
 /// Locate the flutter speed within `tolerance` [m/s] over the increasing `speeds` [m/s].
 pub fn find(cfg: &Config, speeds: &[f64], tolerance: f64) -> Result<Flutter, AnalysisError> {
+    find_reporting(cfg, speeds, tolerance, &mut |_, _| {})
+}
+
+/// [`find`], calling `done(k, n)` after each of the n modal solutions it expects (the scan's
+/// speeds, then the bisection's, counted from the widest scan interval).
+pub fn find_reporting(
+    cfg: &Config,
+    speeds: &[f64],
+    tolerance: f64,
+    done: &mut dyn FnMut(usize, usize),
+) -> Result<Flutter, AnalysisError> {
     if speeds.len() < 2 || tolerance.is_nan() || tolerance <= 0.0 {
         return Err(AnalysisError::BadInput(
             "the flutter scan needs at least two speeds and a tolerance > 0 m/s".into(),
         ));
     }
-    let scan = sweep(cfg, speeds)?;
+    let widest = speeds.windows(2).map(|w| w[1] - w[0]).fold(0.0, f64::max);
+    // halvings of the widest interval down to tolerance / 2, and the final solution
+    let bisections = (widest / (0.5 * tolerance)).log2().ceil().max(0.0) as usize + 1;
+    let total = speeds.len() + bisections;
+    let scan = sweep_reporting(cfg, speeds, &mut |k, _| done(k, total))?;
+    let mut solved = speeds.len();
     let damping = |p: &ModalPoint| least_damped(p).map(|m| m.0).unwrap_or(f64::INFINITY);
     let Some(i) = scan.points.iter().position(|p| damping(p) < 0.0) else {
         if let Some((v, reason)) = scan.stopped {
@@ -86,6 +102,8 @@ pub fn find(cfg: &Config, speeds: &[f64], tolerance: f64) -> Result<Flutter, Ana
     let mut hi = scan.points[i].clone();
     while hi.speed - lo.speed > 0.5 * tolerance {
         let mid = modes_at(cfg, 0.5 * (lo.speed + hi.speed), Some(&lo.modes))?;
+        solved += 1;
+        done(solved, total.max(solved + 1));
         if damping(&mid) < 0.0 {
             hi = mid;
         } else {
@@ -94,6 +112,7 @@ pub fn find(cfg: &Config, speeds: &[f64], tolerance: f64) -> Result<Flutter, Ana
     }
     let v = 0.5 * (lo.speed + hi.speed);
     let at = modes_at(cfg, v, Some(&lo.modes))?;
+    done(total, total);
     let (_, mode, freq) = least_damped(&hi).ok_or(AnalysisError::NoModes(hi.speed))?;
     let flutter_frequency = at
         .modes

@@ -253,10 +253,22 @@ pub fn modes_at(
 
 /// Modes at each of `speeds` [m/s] (increasing), tracked by continuity.
 pub fn sweep(cfg: &Config, speeds: &[f64]) -> Result<Sweep, AnalysisError> {
+    sweep_reporting(cfg, speeds, &mut |_, _| {})
+}
+
+/// [`sweep`], calling `done(k, speeds.len())` after the k-th speed.
+pub fn sweep_reporting(
+    cfg: &Config,
+    speeds: &[f64],
+    done: &mut dyn FnMut(usize, usize),
+) -> Result<Sweep, AnalysisError> {
     let mut points: Vec<ModalPoint> = Vec::new();
-    for &v in speeds {
+    for (k, &v) in speeds.iter().enumerate() {
         match modes_at(cfg, v, points.last().map(|p| p.modes.as_slice())) {
-            Ok(p) => points.push(p),
+            Ok(p) => {
+                points.push(p);
+                done(k + 1, speeds.len());
+            }
             Err(AnalysisError::Model(e)) if !points.is_empty() => {
                 return Ok(Sweep {
                     points,

@@ -1,5 +1,6 @@
 //! `aerodeck flutter [--case|--config] [--set …] [--speeds A:STEP:B] [--tolerance M/S]`
 
+use super::progress::Progress;
 use super::{CaseArgs, CliError};
 use crate::analysis::{flutter, parse_speeds};
 use clap::Args;
@@ -17,7 +18,7 @@ pub struct FlutterArgs {
     pub tolerance: f64,
 }
 
-pub fn run(a: &FlutterArgs) -> Result<(), CliError> {
+pub fn run(a: &FlutterArgs, quiet: bool) -> Result<(), CliError> {
     let cfg = a.case.load()?;
     let restrained = cfg.structure.restrained;
     if restrained.z && restrained.theta {
@@ -31,7 +32,17 @@ pub fn run(a: &FlutterArgs) -> Result<(), CliError> {
         Some(s) => parse_speeds(s)?,
         None => flutter::default_speeds(&cfg)?,
     };
-    let f = flutter::find(&cfg, &speeds, a.tolerance)?;
+    let bar = Progress::new(
+        quiet,
+        speeds.len() as u64,
+        "{msg} [{bar:40}] {pos}/{len} modal solutions, eta {eta}",
+        format!("flutter of {}", cfg.name),
+    );
+    let found = flutter::find_reporting(&cfg, &speeds, a.tolerance, &mut |k, n| {
+        bar.update(k as u64, n as u64)
+    });
+    bar.finish();
+    let f = found?;
     let json = serde_json::json!({
         "case": cfg.name,
         "flutter_speed": f.flutter_speed,

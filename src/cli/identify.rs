@@ -2,12 +2,12 @@
 //! difference transfer functions; write the parameter file, a table of fit errors and plots
 //! of measured vs fitted real and imaginary parts against V*.
 
+use super::progress::Progress;
 use super::{io_error, CaseArgs, CliError};
 use crate::report::plot::{self, Curve, Panel};
 use crate::rheology::from_dataset::identify_dataset;
 use crate::rheology::identify::{FitOptions, TermFit, TermTargets};
 use clap::Args;
-use indicatif::{ProgressBar, ProgressStyle};
 use nalgebra::Complex;
 use std::path::{Path, PathBuf};
 
@@ -26,7 +26,7 @@ pub struct IdentifyArgs {
     max_states: usize,
 }
 
-pub fn run(a: &IdentifyArgs) -> Result<(), CliError> {
+pub fn run(a: &IdentifyArgs, quiet: bool) -> Result<(), CliError> {
     let cfg = a.case.load()?;
     let ds =
         crate::dataset::load(&cfg.aero.dataset).map_err(|e| CliError::BadInput(e.to_string()))?;
@@ -35,18 +35,16 @@ pub fn run(a: &IdentifyArgs) -> Result<(), CliError> {
         max_states: a.max_states,
         ..FitOptions::default()
     };
-    let bar = ProgressBar::new(1).with_style(
-        ProgressStyle::with_template("{msg} [{bar:40}] {pos}/{len} terms, eta {eta}")
-            .expect("static template"),
+    let bar = Progress::new(
+        quiet,
+        1,
+        "{msg} [{bar:40}] {pos}/{len} terms, eta {eta}",
+        format!("identifying {}", ds.name),
     );
-    bar.set_message(format!("identifying {}", ds.name));
-    let mut done = |k: usize, n: usize| {
-        bar.set_length(n as u64);
-        bar.set_position(k as u64);
-    };
-    let (params, terms, fits) =
-        identify_dataset(&ds, &options, &mut done).map_err(|e| CliError::Failed(e.to_string()))?;
-    bar.finish_and_clear();
+    let mut done = |k: usize, n: usize| bar.update(k as u64, n as u64);
+    let identified = identify_dataset(&ds, &options, &mut done);
+    bar.finish();
+    let (params, terms, fits) = identified.map_err(|e| CliError::Failed(e.to_string()))?;
     if let Some(dir) = a.out.parent().filter(|d| !d.as_os_str().is_empty()) {
         std::fs::create_dir_all(dir).map_err(|e| io_error(dir, e))?;
     }

@@ -10,6 +10,7 @@ mod equilibrium;
 mod flutter;
 mod identify;
 mod modal;
+mod progress;
 mod simulate;
 
 use crate::config::{Config, ConfigError};
@@ -26,6 +27,9 @@ use thiserror::Error;
 pub struct Cli {
     #[command(subcommand)]
     command: Option<Command>,
+    /// No progress bars (otherwise drawn to stderr when it is a terminal and a run is long).
+    #[arg(long, short, global = true)]
+    quiet: bool,
 }
 
 #[derive(Subcommand, Debug)]
@@ -135,13 +139,13 @@ pub fn main() -> i32 {
         }
     };
     let result = match cli.command {
-        None => simulate::run(&simulate::SimulateArgs::default()),
+        None => simulate::run(&simulate::SimulateArgs::default(), cli.quiet),
         Some(Command::Cases(a)) => cases::run(&a),
-        Some(Command::Simulate(a)) => simulate::run(&a),
+        Some(Command::Simulate(a)) => simulate::run(&a, cli.quiet),
         Some(Command::Equilibrium(a)) => equilibrium::run(&a),
-        Some(Command::Identify(a)) => identify::run(&a),
-        Some(Command::Modal(a)) => modal::run(&a),
-        Some(Command::Flutter(a)) => flutter::run(&a),
+        Some(Command::Identify(a)) => identify::run(&a, cli.quiet),
+        Some(Command::Modal(a)) => modal::run(&a, cli.quiet),
+        Some(Command::Flutter(a)) => flutter::run(&a, cli.quiet),
         Some(Command::Benchmark(a)) => benchmark::run(&a),
         Some(Command::Diagnose(a)) => diagnose::run(&a),
         Some(Command::Bridge(a)) => bridge::run(&a),

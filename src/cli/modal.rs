@@ -2,8 +2,9 @@
 //!
 //! Also maps the analysis errors to the command layer, for every analysis sub-command.
 
+use super::progress::Progress;
 use super::{io_error, CaseArgs, CliError};
-use crate::analysis::modal::{sweep, Dof};
+use crate::analysis::modal::{sweep_reporting, Dof};
 use crate::analysis::{parse_speeds, AnalysisError};
 use crate::report::plot;
 use clap::Args;
@@ -34,7 +35,7 @@ impl From<AnalysisError> for CliError {
     }
 }
 
-pub fn run(a: &ModalArgs) -> Result<(), CliError> {
+pub fn run(a: &ModalArgs, quiet: bool) -> Result<(), CliError> {
     let speeds = parse_speeds(&a.speeds)?;
     let cfg = a.case.load()?;
     let out_dir = a
@@ -42,7 +43,15 @@ pub fn run(a: &ModalArgs) -> Result<(), CliError> {
         .clone()
         .unwrap_or_else(|| PathBuf::from("out").join(&cfg.name));
     std::fs::create_dir_all(&out_dir).map_err(|e| io_error(&out_dir, e))?;
-    let s = sweep(&cfg, &speeds)?;
+    let bar = Progress::new(
+        quiet,
+        speeds.len() as u64,
+        "{msg} [{bar:40}] {pos}/{len} speeds, eta {eta}",
+        format!("modal sweep of {}", cfg.name),
+    );
+    let swept = sweep_reporting(&cfg, &speeds, &mut |k, n| bar.update(k as u64, n as u64));
+    bar.finish();
+    let s = swept?;
     let dofs: Vec<Dof> = s
         .points
         .first()

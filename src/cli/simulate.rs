@@ -1,9 +1,9 @@
 //! `aerodeck simulate [--case|--config] [--wind FILE.csv] [--set k=v]… [--duration S] [--out DIR]`
 
+use super::progress::Progress;
 use super::{io_error, CaseArgs, CliError};
 use crate::report::{self, plot};
 use clap::Args;
-use indicatif::{ProgressBar, ProgressStyle};
 use std::path::PathBuf;
 use std::time::Instant;
 
@@ -22,7 +22,7 @@ pub struct SimulateArgs {
     pub out: Option<PathBuf>,
 }
 
-pub fn run(a: &SimulateArgs) -> Result<(), CliError> {
+pub fn run(a: &SimulateArgs, quiet: bool) -> Result<(), CliError> {
     let mut sets = a.case.sets.clone();
     if let Some(d) = a.duration {
         if !(d.is_finite() && d > 0.0) {
@@ -47,22 +47,17 @@ pub fn run(a: &SimulateArgs) -> Result<(), CliError> {
     std::fs::create_dir_all(&out_dir).map_err(|e| io_error(&out_dir, e))?;
 
     let started = Instant::now();
-    let bar = ProgressBar::hidden();
-    bar.set_length(1000);
-    bar.set_style(
-        ProgressStyle::with_template("{msg} [{bar:40}] {percent}% eta {eta}")
-            .expect("static template"),
+    const PER_MILLE: u64 = 1000;
+    let bar = Progress::new(
+        quiet,
+        PER_MILLE,
+        "{msg} [{bar:40}] {percent}% eta {eta}",
+        format!("simulating {} ({} s)", cfg.name, cfg.run.duration),
     );
-    bar.set_message(format!("simulating {} ({} s)", cfg.name, cfg.run.duration));
-    let mut progress = |f: f64| {
-        // show the bar only once the run has taken long enough to be worth watching
-        if bar.is_hidden() && started.elapsed().as_secs_f64() > 1.0 && f < 0.5 {
-            bar.set_draw_target(indicatif::ProgressDrawTarget::stderr());
-        }
-        bar.set_position((f * 1000.0) as u64);
-    };
-    let out = crate::run::run(&cfg, Some(&mut progress))?;
-    bar.finish_and_clear();
+    let mut progress = |f: f64| bar.update((f * PER_MILLE as f64) as u64, PER_MILLE);
+    let out = crate::run::run(&cfg, Some(&mut progress));
+    bar.finish();
+    let out = out?;
 
     let ts = out_dir.join("timeseries.csv");
     report::write_timeseries(&ts, &out).map_err(|e| io_error(&ts, e))?;
