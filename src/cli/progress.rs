@@ -39,8 +39,7 @@ impl Progress {
     pub fn update(&self, done: u64, len: u64) {
         self.bar.set_length(len.max(1));
         self.bar.set_position(done.min(len));
-        if self.pending.get() && is_long(self.started.elapsed(), done as f64 / len.max(1) as f64)
-        {
+        if self.pending.get() && is_long(self.started.elapsed(), done as f64 / len.max(1) as f64) {
             self.pending.set(false);
             // indicatif draws nothing when stderr is not a terminal
             self.bar.set_draw_target(ProgressDrawTarget::stderr());

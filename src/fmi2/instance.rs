@@ -1041,7 +1041,10 @@ impl Instance {
                 } else {
                     (unread, f64::NAN, el.aux()[AeroModel::SLOW_ANGLE])
                 };
-                cache.put(0, Outputs::new(m.disp, m.vel, force, alpha, slow_angle, status));
+                cache.put(
+                    0,
+                    Outputs::new(m.disp, m.vel, force, alpha, slow_angle, status),
+                );
             }
             Model::Strip(batch) => strip_outputs(batch, winds, right_hand_side, cache)?,
             Model::ForcesStrip(batch) => {
@@ -1488,7 +1491,10 @@ fn forces_strip_outputs(
         } else {
             ([f64::NAN; 3], f64::NAN, batch.aux(s)[AeroModel::SLOW_ANGLE])
         };
-        cache.put(s, Outputs::new(m.disp, m.vel, force, alpha, slow_angle, status));
+        cache.put(
+            s,
+            Outputs::new(m.disp, m.vel, force, alpha, slow_angle, status),
+        );
     }
     Ok(())
 }
