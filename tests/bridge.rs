@@ -213,3 +213,88 @@ fn buffeting_orders_with_coherence_and_admittance() {
     assert!(full[0].sigma[2] > base[0].sigma[2]);
     assert!(Buffeting::new(&ae, 0.0, BuffetingOptions::default()).is_err());
 }
+
+/// The section model of the co-simulation's force FMUs (examples/python/iabse_2a_section.toml).
+fn fmu_section() -> aerodeck::aero_state::AeroModel {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("examples/python/iabse_2a_section.toml");
+    let cfg = aerodeck::config::Config::from_file(&path).unwrap();
+    aerodeck::section::build_model(&cfg).unwrap().aero
+}
+
+#[test]
+fn linearised_section_depends_on_reduced_velocity_only_and_realises_the_derivatives() {
+    use aerodeck::bridge::section_transfer::LinearisedSection;
+    let aero = fmu_section();
+    let fd = bb3_derivatives().unwrap();
+    let (slow, fast) = (
+        LinearisedSection::new(&aero, 12.0, 0.0).unwrap(),
+        LinearisedSection::new(&aero, 70.0, 0.0).unwrap(),
+    );
+    // the data's V* range (1.3–17), swept on points between the tabulated ones
+    for vs in [1.6, 2.7, 4.3, 6.1, 8.8, 11.9, 15.2] {
+        let (a, b) = (slow.motion_transfer(vs), fast.motion_transfer(vs));
+        let m = motion_transfer(&fd.at(vs, 0.0), vs);
+        for r in 0..3 {
+            for c in 0..3 {
+                // the model is written in reduced time: equal to the central differences'
+                // error (≈ 1e-10 relative), bounded here at 1e-6 of the row's scale
+                let scale = m[r].iter().map(|x| x.norm()).fold(0.1, f64::max);
+                assert!(
+                    (a[r][c] - b[r][c]).norm() < 1e-6 * scale,
+                    "V* {vs} T{r}{c}: {} at 12 m/s, {} at 70 m/s",
+                    a[r][c],
+                    b[r][c]
+                );
+                // QSTC + RM realise the tabulated derivatives to the RM fit errors of
+                // data/rm/bb3nt-errors.csv (≤ 2 % mean per term, up to ≈ 5× that locally)
+                assert!(
+                    (a[r][c] - m[r][c]).norm() < 0.1 * scale,
+                    "V* {vs} T{r}{c}: section {} vs derivatives {}",
+                    a[r][c],
+                    m[r][c]
+                );
+            }
+        }
+    }
+    assert!(LinearisedSection::new(&aero, 0.0, 0.0).is_err());
+    assert!(LinearisedSection::new(&aero, 30.0, f64::NAN).is_err());
+}
+
+#[test]
+fn every_branch_keeps_its_own_mode_and_the_section_flutters_as_its_derivatives() {
+    use aerodeck::bridge::section_transfer::LinearisedSection;
+    let b = BridgeModel::iabse_2a().unwrap();
+    let fd = bb3_derivatives().unwrap();
+    let t = |vs: f64| motion_transfer(&fd.at(vs, 0.0), vs);
+    let ae = Aeroelastic::new(&b, &t);
+    // close modes (7/8 at 0.1827/0.1866 Hz, 9/10 at 0.2784/0.2815 Hz) stay distinct
+    let at60 = &ae.sweep(&[60.0]).unwrap()[0];
+    for i in 0..at60.len() {
+        for j in 0..i {
+            let (p, q) = (at60[i], at60[j]);
+            assert!(
+                (p.frequency - q.frequency).abs() > 1e-6
+                    || (p.damping_ratio - q.damping_ratio).abs() > 1e-6,
+                "branches {} and {} merged at 60 m/s: {p:?}",
+                j + 1,
+                i + 1
+            );
+        }
+    }
+    let scan: Vec<f64> = (31..=160).map(|k| k as f64 * 0.5).collect();
+    let f_derivatives = ae.flutter_from(15.0, &scan, 0.01).unwrap();
+    let aero = fmu_section();
+    let lin = LinearisedSection::new(&aero, 30.0, 0.0).unwrap();
+    let tl = |vs: f64| lin.motion_transfer(vs);
+    let f_section = Aeroelastic::new(&b, &tl)
+        .flutter_from(15.0, &scan, 0.01)
+        .unwrap();
+    // the RMs realise the derivatives to ≈ 2 % per term (bb3nt-errors.csv); the flutter
+    // speed, an integral of them, moves by less than 1 %
+    assert_eq!(f_derivatives.mode, f_section.mode);
+    assert!(
+        (f_section.speed / f_derivatives.speed - 1.0).abs() < 0.01,
+        "{f_section:?} vs {f_derivatives:?}"
+    );
+}

@@ -15,7 +15,7 @@
 use super::{BridgeError, BridgeModel};
 use crate::analysis::eigen::eigenvalues;
 use crate::analysis::pk::Transfer;
-use nalgebra::{Complex, DMatrix};
+use nalgebra::{Complex, DMatrix, DVector};
 use std::f64::consts::TAU;
 
 const ITERATIONS: usize = 200;
@@ -140,25 +140,29 @@ impl<'a> Aeroelastic<'a> {
         a
     }
 
-    /// The p-k eigenvalue [1/s] of the branch through `guess` at speed `v` [m/s].
-    pub fn branch(
-        &self,
-        v: f64,
-        guess: Complex<f64>,
-        mode: usize,
-    ) -> Result<Complex<f64>, BridgeError> {
-        let mut p = guess;
+    /// The p-k eigenvalue [1/s] and modal shape of the branch that was `prev` (eigenvalue,
+    /// shape) at the previous speed, at speed `v` [m/s]: per iteration, the eigenvalue whose
+    /// eigenvector is the most like the previous shape (MAC). Choosing by shape, not by the
+    /// nearest eigenvalue, keeps two close modes (9 and 10 of IABSE 2a are 0.3 % apart)
+    /// on their own branches.
+    pub fn branch(&self, v: f64, prev: &Branch, mode: usize) -> Result<Branch, BridgeError> {
+        let mut p = prev.0;
         for _ in 0..ITERATIONS {
             let omega = p.im.abs().max(1e-9);
-            let next = eigenvalues(&self.state_matrix(omega, v))?
+            let a = self.state_matrix(omega, v);
+            let next = eigenvalues(&a)?
                 .into_iter()
                 .filter(|l| l.im > 0.0)
-                .min_by(|x, y| (*x - p).norm().total_cmp(&(*y - p).norm()))
+                .map(|l| {
+                    let x = eigenvector(&a, l, self.dim());
+                    (mac(&x, &prev.1), l, x)
+                })
+                .max_by(|x, y| x.0.total_cmp(&y.0))
                 .ok_or(BridgeError::NoConvergence { mode, speed: v })?;
-            let done = (next - p).norm() < 1e-11 * next.norm();
-            p = next;
+            let done = (next.1 - p).norm() < 1e-11 * next.1.norm();
+            p = next.1;
             if done {
-                return Ok(p);
+                return Ok((p, next.2));
             }
         }
         Err(BridgeError::NoConvergence { mode, speed: v })
@@ -173,14 +177,28 @@ impl<'a> Aeroelastic<'a> {
             .collect()
     }
 
-    /// Every branch at speed `to` [m/s], followed from `from` (eigenvalues `start`) in steps
+    /// Still-air branches: eigenvalue iω_n and the unit modal shape of every mode.
+    fn still_air_branches(&self) -> Vec<Branch> {
+        let n = self.dim();
+        self.still_air()
+            .into_iter()
+            .enumerate()
+            .map(|(m, l)| {
+                let mut e = DVector::from_element(n, Complex::new(0.0, 0.0));
+                e[m] = Complex::new(1.0, 0.0);
+                (l, e)
+            })
+            .collect()
+    }
+
+    /// Every branch at speed `to` [m/s], followed from `from` (branches `start`) in steps
     /// of at most [`CONTINUATION_STEP`].
     pub fn continue_to(
         &self,
         from: f64,
-        start: &[Complex<f64>],
+        start: &[Branch],
         to: f64,
-    ) -> Result<Vec<Complex<f64>>, BridgeError> {
+    ) -> Result<Vec<Branch>, BridgeError> {
         let steps = ((to - from).abs() / CONTINUATION_STEP).ceil().max(1.0) as usize;
         let mut p = start.to_vec();
         for s in 1..=steps {
@@ -188,7 +206,7 @@ impl<'a> Aeroelastic<'a> {
             p = p
                 .iter()
                 .enumerate()
-                .map(|(m, &g)| self.branch(v, g, m + 1))
+                .map(|(m, g)| self.branch(v, g, m + 1))
                 .collect::<Result<_, _>>()?;
         }
         Ok(p)
@@ -197,13 +215,38 @@ impl<'a> Aeroelastic<'a> {
     /// Frequency and damping of every branch at each of the increasing `speeds` [m/s];
     /// result[speed][mode].
     pub fn sweep(&self, speeds: &[f64]) -> Result<Vec<Vec<BranchPoint>>, BridgeError> {
+        self.sweep_from(0.0, speeds)
+    }
+
+    /// Every branch at speed `from` [m/s], each converged from its still-air eigenvalue at
+    /// that speed (from = 0: the still-air eigenvalues). Starting above zero skips the
+    /// lowest speeds, where the modes sit at reduced velocities below any measured range.
+    pub fn start_at(&self, from: f64) -> Result<Vec<Branch>, BridgeError> {
+        let p = self.still_air_branches();
+        if from == 0.0 {
+            return Ok(p);
+        }
+        p.iter()
+            .enumerate()
+            .map(|(m, g)| self.branch(from, g, m + 1))
+            .collect()
+    }
+
+    /// [`Self::sweep`] with the branches started at `from` [m/s] ([`Self::start_at`]);
+    /// every speed must be at least `from`.
+    pub fn sweep_from(
+        &self,
+        from: f64,
+        speeds: &[f64],
+    ) -> Result<Vec<Vec<BranchPoint>>, BridgeError> {
         check_speeds(speeds)?;
-        let (mut v0, mut p) = (0.0, self.still_air());
+        check_start(from, speeds)?;
+        let (mut v0, mut p) = (from, self.start_at(from)?);
         let mut out = Vec::with_capacity(speeds.len());
         for &v in speeds {
             p = self.continue_to(v0, &p, v)?;
             v0 = v;
-            out.push(p.iter().map(|&l| point(v, l)).collect());
+            out.push(p.iter().map(|l| point(v, l.0)).collect());
         }
         Ok(out)
     }
@@ -211,14 +254,26 @@ impl<'a> Aeroelastic<'a> {
     /// The lowest speed in `speeds` (increasing, from still air) where a branch's damping
     /// ratio turns negative, bisected to `tol` [m/s].
     pub fn flutter(&self, speeds: &[f64], tol: f64) -> Result<BridgeFlutter, BridgeError> {
+        self.flutter_from(0.0, speeds, tol)
+    }
+
+    /// [`Self::flutter`] with the branches started at `from` [m/s] ([`Self::start_at`]): the
+    /// lowest speed above `from` in `speeds` where a branch's damping turns negative.
+    pub fn flutter_from(
+        &self,
+        from: f64,
+        speeds: &[f64],
+        tol: f64,
+    ) -> Result<BridgeFlutter, BridgeError> {
         check_speeds(speeds)?;
+        check_start(from, speeds)?;
         if tol.is_nan() || tol <= 0.0 {
             return Err(BridgeError::BadInput(format!(
                 "tolerance {tol} m/s must be positive"
             )));
         }
-        let zeta = |l: &Complex<f64>| -l.re / l.norm();
-        let (mut v0, mut p0) = (0.0, self.still_air());
+        let zeta = |l: &Branch| -l.0.re / l.0.norm();
+        let (mut v0, mut p0) = (from, self.start_at(from)?);
         for &v in speeds {
             let p = self.continue_to(v0, &p0, v)?;
             if let Some(m) = (0..p.len())
@@ -240,7 +295,7 @@ impl<'a> Aeroelastic<'a> {
                 let speed = lo + (hi - lo) * z0 / (z0 - z1);
                 return Ok(BridgeFlutter {
                     speed,
-                    frequency: 0.5 * (p_lo[m].im + p_hi[m].im) / TAU,
+                    frequency: 0.5 * (p_lo[m].0.im + p_hi[m].0.im) / TAU,
                     mode: m + 1,
                     bracket: (lo, hi),
                 });
@@ -248,10 +303,46 @@ impl<'a> Aeroelastic<'a> {
             (v0, p0) = (v, p);
         }
         Err(BridgeError::NoFlutter {
-            from: 0.0,
+            from,
             to: v0,
             min_damping: p0.iter().map(zeta).fold(f64::INFINITY, f64::min),
         })
+    }
+}
+
+/// A branch at one speed: eigenvalue p [1/s] and modal shape (the displacement part of
+/// its eigenvector, in modal coordinates).
+pub type Branch = (Complex<f64>, DVector<Complex<f64>>);
+
+/// The displacement part (first `n` entries) of the eigenvector of `a` for the eigenvalue
+/// `l`, by two steps of inverse iteration at a shift 1e-9·|l| off `l`.
+fn eigenvector(a: &DMatrix<f64>, l: Complex<f64>, n: usize) -> DVector<Complex<f64>> {
+    let dim = a.nrows();
+    let shift = l + Complex::new(1e-9, 1e-9) * l.norm().max(1e-12);
+    let mut m = a.map(|x| Complex::new(x, 0.0));
+    for i in 0..dim {
+        m[(i, i)] -= shift;
+    }
+    let lu = m.lu();
+    let mut x = DVector::from_element(dim, Complex::new(1.0, 0.0));
+    for _ in 0..2 {
+        x = lu.solve(&x).unwrap_or(x);
+        let norm = x.norm();
+        if norm > 0.0 && norm.is_finite() {
+            x /= Complex::new(norm, 0.0);
+        }
+    }
+    x.rows(0, n).into_owned()
+}
+
+/// Modal assurance criterion |aᴴb|²/(|a|²|b|²) [-] (1: the same shape).
+fn mac(a: &DVector<Complex<f64>>, b: &DVector<Complex<f64>>) -> f64 {
+    let ab = a.dotc(b).norm_sqr();
+    let d = a.norm_squared() * b.norm_squared();
+    if d > 0.0 {
+        ab / d
+    } else {
+        0.0
     }
 }
 
@@ -261,6 +352,15 @@ fn point(v: f64, l: Complex<f64>) -> BranchPoint {
         frequency: l.im / TAU,
         damping_ratio: -l.re / l.norm(),
     }
+}
+
+fn check_start(from: f64, speeds: &[f64]) -> Result<(), BridgeError> {
+    if !(from.is_finite() && from >= 0.0) || speeds.first().is_some_and(|&v| v < from) {
+        return Err(BridgeError::BadInput(format!(
+            "start speed {from} m/s must be finite, >= 0 and at most the first speed"
+        )));
+    }
+    Ok(())
 }
 
 fn check_speeds(speeds: &[f64]) -> Result<(), BridgeError> {

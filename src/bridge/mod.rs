@@ -8,11 +8,14 @@
 //!   derivatives, model-spec §4) and the multimode p-k solution: in-wind frequencies and
 //!   damping, the flutter speed;
 //! - [`buffeting`] the multimode buffeting response with spanwise coherence and Davenport's
-//!   admittance on the force amplitude (model-spec §7): σ of y, z, θ·B/2 at any node.
+//!   admittance on the force amplitude (model-spec §7): σ of y, z, θ·B/2 at any node;
+//! - [`section_transfer`] the transfer functions of the section model a force-element FMU
+//!   runs (QSTC + RMs, linearised), the alternative to the tabulated derivatives.
 
 pub mod aeroelastic;
 pub mod buffeting;
 pub mod model;
+pub mod section_transfer;
 
 pub use model::BridgeModel;
 

@@ -6,8 +6,11 @@ use crate::aero::admittance::davenport;
 use crate::aero::derivatives::motion_transfer;
 use crate::bridge::aeroelastic::Aeroelastic;
 use crate::bridge::buffeting::{Buffeting, BuffetingOptions};
+use crate::bridge::section_transfer::LinearisedSection;
 use crate::bridge::{bb3_derivatives, BridgeError, BridgeModel};
+use crate::config::Config;
 use crate::config::TurbulenceConfig;
+use crate::section::build_model;
 use crate::wind::field::{generate_filtered, FieldSpec};
 use clap::{Args, Subcommand};
 use std::path::PathBuf;
@@ -35,13 +38,31 @@ struct ModeArgs {
     modes: Vec<usize>,
 }
 
+/// Where the section's self-excited forces come from.
+#[derive(Args, Debug)]
+struct SectionArgs {
+    /// Section configuration (TOML, as given to the force-element FMU): use the transfer
+    /// functions of its QSTC + RM model, linearised, instead of the tabulated BB3
+    /// derivatives (the model the co-simulation runs).
+    #[arg(long)]
+    section: Option<PathBuf>,
+    /// Deck angle θ0 [deg] of the linearisation (with --section).
+    #[arg(long, default_value_t = 0.0)]
+    angle_deg: f64,
+}
+
 #[derive(Args, Debug)]
 struct FlutterArgs {
     #[command(flatten)]
     modes: ModeArgs,
-    /// Highest scanned speed [m/s] (the scan steps by 0.5 m/s from still air).
+    #[command(flatten)]
+    section: SectionArgs,
+    /// Highest scanned speed [m/s] (the scan steps by 0.5 m/s from --from-speed).
     #[arg(long, default_value_t = 150.0)]
     max_speed: f64,
+    /// Speed [m/s] where the branches start from the still-air modes (0: still air).
+    #[arg(long, default_value_t = 0.0)]
+    from_speed: f64,
     /// Bisection tolerance [m/s].
     #[arg(long, default_value_t = 0.005)]
     tolerance: f64,
@@ -117,6 +138,27 @@ fn model(modes: &ModeArgs) -> Result<BridgeModel, CliError> {
     })
 }
 
+/// The motion transfer T(V*) of the section: the linearised model of `--section`, or the
+/// BB3 derivatives of the data.
+fn section_transfer(a: &SectionArgs) -> Result<Box<dyn Fn(f64) -> T3>, CliError> {
+    Ok(match &a.section {
+        None => {
+            let fd = bb3_derivatives()?;
+            Box::new(move |vs: f64| motion_transfer(&fd.at(vs, 0.0), vs))
+        }
+        Some(path) => {
+            let cfg = Config::from_file(path).map_err(|e| CliError::BadInput(e.to_string()))?;
+            let model = build_model(&cfg)
+                .map_err(|e| CliError::BadInput(format!("{}: {e}", path.display())))?;
+            let lin =
+                LinearisedSection::new(&model.aero, cfg.wind.mean_speed, a.angle_deg.to_radians())?;
+            Box::new(move |vs: f64| lin.motion_transfer(vs))
+        }
+    })
+}
+
+type T3 = [[nalgebra::Complex<f64>; 3]; 3];
+
 fn print(json: serde_json::Value) {
     println!(
         "{}",
@@ -134,9 +176,8 @@ pub fn run(a: &BridgeArgs) -> Result<(), CliError> {
 
 fn flutter(a: &FlutterArgs) -> Result<(), CliError> {
     let bridge = model(&a.modes)?;
-    let fd = bb3_derivatives()?;
-    let t = |vs: f64| motion_transfer(&fd.at(vs, 0.0), vs);
-    let ae = Aeroelastic::new(&bridge, &t);
+    let t = section_transfer(&a.section)?;
+    let ae = Aeroelastic::new(&bridge, &*t);
     let track = if a.modes.modes.is_empty() {
         Some(a.track).filter(|&m| m >= 1 && m <= bridge.modes.len())
     } else {
@@ -147,11 +188,14 @@ fn flutter(a: &FlutterArgs) -> Result<(), CliError> {
             .map(|i| i + 1)
     }
     .ok_or_else(|| CliError::BadInput(format!("--track {}: not among the modes used", a.track)))?;
-    let n = (a.max_speed / 0.5).ceil() as usize;
-    let scan: Vec<f64> = (1..=n).map(|k| k as f64 * 0.5).collect();
-    let f = ae.flutter(&scan, a.tolerance)?;
+    let n = ((a.max_speed - a.from_speed) / 0.5).ceil().max(1.0) as usize;
+    let scan: Vec<f64> = (1..=n).map(|k| a.from_speed + k as f64 * 0.5).collect();
+    let f = ae.flutter_from(a.from_speed, &scan, a.tolerance)?;
     let rows: Vec<_> = ae
-        .sweep(&a.speeds)?
+        .sweep_from(
+            a.from_speed.min(a.speeds.first().copied().unwrap_or(0.0)),
+            &a.speeds,
+        )?
         .into_iter()
         .map(|p| p[track - 1])
         .collect();
