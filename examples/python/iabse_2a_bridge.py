@@ -20,7 +20,11 @@ amplitude admittance χ(fB/V) (model-spec §7: the buffeting force amplitude is 
 the FMU's quasi-steady forces of this "effective" wind are the admittance-filtered forces).
 
 Coupling: the explicit predictor–corrector of ``full_bridge_coupling.py`` (exact modal
-discretisation with forces linear over the step), communication step H (default 0.05 s).
+discretisation with forces linear over the step), communication step H (default 0.0125 s; the growth rate at 65.5 m/s is +0.00005, −0.01177,
+−0.01312 1/s at H = 0.05, 0.025, 0.0125 s, third-order convergence to ≈ −0.0133 1/s, against
+−0.0140 1/s of the frequency domain). One ``AeroDeckForcesStrip71`` instance carries the 71
+sections (``cargo run --release -p fmu-build -- --strips 71``); ``--single-fmus`` uses 71
+``AeroDeckForces`` instances instead (same results, 3.4× slower).
 
 Flutter by co-simulation: from a small displacement of the flutter mode (still air wind
 zero turbulence), the growth rate σ of its modal coordinate (envelope fit) is bisected on V.
@@ -48,73 +52,12 @@ import ctypes  # noqa: E402
 ROOT = Path(__file__).resolve().parents[2]
 TARGET = Path(os.environ.get("CARGO_TARGET_DIR", ROOT / "target"))
 FORCES_FMU = TARGET / "fmu" / "AeroDeckForces.fmu"
+FORCES_STRIP = TARGET / "fmu" / "AeroDeckForcesStrip71.fmu"   # fmu-build --strips 71
 CLI = TARGET / "release" / "aerodeck"
 DATA = ROOT / "data" / "iabse-2a"
 MID, QUARTER = 36, 26
 
-SECTION_CONFIG = """\
-name = "iabse-2a-section"
-
-[section]
-chord = 31.0
-length = 1.0
-air_density = 1.22
-
-[structure]
-mass = 22740.0
-inertia = 2470000.0
-mounting_angle_deg = 0.0
-
-[structure.frequency]
-y = 0.05
-z = 0.1
-theta = 0.278
-
-[structure.damping_ratio]
-y = 0.003
-z = 0.003
-theta = 0.003
-
-[structure.restrained]
-y = false
-z = false
-theta = false
-
-[structure.initial_offset]
-y = 0.0
-z = 0.0
-theta = 0.0
-
-[aero]
-dataset = "bb3nt"
-
-[aero.qstc]
-b1_correction = true
-
-[aero.static]
-linearized = false
-
-[aero.rm]
-self_excited = true
-buffeting = true
-schedule_on_slow_angle = true
-slow_angle_vstar = 20.0
-
-[wind]
-mean_speed = 30.0
-interpolation = "linear"
-
-[run]
-duration = 10.0
-dt = 0.01
-substeps = 1
-integrator = "rk4"
-rtol = 0.00000001
-atol = 0.0000000001
-start_at_equilibrium = true
-divergence_angle = 0.5
-input_hold = false
-"""
+SECTION_CONFIG = (Path(__file__).resolve().parent / "iabse_2a_section.toml").read_text()
 
 
 class Bridge:
@@ -223,6 +166,68 @@ class Sections:
         shutil.rmtree(self.unzipdir, ignore_errors=True)
 
 
+class StripSections:
+    """The same coupling through one ``AeroDeckForcesStrip<N>`` instance (N = nodes): one
+    fmi2SetReal / fmi2GetReal / fmi2DoStep per call for the whole deck. The strip has one
+    length parameter, so it runs at L = 1 m and the forces are scaled by each strip length
+    L_j here (QSTC and RM forces are both proportional to L)."""
+
+    IN, OUT = Sections.IN, Sections.OUT
+
+    def __init__(self, fmu_path, strips, speed, internal_step):
+        self.md = read_model_description(str(fmu_path))
+        self.unzipdir = extract(str(fmu_path))
+        vr = {v.name: v.valueReference for v in self.md.modelVariables}
+        config = Path(self.unzipdir) / "iabse-2a-section.toml"
+        config.write_text(SECTION_CONFIG)
+        n = len(strips)
+        self.strips = np.asarray(strips, dtype=float)[:, None]
+        fmu = FMU2Slave(guid=self.md.guid, unzipDirectory=self.unzipdir,
+                        modelIdentifier=self.md.coSimulation.modelIdentifier, instanceName="deck")
+        fmu.instantiate()
+        fmu.setupExperiment(startTime=0.0)
+        fmu.setString([vr["config_file"]], [str(config)])
+        fmu.setReal([vr["B"], vr["L"], vr["air_density"], vr["internal_step"], vr["V"]],
+                    [31.0, 1.0, 1.22, internal_step, speed])
+        fmu.enterInitializationMode()
+        self.fmu, self.n = fmu, n
+        # channel-major blocks: u[1..N], w[1..N], y[1..N], …
+        self.in_vr = (ctypes.c_uint * (11 * n))(*[vr[f"{k}[{j + 1}]"] for k in self.IN for j in range(n)])
+        self.out_vr = (ctypes.c_uint * (3 * n))(*[vr[f"{k}[{j + 1}]"] for k in self.OUT for j in range(n)])
+        self.in_buf = (ctypes.c_double * (11 * n))()
+        self.out_buf = (ctypes.c_double * (3 * n))()
+        self.in_view = np.ctypeslib.as_array(self.in_buf)
+        self.out_view = np.ctypeslib.as_array(self.out_buf)
+        f = fmu._functions
+        self._set, self._get, self._step = f["fmi2SetReal"], f["fmi2GetReal"], f["fmi2DoStep"]
+
+    def set_inputs(self, rows):
+        self.in_view[:] = np.asarray(rows).T.ravel()
+        if self._set(self.fmu.component, self.in_vr, 11 * self.n, self.in_buf) > 1:
+            raise RuntimeError("fmi2SetReal failed")
+
+    def forces(self):
+        if self._get(self.fmu.component, self.out_vr, 3 * self.n, self.out_buf) > 1:
+            raise RuntimeError("fmi2GetReal failed")
+        return self.out_view.reshape(3, self.n).T * self.strips
+
+    def exit_init(self):
+        self.fmu.exitInitializationMode()
+
+    def do_step(self, t, h):
+        if self._step(self.fmu.component, t, h, 1) > 1:
+            raise RuntimeError(f"fmi2DoStep failed at t = {t:.3f} s (diverged)")
+
+    def free(self):
+        import shutil
+        try:
+            self.fmu.terminate()
+        except Exception:
+            pass
+        self.fmu.freeInstance()
+        shutil.rmtree(self.unzipdir, ignore_errors=True)
+
+
 def internal_step_for(v):
     """RK4 step of the FMU [s]: the bb3nt RMs' fastest pole is ≈ 290 V/B 1/s, so h·λ ≤ 0.9
     (inside RK4's stability region with margin), at most 5 ms."""
@@ -240,7 +245,7 @@ def wind_field(v, duration, h, seed, cli=CLI):
     return data[:, 1::2], data[:, 2::2]
 
 
-def simulate(bridge, v, duration, h=0.05, wind=None, disturbance=None, fmu_path=FORCES_FMU, log=None):
+def simulate(bridge, v, duration, h=0.0125, wind=None, disturbance=None, fmu_path=FORCES_STRIP, log=None):
     """One coupled run at mean speed v [m/s]. wind = (u, w) per step and node (or None: still
     turbulence); disturbance = initial modal displacement added to the static state.
     Returns (t, q) with q (steps+1, modes) about the static state, and a status."""
@@ -250,7 +255,8 @@ def simulate(bridge, v, duration, h=0.05, wind=None, disturbance=None, fmu_path=
     g0 = np.array([d[1] for d in disc])
     g1 = np.array([d[2] for d in disc])
     kmod = bridge.m * (2 * np.pi * bridge.f) ** 2
-    secs = Sections(fmu_path, bridge.strip, v, internal_step_for(v))
+    kind = StripSections if "Strip" in Path(fmu_path).name else Sections
+    secs = kind(fmu_path, bridge.strip, v, internal_step_for(v))
     n = bridge.n_nodes
     steps = int(round(duration / h))
     u = np.zeros((steps + 1, n)) if wind is None else wind[0]
@@ -329,8 +335,13 @@ def psd(x, h, seg=4096):
     return rfftfreq(seg, h), 2 * h * p / (win ** 2).sum()
 
 
+SECTION_FILE = Path(__file__).resolve().parent / "iabse_2a_section.toml"
+
+
 def fd_flutter(modes, cli=CLI):
-    cmd = [str(cli), "bridge", "flutter"] + (["--modes", ",".join(map(str, modes))] if modes else [])
+    """Multimode p-k with the linearised forces of the FMU's own section model (QSTC + RM),
+    branches started at 15 m/s (below, the modes sit at V* < 1.3, outside the data)."""
+    cmd = [str(cli), "bridge", "flutter", "--section", str(SECTION_FILE), "--from-speed", "15"] + (["--modes", ",".join(map(str, modes))] if modes else [])
     return json.loads(subprocess.run(cmd, check=True, capture_output=True, text=True).stdout)
 
 
@@ -340,7 +351,7 @@ def fd_buffeting(speeds, modes, cli=CLI):
     return json.loads(subprocess.run(cmd, check=True, capture_output=True, text=True).stdout)
 
 
-def td_flutter(bridge, mode_index, v_guess, duration, h, tol=0.005, log=print):
+def td_flutter(bridge, mode_index, v_guess, duration, h, tol=0.005, log=print, fmu_path=FORCES_STRIP):
     """Bisection on the growth rate σ [1/s] of the flutter mode's coordinate from a small
     displacement (mid-span θ ≈ 0.5°), bracket from ±5 % around `v_guess`."""
     runs = {}
@@ -349,7 +360,7 @@ def td_flutter(bridge, mode_index, v_guess, duration, h, tol=0.005, log=print):
         t0 = time.time()
         d = np.zeros(len(bridge.f))
         d[mode_index] = math.radians(0.5)
-        t, q, status = simulate(bridge, v, duration, h, disturbance=d)
+        t, q, status = simulate(bridge, v, duration, h, disturbance=d, fmu_path=fmu_path)
         s, f = growth_rate(t, q[:, mode_index] - np.median(q[:, mode_index]))
         runs[v] = (s, f)
         log(f"  V = {v:8.4f} m/s: sigma = {s:+.5f} 1/s, f = {f:.4f} Hz ({status}, {time.time() - t0:.0f} s)")
@@ -427,19 +438,25 @@ def main(argv=None):
     p.add_argument("--out", default="out/iabse_2a", help="output directory")
     p.add_argument("--json", help="write {frequency_domain, time_domain} here")
     p.add_argument("--speeds", default="15,30,45,60", help="buffeting speeds [m/s]")
-    p.add_argument("--duration", type=float, default=600.0, help="buffeting record per speed [s] (after the transient)")
-    p.add_argument("--transient", type=float, default=100.0, help="discarded start [s]")
-    p.add_argument("--step", type=float, default=0.05, help="communication step H [s]")
-    p.add_argument("--flutter-duration", type=float, default=100.0, help="record per flutter run [s]")
+    p.add_argument("--duration", type=float, default=200.0, help="buffeting record per speed [s] (after the transient)")
+    p.add_argument("--transient", type=float, default=50.0, help="discarded start [s]")
+    p.add_argument("--step", type=float, default=0.0125,
+                   help="communication step H [s]: the explicit coupling's growth-rate error is third order in H, "
+                        "≈ +0.012 1/s at 0.05 s, ≈ +0.0002 1/s (≈ 0.1 %% of the flutter speed) at 0.0125 s")
+    p.add_argument("--flutter-duration", type=float, default=60.0, help="record per flutter run [s]")
     p.add_argument("--modes", default="", help="modes used (default all 12), e.g. 2,9,11")
     p.add_argument("--seed", type=int, default=1)
     p.add_argument("--no-flutter", action="store_true", help="skip the co-simulated flutter search")
+    p.add_argument("--single-fmus", action="store_true", help="one AeroDeckForces instance per node")
     a = p.parse_args(argv)
     out = Path(a.out)
     out.mkdir(parents=True, exist_ok=True)
     modes = [int(m) for m in a.modes.split(",") if m]
     bridge = Bridge(modes or None)
     speeds = [float(v) for v in a.speeds.split(",") if v]
+    fmu = FORCES_FMU if a.single_fmus else FORCES_STRIP
+    if not fmu.exists():
+        sys.exit(f"{fmu} not found: cargo run --release -p fmu-build -- --strips 71")
     t_start = time.time()
 
     fd_f = fd_flutter(modes)
@@ -456,7 +473,7 @@ def main(argv=None):
         t0 = time.time()
         total = a.transient + a.duration
         wind = wind_field(v, total, a.step, a.seed)
-        t, q, status = simulate(bridge, v, total, a.step, wind=wind)
+        t, q, status = simulate(bridge, v, total, a.step, wind=wind, fmu_path=fmu)
         skip = int(round(a.transient / a.step))
         if status != "ok":
             print(f"  V = {v:g} m/s: {status}")
@@ -489,7 +506,7 @@ def main(argv=None):
 
     if not a.no_flutter:
         m = bridge.mode_ids.index(fd["flutter_mode"])
-        tdf = td_flutter(bridge, m, fd["flutter_speed"], a.flutter_duration, a.step)
+        tdf = td_flutter(bridge, m, fd["flutter_speed"], a.flutter_duration, a.step, fmu_path=fmu)
         td.update(tdf)
         print(f"co-simulation flutter {tdf['flutter_speed']:.3f} m/s ({tdf['flutter_frequency']:.4f} Hz), "
               f"FD {fd['flutter_speed']:.3f} m/s: {100 * (tdf['flutter_speed'] / fd['flutter_speed'] - 1):+.2f} %")

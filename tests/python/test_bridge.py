@@ -1,0 +1,71 @@
+"""IABSE 2a bridge (examples/python/iabse_2a_bridge.py): the co-simulated flutter against
+the library's multimode frequency-domain analysis of the same section model.
+
+The co-simulation's growth rate σ of the flutter mode (mode 9) at a speed just below the
+frequency-domain flutter speed V_F must equal Re p of the p-k analysis (``aerodeck bridge
+flutter --section``, the linearised forces of the FMU's own QSTC + RM model) to within what
+a 1 % error of the flutter speed makes of σ: 0.01·V_F·|dσ/dV|, the slope from the p-k root
+between V and V_F (where σ = 0). One run of 40 s at H = 12.5 ms on one
+``AeroDeckForcesStrip71`` (≈ 15 s) and one p-k sweep (≈ 10 s).
+"""
+
+import importlib.util
+import json
+import math
+import os
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from conftest import ROOT, TARGET
+
+EXAMPLES = ROOT / "examples" / "python"
+sys.path.insert(0, str(EXAMPLES))
+spec = importlib.util.spec_from_file_location("iabse_2a_bridge", EXAMPLES / "iabse_2a_bridge.py")
+bridge_example = importlib.util.module_from_spec(spec)
+spec.loader.exec_module(bridge_example)
+
+
+@pytest.fixture(scope="module")
+def strip71():
+    """The 71-element force strip (its build makes the CLI too)."""
+    path = TARGET / "fmu" / "AeroDeckForcesStrip71.fmu"
+    if os.environ.get("AERODECK_NO_BUILD") != "1":
+        subprocess.run(["cargo", "run", "--release", "-p", "fmu-build", "--", "--strips", "71"],
+                       cwd=ROOT, check=True, capture_output=True)
+    assert path.exists(), f"{path} missing (cargo run --release -p fmu-build -- --strips 71)"
+    return path
+
+
+def pk(cli, speeds):
+    out = subprocess.run([str(cli), "bridge", "flutter", "--section", str(bridge_example.SECTION_FILE),
+                          "--from-speed", "15", "--speeds", ",".join(f"{v:g}" for v in speeds)],
+                         check=True, capture_output=True, text=True).stdout
+    return json.loads(out)
+
+
+def test_cosimulated_growth_rate_is_the_frequency_domain_root(strip71):
+    cli = TARGET / "release" / "aerodeck"
+    fd = pk(cli, [15.0])  # flutter speed first, then the root just below it
+    vf = fd["flutter_speed"]
+    assert fd["flutter_mode"] == 9
+    v = round(0.94 * vf, 2)
+    row = pk(cli, [v])["torsion_mode"][0]
+    zeta, f = row["damping_ratio"], row["frequency"]
+    sigma_fd = -zeta * 2 * math.pi * f / math.sqrt(1 - zeta * zeta)  # Re p [1/s]
+    slope = -sigma_fd / (vf - v)  # dσ/dV [1/(s·m/s)] across the last 6 % below V_F
+    br = bridge_example.Bridge()
+    m = br.mode_ids.index(9)
+    d = np.zeros(len(br.f))
+    d[m] = math.radians(0.5)
+    t, q, status = bridge_example.simulate(br, v, 40.0, 0.0125, disturbance=d, fmu_path=strip71)
+    assert status == "ok"
+    sigma_td, f_td = bridge_example.growth_rate(t, q[:, m] - np.median(q[:, m]))
+    # 1 % of the flutter speed, in growth rate
+    tol = 0.01 * vf * slope
+    assert abs(sigma_td - sigma_fd) < tol, (
+        f"V = {v} m/s: co-simulation σ = {sigma_td:+.5f} 1/s, p-k {sigma_fd:+.5f} 1/s (tolerance {tol:.5f})")
+    # the frequency of the same root: 1 % (the p-k frequency changes by 3 % over the 6 %)
+    assert f_td == pytest.approx(f, rel=0.01)
