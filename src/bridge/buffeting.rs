@@ -68,8 +68,11 @@ pub struct Buffeting<'a> {
     ae: &'a Aeroelastic<'a>,
     v: f64,
     options: BuffetingOptions,
-    /// P_c (modes × nodes) for c = u, w.
-    p: [DMatrix<f64>; 2],
+    /// P_r[m][j] = L_j φ^m_jr s_r (modes × nodes) for r = y, z, θ.
+    p: [DMatrix<f64>; 3],
+    /// The admittances b_rc(V*) [-]: the quasi-steady ones, or a section model's gust
+    /// transfer ([`Self::with_gust_transfer`]).
+    gust: Box<dyn Fn(f64) -> [[Complex<f64>; 2]; 3] + 'a>,
     /// Scaled separations √((C_x Δx)² + (C_z Δz)²) [m] per component.
     distance: [DMatrix<f64>; 2],
 }
@@ -93,16 +96,14 @@ impl<'a> Buffeting<'a> {
         }
         let model = ae.model;
         let s = [1.0, 1.0, model.section.chord];
-        let b = qstc_admittance(&model.section.coefficients).map(|x| x.re);
+        let b = qstc_admittance(&model.section.coefficients);
         let (n, nodes) = (model.modes.len(), model.nodes.len());
-        let p = std::array::from_fn(|c| {
+        let p = std::array::from_fn(|r| {
             DMatrix::from_fn(n, nodes, |m, j| {
-                model.strip[j]
-                    * (0..3)
-                        .map(|r| model.modes[m].shape[j][r] * s[r] * b[2 * r + c])
-                        .sum::<f64>()
+                model.strip[j] * model.modes[m].shape[j][r] * s[r]
             })
         });
+        let gust = Box::new(move |_: f64| std::array::from_fn(|r| [b[2 * r], b[2 * r + 1]]));
         let distance = std::array::from_fn(|c| {
             let d = model.turbulence.decay[c];
             DMatrix::from_fn(nodes, nodes, |i, j| {
@@ -116,8 +117,18 @@ impl<'a> Buffeting<'a> {
             v,
             options,
             p,
+            gust,
             distance,
         })
+    }
+
+    /// The buffeting forces from a section model's gust transfer G_rc(V*) [-]
+    /// (F_r = ½ρVB s_r χ Σ_c G_rc g_c, e.g.
+    /// [`super::section_transfer::LinearisedSection::gust_transfer`]) instead of the
+    /// quasi-steady admittances of the data.
+    pub fn with_gust_transfer(mut self, gust: impl Fn(f64) -> [[Complex<f64>; 2]; 3] + 'a) -> Self {
+        self.gust = Box::new(gust);
+        self
     }
 
     /// Modal response cross-spectrum S_q(f) [unit²/Hz] at `f` [Hz] (> 0).
@@ -136,14 +147,19 @@ impl<'a> Buffeting<'a> {
             von_karman_w(f, t.intensity[1] * v, t.length_scale[1], v),
         ];
         let n = self.ae.dim();
-        let mut sq = DMatrix::<f64>::zeros(n, n);
+        let g = (self.gust)(v / (f * sec.chord));
+        let mut sq = DMatrix::<Complex<f64>>::zeros(n, n);
         for (c, spectrum) in spectra.iter().enumerate() {
             let coh = if self.options.coherence {
                 self.distance[c].map(|d| (-f * d / v).exp())
             } else {
                 DMatrix::from_element(self.distance[c].nrows(), self.distance[c].ncols(), 1.0)
             };
-            sq += (&self.p[c] * coh * self.p[c].transpose()) * (q * q * spectrum);
+            let pc = (0..3).fold(DMatrix::<Complex<f64>>::zeros(n, coh.nrows()), |acc, r| {
+                acc + self.p[r].map(|x| g[r][c] * x)
+            });
+            let coh = coh.map(|x| Complex::new(x, 0.0));
+            sq += (&pc * coh * pc.adjoint()) * Complex::new(q * q * spectrum, 0.0);
         }
         let omega = TAU * f;
         let [m, c, k] = self.ae.structure();
@@ -155,8 +171,7 @@ impl<'a> Buffeting<'a> {
             .lu()
             .try_inverse()
             .unwrap_or_else(|| DMatrix::from_element(n, n, Complex::new(f64::INFINITY, 0.0)));
-        let sqc = sq.map(|x| Complex::new(x, 0.0));
-        &h * sqc * h.adjoint()
+        &h * sq * h.adjoint()
     }
 
     /// PSD [m²/Hz] of y, z and θ·B/2 at node index `j` from the modal cross-spectrum.

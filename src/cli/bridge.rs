@@ -78,6 +78,8 @@ struct FlutterArgs {
 struct BuffetingArgs {
     #[command(flatten)]
     modes: ModeArgs,
+    #[command(flatten)]
+    section: SectionArgs,
     /// Mean speeds [m/s].
     #[arg(long, value_delimiter = ',', default_value = "15,30,45,60")]
     speeds: Vec<f64>,
@@ -138,6 +140,21 @@ fn model(modes: &ModeArgs) -> Result<BridgeModel, CliError> {
     })
 }
 
+/// The linearised section model of `--section` (None without it).
+fn linearised(a: &SectionArgs) -> Result<Option<LinearisedSection>, CliError> {
+    let Some(path) = &a.section else {
+        return Ok(None);
+    };
+    let cfg = Config::from_file(path).map_err(|e| CliError::BadInput(e.to_string()))?;
+    let model =
+        build_model(&cfg).map_err(|e| CliError::BadInput(format!("{}: {e}", path.display())))?;
+    Ok(Some(LinearisedSection::new(
+        &model.aero,
+        cfg.wind.mean_speed,
+        a.angle_deg.to_radians(),
+    )?))
+}
+
 /// The motion transfer T(V*) of the section: the linearised model of `--section`, or the
 /// BB3 derivatives of the data.
 fn section_transfer(a: &SectionArgs) -> Result<Box<dyn Fn(f64) -> T3>, CliError> {
@@ -146,12 +163,8 @@ fn section_transfer(a: &SectionArgs) -> Result<Box<dyn Fn(f64) -> T3>, CliError>
             let fd = bb3_derivatives()?;
             Box::new(move |vs: f64| motion_transfer(&fd.at(vs, 0.0), vs))
         }
-        Some(path) => {
-            let cfg = Config::from_file(path).map_err(|e| CliError::BadInput(e.to_string()))?;
-            let model = build_model(&cfg)
-                .map_err(|e| CliError::BadInput(format!("{}: {e}", path.display())))?;
-            let lin =
-                LinearisedSection::new(&model.aero, cfg.wind.mean_speed, a.angle_deg.to_radians())?;
+        Some(_) => {
+            let lin = linearised(a)?.expect("--section given");
             Box::new(move |vs: f64| lin.motion_transfer(vs))
         }
     })
@@ -218,9 +231,9 @@ fn buffeting(a: &BuffetingArgs) -> Result<(), CliError> {
             "--nodes takes two nodes: MID,QUARTER".into(),
         ));
     }
-    let fd = bb3_derivatives()?;
-    let t = |vs: f64| motion_transfer(&fd.at(vs, 0.0), vs);
-    let ae = Aeroelastic::new(&bridge, &t);
+    let t = section_transfer(&a.section)?;
+    let ae = Aeroelastic::new(&bridge, &*t);
+    let gust = linearised(&a.section)?;
     let options = BuffetingOptions {
         admittance: !a.no_admittance,
         coherence: !a.no_coherence,
@@ -235,7 +248,11 @@ fn buffeting(a: &BuffetingArgs) -> Result<(), CliError> {
             .iter()
             .map(|p| 2.0 * p.damping_ratio.abs().max(1e-4) * p.frequency)
             .fold(f64::INFINITY, f64::min);
-        let stats = Buffeting::new(&ae, v, options)?.node_stats(&a.nodes, narrowest)?;
+        let mut b = Buffeting::new(&ae, v, options)?;
+        if let Some(g) = &gust {
+            b = b.with_gust_transfer(|vs| g.gust_transfer(vs));
+        }
+        let stats = b.node_stats(&a.nodes, narrowest)?;
         let (mid, quarter) = (stats[0], stats[1]);
         rows.push(serde_json::json!({
             "V": v,
