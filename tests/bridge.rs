@@ -268,8 +268,9 @@ fn every_branch_keeps_its_own_mode_and_the_section_flutters_as_its_derivatives()
     let fd = bb3_derivatives().unwrap();
     let t = |vs: f64| motion_transfer(&fd.at(vs, 0.0), vs);
     let ae = Aeroelastic::new(&b, &t);
-    // close modes (7/8 at 0.1827/0.1866 Hz, 9/10 at 0.2784/0.2815 Hz) stay distinct
-    let at60 = &ae.sweep(&[60.0]).unwrap()[0];
+    // close modes (7/8 at 0.1827/0.1866 Hz, 9/10 at 0.2784/0.2815 Hz) stay distinct when
+    // followed from 15 m/s to 60 m/s
+    let at60 = &ae.sweep_from(15.0, &[60.0]).unwrap()[0];
     for i in 0..at60.len() {
         for j in 0..i {
             let (p, q) = (at60[i], at60[j]);
@@ -282,13 +283,14 @@ fn every_branch_keeps_its_own_mode_and_the_section_flutters_as_its_derivatives()
             );
         }
     }
-    let scan: Vec<f64> = (31..=160).map(|k| k as f64 * 0.5).collect();
-    let f_derivatives = ae.flutter_from(15.0, &scan, 0.01).unwrap();
+    // branches started at 60 m/s (every damping ratio positive there, both models)
+    let scan: Vec<f64> = (121..=160).map(|k| k as f64 * 0.5).collect();
+    let f_derivatives = ae.flutter_from(60.0, &scan, 0.01).unwrap();
     let aero = fmu_section();
     let lin = LinearisedSection::new(&aero, 30.0, 0.0).unwrap();
     let tl = |vs: f64| lin.motion_transfer(vs);
     let f_section = Aeroelastic::new(&b, &tl)
-        .flutter_from(15.0, &scan, 0.01)
+        .flutter_from(60.0, &scan, 0.01)
         .unwrap();
     // the RMs realise the derivatives to ≈ 2 % per term (bb3nt-errors.csv); the flutter
     // speed, an integral of them, moves by less than 1 %
