@@ -158,8 +158,13 @@ impl<'a> Buffeting<'a> {
             let pc = (0..3).fold(DMatrix::<Complex<f64>>::zeros(n, coh.nrows()), |acc, r| {
                 acc + self.p[r].map(|x| g[r][c] * x)
             });
-            let coh = coh.map(|x| Complex::new(x, 0.0));
-            sq += (&pc * coh * pc.adjoint()) * Complex::new(q * q * spectrum, 0.0);
+            // P Coh Pᴴ with the real Coh in real products: (A + iB)(Re − i Im)ᵀ
+            let (re, im) = (pc.map(|x| x.re), pc.map(|x| x.im));
+            let (a, b) = (&re * &coh, &im * &coh);
+            let real = &a * re.transpose() + &b * im.transpose();
+            let imag = &b * re.transpose() - &a * im.transpose();
+            let w = q * q * spectrum;
+            sq += real.zip_map(&imag, |x, y| Complex::new(w * x, w * y));
         }
         let omega = TAU * f;
         let [m, c, k] = self.ae.structure();
