@@ -1,5 +1,5 @@
-//! The transfer functions of the section model a force-element FMU runs (QSTC + slow angle
-//! + RM states, [`AeroModel`]), linearised about a deck at rest at angle θ0 in steady wind:
+//! The transfer functions of the section model a force-element FMU runs (QSTC, slow angle
+//! and RM states, [`AeroModel`]), linearised about a deck at rest at angle θ0 in steady wind:
 //! aux' = A aux + B_m m + B_g g, F = C aux + D_m m + D_g g, with m = (y, z, θ, ẏ, ż, θ̇) and
 //! g = (u, w). For harmonic motion x e^{iωt} the force is F = H(iω) x with
 //! H = C (iω − A)⁻¹ (B_d + iω B_v) + D_d + iω D_v, written in the layout of
