@@ -103,7 +103,7 @@ fn step_11c_frequency_domain_is_consistent() {
 /// Two independent routes to the 11a frequency-domain σ agree: the benchmark's linearised
 /// model (structure + QSTC + Theodorsen RMs, quasi-steady buffeting × exact χ_D²) and the
 /// receptance straight from the flat plate's Theodorsen derivatives. Tolerance 3 %: the RM
-/// fit of the Theodorsen transfer functions (fit errors 1–2 %, data/rm/flat-plate-errors.csv)
+/// fit of the Theodorsen transfer functions (fit errors 0.3–0.8 %, data/rm/flat-plate-davenport-errors.csv)
 /// moves the aeroelastic damping the resonant σ depends on.
 #[test]
 fn step_11a_derivative_route_matches_the_linearised_model() {

@@ -3,7 +3,9 @@
 //! the parameters on the mean angle.
 
 use aerodeck::rheology::fixtures::FlatPlateTerm;
-use aerodeck::rheology::identify::{identify, identify_term, FitOptions, FitTarget, TermTargets};
+use aerodeck::rheology::identify::{
+    identify, identify_term, DampingPart, FitOptions, FitTarget, TermTargets,
+};
 use aerodeck::rheology::parameters::{AngleParameters, TermParameters};
 use aerodeck::rheology::{
     Element, ForceComponent, InputComponent, Order, RmBank, RmInputs, RmParameters,
@@ -305,7 +307,14 @@ fn scheduling_is_continuous_and_stable_in_angle() {
         .map(|&a| flat_plate_target(term, scale(a).0, scale(a).1))
         .collect();
     let options = FitOptions::default();
-    let fit = identify_term(&angles_deg, &targets, input, &options).unwrap();
+    let fit = identify_term(
+        &angles_deg,
+        &targets,
+        input,
+        DampingPart::of(force, input),
+        &options,
+    )
+    .unwrap();
     assert!(fit.meets_target, "{fit:?}");
     let params = RmParameters {
         source: "test".into(),
@@ -455,19 +464,26 @@ fn shipped_bb3t_elements_share_their_states_across_angles() {
 /// today: the same element orders per term and the same transfer functions, to 1e-6 of the
 /// term's largest modulus over Ω 0.1–5 (Levenberg–Marquardt stops at a relative cost change
 /// of 1e-12, so two runs of the same code agree far closer; a change of the fit shows up at
-/// the percent level).
+/// the percent level). Error targets as shipped: 2 % (the default) for the measured bb3nt,
+/// 1 % for the analytic flat plates (no scatter in the data; `identify --error-target 0.01`,
+/// which puts the RM flutter speed within 0.5 % of the exact Theodorsen one).
 #[test]
 fn shipped_single_angle_parameters_are_reproducible() {
-    for name in ["bb3nt", "flat-plate", "flat-plate-davenport"] {
+    for (name, error_target) in [
+        ("bb3nt", 0.02),
+        ("flat-plate", 0.01),
+        ("flat-plate-davenport", 0.01),
+    ] {
         let ds = aerodeck::dataset::load(name).unwrap();
+        let options = FitOptions {
+            error_target,
+            ..FitOptions::default()
+        };
         let shipped =
             RmParameters::from_toml(aerodeck::rheology::builtin_parameters(name).unwrap()).unwrap();
-        let (now, _, _) = aerodeck::rheology::from_dataset::identify_dataset(
-            &ds,
-            &FitOptions::default(),
-            &mut |_, _| {},
-        )
-        .unwrap();
+        let (now, _, _) =
+            aerodeck::rheology::from_dataset::identify_dataset(&ds, &options, &mut |_, _| {})
+                .unwrap();
         assert_eq!(now.terms.len(), shipped.terms.len(), "{name}: terms");
         for (a, b) in now.terms.iter().zip(&shipped.terms) {
             assert_eq!(

@@ -1,40 +1,63 @@
-//! Flutter speed of the linearised model: scan the speeds (a new static equilibrium at
-//! each), bracket the first sign change of the smallest structural damping ratio, refine by
-//! bisection to the requested tolerance.
+//! Stability of the linearised model over the wind speed: every eigenvalue of the state
+//! matrix (structural and RM states) is watched, not only the structural modes. The scan (a
+//! new static equilibrium at each speed) brackets every change of sign of the largest real
+//! part, each refined by bisection; the flutter speed is the onset of the first unstable
+//! interval.
 
-use super::modal::{modes_at, sweep, Dof, ModalPoint};
+use super::modal::{all_eigenvalues, eigenpairs, Dof, Eigenvalue};
 use super::{model_at, AnalysisError};
 use crate::config::Config;
 use serde::Serialize;
 
-/// The located flutter point.
+/// Real part [1/s] above which an eigenvalue counts as unstable: a growth time of 11 days,
+/// irrelevant physically and 100× above the linearisation's round-off on these matrices
+/// (entries up to ~10³ 1/s, central differences accurate to ~10⁻¹⁰ relative).
+pub const UNSTABLE_REAL_PART: f64 = 1e-6;
+
+/// One speed interval where the section is unstable.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct UnstableInterval {
+    /// Onset speed [m/s] (bisected to the tolerance).
+    pub onset: f64,
+    /// Bracket of the onset [m/s]: stable at the first, unstable at the second (both the
+    /// first scanned speed when unstable from there).
+    pub onset_bracket: (f64, f64),
+    /// Speed where it is stable again [m/s], None if unstable to the top of the scan.
+    pub end: Option<f64>,
+    /// The least stable eigenvalue just above the onset.
+    pub eigenvalue: Eigenvalue,
+}
+
+/// The located flutter point and every unstable interval of the scan.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Flutter {
-    /// Flutter speed [m/s].
+    /// Flutter speed [m/s]: onset of the first unstable interval.
     pub flutter_speed: f64,
-    /// Natural frequency |λ|/2π of the unstable mode at the flutter speed [Hz].
+    /// Natural frequency |λ|/2π of the unstable eigenvalue at the onset [Hz].
     pub flutter_frequency: f64,
-    /// The mode that loses its damping (its label from the lowest scanned speed).
+    /// Its label: the DOF of its largest structural energy share.
     pub mode: Dof,
-    /// Final bracket [m/s]: damping ratio ≥ 0 at the first, < 0 at the second.
+    /// Final bracket of the onset [m/s]: stable at the first, unstable at the second.
     pub bracket: (f64, f64),
+    /// Every unstable interval of the scan, in increasing speed.
+    pub intervals: Vec<UnstableInterval>,
 }
 
-/// Smallest damping ratio among the structural modes and the mode that has it.
-pub fn least_damped(p: &ModalPoint) -> Option<(f64, Dof, f64)> {
-    p.modes
-        .iter()
-        .map(|m| (m.damping_ratio, m.dof, m.frequency))
-        .min_by(|a, b| a.0.total_cmp(&b.0))
+/// Stability over a scan.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Stability {
+    pub intervals: Vec<UnstableInterval>,
+    /// First and last speed scanned [m/s].
+    pub scanned: (f64, f64),
+    /// Where the scan stopped early (speed [m/s], the lost static equilibrium), if it did.
+    pub stopped: Option<(f64, String)>,
 }
 
-/// Reduced velocity [-] on the highest still-air frequency where the default scan starts:
-/// below it the RMs extrapolate far outside any measured band (bridge derivatives start at
-/// V* ≈ 1.3–2), and the identified bb3t RMs destabilise the section there (V ≈ 0.25 m/s).
-const SCAN_START_VSTAR: f64 = 1.0;
+/// Lowest speed of the default scan [m/s]: the RMs must hold from still air up.
+pub const SCAN_START: f64 = 0.1;
 
-/// Default scan for `cfg`: from V* = 1 to V* = 40 on the highest still-air frequency, 400
-/// steps.
+/// Default scan for `cfg`: from 0.1 m/s to V* = 40 on the highest still-air frequency, 400
+/// speeds.
 pub fn default_speeds(cfg: &Config) -> Result<Vec<f64>, AnalysisError> {
     let model = model_at(cfg, 0.0)?;
     let f_max = (0..3)
@@ -43,68 +66,157 @@ pub fn default_speeds(cfg: &Config) -> Result<Vec<f64>, AnalysisError> {
             (model.structure.stiffness[d] / model.structure.mass[d]).sqrt() / std::f64::consts::TAU
         })
         .fold(0.0, f64::max);
-    let (v_min, v_max) = (
-        SCAN_START_VSTAR * f_max * model.aero.qstc.chord,
-        40.0 * f_max * model.aero.qstc.chord,
-    );
-    let step = (v_max - v_min) / 399.0;
-    Ok((0..400).map(|k| v_min + k as f64 * step).collect())
+    let v_max = 40.0 * f_max * model.aero.qstc.chord;
+    let step = (v_max - SCAN_START) / 399.0;
+    Ok((0..400).map(|k| SCAN_START + k as f64 * step).collect())
 }
 
-/// Locate the flutter speed within `tolerance` [m/s] over the increasing `speeds` [m/s].
-pub fn find(cfg: &Config, speeds: &[f64], tolerance: f64) -> Result<Flutter, AnalysisError> {
+/// Every eigenvalue of the section of `cfg` at `v` [m/s], the least stable first.
+pub fn eigenvalues_at(cfg: &Config, v: f64) -> Result<Vec<Eigenvalue>, AnalysisError> {
+    let model = model_at(cfg, v)?;
+    let lin = super::linearize(&model);
+    let pairs = eigenpairs(&lin.a)?;
+    Ok(all_eigenvalues(&pairs, &lin, &model.structure))
+}
+
+/// Largest real part of any eigenvalue at `v` [1/s] (eigenvalues only, no eigenvectors).
+fn max_real_part(cfg: &Config, v: f64) -> Result<f64, AnalysisError> {
+    let model = model_at(cfg, v)?;
+    let lin = super::linearize(&model);
+    Ok(super::eigen::eigenvalues(&lin.a)?
+        .iter()
+        .map(|l| l.re)
+        .fold(f64::NEG_INFINITY, f64::max))
+}
+
+fn unstable(re: f64) -> bool {
+    re > UNSTABLE_REAL_PART
+}
+
+/// Bisect between `a` (stability `state_a`) and `b` (the other state) to `tolerance` [m/s].
+fn bisect(
+    cfg: &Config,
+    mut a: f64,
+    mut b: f64,
+    state_a: bool,
+    tolerance: f64,
+) -> Result<(f64, f64), AnalysisError> {
+    while b - a > 0.5 * tolerance {
+        let mid = 0.5 * (a + b);
+        if unstable(max_real_part(cfg, mid)?) == state_a {
+            a = mid;
+        } else {
+            b = mid;
+        }
+    }
+    Ok((a, b))
+}
+
+/// Every speed interval of the increasing `speeds` [m/s] where any eigenvalue is unstable,
+/// onsets and ends refined to `tolerance` [m/s].
+pub fn stability(cfg: &Config, speeds: &[f64], tolerance: f64) -> Result<Stability, AnalysisError> {
     if speeds.len() < 2 || tolerance.is_nan() || tolerance <= 0.0 {
         return Err(AnalysisError::BadInput(
-            "the flutter scan needs at least two speeds and a tolerance > 0 m/s".into(),
+            "the stability scan needs at least two speeds and a tolerance > 0 m/s".into(),
         ));
     }
-    let scan = sweep(cfg, speeds)?;
-    let damping = |p: &ModalPoint| least_damped(p).map(|m| m.0).unwrap_or(f64::INFINITY);
-    let Some(i) = scan.points.iter().position(|p| damping(p) < 0.0) else {
-        if let Some((v, reason)) = scan.stopped {
-            let below = scan.points.last().map(|p| p.speed).unwrap_or(0.0);
+    let mut scanned: Vec<(f64, bool)> = Vec::with_capacity(speeds.len());
+    let mut stopped = None;
+    for &v in speeds {
+        match max_real_part(cfg, v) {
+            Ok(re) => scanned.push((v, unstable(re))),
+            Err(AnalysisError::Model(e)) if !scanned.is_empty() => {
+                stopped = Some((v, e.to_string()));
+                break;
+            }
+            Err(e) => return Err(e),
+        }
+    }
+    let mut intervals = Vec::new();
+    let mut onset: Option<(f64, f64)> = scanned.first().filter(|s| s.1).map(|s| (s.0, s.0));
+    for w in scanned.windows(2) {
+        let ((va, ua), (vb, ub)) = (w[0], w[1]);
+        if !ua && ub {
+            onset = Some(bisect(cfg, va, vb, false, tolerance)?);
+        } else if ua && !ub {
+            let (lo, hi) = bisect(cfg, va, vb, true, tolerance)?;
+            let start = onset.take().unwrap_or((va, va));
+            intervals.push(interval(cfg, start, Some(0.5 * (lo + hi)), hi)?);
+        }
+    }
+    if let Some(start) = onset {
+        let top = scanned.last().map(|s| s.0).unwrap_or(start.1);
+        intervals.push(interval(cfg, start, None, top)?);
+    }
+    Ok(Stability {
+        intervals,
+        scanned: (
+            scanned[0].0,
+            scanned.last().map(|s| s.0).unwrap_or(scanned[0].0),
+        ),
+        stopped,
+    })
+}
+
+/// The interval from `onset` to `end`, with the least stable eigenvalue just above the onset
+/// (within the interval, at most `limit`).
+fn interval(
+    cfg: &Config,
+    onset_bracket: (f64, f64),
+    end: Option<f64>,
+    limit: f64,
+) -> Result<UnstableInterval, AnalysisError> {
+    let onset = 0.5 * (onset_bracket.0 + onset_bracket.1);
+    let probe = match end {
+        Some(e) => onset + 0.1 * (e - onset),
+        None => (onset * 1.001).min(limit).max(onset),
+    };
+    let eigenvalue = eigenvalues_at(cfg, probe)?
+        .into_iter()
+        .next()
+        .ok_or(AnalysisError::NoModes(probe))?;
+    Ok(UnstableInterval {
+        onset,
+        onset_bracket,
+        end,
+        eigenvalue,
+    })
+}
+
+/// Locate the flutter speed within `tolerance` [m/s] over the increasing `speeds` [m/s]:
+/// the onset of the first unstable interval of any eigenvalue.
+pub fn find(cfg: &Config, speeds: &[f64], tolerance: f64) -> Result<Flutter, AnalysisError> {
+    let s = stability(cfg, speeds, tolerance)?;
+    let Some(first) = s.intervals.first() else {
+        if let Some((v, reason)) = s.stopped {
             return Err(AnalysisError::Divergence {
-                below,
+                below: s.scanned.1,
                 at: v,
                 reason,
             });
         }
-        let last = scan.points.last().map(damping).unwrap_or(f64::NAN);
+        let top = eigenvalues_at(cfg, s.scanned.1)?;
         return Err(AnalysisError::NoFlutter {
             from: speeds[0],
             to: speeds[speeds.len() - 1],
-            min_damping: last,
+            min_damping: top
+                .iter()
+                .map(|e| e.damping_ratio)
+                .fold(f64::INFINITY, f64::min),
         });
     };
-    if i == 0 {
+    if first.onset_bracket.1 <= speeds[0] {
         return Err(AnalysisError::BadInput(format!(
-            "the section is already unstable at the first scanned speed {} m/s",
-            speeds[0]
+            "the section is already unstable at the first scanned speed {} m/s (eigenvalue {:+.4} ± {:.4}i 1/s, {} participation {:.2?})",
+            speeds[0], first.eigenvalue.real_part, first.eigenvalue.imag_part,
+            first.eigenvalue.label.name(), first.eigenvalue.participation
         )));
     }
-    let mut lo = scan.points[i - 1].clone();
-    let mut hi = scan.points[i].clone();
-    while hi.speed - lo.speed > 0.5 * tolerance {
-        let mid = modes_at(cfg, 0.5 * (lo.speed + hi.speed), Some(&lo.modes))?;
-        if damping(&mid) < 0.0 {
-            hi = mid;
-        } else {
-            lo = mid;
-        }
-    }
-    let v = 0.5 * (lo.speed + hi.speed);
-    let at = modes_at(cfg, v, Some(&lo.modes))?;
-    let (_, mode, freq) = least_damped(&hi).ok_or(AnalysisError::NoModes(hi.speed))?;
-    let flutter_frequency = at
-        .modes
-        .iter()
-        .find(|m| m.dof == mode)
-        .map(|m| m.frequency)
-        .unwrap_or(freq);
     Ok(Flutter {
-        flutter_speed: v,
-        flutter_frequency,
-        mode,
-        bracket: (lo.speed, hi.speed),
+        flutter_speed: first.onset,
+        flutter_frequency: first.eigenvalue.frequency,
+        mode: first.eigenvalue.label,
+        bracket: first.onset_bracket,
+        intervals: s.intervals,
     })
 }

@@ -12,6 +12,7 @@ pub mod flutter;
 pub mod linearize;
 pub mod modal;
 pub mod pk;
+pub mod rm_check;
 
 pub use linearize::{linearize, LinearModel};
 pub use modal::{structural_modes, Dof, Mode};

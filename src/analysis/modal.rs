@@ -205,6 +205,65 @@ pub fn structural_modes(
     Ok(modes)
 }
 
+/// One eigenvalue of the linearised section (structural or RM state), labelled by the
+/// energy share of its eigenvector on the structural DOFs.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Eigenvalue {
+    /// Re λ [1/s] (> 0: unstable).
+    pub real_part: f64,
+    /// |Im λ| [1/s].
+    pub imag_part: f64,
+    /// Natural frequency |λ|/2π [Hz].
+    pub frequency: f64,
+    /// Damping ratio −Re λ/|λ| [-].
+    pub damping_ratio: f64,
+    /// Share of the eigenvector's structural energy (√k·x, √m·ẋ) on (y, z, θ) [-], summing
+    /// to 1 (zeros when the eigenvector does not move the deck).
+    pub participation: [f64; 3],
+    /// The DOF of the largest share.
+    pub label: Dof,
+}
+
+/// Every eigenvalue of `lin` in the closed upper half plane (one of each conjugate pair),
+/// labelled by participation, the least stable first.
+pub fn all_eigenvalues(
+    pairs: &[EigenPair],
+    lin: &LinearModel,
+    structure: &Structure,
+) -> Vec<Eigenvalue> {
+    let mut out: Vec<Eigenvalue> = pairs
+        .iter()
+        .map(|(l, v)| {
+            let mut share = [0.0; 3];
+            for &d in &lin.dofs {
+                if let (Some(i), Some(j)) = (lin.disp_index(d), lin.vel_index(d)) {
+                    share[d] = v[i].norm_sqr() * structure.stiffness[d]
+                        + v[j].norm_sqr() * structure.mass[d];
+                }
+            }
+            let total: f64 = share.iter().sum();
+            if total > 0.0 {
+                share.iter_mut().for_each(|s| *s /= total);
+            }
+            let label = (0..3)
+                .max_by(|&a, &b| share[a].total_cmp(&share[b]))
+                .map(Dof::from_index)
+                .unwrap_or(Dof::Heave);
+            let r = l.norm();
+            Eigenvalue {
+                real_part: l.re,
+                imag_part: l.im.abs(),
+                frequency: r / TAU,
+                damping_ratio: if r > 0.0 { -l.re / r } else { 0.0 },
+                participation: share,
+                label,
+            }
+        })
+        .collect();
+    out.sort_by(|a, b| b.real_part.total_cmp(&a.real_part));
+    out
+}
+
 /// Modes at one speed of a sweep.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct ModalPoint {
@@ -215,6 +274,8 @@ pub struct ModalPoint {
     pub modes: Vec<Mode>,
     /// Largest real part of any eigenvalue of A [1/s] (> 0: unstable, whatever the mode).
     pub max_real_part: f64,
+    /// Every eigenvalue (structural and RM states), the least stable first.
+    pub eigenvalues: Vec<Eigenvalue>,
 }
 
 /// A sweep over speeds; it stops where the static equilibrium is lost.
@@ -248,14 +309,17 @@ pub fn modes_at(
         static_angle: model.equilibrium.angle,
         modes,
         max_real_part,
+        eigenvalues: all_eigenvalues(&pairs, &lin, &model.structure),
     })
 }
 
-/// Modes at each of `speeds` [m/s] (increasing), tracked by continuity.
+/// Modes at each of `speeds` [m/s] (increasing), each speed's modes labelled by their
+/// participation in the structural DOFs (not tracked by continuity: an RM-state mode whose
+/// frequency crosses a structural one must not take over its label).
 pub fn sweep(cfg: &Config, speeds: &[f64]) -> Result<Sweep, AnalysisError> {
     let mut points: Vec<ModalPoint> = Vec::new();
     for &v in speeds {
-        match modes_at(cfg, v, points.last().map(|p| p.modes.as_slice())) {
+        match modes_at(cfg, v, None) {
             Ok(p) => points.push(p),
             Err(AnalysisError::Model(e)) if !points.is_empty() => {
                 return Ok(Sweep {

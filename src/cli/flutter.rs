@@ -8,8 +8,8 @@ use clap::Args;
 pub struct FlutterArgs {
     #[command(flatten)]
     pub case: CaseArgs,
-    /// Scanned mean wind speeds A:STEP:B [m/s] (default: up to V* = 40 on the highest
-    /// still-air frequency, in 400 steps).
+    /// Scanned mean wind speeds A:STEP:B [m/s] (default: 0.1 m/s up to V* = 40 on the
+    /// highest still-air frequency, in 400 steps). Every eigenvalue is watched.
     #[arg(long, value_name = "A:STEP:B", allow_hyphen_values = true)]
     pub speeds: Option<String>,
     /// Bisection tolerance on the flutter speed [m/s].
@@ -38,8 +38,25 @@ pub fn run(a: &FlutterArgs) -> Result<(), CliError> {
         "flutter_frequency": f.flutter_frequency,
         "mode": f.mode,
         "bracket": [f.bracket.0, f.bracket.1],
-        "units": {"flutter_speed": "m/s", "flutter_frequency": "Hz", "bracket": "m/s"},
+        "unstable_intervals": f.intervals,
+        "units": {"flutter_speed": "m/s", "flutter_frequency": "Hz", "bracket": "m/s",
+                  "onset": "m/s", "end": "m/s (null: unstable to the top of the scan)",
+                  "real_part": "1/s", "imag_part": "1/s", "frequency": "Hz",
+                  "participation": "- (eigenvector energy share on y, z, θ)"},
     });
+    for i in &f.intervals {
+        eprintln!(
+            "unstable from {:.3} m/s to {}: {:.4} Hz, Re λ {:+.4} 1/s at the onset, {} (participation y/z/θ {:.2}/{:.2}/{:.2})",
+            i.onset,
+            i.end.map_or("the top of the scan".to_string(), |e| format!("{e:.3} m/s")),
+            i.eigenvalue.frequency,
+            i.eigenvalue.real_part,
+            i.eigenvalue.label.name(),
+            i.eigenvalue.participation[0],
+            i.eigenvalue.participation[1],
+            i.eigenvalue.participation[2],
+        );
+    }
     println!(
         "{}",
         serde_json::to_string_pretty(&json).expect("JSON of numbers")

@@ -3,9 +3,10 @@
 //! of measured vs fitted real and imaginary parts against V*.
 
 use super::{io_error, CaseArgs, CliError};
+use crate::analysis::rm_check::{self, RmCheck};
 use crate::report::plot::{self, Curve, Panel};
 use crate::rheology::from_dataset::identify_dataset;
-use crate::rheology::identify::{FitOptions, TermFit, TermTargets};
+use crate::rheology::identify::{FitOptions, TermFit, TermTargets, POLE_BAND_FACTOR, ZETA_MIN};
 use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
 use nalgebra::Complex;
@@ -26,15 +27,75 @@ pub struct IdentifyArgs {
     max_states: usize,
 }
 
+/// State budgets tried in turn when the assembled section fails the stability check
+/// (fewer states: fewer, better-determined poles).
+fn state_budgets(max_states: usize) -> Vec<usize> {
+    let mut b = vec![max_states];
+    b.extend([6, 4].into_iter().filter(|&n| n < max_states));
+    b
+}
+
 pub fn run(a: &IdentifyArgs) -> Result<(), CliError> {
     let cfg = a.case.load()?;
     let ds =
         crate::dataset::load(&cfg.aero.dataset).map_err(|e| CliError::BadInput(e.to_string()))?;
-    let options = FitOptions {
-        error_target: a.error_target,
-        max_states: a.max_states,
-        ..FitOptions::default()
-    };
+    if !(a.error_target > 0.0 && a.error_target.is_finite()) {
+        return Err(CliError::BadInput(format!(
+            "--error-target {} must be a positive number",
+            a.error_target
+        )));
+    }
+    let mut failures = Vec::new();
+    for max_states in state_budgets(a.max_states) {
+        let options = FitOptions {
+            error_target: a.error_target,
+            max_states,
+            ..FitOptions::default()
+        };
+        let (terms, fits) = identify_and_write(a, &ds, &options)?;
+        let mut checked = cfg.clone();
+        checked.aero.rm.parameters = Some(a.out.clone());
+        let check = rm_check::check(&checked)?;
+        write_report(a, &terms, &fits, &options, &check)?;
+        if check.passed() {
+            return Ok(());
+        }
+        let why: Vec<String> = check
+            .spurious
+            .iter()
+            .map(|i| {
+                format!(
+                    "unstable from {:.2} m/s ({:.3} Hz, Re λ {:+.3} 1/s, {})",
+                    i.onset,
+                    i.eigenvalue.frequency,
+                    i.eigenvalue.real_part,
+                    i.eigenvalue.label.name()
+                )
+            })
+            .collect();
+        eprintln!(
+            "aerodeck: warning: with at most {max_states} states per term the section is {} below {:.2} m/s where the QSTC section is stable; re-fitting with fewer states",
+            why.join(", "),
+            check.reference_flutter_speed.map_or(f64::INFINITY, |v| rm_check::SPURIOUS_BELOW * v)
+        );
+        failures.push(format!("{max_states} states: {}", why.join(", ")));
+    }
+    let rejected = a.out.with_extension("rejected.toml");
+    std::fs::rename(&a.out, &rejected).map_err(|e| io_error(&rejected, e))?;
+    Err(CliError::Failed(format!(
+        "the identified RMs make the assembled section of `{}` unstable below its flutter speed ({}); parameters moved to {} and not used",
+        cfg.name,
+        failures.join("; "),
+        rejected.display()
+    )))
+}
+
+/// Identify with `options`, write the parameter file, return the targets and fits.
+fn identify_and_write(
+    a: &IdentifyArgs,
+    ds: &crate::dataset::Dataset,
+    options: &FitOptions,
+) -> Result<(Vec<TermTargets>, Vec<TermFit>), CliError> {
     let bar = ProgressBar::new(1).with_style(
         ProgressStyle::with_template("{msg} [{bar:40}] {pos}/{len} terms, eta {eta}")
             .expect("static template"),
@@ -45,7 +106,7 @@ pub fn run(a: &IdentifyArgs) -> Result<(), CliError> {
         bar.set_position(k as u64);
     };
     let (params, terms, fits) =
-        identify_dataset(&ds, &options, &mut done).map_err(|e| CliError::Failed(e.to_string()))?;
+        identify_dataset(ds, options, &mut done).map_err(|e| CliError::Failed(e.to_string()))?;
     bar.finish_and_clear();
     if let Some(dir) = a.out.parent().filter(|d| !d.as_os_str().is_empty()) {
         std::fs::create_dir_all(dir).map_err(|e| io_error(dir, e))?;
@@ -53,15 +114,53 @@ pub fn run(a: &IdentifyArgs) -> Result<(), CliError> {
     params
         .save(&a.out)
         .map_err(|e| CliError::Failed(format!("{}: {e}", a.out.display())))?;
+    Ok((terms, fits))
+}
 
+/// Bit of [`quality`]: a term misses the error target inside the data.
+pub const QUALITY_MISSES_TARGET: u32 = 1;
+/// Bit of [`quality`]: a direct term adds more negative damping below the first measured V*
+/// than a tenth of the target.
+pub const QUALITY_NEGATIVE_DAMPING_OUTSIDE: u32 = 2;
+/// Bit of [`quality`]: the assembled section fails the stability check.
+pub const QUALITY_UNSTABLE_SECTION: u32 = 4;
+
+/// 0 for a fit that meets every requirement, else the bits of what it misses.
+pub fn quality(fits: &[TermFit], options: &FitOptions, check: &RmCheck) -> u32 {
+    let mut q = 0;
+    if fits.iter().any(|f| f.max_error() > options.error_target) {
+        q |= QUALITY_MISSES_TARGET;
+    }
+    if fits
+        .iter()
+        .any(|f| f.max_low_vstar_shortfall() > 0.1 * options.error_target)
+    {
+        q |= QUALITY_NEGATIVE_DAMPING_OUTSIDE;
+    }
+    if !check.passed() {
+        q |= QUALITY_UNSTABLE_SECTION;
+    }
+    q
+}
+
+/// The fit report: error table (CSV), plots, `<out>-report.json` (error inside the data,
+/// behaviour outside it, the section check, `quality`), warnings.
+fn write_report(
+    a: &IdentifyArgs,
+    terms: &[TermTargets],
+    fits: &[TermFit],
+    options: &FitOptions,
+    check: &RmCheck,
+) -> Result<(), CliError> {
+    let params_terms = fits.iter().filter(|f| !f.orders.is_empty()).count();
     let stem = a.out.with_extension("");
     let table = PathBuf::from(format!("{}-errors.csv", stem.display()));
-    let mut csv = String::from("# normalised eq. 4-34 error [-] (mean |fit − difference| / mean |QSTC + difference|)\nforce,input,angle_deg,orders,error,high_vstar_residual\n");
+    let mut csv = String::from("# normalised eq. 4-34 error [-] (mean |fit − difference| / mean |QSTC + difference|); low_vstar_damping_shortfall [-]: negative damping added below the first measured V*, same normalisation\nforce,input,angle_deg,orders,error,high_vstar_residual,low_vstar_damping_shortfall\n");
     println!(
-        "{:<8} {:<6} {:>9} {:<12} {:>9} {:>14}",
-        "force", "input", "angle[°]", "elements", "error[%]", "resid@V*max[%]"
+        "{:<8} {:<6} {:>9} {:<12} {:>9} {:>14} {:>14}",
+        "force", "input", "angle[°]", "elements", "error[%]", "resid@V*max[%]", "-damp@V*<min[%]"
     );
-    for (t, f) in terms.iter().zip(&fits) {
+    for (t, f) in terms.iter().zip(fits) {
         let orders: Vec<String> = f.orders.iter().map(|o| format!("{o:?}")).collect();
         for af in &f.angles {
             let o = if orders.is_empty() {
@@ -70,35 +169,92 @@ pub fn run(a: &IdentifyArgs) -> Result<(), CliError> {
                 orders.join("+")
             };
             println!(
-                "{:<8} {:<6} {:>9.2} {:<12} {:>9.3} {:>14.3}",
+                "{:<8} {:<6} {:>9.2} {:<12} {:>9.3} {:>14.3} {:>14.3}",
                 format!("{:?}", t.force),
                 format!("{:?}", t.input),
                 af.angle_deg,
                 o,
                 100.0 * af.error,
-                100.0 * af.high_vstar_residual
+                100.0 * af.high_vstar_residual,
+                100.0 * af.low_vstar_damping_shortfall
             );
             csv.push_str(&format!(
-                "{:?},{:?},{},{},{:.6e},{:.6e}\n",
-                t.force, t.input, af.angle_deg, o, af.error, af.high_vstar_residual
+                "{:?},{:?},{},{},{:.6e},{:.6e},{:.6e}\n",
+                t.force,
+                t.input,
+                af.angle_deg,
+                o,
+                af.error,
+                af.high_vstar_residual,
+                af.low_vstar_damping_shortfall
             ));
         }
     }
     std::fs::write(&table, csv).map_err(|e| io_error(&table, e))?;
     let plots = PathBuf::from(format!("{}-fits", stem.display()));
     std::fs::create_dir_all(&plots).map_err(|e| io_error(&plots, e))?;
-    for (t, f) in terms.iter().zip(&fits) {
+    for (t, f) in terms.iter().zip(fits) {
         let path = plots.join(format!("{:?}-{:?}.png", t.force, t.input).to_lowercase());
         fit_plot(&path, t, f).map_err(|e| io_error(&path, e))?;
     }
     let worst = fits.iter().map(TermFit::max_error).fold(0.0, f64::max);
+    let q = quality(fits, options, check);
+    let report = PathBuf::from(format!("{}-report.json", stem.display()));
+    let json = serde_json::json!({
+        "parameters": a.out,
+        "quality": q,
+        "quality_bits": {"1": "a term misses the error target", "2": "negative damping added below the first measured V*", "4": "the assembled section is unstable below its flutter speed"},
+        "error_target": options.error_target,
+        "max_states": options.max_states,
+        "worst_error": worst,
+        "inside_data": terms.iter().zip(fits).map(|(t, f)| serde_json::json!({
+            "force": format!("{:?}", t.force), "input": format!("{:?}", t.input),
+            "elements": f.orders.iter().map(|o| format!("{o:?}")).collect::<Vec<_>>(),
+            "meets_target": f.meets_target,
+            "angles": f.angles.iter().map(|af| serde_json::json!({
+                "angle_deg": af.angle_deg, "error": af.error,
+                "residual_at_highest_vstar": af.high_vstar_residual,
+                "negative_damping_below_first_vstar": af.low_vstar_damping_shortfall,
+            })).collect::<Vec<_>>(),
+        })).collect::<Vec<_>>(),
+        "outside_data": {
+            "high_vstar": "every element has zero static gain: the difference tends to 0 (QSTC) as V* -> infinity",
+            "pole_band": format!("poles within [Omega_min/{0}, {0} Omega_max] of the data, damping ratio >= {1:.3}", POLE_BAND_FACTOR, ZETA_MIN),
+            "section_check": check,
+        },
+        "units": {"error": "- (eq. 4-34 normalised)", "speeds": "m/s", "real_part": "1/s", "frequency": "Hz"},
+    });
+    std::fs::write(
+        &report,
+        serde_json::to_string_pretty(&json).expect("JSON of numbers"),
+    )
+    .map_err(|e| io_error(&report, e))?;
     println!(
-        "wrote {} ({} terms with elements), {}, plots in {}; worst error {:.2} %",
+        "wrote {} ({} terms with elements), {}, {}, plots in {}; worst error {:.2} %, quality {q}",
         a.out.display(),
-        params.terms.len(),
+        params_terms,
         table.display(),
+        report.display(),
         plots.display(),
         100.0 * worst
+    );
+    if q & QUALITY_MISSES_TARGET != 0 {
+        eprintln!(
+            "aerodeck: warning: worst fit error {:.2} % misses the {:.2} % target (quality {q}, see {})",
+            100.0 * worst,
+            100.0 * options.error_target,
+            report.display()
+        );
+    }
+    if q & QUALITY_NEGATIVE_DAMPING_OUTSIDE != 0 {
+        eprintln!("aerodeck: warning: a direct term adds negative damping below the first measured V* (see {})", report.display());
+    }
+    println!(
+        "section check 0.1-{:.1} m/s: {} unstable interval(s) with the RMs, {} without; reference (p-k) flutter {}",
+        check.scanned.1,
+        check.with_rm.len(),
+        check.without_rm.len(),
+        check.reference_flutter_speed.map_or("none in the scan".into(), |v| format!("{v:.2} m/s"))
     );
     Ok(())
 }

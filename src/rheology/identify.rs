@@ -14,8 +14,8 @@
 //! - order 2 (mechanical k2 = 0): H = m s (ω² + ρ s)(s + 2ζω − ρ)/(s² + 2ζωs + ω²),
 //!   parameters (m, ρ, p_ω, p_ζ); ρ = 0 (no feed-through) on turbulence terms;
 //!
-//! with λ, ω mapped from p by a logistic function onto [Ω_min/30, 30 Ω_max] of the data and
-//! ζ onto [0.02, 20], no pole decaying slower than the lower bound (poles comparable with the
+//! with λ, ω mapped from p by a logistic function onto [Ω_min/3, 3 Ω_max] of the data and
+//! ζ onto [1/√2, 20], no pole decaying slower than the lower bound (poles comparable with the
 //! measured band, thesis §4.3). The cost
 //! Σ|H − D|² is minimised by Levenberg–Marquardt; structures are tried from the smallest
 //! ([1], [1,1], [2], …) until every angle meets the error target; angles are fitted by
@@ -76,6 +76,23 @@ impl FitTarget {
     /// Eq. 4-34, mean |H − D| over the points, divided by the mean |measured| [-].
     pub fn error(&self, h: impl Fn(f64) -> Complex<f64>) -> f64 {
         self.error_with_floor(h, f64::MIN_POSITIVE)
+    }
+
+    /// The highest measured Ω [-] and the floor of the added damping beyond it: the least of
+    /// 0 and the difference's damping part there (the data's own value is allowed, more
+    /// negative damping than the data shows is not).
+    fn edge_damping(&self, part: DampingPart) -> (f64, f64) {
+        let (w_max, d) =
+            self.omegas()
+                .zip(&self.difference)
+                .fold((0.0, Complex::new(0.0, 0.0)), |a, (w, d)| {
+                    if w > a.0 {
+                        (w, *d)
+                    } else {
+                        a
+                    }
+                });
+        (w_max, part.of_transfer(d, w_max).min(0.0))
     }
 
     /// Mean |measured| over the points [-].
@@ -151,7 +168,60 @@ struct PoleBounds {
     ln_hi: f64,
 }
 
-const LN_ZETA: (f64, f64) = (-3.912_023_005_428_146, 2.995_732_273_553_991); // ln 0.02, ln 20
+/// The poles of a fit lie in [Ω_min/F, F·Ω_max] of the measured reduced frequencies, F this
+/// factor [-]: a pole far outside the band is not determined by the data, and its gain acts
+/// in the band as a pure damping or stiffness that turns into anything outside it (a Great
+/// Belt F_z/(−ż/V) element with its pole 30 Ω_max had k1 = −2394, a negative heave damping
+/// below the first measured V* that destabilised the section from 3 m/s).
+pub const POLE_BAND_FACTOR: f64 = 3.0;
+
+/// Smallest damping ratio of an order-2 element's pole pair [-]: 1/√2, the least at which
+/// the pair has no resonant peak (|1/(s² + 2ζωs + ω²)| decreasing in frequency). An RM
+/// state is an aerodynamic memory (Wagner/Küssner-type lags are real exponentials), not an
+/// oscillator: a lighter pair is a mode of its own whose frequency grows with V (ω_RM =
+/// ΩV/B) and crosses every structural mode at some speed, where it can coalesce with it
+/// and flutter; the bb3t fits with ζ down to 0.02 did so at 1–2 m/s.
+pub const ZETA_MIN: f64 = std::f64::consts::FRAC_1_SQRT_2;
+
+const LN_ZETA: (f64, f64) = (-0.346_573_590_279_972_6, 2.995_732_273_553_991); // ln ZETA_MIN, ln 20
+
+/// Which part of a direct term's transfer function is its aerodynamic damping: Re H for the
+/// inputs −ẏ/V, −ż/V (h1*-like), −Im H/Ω for θ (a2*-like: H = a3* − iΩa2*).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum DampingPart {
+    Real,
+    ImagOverOmega,
+}
+
+impl DampingPart {
+    /// The damping part of a direct term F_`force`/`input` (y/−ẏ, z/−ż, θ/θ), None for the
+    /// coupling and buffeting terms.
+    pub fn of(force: ForceComponent, input: InputComponent) -> Option<Self> {
+        match (force, input) {
+            (ForceComponent::Y, InputComponent::Y) | (ForceComponent::Z, InputComponent::Z) => {
+                Some(Self::Real)
+            }
+            (ForceComponent::Theta, InputComponent::Theta) => Some(Self::ImagOverOmega),
+            _ => None,
+        }
+    }
+
+    /// The damping coefficient of `h` at reduced frequency `omega` [-].
+    pub fn of_transfer(self, h: Complex<f64>, omega: f64) -> f64 {
+        match self {
+            Self::Real => h.re,
+            Self::ImagOverOmega => -h.im / omega,
+        }
+    }
+}
+
+/// Reduced frequencies beyond the data where a direct term's added damping is checked, as
+/// multiples of the highest measured Ω [-] (V* from the first measured point down to 0).
+const BEYOND_DATA: [f64; 6] = [1.5, 2.5, 5.0, 10.0, 100.0, 1.0e4];
+
+/// Weight of the no-negative-damping-beyond-the-data rows relative to the residuals [-]:
+/// a violation of the fit's size costs 100 times its misfit, so it is a constraint in effect.
+const BEYOND_DATA_WEIGHT: f64 = 10.0;
 
 fn logistic(p: f64) -> f64 {
     1.0 / (1.0 + (-p).exp())
@@ -166,6 +236,9 @@ struct Model<'a> {
     orders: &'a [Order],
     turbulence: bool,
     bounds: PoleBounds,
+    /// Direct terms: the damping part whose extrapolation beyond the data may not fall
+    /// below the least of 0 and its value at the highest measured Ω.
+    damping: Option<DampingPart>,
 }
 
 impl Model<'_> {
@@ -189,7 +262,7 @@ impl Model<'_> {
         (self.bounds.ln_lo + (self.bounds.ln_hi - self.bounds.ln_lo) * logistic(p)).exp()
     }
 
-    /// ln ζ bounds of an order-2 element of natural frequency `omega`: ζ ∈ [0.02, 20], 2ζω
+    /// ln ζ bounds of an order-2 element of natural frequency `omega`: ζ ∈ [ZETA_MIN, 20], 2ζω
     /// within the upper pole bound, so the fast real pole of an overdamped pair (≈ −2ζω)
     /// stays in the band too — it, not ω, sets the explicit integrator's step — and the
     /// slowest pole decaying no slower than the lower pole bound b: ζω ≥ b for a light
@@ -200,13 +273,38 @@ impl Model<'_> {
     fn ln_zeta_bounds(&self, omega: f64) -> (f64, f64) {
         let (ln_w, ln_b) = (omega.ln(), self.bounds.ln_lo);
         let overdamped_slowest = (0.5 * ((ln_w - ln_b).exp() + (ln_b - ln_w).exp())).ln();
-        (
-            LN_ZETA.0.max(ln_b - ln_w),
-            LN_ZETA
-                .1
-                .min(self.bounds.ln_hi - (2.0 * omega).ln())
-                .min(overdamped_slowest),
-        )
+        let lo = LN_ZETA.0.max(ln_b - ln_w);
+        let hi = LN_ZETA
+            .1
+            .min(self.bounds.ln_hi - (2.0 * omega).ln())
+            .min(overdamped_slowest);
+        // at the top of the band ζ_min wins over 2ζω ≤ the bound (a fast pole √2 above it)
+        (lo, hi.max(lo))
+    }
+
+    /// Number of beyond-the-data rows of one target.
+    fn n_beyond(&self) -> usize {
+        if self.damping.is_some() {
+            BEYOND_DATA.len()
+        } else {
+            0
+        }
+    }
+
+    /// Beyond-the-data rows: BEYOND_DATA_WEIGHT · max(0, floor − c(Ω)) · (Ω_max for θ), c
+    /// the added damping, floor = min(0, c of the difference at the highest measured Ω).
+    fn beyond_data(&self, p: &[f64], target: &FitTarget, out: &mut [f64]) {
+        let Some(part) = self.damping else { return };
+        let (w_max, floor) = target.edge_damping(part);
+        let unit = match part {
+            DampingPart::Real => 1.0,
+            DampingPart::ImagOverOmega => w_max,
+        };
+        for (o, f) in out.iter_mut().zip(BEYOND_DATA) {
+            let w = f * w_max;
+            let c = part.of_transfer(self.transfer(p, w), w);
+            *o = BEYOND_DATA_WEIGHT * (floor - c).max(0.0) * unit;
+        }
     }
 
     fn pole_param(&self, pole: f64) -> f64 {
@@ -355,7 +453,7 @@ impl Model<'_> {
     }
 
     /// Starting points: poles spread over the measured band (shifted per start, in both
-    /// orders of the elements), ζ = 0.7 (or its bound),
+    /// orders of the elements), ζ = 1 (or its bound),
     /// ρ = 0, linear gains by least squares.
     fn starts(&self, target: &FitTarget) -> Vec<Vec<f64>> {
         let (w_lo, w_hi) = target
@@ -392,7 +490,7 @@ impl Model<'_> {
                                 p[start + n - 2] = self.pole_param(pole);
                                 let (lo, hi) = self.ln_zeta_bounds(pole);
                                 p[start + n - 1] =
-                                    logit(((0.7f64.ln() - lo) / (hi - lo)).clamp(1e-6, 1.0 - 1e-6));
+                                    logit(((1.0f64.ln() - lo) / (hi - lo)).clamp(1e-6, 1.0 - 1e-6));
                             }
                         }
                         dyn_index += 1;
@@ -443,11 +541,21 @@ impl Model<'_> {
             out[r] = e.re;
             out[n + r] = e.im;
         }
+        self.beyond_data(p, target, &mut out.as_mut_slice()[2 * n..]);
     }
 
     fn least_squares(&self, p0: &[f64], target: &FitTarget, max_iterations: usize) -> Vec<f64> {
         let residuals = |p: &[f64], out: &mut DVector<f64>| self.residuals(p, target, out);
-        levenberg_marquardt(p0, 2 * target.vstar.len(), &residuals, max_iterations)
+        let m = 2 * target.vstar.len() + self.n_beyond();
+        levenberg_marquardt(p0, m, &residuals, max_iterations)
+    }
+
+    /// Worst shortfall of the added damping below its floor beyond the data [-], in the
+    /// units of the error (normalised by `scale`); 0 when it never falls below.
+    fn beyond_data_shortfall(&self, p: &[f64], target: &FitTarget, scale: f64) -> f64 {
+        let mut rows = vec![0.0; self.n_beyond()];
+        self.beyond_data(p, target, &mut rows);
+        rows.iter().fold(0.0f64, |a, r| a.max(*r)) / BEYOND_DATA_WEIGHT / scale
     }
 
     /// Indices of the pole parameters in an element-by-element parameter vector (p_λ of an
@@ -567,6 +675,13 @@ impl<'a> SharedPoles<'a> {
                 out[row + n + r] = e.im;
             }
             row += 2 * n;
+            let nb = self.model.n_beyond();
+            self.model
+                .beyond_data(&p, target, &mut out.as_mut_slice()[row..row + nb]);
+            for o in &mut out.as_mut_slice()[row..row + nb] {
+                *o *= weight;
+            }
+            row += nb;
             let w_max = target.omegas().fold(0.0, f64::max);
             for (k, gains) in self.model.high_frequency_gains(&p).into_iter().enumerate() {
                 out[row + k] = self.gain_weight.sqrt() * gains[0] / scale;
@@ -586,7 +701,7 @@ impl<'a> SharedPoles<'a> {
     ) -> Vec<f64> {
         let m = targets
             .iter()
-            .map(|t| 2 * (t.vstar.len() + self.model.orders.len()))
+            .map(|t| 2 * (t.vstar.len() + self.model.orders.len()) + self.model.n_beyond())
             .sum();
         let residuals = |q: &[f64], out: &mut DVector<f64>| self.residuals(q, targets, scales, out);
         levenberg_marquardt(q0, m, &residuals, max_iterations)
@@ -688,6 +803,10 @@ pub struct AngleFit {
     /// Modulus of the fitted difference at the highest V* of the data, normalised like the
     /// error [-] (how far from zero the correction still is where QSTC should hold).
     pub high_vstar_residual: f64,
+    /// Direct terms: the largest shortfall of the added aerodynamic damping below the least
+    /// of 0 and the data's value at the first measured V*, between V* = 0 and that point,
+    /// normalised like the error [-] (0: no negative damping added outside the data).
+    pub low_vstar_damping_shortfall: f64,
 }
 
 /// Result of one term across angles.
@@ -703,6 +822,20 @@ impl TermFit {
     /// Largest normalised error over the angles [-].
     pub fn max_error(&self) -> f64 {
         self.angles.iter().map(|a| a.error).fold(0.0, f64::max)
+    }
+
+    /// Largest [`AngleFit::low_vstar_damping_shortfall`] over the angles [-].
+    pub fn max_low_vstar_shortfall(&self) -> f64 {
+        self.angles
+            .iter()
+            .map(|a| a.low_vstar_damping_shortfall)
+            .fold(0.0, f64::max)
+    }
+
+    /// Order of preference among fits that miss the target: the error plus ten times the
+    /// damping shortfall outside the data [-].
+    fn rank(&self) -> f64 {
+        self.max_error() + 10.0 * self.max_low_vstar_shortfall()
     }
 
     /// The fit as the parameter-file term F_`force`/`input` (fit errors kept).
@@ -726,13 +859,16 @@ impl TermFit {
 /// Fit one term at every mean angle (`angles_deg` strictly increasing, one target each).
 /// `input`: the term's input (no ψ' feed-through but on θ). Returns the smallest structure meeting
 /// `options.error_target` at every angle, or the best tried if none does.
+/// `damping`: the damping part of a direct term ([`DampingPart::of`]), kept from falling
+/// below the data beyond the measured band; None for the other terms.
 pub fn identify_term(
     angles_deg: &[f64],
     targets: &[FitTarget],
     input: InputComponent,
+    damping: Option<DampingPart>,
     options: &FitOptions,
 ) -> Result<TermFit, String> {
-    identify_term_on_scale(angles_deg, targets, input, options, 0.0)
+    identify_term_on_scale(angles_deg, targets, input, damping, options, 0.0)
 }
 
 /// [`identify_term`] with the error normalisation floored at `scale_floor` [-] as well: a
@@ -742,6 +878,7 @@ fn identify_term_on_scale(
     angles_deg: &[f64],
     targets: &[FitTarget],
     input: InputComponent,
+    damping: Option<DampingPart>,
     options: &FitOptions,
     scale_floor: f64,
 ) -> Result<TermFit, String> {
@@ -760,8 +897,8 @@ fn identify_term_on_scale(
         .flat_map(|t| t.omegas())
         .fold((f64::INFINITY, 0.0f64), |(a, b), w| (a.min(w), b.max(w)));
     let bounds = PoleBounds {
-        ln_lo: (w_lo / 30.0).ln(),
-        ln_hi: (w_hi * 30.0).ln(),
+        ln_lo: (w_lo / POLE_BAND_FACTOR).ln(),
+        ln_hi: (w_hi * POLE_BAND_FACTOR).ln(),
     };
     let floor = (NORMALISATION_FLOOR * targets.iter().map(FitTarget::mean_modulus).sum::<f64>()
         / targets.len() as f64)
@@ -779,6 +916,7 @@ fn identify_term_on_scale(
                 elements: Vec::new(),
                 error: error_of(t, &|_| Complex::new(0.0, 0.0)),
                 high_vstar_residual: 0.0,
+                low_vstar_damping_shortfall: 0.0,
             })
             .collect(),
         meets_target: false,
@@ -801,6 +939,7 @@ fn identify_term_on_scale(
             orders,
             turbulence,
             bounds,
+            damping,
         };
         let fit = |p0: &[f64], t: &FitTarget| model.least_squares(p0, t, options.max_iterations);
         let at_reference = model
@@ -868,6 +1007,11 @@ fn identify_term_on_scale(
                     error: error_of(t, &|w| model.transfer(p, w)),
                     high_vstar_residual: model.transfer(p, w_min).norm()
                         / t.mean_modulus().max(floor),
+                    low_vstar_damping_shortfall: model.beyond_data_shortfall(
+                        p,
+                        t,
+                        t.mean_modulus().max(floor).max(f64::MIN_POSITIVE),
+                    ),
                 }
             })
             .collect();
@@ -876,14 +1020,17 @@ fn identify_term_on_scale(
             angles,
             meets_target: false,
         };
-        let meets = candidate.max_error() <= options.error_target;
+        // a fit that adds more negative damping outside the data than a tenth of the target
+        // is not accepted, however well it fits inside
+        let meets = candidate.max_error() <= options.error_target
+            && candidate.max_low_vstar_shortfall() <= 0.1 * options.error_target;
         if meets {
             return Ok(TermFit {
                 meets_target: true,
                 ..candidate
             });
         }
-        if candidate.max_error() < best.max_error() {
+        if candidate.rank() < best.rank() {
             best = candidate;
         }
     }
@@ -933,6 +1080,7 @@ pub fn identify_reporting(
             &t.angles_deg,
             &t.targets,
             t.input,
+            DampingPart::of(t.force, t.input),
             options,
             NEGLIGIBLE_FRACTION * section_scale,
         )
@@ -958,6 +1106,7 @@ mod tests {
                 ln_lo: (0.01f64).ln(),
                 ln_hi: (100.0f64).ln(),
             },
+            damping: None,
         }
     }
 
@@ -1005,14 +1154,25 @@ mod tests {
         }
     }
 
-    /// A target made of known elements (one order-1, one order-2 buffeting element) is
-    /// recovered: normalised error ≤ 1e-8 with no more than their 3 states.
+    /// A target made of known elements (one order-1, one order-2 buffeting element, poles
+    /// within the band the identification admits for these V*) is recovered: normalised
+    /// error ≤ 1e-8 with no more than their 3 states.
     #[test]
     fn recovers_a_synthetic_buffeting_target() {
         let orders = [Order::One, Order::Two];
-        let truth = model(&orders, true);
-        let p_true = [-0.8, 0.4, 1.1, -0.3, 0.2];
         let vstar: Vec<f64> = (0..40).map(|i| 2.0 + 0.7 * i as f64).collect();
+        let (w_lo, w_hi) = (
+            std::f64::consts::TAU / vstar[vstar.len() - 1],
+            std::f64::consts::TAU / vstar[0],
+        );
+        let truth = Model {
+            bounds: PoleBounds {
+                ln_lo: (w_lo / POLE_BAND_FACTOR).ln(),
+                ln_hi: (w_hi * POLE_BAND_FACTOR).ln(),
+            },
+            ..model(&orders, true)
+        };
+        let p_true = [-0.8, 0.4, 1.1, -0.3, 0.2];
         let difference: Vec<_> = vstar
             .iter()
             .map(|v| truth.transfer(&p_true, std::f64::consts::TAU / v))
@@ -1027,6 +1187,7 @@ mod tests {
             &[0.0],
             &[target],
             InputComponent::W,
+            None,
             &FitOptions {
                 error_target: 1e-8,
                 ..Default::default()

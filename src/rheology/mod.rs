@@ -6,11 +6,13 @@
 //! - [`parameters`]: the parameter file ([`RmParameters`]);
 //! - [`identify`]: least-squares identification of the elements from difference transfer
 //!   functions;
+//! - [`cache`]: identified parameters of user datasets, reused by content hash;
 //! - [`fixtures`]: the Theodorsen flat plate, an analytic identification target.
 //!
 //! See `docs/rheology.md`.
 
 pub mod bank;
+pub mod cache;
 pub mod element;
 pub mod fixtures;
 pub mod from_dataset;

@@ -70,8 +70,8 @@ pub fn build_with_dataset(cfg: &Config, ds: &Dataset) -> Result<SectionModel, Mo
 }
 
 /// The RM parameters of a run: the file named by `aero.rm.parameters`, else the identified
-/// parameters shipped for a built-in dataset (`data/rm/`), else identified now from the
-/// dataset's tables.
+/// parameters shipped for a built-in dataset (`data/rm/`), else the cached identification
+/// of the dataset's tables (`rheology::cache`), identified now if not cached.
 pub fn rm_parameters(cfg: &Config, ds: &Dataset) -> Result<RmParameters, ModelError> {
     let err = |e: &dyn std::fmt::Display| ModelError::Rheology(e.to_string());
     if let Some(path) = &cfg.aero.rm.parameters {
@@ -84,8 +84,10 @@ pub fn rm_parameters(cfg: &Config, ds: &Dataset) -> Result<RmParameters, ModelEr
             return RmParameters::from_toml(text).map_err(|e| err(&e));
         }
     }
-    rheology::from_dataset::identify_dataset(ds, &Default::default(), &mut |_, _| {})
-        .map(|(p, _, _)| p)
+    // a user dataset: identified once, then from the cache (rheology::cache)
+    let dir = rheology::cache::default_dir();
+    rheology::cache::identify_cached_in(dir.as_deref(), ds, &Default::default(), &mut |_, _| {})
+        .map(|(p, _)| p)
         .map_err(|e| err(&e))
 }
 
