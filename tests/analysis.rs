@@ -469,7 +469,8 @@ fn iabse_benchmark_rows_time_domain_within_stated_error() {
 
 /// Issue 3: the flutter speed of the full linearised model (structure + QSTC + RM states)
 /// agrees within 1 % with a p-k solution straight from the tabulated derivatives (no RM, no
-/// time domain). The p-k uses the derivatives at the static angle (3° for bb3t, the
+/// time domain): the shipped RMs were identified for configuration 2, anchored at its p-k
+/// flutter V*. The p-k uses the derivatives at the static angle (3° for bb3t, the
 /// mounting angle, where C_M = 0 keeps it there). Returns (p-k, RM) flutter speeds [m/s].
 fn pk_vs_rm_flutter(name: &str, sets: &[String]) -> (f64, f64) {
     use aerodeck::aero::derivatives::{motion_transfer, FlutterDerivatives};
@@ -496,10 +497,10 @@ fn pk_from_tabulated_derivatives_matches_rm_flutter_bb3t_config_2() {
     assert!((rm / pk - 1.0).abs() < 0.01, "RM {rm} vs p-k {pk} m/s");
 }
 
-/// bb3nt (0°, the measured PoliMi derivatives) on configuration 2: RM 11.72 m/s against p-k
-/// 11.61 m/s (0.9 %) with the 8-state fits. The margin is thin because the flutter sits at
-/// V* ≈ 5.4, between the measured points 4.5 and 5.7, where the PCHIP of the table (p-k)
-/// and the rational fit (RM) may differ; the 6-state fits shipped before gave 1.8 %.
+/// bb3nt (0°, the measured PoliMi derivatives) on configuration 2. The flutter sits at
+/// V* ≈ 5.4, between the measured points 4.5 and 5.7, where only the anchor of the
+/// identification (docs/rheology.md) makes the RMs' curve the table's PCHIP: without it the
+/// stable fits gave 10.8–11.4 m/s against p-k 11.61.
 #[test]
 fn pk_from_tabulated_derivatives_matches_rm_flutter_bb3nt() {
     let sets = [

@@ -4,7 +4,7 @@
 
 use aerodeck::rheology::fixtures::FlatPlateTerm;
 use aerodeck::rheology::identify::{
-    identify, identify_term, DampingPart, FitOptions, FitTarget, TermTargets,
+    identify, identify_term, Anchor, DampingPart, FitOptions, FitTarget, TermTargets,
 };
 use aerodeck::rheology::parameters::{AngleParameters, TermParameters};
 use aerodeck::rheology::{
@@ -217,6 +217,7 @@ fn flat_plate_target(term: FlatPlateTerm, vstar_scale: f64, gain: f64) -> FitTar
         vstar,
         difference,
         measured,
+        anchors: vec![],
     }
 }
 
@@ -289,6 +290,55 @@ fn theodorsen_flat_plate_differences_are_fitted() {
             assert!((from_bank - from_fit).norm() < 1e-9 * (1.0 + from_fit.norm()));
         }
     }
+}
+
+/// An anchor between sparse points (the Theodorsen torsional-damping term at V* = 2, 4, 8,
+/// 16, 30, like a wind-tunnel table; anchor at V* = 11 with the exact difference there) holds
+/// the fit: its residual at the anchor is below the unanchored fit's there and far below the
+/// error target (the anchor weighs 100 × all the points), and the points still meet the
+/// target (the anchor is consistent with them).
+#[test]
+fn an_anchor_between_sparse_points_holds_the_fit() {
+    let term = FlatPlateTerm::MomentPitch;
+    let (force, input) = term_components(term);
+    let vstar = vec![2.0, 4.0, 8.0, 16.0, 30.0];
+    let measured: Vec<Complex<f64>> = vstar.iter().map(|v| term.theodorsen(*v)).collect();
+    let difference = |v: f64| term.theodorsen(v) - term.qstc(v, 30.0);
+    let sparse = FitTarget {
+        difference: vstar.iter().map(|v| difference(*v)).collect(),
+        vstar,
+        measured,
+        anchors: vec![],
+    };
+    let anchored = FitTarget {
+        anchors: vec![Anchor {
+            vstar: 11.0,
+            difference: difference(11.0),
+        }],
+        ..sparse.clone()
+    };
+    let options = FitOptions::default();
+    let residual_at_anchor = |target: &FitTarget| {
+        let damping = DampingPart::of(force, input);
+        let fit = identify_term(&[0.0], &[target.clone()], input, damping, &options).unwrap();
+        let h: Complex<f64> = fit.angles[0]
+            .elements
+            .iter()
+            .map(|e| e.transfer(TAU / 11.0))
+            .sum();
+        let scale = target.measured.iter().map(|m| m.norm()).sum::<f64>() / 5.0;
+        ((h - difference(11.0)).norm() / scale, fit)
+    };
+    let (free, _) = residual_at_anchor(&sparse);
+    let (held, fit) = residual_at_anchor(&anchored);
+    println!(
+        "residual at V* = 11: {:.3e} free, {held:.3e} anchored",
+        free
+    );
+    assert!(held < free, "anchored {held:.3e} vs free {free:.3e}");
+    assert!(held < 0.1 * options.error_target, "{held:.3e}");
+    assert!((fit.angles[0].anchor_residual - held).abs() < 1e-12);
+    assert!(fit.meets_target, "{fit:?}");
 }
 
 /// Scheduling: a flat plate whose curves move with the mean angle (V* stretched by

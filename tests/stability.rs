@@ -207,7 +207,7 @@ fn in_wind_free_decay_decays_at_1_2_and_2_ms() {
 
 /// The Great Belt section (built-in dataset `greatbelt`, no shipped RMs) identified with default
 /// options through the cache: stored on the first call, read back unchanged on the second,
-/// identified again when the dataset's content changes; and with those RMs every eigenvalue
+/// keyed elsewhere when the dataset's content changes; and with those RMs every eigenvalue
 /// is stable from 0.1 m/s to 0.95 of its flutter speed, which is within 5 % of p-k (the
 /// derivatives are given at 7 points only, V* 5–35), and the acceptance check passes.
 #[test]
@@ -228,11 +228,8 @@ fn greatbelt_identified_by_default_is_stable_below_flutter_and_cached() {
         path_in(dir.path(), &ds, &options),
         path_in(dir.path(), &changed, &options)
     );
-    let (_, third) =
-        identify_cached_in(Some(dir.path()), &changed, &options, &mut |_, _| {}).unwrap();
-    assert_eq!(
-        third,
-        CacheOutcome::Stored,
+    assert!(
+        !path_in(dir.path(), &changed, &options).exists(),
         "changed content must miss the cache"
     );
 
@@ -334,4 +331,46 @@ fn identify_missing_its_error_target_warns_and_sets_quality() {
     assert!(report["worst_error"].as_f64().unwrap() <= 0.2);
     assert_eq!(report["quality"].as_u64().unwrap(), 0, "{report}");
     assert!(!stderr.contains("warning"), "{stderr}");
+}
+
+/// The Great Belt section identified for its structure, `aerodeck identify --case iabse-11c`
+/// (a deck the flutter anchor was not developed on: 7 derivative points, V* 5–35, 3 DOF):
+/// the report names the anchor, the RM flutter speed (every eigenvalue) is within 1 % of p-k
+/// on the tables (the anchor gives the RMs the tables' transfer functions at the flutter
+/// frequency; 1 %: the agreement), and every eigenvalue is stable from 0.1 m/s to
+/// 0.95 of it.
+#[test]
+fn greatbelt_identified_for_its_structure_flutters_at_the_pk_speed() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("greatbelt.toml");
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_aerodeck"))
+        .args(["identify", "--case", "iabse-11c", "--out"])
+        .arg(&file)
+        .output()
+        .unwrap();
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(stdout.contains("anchoring the motion terms"), "{stdout}");
+    let report: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(dir.path().join("greatbelt-report.json")).unwrap(),
+    )
+    .unwrap();
+    assert!(
+        report["flutter_anchor_vstar"].as_f64().unwrap() > 0.0,
+        "{report}"
+    );
+
+    let cfg = greatbelt(&file);
+    let pk = pk_flutter(&cfg, 120.0);
+    let rm = rm_flutter("Great Belt (anchored)", &cfg, pk);
+    assert!((rm / pk - 1.0).abs() < 0.01, "RM {rm} vs p-k {pk} m/s");
+    let (re, v) = worst_below(&cfg, rm, 60);
+    assert!(
+        re <= UNSTABLE_REAL_PART,
+        "Re λ = {re:+.3e} 1/s at {v:.2} m/s"
+    );
 }

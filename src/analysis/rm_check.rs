@@ -7,7 +7,7 @@
 //! derivatives (no RM, no linearisation, `pk`), at the configuration's mounting angle.
 
 use super::flutter::{default_speeds, stability, UnstableInterval};
-use super::pk::FlutterSection;
+use super::pk::{FlutterSection, FrequencyDomainFlutter};
 use super::{model_at, AnalysisError};
 use crate::aero::derivatives::{motion_transfer, FlutterDerivatives};
 use crate::config::Config;
@@ -44,7 +44,12 @@ impl RmCheck {
     }
 }
 
-fn reference_flutter(cfg: &Config, speeds: &[f64]) -> Result<Option<f64>, AnalysisError> {
+/// The p-k flutter of `cfg`'s structure on the tabulated derivatives over `speeds` [m/s], None
+/// when the dataset has no derivatives or p-k finds no flutter in the scan.
+pub fn reference_flutter(
+    cfg: &Config,
+    speeds: &[f64],
+) -> Result<Option<FrequencyDomainFlutter>, AnalysisError> {
     let ds = crate::dataset::load(&cfg.aero.dataset)
         .map_err(|e| AnalysisError::BadInput(e.to_string()))?;
     if ds.flutter_derivatives.is_empty() {
@@ -52,7 +57,7 @@ fn reference_flutter(cfg: &Config, speeds: &[f64]) -> Result<Option<f64>, Analys
     }
     let fd = FlutterDerivatives::new(&ds.flutter_derivatives)
         .map_err(|e| AnalysisError::BadInput(e.to_string()))?;
-    let m = model_at(cfg, 0.0)?;
+    let m = model_at(&qstc_only(cfg)?, 0.0)?;
     let section = FlutterSection {
         structure: m.structure,
         chord: m.aero.qstc.chord,
@@ -62,22 +67,27 @@ fn reference_flutter(cfg: &Config, speeds: &[f64]) -> Result<Option<f64>, Analys
     let angle = cfg.structure.mounting_angle_deg.to_radians();
     let t = move |vstar: f64| motion_transfer(&fd.at(vstar, angle), vstar);
     match section.pk_flutter(&t, speeds, TOLERANCE) {
-        Ok(f) => Ok(Some(f.speed)),
+        Ok(f) => Ok(Some(f)),
         Err(AnalysisError::NoFlutter { .. }) => Ok(None),
         Err(e) => Err(e),
     }
+}
+
+/// `cfg` without RMs (the QSTC section: nothing to identify).
+pub fn qstc_only(cfg: &Config) -> Result<Config, AnalysisError> {
+    Ok(cfg.clone().with_overrides(&[
+        "aero.rm.self_excited=false".to_string(),
+        "aero.rm.buffeting=false".to_string(),
+    ])?)
 }
 
 /// Check the section of `cfg` (with whatever RM parameters it names) over the default scan
 /// (0.1 m/s to V* = 40 on the highest structural frequency).
 pub fn check(cfg: &Config) -> Result<RmCheck, AnalysisError> {
     let speeds = default_speeds(cfg)?;
-    let reference = reference_flutter(cfg, &speeds)?;
+    let reference = reference_flutter(cfg, &speeds)?.map(|f| f.speed);
     let with = stability(cfg, &speeds, TOLERANCE)?;
-    let qstc_cfg = cfg.clone().with_overrides(&[
-        "aero.rm.self_excited=false".to_string(),
-        "aero.rm.buffeting=false".to_string(),
-    ])?;
+    let qstc_cfg = qstc_only(cfg)?;
     let without = stability(&qstc_cfg, &speeds, TOLERANCE)?;
     let limit = reference.map_or(f64::INFINITY, |v| SPURIOUS_BELOW * v);
     let overlaps_qstc = |i: &UnstableInterval| {

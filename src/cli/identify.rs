@@ -25,6 +25,27 @@ pub struct IdentifyArgs {
     /// Most states per term the structure search may use (its angles share them: the poles are shared).
     #[arg(long, default_value_t = FitOptions::default().max_states)]
     max_states: usize,
+    /// Fit the motion terms without holding them to the tables at the p-k flutter V* of the
+    /// case's structure.
+    #[arg(long)]
+    no_flutter_anchor: bool,
+}
+
+/// The p-k flutter V* [-] of the case's structure on the tables (the anchor of the motion
+/// terms), None with `--no-flutter-anchor` or when p-k finds no flutter in the scan.
+fn flutter_anchor(a: &IdentifyArgs, cfg: &crate::config::Config) -> Result<Option<f64>, CliError> {
+    if a.no_flutter_anchor {
+        return Ok(None);
+    }
+    let speeds = crate::analysis::flutter::default_speeds(&rm_check::qstc_only(cfg)?)?;
+    let reference = rm_check::reference_flutter(cfg, &speeds)?;
+    if let Some(f) = &reference {
+        println!(
+            "anchoring the motion terms at the p-k flutter of `{}`: {:.2} m/s, {:.3} Hz, V* = {:.3}",
+            cfg.name, f.speed, f.frequency, f.vstar
+        );
+    }
+    Ok(reference.map(|f| f.vstar))
 }
 
 /// State budgets tried in turn when the assembled section fails the stability check
@@ -45,11 +66,13 @@ pub fn run(a: &IdentifyArgs) -> Result<(), CliError> {
             a.error_target
         )));
     }
+    let anchor_vstar = flutter_anchor(a, &cfg)?;
     let mut failures = Vec::new();
     for max_states in state_budgets(a.max_states) {
         let options = FitOptions {
             error_target: a.error_target,
             max_states,
+            anchor_vstar,
             ..FitOptions::default()
         };
         let (terms, fits) = identify_and_write(a, &ds, &options)?;
@@ -155,10 +178,17 @@ fn write_report(
     let params_terms = fits.iter().filter(|f| !f.orders.is_empty()).count();
     let stem = a.out.with_extension("");
     let table = PathBuf::from(format!("{}-errors.csv", stem.display()));
-    let mut csv = String::from("# normalised eq. 4-34 error [-] (mean |fit − difference| / mean |QSTC + difference|); low_vstar_damping_shortfall [-]: negative damping added below the first measured V*, same normalisation\nforce,input,angle_deg,orders,error,high_vstar_residual,low_vstar_damping_shortfall\n");
+    let mut csv = String::from("# normalised eq. 4-34 error [-] (mean |fit − difference| / mean |QSTC + difference|); low_vstar_damping_shortfall [-]: negative damping added below the first measured V*, same normalisation; anchor_residual [-]: residual at the p-k flutter V* anchor, same normalisation\nforce,input,angle_deg,orders,error,high_vstar_residual,low_vstar_damping_shortfall,anchor_residual\n");
     println!(
-        "{:<8} {:<6} {:>9} {:<12} {:>9} {:>14} {:>14}",
-        "force", "input", "angle[°]", "elements", "error[%]", "resid@V*max[%]", "-damp@V*<min[%]"
+        "{:<8} {:<6} {:>9} {:<12} {:>9} {:>14} {:>14} {:>14}",
+        "force",
+        "input",
+        "angle[°]",
+        "elements",
+        "error[%]",
+        "resid@V*max[%]",
+        "-damp@V*<min[%]",
+        "resid@anchor[%]"
     );
     for (t, f) in terms.iter().zip(fits) {
         let orders: Vec<String> = f.orders.iter().map(|o| format!("{o:?}")).collect();
@@ -169,24 +199,26 @@ fn write_report(
                 orders.join("+")
             };
             println!(
-                "{:<8} {:<6} {:>9.2} {:<12} {:>9.3} {:>14.3} {:>14.3}",
+                "{:<8} {:<6} {:>9.2} {:<12} {:>9.3} {:>14.3} {:>14.3} {:>14.3}",
                 format!("{:?}", t.force),
                 format!("{:?}", t.input),
                 af.angle_deg,
                 o,
                 100.0 * af.error,
                 100.0 * af.high_vstar_residual,
-                100.0 * af.low_vstar_damping_shortfall
+                100.0 * af.low_vstar_damping_shortfall,
+                100.0 * af.anchor_residual
             );
             csv.push_str(&format!(
-                "{:?},{:?},{},{},{:.6e},{:.6e},{:.6e}\n",
+                "{:?},{:?},{},{},{:.6e},{:.6e},{:.6e},{:.6e}\n",
                 t.force,
                 t.input,
                 af.angle_deg,
                 o,
                 af.error,
                 af.high_vstar_residual,
-                af.low_vstar_damping_shortfall
+                af.low_vstar_damping_shortfall,
+                af.anchor_residual
             ));
         }
     }
@@ -206,6 +238,7 @@ fn write_report(
         "quality_bits": {"1": "a term misses the error target", "2": "negative damping added below the first measured V*", "4": "the assembled section is unstable below its flutter speed"},
         "error_target": options.error_target,
         "max_states": options.max_states,
+        "flutter_anchor_vstar": options.anchor_vstar,
         "worst_error": worst,
         "inside_data": terms.iter().zip(fits).map(|(t, f)| serde_json::json!({
             "force": format!("{:?}", t.force), "input": format!("{:?}", t.input),
@@ -215,6 +248,7 @@ fn write_report(
                 "angle_deg": af.angle_deg, "error": af.error,
                 "residual_at_highest_vstar": af.high_vstar_residual,
                 "negative_damping_below_first_vstar": af.low_vstar_damping_shortfall,
+                "residual_at_flutter_anchor": af.anchor_residual,
             })).collect::<Vec<_>>(),
         })).collect::<Vec<_>>(),
         "outside_data": {

@@ -2,10 +2,12 @@
 //! measured (tabulated) minus the QSTC linearisation at the same mean angle, for the 9
 //! motion-induced and 6 turbulence-induced terms the dataset provides.
 
-use super::identify::{self, FitOptions, FitTarget, IdentifyError, TermFit, TermTargets};
+use super::identify::{self, Anchor, FitOptions, FitTarget, IdentifyError, TermFit, TermTargets};
 use super::{ForceComponent, InputComponent, RmParameters};
 use crate::aero::admittance::admittance_sets;
-use crate::aero::derivatives::{motion_transfer, qstc_admittance, qstc_motion_transfer};
+use crate::aero::derivatives::{
+    motion_transfer, qstc_admittance, qstc_motion_transfer, FlutterDerivatives,
+};
 use crate::aero::{B1Lengths, StaticCoefficients};
 use crate::dataset::Dataset;
 use nalgebra::Complex;
@@ -14,10 +16,13 @@ const FORCES: [ForceComponent; 3] = [ForceComponent::Y, ForceComponent::Z, Force
 const MOTION_INPUTS: [InputComponent; 3] =
     [InputComponent::Y, InputComponent::Z, InputComponent::Theta];
 
-/// The 15 terms' targets at every tabulated mean angle (terms without data are left out).
-pub fn targets(ds: &Dataset) -> Vec<TermTargets> {
+/// The 15 terms' targets at every tabulated mean angle (terms without data are left out);
+/// the motion terms anchored at `anchor_vstar` [-] (PCHIP of the table, as p-k reads it) at
+/// every angle whose measured range holds it strictly inside.
+pub fn targets(ds: &Dataset, anchor_vstar: Option<f64>) -> Vec<TermTargets> {
     let coefficients = StaticCoefficients::from_table(&ds.static_coefficients);
     let b1 = B1Lengths::from_table(&ds.b1, 1.0); // chord 1: lengths are B1/B ratios
+    let table = FlutterDerivatives::new(&ds.flutter_derivatives).ok();
     let mut out = Vec::new();
     for (i, force) in FORCES.iter().enumerate() {
         for (j, input) in MOTION_INPUTS.iter().enumerate() {
@@ -35,12 +40,29 @@ pub fn targets(ds: &Dataset) -> Vec<TermTargets> {
                     vstar: set.reduced_velocity.clone(),
                     difference: vec![],
                     measured: vec![],
+                    anchors: vec![],
                 };
                 for (vstar, d) in set.reduced_velocity.iter().zip(&set.values) {
                     let measured = motion_transfer(d, *vstar)[i][j];
                     let qstc = qstc_motion_transfer(&c, ratios, *vstar)[i][j];
                     target.measured.push(measured);
                     target.difference.push(measured - qstc);
+                }
+                let (lo, hi) = set
+                    .reduced_velocity
+                    .iter()
+                    .fold((f64::INFINITY, 0.0f64), |(lo, hi), v| {
+                        (lo.min(*v), hi.max(*v))
+                    });
+                if let (Some(v), Some(table)) = (anchor_vstar, &table) {
+                    if v > lo && v < hi {
+                        let d = table.at(v, angle);
+                        target.anchors.push(Anchor {
+                            vstar: v,
+                            difference: motion_transfer(&d, v)[i][j]
+                                - qstc_motion_transfer(&c, ratios, v)[i][j],
+                        });
+                    }
                 }
                 term.angles_deg.push(set.angle_deg);
                 term.targets.push(target);
@@ -63,6 +85,7 @@ pub fn targets(ds: &Dataset) -> Vec<TermTargets> {
                     vstar: set.reduced_velocity.clone(),
                     difference: vec![],
                     measured: vec![],
+                    anchors: vec![],
                 };
                 for row in &set.values {
                     let measured = Complex::new(row[2 * i + j][0], row[2 * i + j][1]);
@@ -86,7 +109,7 @@ pub fn identify_dataset(
     options: &FitOptions,
     done: &mut dyn FnMut(usize, usize),
 ) -> Result<(RmParameters, Vec<TermTargets>, Vec<TermFit>), IdentifyError> {
-    let terms = targets(ds);
+    let terms = targets(ds, options.anchor_vstar);
     let source = format!("identified from dataset {} ({})", ds.name, ds.source);
     let (params, fits) =
         identify::identify_reporting(&terms, options, &source, &mut |k| done(k, terms.len()))?;

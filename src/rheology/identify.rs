@@ -47,6 +47,31 @@ pub struct FitTarget {
     pub difference: Vec<Complex<f64>>,
     /// Measured (full) transfer function [-] at each V*: normalises the error.
     pub measured: Vec<Complex<f64>>,
+    /// Points between the measured ones that the fit is held to (not part of the error).
+    pub anchors: Vec<Anchor>,
+}
+
+/// A point of the difference transfer function, between measured points, that the fit is
+/// held to: the p-k flutter reduced velocity of the structure being identified for, where
+/// the flutter speed is decided (weighting the fit near the flutter frequency, as in
+/// Karpel's minimum-state rational approximations).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Anchor {
+    /// Reduced velocity V* = V/(fB) [-].
+    pub vstar: f64,
+    /// Difference D = tabulated (interpolated) − QSTC [-] at `vstar`.
+    pub difference: Complex<f64>,
+}
+
+/// Weight of an anchor [-], in units of all of a target's measured points together: 100
+/// makes it an interpolation condition (residual ≈ 0.01 % of the mean modulus on bb3nt,
+/// where weight 1 left 1.1 % and a flutter speed 2.1 % off p-k), at the cost of ≤ 1.2
+/// points of error at the measured points.
+pub const ANCHOR_WEIGHT: f64 = 100.0;
+
+/// Weight of an anchor in measured points [-] ([`ANCHOR_WEIGHT`] × their number).
+pub fn anchor_weight(target: &FitTarget) -> f64 {
+    ANCHOR_WEIGHT * target.vstar.len() as f64
 }
 
 impl FitTarget {
@@ -76,6 +101,15 @@ impl FitTarget {
     /// Eq. 4-34, mean |H − D| over the points, divided by the mean |measured| [-].
     pub fn error(&self, h: impl Fn(f64) -> Complex<f64>) -> f64 {
         self.error_with_floor(h, f64::MIN_POSITIVE)
+    }
+
+    /// Largest |H − D| at the anchors over the mean |measured| floored at `floor` [-].
+    fn anchor_residual(&self, h: impl Fn(f64) -> Complex<f64>, floor: f64) -> f64 {
+        self.anchors
+            .iter()
+            .map(|a| (h(std::f64::consts::TAU / a.vstar) - a.difference).norm())
+            .fold(0.0, f64::max)
+            / self.mean_modulus().max(floor).max(f64::MIN_POSITIVE)
     }
 
     /// The highest measured Ω [-] and the floor of the added damping beyond it: the least of
@@ -132,6 +166,9 @@ pub struct FitOptions {
     pub max_states: usize,
     /// Levenberg–Marquardt iterations per fit.
     pub max_iterations: usize,
+    /// Reduced velocity V* [-] at which the motion terms are anchored ([`Anchor`]): the p-k
+    /// flutter V* of the structure the RMs are identified for; None for no anchor.
+    pub anchor_vstar: Option<f64>,
 }
 
 impl Default for FitOptions {
@@ -140,6 +177,7 @@ impl Default for FitOptions {
             error_target: 0.02,
             max_states: 8,
             max_iterations: 500,
+            anchor_vstar: None,
         }
     }
 }
@@ -541,12 +579,24 @@ impl Model<'_> {
             out[r] = e.re;
             out[n + r] = e.im;
         }
-        self.beyond_data(p, target, &mut out.as_mut_slice()[2 * n..]);
+        let nb = self.n_beyond();
+        self.beyond_data(p, target, &mut out.as_mut_slice()[2 * n..2 * n + nb]);
+        self.anchor_rows(p, target, 1.0, &mut out.as_mut_slice()[2 * n + nb..]);
+    }
+
+    /// Two rows (re, im) per anchor: its residual × √(its weight), times `scale`.
+    fn anchor_rows(&self, p: &[f64], target: &FitTarget, scale: f64, out: &mut [f64]) {
+        let w = anchor_weight(target).sqrt() * scale;
+        for (k, a) in target.anchors.iter().enumerate() {
+            let e = (self.transfer(p, std::f64::consts::TAU / a.vstar) - a.difference) * w;
+            out[2 * k] = e.re;
+            out[2 * k + 1] = e.im;
+        }
     }
 
     fn least_squares(&self, p0: &[f64], target: &FitTarget, max_iterations: usize) -> Vec<f64> {
         let residuals = |p: &[f64], out: &mut DVector<f64>| self.residuals(p, target, out);
-        let m = 2 * target.vstar.len() + self.n_beyond();
+        let m = 2 * (target.vstar.len() + target.anchors.len()) + self.n_beyond();
         levenberg_marquardt(p0, m, &residuals, max_iterations)
     }
 
@@ -682,6 +732,10 @@ impl<'a> SharedPoles<'a> {
                 *o *= weight;
             }
             row += nb;
+            let na = 2 * target.anchors.len();
+            self.model
+                .anchor_rows(&p, target, weight, &mut out.as_mut_slice()[row..row + na]);
+            row += na;
             let w_max = target.omegas().fold(0.0, f64::max);
             for (k, gains) in self.model.high_frequency_gains(&p).into_iter().enumerate() {
                 out[row + k] = self.gain_weight.sqrt() * gains[0] / scale;
@@ -701,7 +755,10 @@ impl<'a> SharedPoles<'a> {
     ) -> Vec<f64> {
         let m = targets
             .iter()
-            .map(|t| 2 * (t.vstar.len() + self.model.orders.len()) + self.model.n_beyond())
+            .map(|t| {
+                2 * (t.vstar.len() + t.anchors.len() + self.model.orders.len())
+                    + self.model.n_beyond()
+            })
             .sum();
         let residuals = |q: &[f64], out: &mut DVector<f64>| self.residuals(q, targets, scales, out);
         levenberg_marquardt(q0, m, &residuals, max_iterations)
@@ -803,6 +860,9 @@ pub struct AngleFit {
     /// Modulus of the fitted difference at the highest V* of the data, normalised like the
     /// error [-] (how far from zero the correction still is where QSTC should hold).
     pub high_vstar_residual: f64,
+    /// Largest modulus of the fit's residual at the anchors, normalised like the error [-]
+    /// (0 without anchors).
+    pub anchor_residual: f64,
     /// Direct terms: the largest shortfall of the added aerodynamic damping below the least
     /// of 0 and the data's value at the first measured V*, between V* = 0 and that point,
     /// normalised like the error [-] (0: no negative damping added outside the data).
@@ -916,6 +976,7 @@ fn identify_term_on_scale(
                 elements: Vec::new(),
                 error: error_of(t, &|_| Complex::new(0.0, 0.0)),
                 high_vstar_residual: 0.0,
+                anchor_residual: t.anchor_residual(|_| Complex::new(0.0, 0.0), floor),
                 low_vstar_damping_shortfall: 0.0,
             })
             .collect(),
@@ -1007,6 +1068,7 @@ fn identify_term_on_scale(
                     error: error_of(t, &|w| model.transfer(p, w)),
                     high_vstar_residual: model.transfer(p, w_min).norm()
                         / t.mean_modulus().max(floor),
+                    anchor_residual: t.anchor_residual(|w| model.transfer(p, w), floor),
                     low_vstar_damping_shortfall: model.beyond_data_shortfall(
                         p,
                         t,
@@ -1182,6 +1244,7 @@ mod tests {
             vstar,
             difference,
             measured,
+            anchors: vec![],
         };
         let fit = identify_term(
             &[0.0],
