@@ -320,7 +320,14 @@ fn an_anchor_between_sparse_points_holds_the_fit() {
     let options = FitOptions::default();
     let residual_at_anchor = |target: &FitTarget| {
         let damping = DampingPart::of(force, input);
-        let fit = identify_term(&[0.0], &[target.clone()], input, damping, &options).unwrap();
+        let fit = identify_term(
+            &[0.0],
+            std::slice::from_ref(target),
+            input,
+            damping,
+            &options,
+        )
+        .unwrap();
         let h: Complex<f64> = fit.angles[0]
             .elements
             .iter()
