@@ -523,17 +523,52 @@ fn shipped_bb3t_elements_share_their_states_across_angles() {
 /// of 1e-12, so two runs of the same code agree far closer; a change of the fit shows up at
 /// the percent level). Error targets as shipped: 2 % (the default) for the measured bb3nt,
 /// 1 % for the analytic flat plates (no scatter in the data; `identify --error-target 0.01`,
-/// which puts the RM flutter speed within 0.5 % of the exact Theodorsen one).
+/// which puts the RM flutter speed within 0.5 % of the exact Theodorsen one). The flutter
+/// anchor is the p-k flutter V* of the case each file was identified for (docs/rheology.md),
+/// as its report states.
 #[test]
 fn shipped_single_angle_parameters_are_reproducible() {
-    for (name, error_target) in [
-        ("bb3nt", 0.02),
-        ("flat-plate", 0.01),
-        ("flat-plate-davenport", 0.01),
+    use aerodeck::analysis::{flutter::default_speeds, rm_check};
+    let bb3nt_sets = [
+        "aero.dataset=\"bb3nt\"".to_string(),
+        "structure.mounting_angle_deg=0.0".to_string(),
+    ];
+    for (name, error_target, case, sets) in [
+        ("bb3nt", 0.02, "bb3t-c2-decay", &bb3nt_sets[..]),
+        (
+            "flat-plate",
+            0.01,
+            "iabse-11a",
+            &["aero.dataset=\"flat-plate\"".to_string()][..],
+        ),
+        ("flat-plate-davenport", 0.01, "iabse-11a", &[][..]),
     ] {
         let ds = aerodeck::dataset::load(name).unwrap();
+        let cfg = aerodeck::cases::get(case)
+            .unwrap()
+            .with_overrides(sets)
+            .unwrap();
+        let qstc = rm_check::qstc_only(&cfg).unwrap();
+        let anchor = rm_check::reference_flutter(&cfg, &default_speeds(&qstc).unwrap())
+            .unwrap()
+            .expect("p-k flutter")
+            .vstar;
+        let report: serde_json::Value = serde_json::from_str(
+            &std::fs::read_to_string(format!(
+                "{}/data/rm/{name}-report.json",
+                env!("CARGO_MANIFEST_DIR")
+            ))
+            .unwrap(),
+        )
+        .unwrap();
+        assert_eq!(
+            report["flutter_anchor_vstar"].as_f64(),
+            Some(anchor),
+            "{name}"
+        );
         let options = FitOptions {
             error_target,
+            anchor_vstar: Some(anchor),
             ..FitOptions::default()
         };
         let shipped =
