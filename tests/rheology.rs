@@ -3,7 +3,9 @@
 //! the parameters on the mean angle.
 
 use aerodeck::rheology::fixtures::FlatPlateTerm;
-use aerodeck::rheology::identify::{identify, identify_term, FitOptions, FitTarget, TermTargets};
+use aerodeck::rheology::identify::{
+    identify, identify_term, Anchor, DampingPart, FitOptions, FitTarget, TermTargets,
+};
 use aerodeck::rheology::parameters::{AngleParameters, TermParameters};
 use aerodeck::rheology::{
     Element, ForceComponent, InputComponent, Order, RmBank, RmInputs, RmParameters,
@@ -215,6 +217,7 @@ fn flat_plate_target(term: FlatPlateTerm, vstar_scale: f64, gain: f64) -> FitTar
         vstar,
         difference,
         measured,
+        anchors: vec![],
     }
 }
 
@@ -289,6 +292,62 @@ fn theodorsen_flat_plate_differences_are_fitted() {
     }
 }
 
+/// An anchor between sparse points (the Theodorsen torsional-damping term at V* = 2, 4, 8,
+/// 16, 30, like a wind-tunnel table; anchor at V* = 11 with the exact difference there) holds
+/// the fit: its residual at the anchor is below the unanchored fit's there and far below the
+/// error target (the anchor weighs 100 × all the points), and the points still meet the
+/// target (the anchor is consistent with them).
+#[test]
+fn an_anchor_between_sparse_points_holds_the_fit() {
+    let term = FlatPlateTerm::MomentPitch;
+    let (force, input) = term_components(term);
+    let vstar = vec![2.0, 4.0, 8.0, 16.0, 30.0];
+    let measured: Vec<Complex<f64>> = vstar.iter().map(|v| term.theodorsen(*v)).collect();
+    let difference = |v: f64| term.theodorsen(v) - term.qstc(v, 30.0);
+    let sparse = FitTarget {
+        difference: vstar.iter().map(|v| difference(*v)).collect(),
+        vstar,
+        measured,
+        anchors: vec![],
+    };
+    let anchored = FitTarget {
+        anchors: vec![Anchor {
+            vstar: 11.0,
+            difference: difference(11.0),
+        }],
+        ..sparse.clone()
+    };
+    let options = FitOptions::default();
+    let residual_at_anchor = |target: &FitTarget| {
+        let damping = DampingPart::of(force, input);
+        let fit = identify_term(
+            &[0.0],
+            std::slice::from_ref(target),
+            input,
+            damping,
+            &options,
+        )
+        .unwrap();
+        let h: Complex<f64> = fit.angles[0]
+            .elements
+            .iter()
+            .map(|e| e.transfer(TAU / 11.0))
+            .sum();
+        let scale = target.measured.iter().map(|m| m.norm()).sum::<f64>() / 5.0;
+        ((h - difference(11.0)).norm() / scale, fit)
+    };
+    let (free, _) = residual_at_anchor(&sparse);
+    let (held, fit) = residual_at_anchor(&anchored);
+    println!(
+        "residual at V* = 11: {:.3e} free, {held:.3e} anchored",
+        free
+    );
+    assert!(held < free, "anchored {held:.3e} vs free {free:.3e}");
+    assert!(held < 0.1 * options.error_target, "{held:.3e}");
+    assert!((fit.angles[0].anchor_residual - held).abs() < 1e-12);
+    assert!(fit.meets_target, "{fit:?}");
+}
+
 /// Scheduling: a flat plate whose curves move with the mean angle (V* stretched by
 /// 1 + 0.03/° and gain 1 + 0.04/°) is identified at −4…6° by continuation. Sweeping the
 /// angle in 0.01° steps, every pole of the bank is stable, the coefficients change by no
@@ -305,7 +364,14 @@ fn scheduling_is_continuous_and_stable_in_angle() {
         .map(|&a| flat_plate_target(term, scale(a).0, scale(a).1))
         .collect();
     let options = FitOptions::default();
-    let fit = identify_term(&angles_deg, &targets, input, &options).unwrap();
+    let fit = identify_term(
+        &angles_deg,
+        &targets,
+        input,
+        DampingPart::of(force, input),
+        &options,
+    )
+    .unwrap();
     assert!(fit.meets_target, "{fit:?}");
     let params = RmParameters {
         source: "test".into(),
@@ -455,19 +521,61 @@ fn shipped_bb3t_elements_share_their_states_across_angles() {
 /// today: the same element orders per term and the same transfer functions, to 1e-6 of the
 /// term's largest modulus over Ω 0.1–5 (Levenberg–Marquardt stops at a relative cost change
 /// of 1e-12, so two runs of the same code agree far closer; a change of the fit shows up at
-/// the percent level).
+/// the percent level). Error targets as shipped: 2 % (the default) for the measured bb3nt,
+/// 1 % for the analytic flat plates (no scatter in the data; `identify --error-target 0.01`,
+/// which puts the RM flutter speed within 0.5 % of the exact Theodorsen one). The flutter
+/// anchor is the p-k flutter V* of the case each file was identified for (docs/rheology.md),
+/// as its report states.
 #[test]
 fn shipped_single_angle_parameters_are_reproducible() {
-    for name in ["bb3nt", "flat-plate", "flat-plate-davenport"] {
+    use aerodeck::analysis::{flutter::default_speeds, rm_check};
+    let bb3nt_sets = [
+        "aero.dataset=\"bb3nt\"".to_string(),
+        "structure.mounting_angle_deg=0.0".to_string(),
+    ];
+    for (name, error_target, case, sets) in [
+        ("bb3nt", 0.02, "bb3t-c2-decay", &bb3nt_sets[..]),
+        (
+            "flat-plate",
+            0.01,
+            "iabse-11a",
+            &["aero.dataset=\"flat-plate\"".to_string()][..],
+        ),
+        ("flat-plate-davenport", 0.01, "iabse-11a", &[][..]),
+    ] {
         let ds = aerodeck::dataset::load(name).unwrap();
-        let shipped =
-            RmParameters::from_toml(aerodeck::rheology::builtin_parameters(name).unwrap()).unwrap();
-        let (now, _, _) = aerodeck::rheology::from_dataset::identify_dataset(
-            &ds,
-            &FitOptions::default(),
-            &mut |_, _| {},
+        let cfg = aerodeck::cases::get(case)
+            .unwrap()
+            .with_overrides(sets)
+            .unwrap();
+        let qstc = rm_check::qstc_only(&cfg).unwrap();
+        let anchor = rm_check::reference_flutter(&cfg, &default_speeds(&qstc).unwrap())
+            .unwrap()
+            .expect("p-k flutter")
+            .vstar;
+        let report: serde_json::Value = serde_json::from_str(
+            &std::fs::read_to_string(format!(
+                "{}/data/rm/{name}-report.json",
+                env!("CARGO_MANIFEST_DIR")
+            ))
+            .unwrap(),
         )
         .unwrap();
+        assert_eq!(
+            report["flutter_anchor_vstar"].as_f64(),
+            Some(anchor),
+            "{name}"
+        );
+        let options = FitOptions {
+            error_target,
+            anchor_vstar: Some(anchor),
+            ..FitOptions::default()
+        };
+        let shipped =
+            RmParameters::from_toml(aerodeck::rheology::builtin_parameters(name).unwrap()).unwrap();
+        let (now, _, _) =
+            aerodeck::rheology::from_dataset::identify_dataset(&ds, &options, &mut |_, _| {})
+                .unwrap();
         assert_eq!(now.terms.len(), shipped.terms.len(), "{name}: terms");
         for (a, b) in now.terms.iter().zip(&shipped.terms) {
             assert_eq!(
