@@ -122,8 +122,13 @@ pub fn fit(
     blocks: &[Blocks],
     n_eff: f64,
 ) -> Result<FitResult, DiagnoseError> {
-    const STEP: f64 = 0.01; // forward-difference step in ln(parameter)
-    const MAX_ITER: usize = 8;
+    // forward-difference step in ln(parameter): well inside the relative half-power bandwidth
+    // 2ζ of a lightly damped mode (ζ ≈ 0.3–0.6 % on the decks), across which a frequency's
+    // residual is not linear (a 1 % step stalled f_θ 0.5 % short of the truth)
+    const STEP: f64 = 1e-3;
+    // iterations: LM stops earlier when the cost changes by < 1e-5; 8 left a lightly damped
+    // frequency short of its optimum after a 3 % shift
+    const MAX_ITER: usize = 16;
     let p = values0.len();
     let eval = |theta: &[f64]| -> Option<Vec<f64>> {
         let values: Vec<f64> = theta.iter().map(|t| t.exp()).collect();
@@ -138,7 +143,7 @@ pub fn fit(
     let mut cost: f64 = r.iter().map(|v| v * v).sum();
     let mut lambda = 1e-2;
     let mut jac = DMatrix::zeros(r.len(), p);
-    for _ in 0..MAX_ITER {
+    for iteration in 0..MAX_ITER {
         let columns: Vec<Option<Vec<f64>>> = std::thread::scope(|s| {
             let hs: Vec<_> = (0..p)
                 .map(|j| {
@@ -152,10 +157,16 @@ pub fn fit(
                 .map(|h| h.join().expect("fit thread"))
                 .collect()
         });
-        for (j, c) in columns.iter().enumerate() {
-            let c = c
-                .as_ref()
-                .ok_or_else(|| DiagnoseError::Model("a trial parameter set diverges".into()))?;
+        if columns.iter().any(Option::is_none) {
+            // a step from the current values diverges: keep them (and the last Jacobian)
+            if iteration == 0 {
+                return Err(DiagnoseError::Model(
+                    "a trial parameter set diverges".into(),
+                ));
+            }
+            break;
+        }
+        for (j, c) in columns.iter().flatten().enumerate() {
             for i in 0..r.len() {
                 jac[(i, j)] = (c[i] - r[i]) / STEP;
             }
