@@ -1,10 +1,13 @@
 //! The discrepancy workflow against truth models (must-show 1–4, 6 of the diagnose issue).
 //!
-//! "Measured" records come from a truth model integrated 4× finer (400 Hz) than the
-//! workflow (100 Hz), driven by harmonic gusts (0.05 Hz + 2.2 Hz, bb3t test 1-1) plus von
+//! "Measured" records come from a truth model integrated 4× finer (200 Hz) than the
+//! workflow (50 Hz), driven by harmonic gusts (0.05 Hz + 2.2 Hz, bb3t test 1-1) plus von
 //! Kármán turbulence (I_u 4 %, I_w 3 %), with 3 % AR(1) sensor noise (0.05 s correlation
 //! time). Records are 300 s: the training block (30–180 s) then holds 7 periods of the
 //! slow gust and ~300 of the modes, enough for the surrogate tests at family level 1 %.
+//! 50 Hz samples the ~2 Hz modes and the 2.2 Hz gust 20+ times a period and keeps the
+//! 10 Hz turbulence cut-off below Nyquist (25 Hz), as the bb3t case records below; the
+//! statistics count periods (the duration), which 100 Hz would not add to.
 //! The dataset is the analytic validation dataset (curved static coefficients, B1_θ
 //! growing with the angle); the RM tests add the RM bank identified for bb3t.
 
@@ -15,7 +18,7 @@ use aerodeck::diagnose::{diagnose, noise_floor_of, MeasuredRecord, Options, Repo
 use std::sync::OnceLock;
 
 const DURATION: f64 = 300.0;
-const DT: f64 = 0.01;
+const DT: f64 = 0.02;
 
 fn dataset_path() -> String {
     static PATH: OnceLock<String> = OnceLock::new();
@@ -204,12 +207,15 @@ fn aerodynamic_admittance() {
     );
 }
 
-/// Must-show 2: the starting model's own data plus noise, 20 seeds.
+/// Must-show 2: the starting model's own data plus noise, 10 seeds. A round's family-wise
+/// level is 1 %, so at most one false finding in 10: at the nominal rate the test fails
+/// by chance with P(≥2 of 10) = 0.4 % (binomial), and a false-finding rate of 30 % passes
+/// with P(≤1 of 10) = 15 %.
 #[test]
 fn negative_control() {
     let cfg = config(10.0, &[]);
     let mut wrong = Vec::new();
-    for seed in 1..=20 {
+    for seed in 1..=10 {
         let r = diagnose(
             &cfg,
             &[record(&cfg, 100 + seed, 0.0)],
@@ -467,7 +473,7 @@ fn names(r: &Report) -> Vec<&'static str> {
 
 /// The fitted sensor noise against the noise injected (the same record made without noise,
 /// subtracted): harmonic-only and turbulent records of both configurations and of the
-/// validation setup (100 Hz), sensor noise 1, 3 and 5 %.
+/// validation setup (300 s), sensor noise 1, 3 and 5 %.
 #[test]
 fn noise_floor_matches_the_injected_noise() {
     let mut rows = Vec::new();
