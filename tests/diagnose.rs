@@ -15,7 +15,8 @@ use aerodeck::cases;
 use aerodeck::config::Config;
 use aerodeck::diagnose::synthetic::{synthesize, test_dataset_toml, TruthSpec};
 use aerodeck::diagnose::{diagnose, noise_floor_of, MeasuredRecord, Options, Report, Verdict};
-use std::sync::OnceLock;
+use std::collections::HashMap;
+use std::sync::{Arc, Mutex, OnceLock};
 
 const DURATION: f64 = 300.0;
 const DT: f64 = 0.02;
@@ -432,17 +433,47 @@ fn cli_writes_report_model_and_plots() {
 /// Record of built-in case `case` with `truth_sets`, 200 s at 50 Hz (the training block,
 /// 20–120 s, holds 2.5 periods of the slowest 0.025 Hz gust and ~200 of the modes), 3 %
 /// AR(1) sensor noise; `turbulent` adds von Kármán turbulence (I_u 4 %, I_w 3 %).
-fn case_record(case: &str, truth_sets: &[String], turbulent: bool, seed: u64) -> MeasuredRecord {
-    let truth = cases::get(case)
+/// Simulated once per process: the noise-floor test shares its 3 % rows with the diagnoses.
+fn case_record(
+    case: &str,
+    truth_sets: &[String],
+    turbulent: bool,
+    seed: u64,
+) -> Arc<MeasuredRecord> {
+    type Key = (String, Vec<String>, bool, u64);
+    type Cell = Arc<OnceLock<Arc<MeasuredRecord>>>;
+    static MEMO: OnceLock<Mutex<HashMap<Key, Cell>>> = OnceLock::new();
+    let key = (case.to_string(), truth_sets.to_vec(), turbulent, seed);
+    let cell = MEMO
+        .get_or_init(Default::default)
+        .lock()
         .unwrap()
-        .with_overrides(truth_sets)
-        .unwrap();
-    let mut spec = TruthSpec::new(truth, 200.0, 0.02, seed);
-    if !turbulent {
-        spec.intensity_u = 0.0;
-        spec.intensity_w = 0.0;
-    }
-    synthesize(&spec).unwrap_or_else(|e| panic!("{e}"))
+        .entry(key)
+        .or_default()
+        .clone();
+    cell.get_or_init(|| {
+        let truth = cases::get(case)
+            .unwrap()
+            .with_overrides(truth_sets)
+            .unwrap();
+        let mut spec = TruthSpec::new(truth, 200.0, 0.02, seed);
+        if !turbulent {
+            spec.intensity_u = 0.0;
+            spec.intensity_w = 0.0;
+        }
+        Arc::new(synthesize(&spec).unwrap_or_else(|e| panic!("{e}")))
+    })
+    .clone()
+}
+
+/// Seed of the control record of test 2-2 (turbulent), whose diagnosis is shared.
+const CONTROL_2_2_SEED: u64 = 23;
+
+/// The control diagnosis of test 2-2 (truth = model, turbulent), run once: its floor is a
+/// row of the noise-floor test.
+fn control_2_2() -> &'static Report {
+    static R: OnceLock<Report> = OnceLock::new();
+    R.get_or_init(|| case_diagnosis("bb3t-c2-test2-2", &[], &[], true, CONTROL_2_2_SEED))
 }
 
 fn case_diagnosis(
@@ -457,7 +488,7 @@ fn case_diagnosis(
         .unwrap()
         .with_overrides(model_sets)
         .unwrap();
-    let r = diagnose(&model, &[rec], &Options::default()).unwrap();
+    let r = diagnose(&model, std::slice::from_ref(&*rec), &Options::default()).unwrap();
     show(
         &format!("{case} turbulent={turbulent} truth {truth_sets:?} model {model_sets:?}"),
         &r,
@@ -466,6 +497,9 @@ fn case_diagnosis(
     assert!(r.gap_before.overall_gap_percent.is_finite());
     r
 }
+
+/// Seed of the harmonic-only records of the diagnoses.
+const HARMONIC_SEED: u64 = 21;
 
 fn names(r: &Report) -> Vec<&'static str> {
     r.missing_effects.iter().map(|e| e.name).collect()
@@ -496,17 +530,32 @@ fn noise_floor_matches_the_injected_noise() {
     ] {
         for turbulent in [false, true] {
             for (i, noise) in [0.01, 0.03, 0.05].into_iter().enumerate() {
-                let mut spec = TruthSpec::new(truth.clone(), duration, dt, 40 + i as u64);
+                // the 3 % rows of test 1-3 (harmonic) and 2-2 (turbulent) are the records
+                // the diagnoses below use (same spec and seed), simulated once
+                let shared = match (label, turbulent, i) {
+                    ("bb3t-c1-test1-3", false, 1) => Some(HARMONIC_SEED),
+                    ("bb3t-c2-test2-2", true, 1) => Some(CONTROL_2_2_SEED),
+                    _ => None,
+                };
+                let mut spec =
+                    TruthSpec::new(truth.clone(), duration, dt, shared.unwrap_or(40 + i as u64));
                 if !turbulent {
                     spec.intensity_u = 0.0;
                     spec.intensity_w = 0.0;
                 }
                 spec.noise_fraction = noise;
-                let rec = synthesize(&spec).unwrap();
+                let rec = match shared {
+                    Some(seed) => case_record(label, &[], turbulent, seed),
+                    None => Arc::new(synthesize(&spec).unwrap()),
+                };
                 spec.noise_fraction = 0.0;
                 let clean = synthesize(&spec).unwrap();
-                let floor = noise_floor_of(&truth, std::slice::from_ref(&rec), &Options::default())
-                    .unwrap();
+                let floor = if shared == Some(CONTROL_2_2_SEED) {
+                    control_2_2().noise_floor.clone()
+                } else {
+                    noise_floor_of(&truth, std::slice::from_ref(&*rec), &Options::default())
+                        .unwrap()
+                };
                 for ((name, y), (_, c)) in rec.channels.iter().zip(&clean.channels) {
                     let held = (0.6 * y.len() as f64) as usize..y.len();
                     let e: Vec<f64> = y[held.clone()]
@@ -575,7 +624,7 @@ fn harmonic_gusts_of_both_configurations_name_the_hidden_effect() {
     ];
     let mut wrong = Vec::new();
     for (case, t, m, effect) in cases {
-        let r = case_diagnosis(case, &t, &m, false, 21);
+        let r = case_diagnosis(case, &t, &m, false, HARMONIC_SEED);
         let ok = r.verdict == Verdict::EffectsFound
             && names(&r) == vec![effect]
             && r.gap_after.overall_gap_percent <= r.noise_floor_percent + 1.0;
@@ -624,7 +673,11 @@ fn harmonic_test2_2_frequency_shift_is_named() {
 #[test]
 fn controls_of_both_configurations_are_within_the_floor() {
     for (case, turbulent) in [("bb3t-c2-test2-2", true), ("bb3t-c1-test1-9", false)] {
-        let r = case_diagnosis(case, &[], &[], turbulent, 23);
+        let r = if turbulent {
+            control_2_2().clone()
+        } else {
+            case_diagnosis(case, &[], &[], turbulent, 23)
+        };
         assert_eq!(r.verdict, Verdict::NoMissingEffect, "{case}");
         assert!(
             r.gap_before.overall_gap_percent.powi(2)
