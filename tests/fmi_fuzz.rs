@@ -23,6 +23,8 @@ use std::time::{Duration, Instant};
 /// A call taking longer is a hang: 1e5 internal steps take about 0.1 s (README Speed).
 const CALL_LIMIT: Duration = Duration::from_secs(10);
 const CHILD_ENV: &str = "AERODECK_FUZZ_CHILD";
+/// The packed FMU a child fuzzes.
+const CHILD_FMU_ENV: &str = "AERODECK_FUZZ_CHILD_FMU";
 const OK: c_int = 0;
 const DISCARD: c_int = 2;
 /// The strip fuzzed: 3 sections (per-section blocks of more than one value).
@@ -497,7 +499,9 @@ fn fuzz_child() {
         n => Fmu::strip(n.parse().unwrap()).unwrap(),
     };
     let (seed, sequences): (u64, u64) = (parts[1].parse().unwrap(), parts[2].parse().unwrap());
-    let import = common::import(fmu);
+    // the parent packed it: children packing at once would write the same files
+    let packed = std::env::var(CHILD_FMU_ENV).expect("the parent names the packed FMU");
+    let import: fmi::fmi2::import::Fmi2Import = fmi::import::from_path(packed).expect("import FMU");
     let so = import
         .archive_path()
         .join(aerodeck::fmi2::package::binary_path(fmu));
@@ -542,22 +546,47 @@ fn child_name(fmu: Fmu) -> String {
     }
 }
 
+/// `target/tmp/fuzz-<FMU>.<stream>`: a child's stdout or stderr.
+fn log(fmu: Fmu, stream: &str) -> std::path::PathBuf {
+    std::path::Path::new(env!("CARGO_TARGET_TMPDIR"))
+        .join(format!("fuzz-{}.{stream}", child_name(fmu)))
+}
+
 /// Run `sequences` per FMU in child processes; returns the report.
 fn run_fuzz(sequences: u64, seed: u64) -> String {
     let exe = std::env::current_exe().unwrap();
     let mut report = String::new();
     let mut bad = 0;
-    for fmu in Fmu::ALL.into_iter().chain([STRIP]) {
-        let sequences = match fmu {
-            Fmu::Strip(_) => sequences.div_ceil(10),
-            _ => sequences,
+    // the children run at once (the FMUs are independent; 2 cores halve the wall time)
+    let started = Instant::now();
+    let children: Vec<_> = Fmu::ALL
+        .into_iter()
+        .chain([STRIP])
+        .map(|fmu| {
+            let sequences = match fmu {
+                Fmu::Strip(_) => sequences.div_ceil(10),
+                _ => sequences,
+            };
+            let child = std::process::Command::new(&exe)
+                .args(["fuzz_child", "--exact", "--nocapture", "--test-threads=1"])
+                .env(CHILD_ENV, format!("{},{seed},{sequences}", child_name(fmu)))
+                .env(CHILD_FMU_ENV, common::fmu_file(fmu))
+                // files, not pipes: a child blocked on a full pipe while the parent waits
+                // for another would count as a hang
+                .stdout(std::fs::File::create(log(fmu, "out")).unwrap())
+                .stderr(std::fs::File::create(log(fmu, "err")).unwrap())
+                .spawn()
+                .unwrap();
+            (fmu, sequences, child)
+        })
+        .collect();
+    for (fmu, sequences, mut child) in children {
+        let status = child.wait().unwrap();
+        let out = std::process::Output {
+            status,
+            stdout: std::fs::read(log(fmu, "out")).unwrap(),
+            stderr: std::fs::read(log(fmu, "err")).unwrap(),
         };
-        let started = Instant::now();
-        let out = std::process::Command::new(&exe)
-            .args(["fuzz_child", "--exact", "--nocapture", "--test-threads=1"])
-            .env(CHILD_ENV, format!("{},{seed},{sequences}", child_name(fmu)))
-            .output()
-            .unwrap();
         let stdout = String::from_utf8_lossy(&out.stdout);
         let (crashes, hangs) = match out.status.code() {
             Some(0) => (0, 0),
@@ -571,7 +600,7 @@ fn run_fuzz(sequences: u64, seed: u64) -> String {
             .map(|l| l.split(' ').map(|x| x.parse().unwrap()).collect())
             .unwrap_or_else(|| vec![0; 5]);
         let line = format!(
-            "{}: seed {seed}, {} sequences, {} calls in {:.1} s: crashes {crashes}, hangs {hangs}, illegal calls answered OK {}, non-finite outputs under OK {} (legal calls refused: {})\n",
+            "{}: seed {seed}, {} sequences, {} calls, done at {:.1} s: crashes {crashes}, hangs {hangs}, illegal calls answered OK {}, non-finite outputs under OK {} (legal calls refused: {})\n",
             fmu.file_stem(),
             counts[0],
             counts[1],
