@@ -527,77 +527,89 @@ fn shipped_bb3t_elements_share_their_states_across_angles() {
 /// anchor is the p-k flutter V* of the case each file was identified for (docs/rheology.md),
 /// as its report states.
 #[test]
-fn shipped_single_angle_parameters_are_reproducible() {
+fn shipped_bb3nt_parameters_are_reproducible() {
+    shipped_parameters_are_reproducible(
+        "bb3nt",
+        0.02,
+        "bb3t-c2-decay",
+        &[
+            "aero.dataset=\"bb3nt\"".to_string(),
+            "structure.mounting_angle_deg=0.0".to_string(),
+        ],
+    );
+}
+
+#[test]
+fn shipped_flat_plate_parameters_are_reproducible() {
+    shipped_parameters_are_reproducible(
+        "flat-plate",
+        0.01,
+        "iabse-11a",
+        &["aero.dataset=\"flat-plate\"".to_string()],
+    );
+}
+
+#[test]
+fn shipped_flat_plate_davenport_parameters_are_reproducible() {
+    shipped_parameters_are_reproducible("flat-plate-davenport", 0.01, "iabse-11a", &[]);
+}
+
+/// Re-identify dataset `name` for `case` with `sets` and compare with its shipped file.
+fn shipped_parameters_are_reproducible(name: &str, error_target: f64, case: &str, sets: &[String]) {
     use aerodeck::analysis::{flutter::default_speeds, rm_check};
-    let bb3nt_sets = [
-        "aero.dataset=\"bb3nt\"".to_string(),
-        "structure.mounting_angle_deg=0.0".to_string(),
-    ];
-    for (name, error_target, case, sets) in [
-        ("bb3nt", 0.02, "bb3t-c2-decay", &bb3nt_sets[..]),
-        (
-            "flat-plate",
-            0.01,
-            "iabse-11a",
-            &["aero.dataset=\"flat-plate\"".to_string()][..],
-        ),
-        ("flat-plate-davenport", 0.01, "iabse-11a", &[][..]),
-    ] {
-        let ds = aerodeck::dataset::load(name).unwrap();
-        let cfg = aerodeck::cases::get(case)
-            .unwrap()
-            .with_overrides(sets)
-            .unwrap();
-        let qstc = rm_check::qstc_only(&cfg).unwrap();
-        let anchor = rm_check::reference_flutter(&cfg, &default_speeds(&qstc).unwrap())
-            .unwrap()
-            .expect("p-k flutter")
-            .vstar;
-        let report: serde_json::Value = serde_json::from_str(
-            &std::fs::read_to_string(format!(
-                "{}/data/rm/{name}-report.json",
-                env!("CARGO_MANIFEST_DIR")
-            ))
-            .unwrap(),
-        )
+    let ds = aerodeck::dataset::load(name).unwrap();
+    let cfg = aerodeck::cases::get(case)
+        .unwrap()
+        .with_overrides(sets)
         .unwrap();
+    let qstc = rm_check::qstc_only(&cfg).unwrap();
+    let anchor = rm_check::reference_flutter(&cfg, &default_speeds(&qstc).unwrap())
+        .unwrap()
+        .expect("p-k flutter")
+        .vstar;
+    let report: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(format!(
+            "{}/data/rm/{name}-report.json",
+            env!("CARGO_MANIFEST_DIR")
+        ))
+        .unwrap(),
+    )
+    .unwrap();
+    assert_eq!(
+        report["flutter_anchor_vstar"].as_f64(),
+        Some(anchor),
+        "{name}"
+    );
+    let options = FitOptions {
+        error_target,
+        anchor_vstar: Some(anchor),
+        ..FitOptions::default()
+    };
+    let shipped =
+        RmParameters::from_toml(aerodeck::rheology::builtin_parameters(name).unwrap()).unwrap();
+    let (now, _, _) =
+        aerodeck::rheology::from_dataset::identify_dataset(&ds, &options, &mut |_, _| {}).unwrap();
+    assert_eq!(now.terms.len(), shipped.terms.len(), "{name}: terms");
+    for (a, b) in now.terms.iter().zip(&shipped.terms) {
         assert_eq!(
-            report["flutter_anchor_vstar"].as_f64(),
-            Some(anchor),
+            (a.force, a.input, a.orders()),
+            (b.force, b.input, b.orders()),
             "{name}"
         );
-        let options = FitOptions {
-            error_target,
-            anchor_vstar: Some(anchor),
-            ..FitOptions::default()
+        let h = |t: &TermParameters, omega: f64| -> Complex<f64> {
+            t.angles[0].elements.iter().map(|e| e.transfer(omega)).sum()
         };
-        let shipped =
-            RmParameters::from_toml(aerodeck::rheology::builtin_parameters(name).unwrap()).unwrap();
-        let (now, _, _) =
-            aerodeck::rheology::from_dataset::identify_dataset(&ds, &options, &mut |_, _| {})
-                .unwrap();
-        assert_eq!(now.terms.len(), shipped.terms.len(), "{name}: terms");
-        for (a, b) in now.terms.iter().zip(&shipped.terms) {
-            assert_eq!(
-                (a.force, a.input, a.orders()),
-                (b.force, b.input, b.orders()),
-                "{name}"
+        let omegas: Vec<f64> = (0..50).map(|i| 0.1 * 1.083f64.powi(i)).collect();
+        let scale = omegas.iter().map(|&w| h(b, w).norm()).fold(0.0, f64::max);
+        for &w in &omegas {
+            assert!(
+                (h(a, w) - h(b, w)).norm() <= 1e-6 * scale,
+                "{name} {:?}/{:?} at Ω {w}: {} vs {}",
+                a.force,
+                a.input,
+                h(a, w),
+                h(b, w)
             );
-            let h = |t: &TermParameters, omega: f64| -> Complex<f64> {
-                t.angles[0].elements.iter().map(|e| e.transfer(omega)).sum()
-            };
-            let omegas: Vec<f64> = (0..50).map(|i| 0.1 * 1.083f64.powi(i)).collect();
-            let scale = omegas.iter().map(|&w| h(b, w).norm()).fold(0.0, f64::max);
-            for &w in &omegas {
-                assert!(
-                    (h(a, w) - h(b, w)).norm() <= 1e-6 * scale,
-                    "{name} {:?}/{:?} at Ω {w}: {} vs {}",
-                    a.force,
-                    a.input,
-                    h(a, w),
-                    h(b, w)
-                );
-            }
         }
     }
 }

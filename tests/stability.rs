@@ -3,7 +3,7 @@
 //! speed, in-wind free decays that decay, a user's deck (Great Belt, IABSE 11c) identified
 //! with default options stable below its flutter speed, and the identification cache.
 
-use aerodeck::aero::derivatives::{motion_transfer, FlutterDerivatives};
+use aerodeck::aero::derivatives::motion_transfer;
 use aerodeck::analysis::flutter::{self, UNSTABLE_REAL_PART};
 use aerodeck::analysis::pk::FlutterSection;
 use aerodeck::analysis::{model_at, rm_check};
@@ -33,19 +33,11 @@ fn greatbelt(parameters: &std::path::Path) -> Config {
 
 /// p-k flutter speed [m/s] of the tabulated derivatives (no RM): the reference.
 fn pk_flutter(cfg: &Config, top: f64) -> f64 {
-    let ds = aerodeck::dataset::load(&cfg.aero.dataset).unwrap();
-    let fd = FlutterDerivatives::new(&ds.flutter_derivatives).unwrap();
-    let m = model_at(cfg, 0.0).unwrap();
-    let section = FlutterSection {
-        structure: m.structure,
-        chord: m.aero.qstc.chord,
-        air_density: m.aero.qstc.air_density,
-        length: m.aero.qstc.length,
-    };
-    let angle = cfg.structure.mounting_angle_deg.to_radians();
-    let t = move |vstar: f64| motion_transfer(&fd.at(vstar, angle), vstar);
     let speeds: Vec<f64> = (1..=200).map(|k| top * k as f64 / 200.0).collect();
-    section.pk_flutter(&t, &speeds, 1e-3).unwrap().speed
+    rm_check::reference_flutter(cfg, &speeds)
+        .unwrap()
+        .expect("p-k flutter below the top of the scan")
+        .speed
 }
 
 /// Largest real part of every eigenvalue [1/s] over 0.1 m/s … 0.95 V_f, with the speed.

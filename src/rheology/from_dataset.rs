@@ -18,11 +18,22 @@ const MOTION_INPUTS: [InputComponent; 3] =
 
 /// The 15 terms' targets at every tabulated mean angle (terms without data are left out);
 /// the motion terms anchored at `anchor_vstar` [-] (PCHIP of the table, as p-k reads it) at
-/// every angle whose measured range holds it strictly inside.
-pub fn targets(ds: &Dataset, anchor_vstar: Option<f64>) -> Vec<TermTargets> {
+/// every angle whose measured range holds it strictly inside. Errors when the anchor is asked
+/// for and the table cannot be interpolated.
+pub fn targets(ds: &Dataset, anchor_vstar: Option<f64>) -> Result<Vec<TermTargets>, IdentifyError> {
     let coefficients = StaticCoefficients::from_table(&ds.static_coefficients);
     let b1 = B1Lengths::from_table(&ds.b1, 1.0); // chord 1: lengths are B1/B ratios
-    let table = FlutterDerivatives::new(&ds.flutter_derivatives).ok();
+    let table = match anchor_vstar {
+        Some(_) => Some(
+            FlutterDerivatives::new(&ds.flutter_derivatives).map_err(|e| {
+                IdentifyError::BadTarget(
+                    "flutter_derivatives (the flutter anchor)".into(),
+                    e.to_string(),
+                )
+            })?,
+        ),
+        None => None,
+    };
     let mut out = Vec::new();
     for (i, force) in FORCES.iter().enumerate() {
         for (j, input) in MOTION_INPUTS.iter().enumerate() {
@@ -100,7 +111,7 @@ pub fn targets(ds: &Dataset, anchor_vstar: Option<f64>) -> Vec<TermTargets> {
             }
         }
     }
-    out
+    Ok(out)
 }
 
 /// Identify the RM parameters of a dataset; `done(k, n)` after the k-th of n terms.
@@ -109,7 +120,7 @@ pub fn identify_dataset(
     options: &FitOptions,
     done: &mut dyn FnMut(usize, usize),
 ) -> Result<(RmParameters, Vec<TermTargets>, Vec<TermFit>), IdentifyError> {
-    let terms = targets(ds, options.anchor_vstar);
+    let terms = targets(ds, options.anchor_vstar)?;
     let source = format!("identified from dataset {} ({})", ds.name, ds.source);
     let (params, fits) =
         identify::identify_reporting(&terms, options, &source, &mut |k| done(k, terms.len()))?;
