@@ -3,7 +3,8 @@
 
 mod common;
 
-use aerodeck::fmi2::instance::{resource_path, Instance, MAX_INTERNAL_STEPS};
+use aerodeck::fmi2::instance::{Instance, MAX_INTERNAL_STEPS};
+use aerodeck::fmi2::resources::resource_path;
 use aerodeck::fmi2::variables::{Type, Value};
 use aerodeck::fmi2::Fmu;
 use common::*;

@@ -6,8 +6,11 @@
 //! the `fmi2Component` pointer, so any number of instances can run in any threads.
 #![allow(non_snake_case, non_camel_case_types)]
 
-use super::instance::{resource_path, FmuError, Instance, LogFn, SavedState, Status};
+use super::error::{FmuError, LogFn, Status};
+use super::instance::Instance;
 use super::package;
+use super::resources::resource_path;
+use super::saved_state::SavedState;
 use super::state_machine::Function;
 use super::variables::{Fmu, Type, Value};
 use std::cell::{Cell, RefCell};

@@ -1,331 +1,24 @@
-//! One FMU instance in safe Rust: parameters, inputs, the model (a [`Simulation`] of the
-//! section, a [`ForceElement`], or a [`SectionBatch`] or [`ElementBatch`] of a strip), time, status, logging and FMU state snapshots. The
-//! `ffi` layer only converts C arguments and calls these methods.
+//! One FMU instance in safe Rust: parameters, inputs, the model (an [`FmuModel`] behind
+//! [`Engine`]), time, status, logging and FMU state snapshots. The `ffi` layer only converts
+//! C arguments and calls these methods.
 
+use super::engine::{
+    element_inputs_of, wind_of, BuildKey, Engine, EngineSnapshot, ModelInputs, OutputCache,
+};
+use super::error::{FmuError, LogFn, Status, LOG_CATEGORIES};
+use super::resources::load_config;
+use super::saved_state::{SavedState, STATE_FORMAT, STATE_VERSION};
 use super::state_machine::{check, Function, State};
 use super::variables::{
     config_value, Causality, Fmu, In, Out, Param, Role, Type, Value, Variability, Variable,
 };
-use crate::aero::Motion;
-use crate::aero_state::{AeroInputs, AeroModel, AeroOutputs};
-use crate::batch::{BatchError, BatchSnapshot, ElementBatch, SectionBatch};
-use crate::config::{Config, ConfigError, IntegratorKind};
-use crate::force_element::{ElementInputs, ElementSnapshot, ForceElement};
-use crate::section::{build_model, ModelError, SectionModel, SectionOutputs, StateLayout};
-use crate::simulation::{rk4_step, SimError, Simulation, Snapshot, StepSettings};
-use crate::wind::WindSample;
-use serde::{Deserialize, Serialize};
-use std::path::{Path, PathBuf};
-use thiserror::Error;
-
-/// fmi2Status values.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-#[repr(i32)]
-pub enum Status {
-    Ok = 0,
-    Warning = 1,
-    Discard = 2,
-    Error = 3,
-    Fatal = 4,
-}
-
-/// Log categories declared in modelDescription.xml: (name, description).
-pub const LOG_CATEGORIES: [(&str, &str); 4] = [
-    ("logStatusWarning", "Warnings"),
-    (
-        "logStatusDiscard",
-        "Discarded steps (the response diverged)",
-    ),
-    (
-        "logStatusError",
-        "Errors: illegal calls, invalid arguments, failed model set-up",
-    ),
-    (
-        "logAll",
-        "Debug messages of every call that changes the instance",
-    ),
-];
-
-/// The logger: (status, category, message); the ffi layer adds the component environment
-/// and the instance name.
-pub type LogFn = Box<dyn Fn(Status, &str, &str)>;
-
-/// Errors of the FMI layer; [`FmuError::status`] maps each to an fmi2Status.
-#[derive(Debug, Error)]
-pub enum FmuError {
-    #[error("fmi2{function:?} is not allowed in state {state}")]
-    IllegalCall {
-        function: Function,
-        state: &'static str,
-    },
-    #[error("argument `{0}` is a NULL pointer")]
-    NullPointer(&'static str),
-    #[error("unknown value reference {0}")]
-    UnknownValueReference(u32),
-    #[error("`{name}` is of type {actual:?}, not {requested:?}")]
-    WrongType {
-        name: &'static str,
-        actual: Type,
-        requested: Type,
-    },
-    #[error("`{name}` = {value}: {rule}")]
-    OutOfRange {
-        name: &'static str,
-        value: String,
-        rule: String,
-    },
-    #[error("`{name}` cannot be set now: {reason}")]
-    NotSettable {
-        name: &'static str,
-        reason: &'static str,
-    },
-    #[error("fmi2Instantiate: {0}")]
-    Instantiate(String),
-    #[error("configuration: {0}")]
-    Config(#[from] ConfigError),
-    #[error("model: {0}")]
-    Model(#[from] ModelError),
-    #[error("fmi2DoStep: {0}")]
-    Step(String),
-    #[error("fmi2DoStep: {0}")]
-    Diverged(SimError),
-    /// A section or element of a strip diverged (every section kept at the last successful time).
-    #[error("fmi2DoStep: {0}")]
-    StripDiverged(BatchError),
-    #[error("strip: {0}")]
-    Batch(BatchError),
-    #[error("{0} is not supported by this FMU")]
-    Unsupported(&'static str),
-    #[error("FMU state: {0}")]
-    FmuState(String),
-    #[error("string value {index} of the call contains a NUL byte, which a C string cannot carry")]
-    NulInString { index: usize },
-    #[error("output `{name}` = {value} is not finite: the inputs or parameters are outside what the model can represent")]
-    NotFinite { name: &'static str, value: f64 },
-    #[error("internal error (panic): {0}")]
-    Panic(String),
-}
-
-impl FmuError {
-    /// The fmi2Status an entry point returns for this error.
-    pub fn status(&self) -> Status {
-        match self {
-            FmuError::Diverged(_) | FmuError::StripDiverged(_) => Status::Discard,
-            FmuError::Panic(_) => Status::Fatal,
-            _ => Status::Error,
-        }
-    }
-
-    /// The log category of this error.
-    pub fn category(&self) -> &'static str {
-        match self.status() {
-            Status::Discard => "logStatusDiscard",
-            _ => "logStatusError",
-        }
-    }
-}
-
-/// Local path of an FMU resource location URI: `file:///abs/path`, `file:/abs/path` or
-/// `file://localhost/abs/path`, percent-encoded (RFC 3986).
-pub fn resource_path(uri: &str) -> Result<PathBuf, FmuError> {
-    let rest = uri
-        .strip_prefix("file://localhost/")
-        .or_else(|| uri.strip_prefix("file:///"))
-        .or_else(|| uri.strip_prefix("file:/"))
-        .ok_or_else(|| {
-            FmuError::Instantiate(format!("resource location `{uri}` is not a file: URI"))
-        })?;
-    let bytes = rest.as_bytes();
-    let mut out = vec![b'/'];
-    let mut i = 0;
-    while i < bytes.len() {
-        if bytes[i] == b'%' {
-            let hex = bytes
-                .get(i + 1..i + 3)
-                .and_then(|h| std::str::from_utf8(h).ok())
-                .and_then(|h| u8::from_str_radix(h, 16).ok());
-            let byte = hex.ok_or_else(|| {
-                FmuError::Instantiate(format!("bad percent-encoding in resource location `{uri}`"))
-            })?;
-            out.push(byte);
-            i += 3;
-        } else {
-            out.push(bytes[i]);
-            i += 1;
-        }
-    }
-    let text = String::from_utf8(out)
-        .map_err(|_| FmuError::Instantiate(format!("resource location `{uri}` is not UTF-8")))?;
-    Ok(PathBuf::from(text))
-}
-
-/// `cfg` with `section.chord` made explicit (the dataset's chord when unset), so every
-/// parameter has a value to show.
-pub fn resolve_chord(mut cfg: Config) -> Result<Config, FmuError> {
-    if cfg.section.chord.is_none() {
-        cfg.section.chord = Some(
-            crate::dataset::load(&cfg.aero.dataset)
-                .map_err(ModelError::from)?
-                .chord,
-        );
-    }
-    Ok(cfg)
-}
-
-/// A serialisable model snapshot.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-enum EngineSnapshot {
-    Section(Snapshot),
-    Forces(ElementSnapshot),
-    /// Either strip's (the GUID tells which).
-    Strip(BatchSnapshot),
-}
-
-/// What a model was built from (parameters and inputs at initialisation).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-struct BuildKey {
-    params: Vec<Option<Value>>,
-    inputs: Vec<f64>,
-    start_time: f64,
-}
-
-// One model per instance, never moved in a loop: boxing the larger variant would only add
-// an indirection to every DoStep.
-#[allow(clippy::large_enum_variant)]
-#[derive(Debug, Clone)]
-enum Model {
-    Section(Simulation),
-    Forces(ForceElement),
-    Strip(SectionBatch),
-    ForcesStrip(ElementBatch),
-}
-
-#[derive(Debug, Clone)]
-struct Engine {
-    key: BuildKey,
-    model: Model,
-}
-
-/// A saved FMU state (fmi2GetFMUstate); self-contained, so its JSON bytes
-/// (fmi2SerializeFMUstate) restore in another process with the same FMU.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct SavedState {
-    format: String,
-    version: u32,
-    guid: String,
-    state: String,
-    params: Vec<Option<Value>>,
-    explicit: Vec<bool>,
-    inputs: Vec<f64>,
-    start_time: f64,
-    last_successful_time: f64,
-    terminated: bool,
-    engine: Option<(BuildKey, EngineSnapshot)>,
-    #[serde(default)]
-    stop_time: Option<f64>,
-}
+use crate::config::Config;
+use std::path::PathBuf;
 
 /// Most internal RK4 steps one fmi2DoStep takes (about 0.1 s of work at the section's
 /// 0.6 µs per step, README Speed): a communication step needing more is refused with
 /// fmi2Error, so every call returns in bounded time.
 pub const MAX_INTERNAL_STEPS: f64 = 1e5;
-
-const STATE_FORMAT: &str = "aerodeck-fmu-state";
-const STATE_VERSION: u32 = 1;
-
-impl SavedState {
-    /// GUID of the FMU the state belongs to.
-    pub fn guid(&self) -> &str {
-        &self.guid
-    }
-
-    pub fn to_bytes(&self) -> Vec<u8> {
-        serde_json::to_vec(self).expect("FMU state is always serialisable")
-    }
-
-    pub fn from_bytes(bytes: &[u8]) -> Result<Self, FmuError> {
-        let s: SavedState = serde_json::from_slice(bytes)
-            .map_err(|e| FmuError::FmuState(format!("cannot read serialised state: {e}")))?;
-        if s.format != STATE_FORMAT || s.version != STATE_VERSION {
-            return Err(FmuError::FmuState(format!(
-                "format {} v{} is not {STATE_FORMAT} v{STATE_VERSION}",
-                s.format, s.version
-            )));
-        }
-        Ok(s)
-    }
-}
-
-/// Values of the outputs of one section at one instant.
-struct Outputs {
-    /// In the order of [`Out`]: y, z, θ, their rates, F_y, F_z, F_θ, α, α_s.
-    real: [f64; 11],
-    status: i32,
-}
-
-impl Outputs {
-    fn new(
-        disp: [f64; 3],
-        vel: [f64; 3],
-        force: [f64; 3],
-        alpha: f64,
-        slow_angle: f64,
-        status: i32,
-    ) -> Self {
-        let ([y, z, th], [yd, zd, thd], [fy, fz, ft]) = (disp, vel, force);
-        Self {
-            real: [y, z, th, yd, zd, thd, fy, fz, ft, alpha, slow_angle],
-            status,
-        }
-    }
-}
-
-/// The outputs of every section at the model's current time and inputs, evaluated at the
-/// first get after a change and kept until the next change (a step, a set, a restored
-/// state): a master getting whole channels pays one evaluation per step, not one per call.
-#[derive(Debug, Default)]
-struct OutputCache {
-    /// Whether `values` belong to the current model, inputs and parameters.
-    current: bool,
-    /// Whether the forces and α of `values` were evaluated (otherwise they are NaN).
-    right_hand_side: bool,
-    /// The Real outputs, channel after channel in the order of [`Out`] (N values each), so
-    /// a channel's block of value references reads one run of memory.
-    real: Vec<f64>,
-    /// The status of each section.
-    status: Vec<i32>,
-    /// Scratch of a section strip's evaluation.
-    sections: Vec<SectionOutputs>,
-    /// Scratch of a force-element strip's evaluation.
-    elements: Vec<AeroOutputs>,
-}
-
-impl OutputCache {
-    fn new(sections: usize) -> Self {
-        Self {
-            current: false,
-            right_hand_side: false,
-            real: vec![f64::NAN; Out::Status as usize * sections],
-            status: vec![0; sections],
-            sections: vec![SectionOutputs::default(); sections],
-            elements: vec![AeroOutputs::default(); sections],
-        }
-    }
-
-    /// Store the outputs `o` of section `section`.
-    fn put(&mut self, section: usize, o: Outputs) {
-        let n = self.status.len();
-        for (which, x) in o.real.into_iter().enumerate() {
-            self.real[which * n + section] = x;
-        }
-        self.status[section] = o.status;
-    }
-
-    /// Whether `values` answer a get that needs the right-hand side or not.
-    fn answers(&self, right_hand_side: bool) -> bool {
-        self.current && (self.right_hand_side || !right_hand_side)
-    }
-}
 
 /// Where the value of one variable lives.
 #[derive(Debug, Clone, Copy)]
@@ -369,14 +62,6 @@ impl Access {
         };
         Self { ty: v.ty, slot }
     }
-}
-
-/// Every section's model inputs gathered from [`Instance::inputs`] (the winds for a section
-/// FMU, the element inputs for a force FMU), buffers kept so a step allocates nothing.
-#[derive(Debug, Default)]
-struct ModelInputs {
-    winds: Vec<WindSample>,
-    elements: Vec<ElementInputs>,
 }
 
 /// One instance of any of the FMUs.
@@ -869,24 +554,8 @@ impl Instance {
     fn apply_tunables(&mut self) {
         let step = self.real_param(Param::InternalStep);
         let angle = self.real_param(Param::Config("run.divergence_angle"));
-        match self.engine.as_mut().map(|e| &mut e.model) {
-            Some(Model::Section(sim)) => {
-                sim.settings.max_step = step;
-                sim.settings.divergence_angle = angle;
-            }
-            Some(Model::Forces(el)) => {
-                el.max_step = step;
-                el.divergence_angle = angle;
-            }
-            Some(Model::Strip(batch)) => {
-                batch.settings.max_step = step;
-                batch.settings.divergence_angle = angle;
-            }
-            Some(Model::ForcesStrip(batch)) => {
-                batch.max_step = step;
-                batch.divergence_angle = angle;
-            }
-            None => {}
+        if let Some(e) = self.engine.as_mut() {
+            e.model.set_tunables(step, angle);
         }
     }
 
@@ -938,61 +607,8 @@ impl Instance {
     /// The model of the parameters, inputs and start time in `key`.
     fn build_from(&self, key: BuildKey) -> Result<Engine, FmuError> {
         let cfg = self.config_of(&key.params, &key.inputs)?;
-        let model = build_model(&cfg)?;
         let max_step = real_param_in(self.vars, &key.params, Param::InternalStep);
-        let settings = StepSettings {
-            integrator: IntegratorKind::Rk4,
-            max_step,
-            ..StepSettings::from_run(&cfg.run)
-        };
-        let offset = cfg.structure.initial_offset.as_array();
-        let model = match self.fmu {
-            Fmu::Section => Model::Section(Simulation::new(
-                model,
-                settings,
-                key.start_time,
-                &wind_of(&key.inputs, 0),
-                cfg.run.start_at_equilibrium,
-                offset,
-            )),
-            Fmu::Strip(_) => {
-                let winds = winds_of(&key.inputs, self.fmu.sections());
-                Model::Strip(
-                    SectionBatch::new(
-                        model,
-                        settings,
-                        key.start_time,
-                        &winds,
-                        cfg.run.start_at_equilibrium,
-                        &vec![offset; winds.len()],
-                    )
-                    .map_err(FmuError::Batch)?,
-                )
-            }
-            Fmu::ForcesStrip(n) => {
-                let inputs: Vec<ElementInputs> = (0..n as usize)
-                    .map(|s| element_inputs_of(&key.inputs, s))
-                    .collect();
-                Model::ForcesStrip(ElementBatch::new(
-                    model.aero,
-                    max_step,
-                    cfg.run.divergence_angle,
-                    key.start_time,
-                    &inputs,
-                ))
-            }
-            Fmu::Forces => {
-                let inputs = element_inputs_of(&key.inputs, 0).aero;
-                Model::Forces(ForceElement::new(
-                    model.aero,
-                    max_step,
-                    cfg.run.divergence_angle,
-                    key.start_time,
-                    &inputs,
-                ))
-            }
-        };
-        Ok(Engine { key, model })
+        Engine::build(self.fmu, key, &cfg, max_step)
     }
 
     fn ensure_engine(&mut self) -> Result<&mut Engine, FmuError> {
@@ -1010,60 +626,20 @@ impl Instance {
     fn evaluate_outputs(&mut self, right_hand_side: bool) -> Result<(), FmuError> {
         self.ensure_engine()?;
         self.gather_inputs();
-        let ModelInputs { winds, elements } = &self.model_inputs;
         let cache = &mut self.outputs;
         let engine = self.engine.as_mut().expect("just ensured");
-        let unread = [f64::NAN; 3];
-        match &mut engine.model {
-            Model::Section(sim) => {
-                let status = sim.diverged_at().is_some() as i32;
-                let (disp, vel, force, alpha, slow_angle) = if right_hand_side {
-                    let o = sim.outputs(&winds[0]);
-                    (o.disp, o.vel, o.force, o.alpha, o.slow_angle)
-                } else {
-                    let m = SectionModel::motion(sim.state());
-                    (
-                        m.disp,
-                        m.vel,
-                        unread,
-                        f64::NAN,
-                        sim.state()[StateLayout::SLOW_ANGLE],
-                    )
-                };
-                cache.put(0, Outputs::new(disp, vel, force, alpha, slow_angle, status));
-            }
-            Model::Forces(el) => {
-                let status = el.diverged_at().is_some() as i32;
-                let m = elements[0].aero.motion;
-                let (force, alpha, slow_angle) = if right_hand_side {
-                    let o = el.outputs(&elements[0]);
-                    (o.force, o.alpha, o.slow_angle)
-                } else {
-                    (unread, f64::NAN, el.aux()[AeroModel::SLOW_ANGLE])
-                };
-                cache.put(
-                    0,
-                    Outputs::new(m.disp, m.vel, force, alpha, slow_angle, status),
-                );
-            }
-            Model::Strip(batch) => strip_outputs(batch, winds, right_hand_side, cache)?,
-            Model::ForcesStrip(batch) => {
-                forces_strip_outputs(batch, elements, right_hand_side, cache)?
-            }
-        }
+        engine
+            .model
+            .outputs_into(&self.model_inputs, right_hand_side, cache)?;
         cache.current = true;
         cache.right_hand_side = right_hand_side;
         Ok(())
     }
 
     fn model_time(&self) -> f64 {
-        match self.engine.as_ref().map(|e| &e.model) {
-            Some(Model::Section(sim)) => sim.time(),
-            Some(Model::Forces(el)) => el.time(),
-            Some(Model::Strip(batch)) => batch.time(),
-            Some(Model::ForcesStrip(batch)) => batch.time(),
-            None => self.start_time,
-        }
+        self.engine
+            .as_ref()
+            .map_or(self.start_time, |e| e.model.model_time())
     }
 
     /// One communication step [t, t + h] with the inputs held.
@@ -1095,12 +671,7 @@ impl Instance {
             .engine
             .as_ref()
             .ok_or_else(|| FmuError::Step("the instance has no model (not initialised)".into()))?;
-        let internal = match &engine.model {
-            Model::Section(sim) => sim.rk4_step(mean_speed),
-            Model::Forces(el) => el.max_step,
-            Model::Strip(batch) => rk4_step(&batch.model, batch.settings.max_step, mean_speed),
-            Model::ForcesStrip(batch) => batch.max_step,
-        };
+        let internal = engine.model.internal_step(mean_speed);
         let count = (h / internal).ceil();
         if count.is_nan() || count > MAX_INTERNAL_STEPS {
             return Err(FmuError::Step(format!(
@@ -1111,16 +682,8 @@ impl Instance {
         }
         self.gather_inputs();
         self.changed();
-        let ModelInputs { winds, elements } = &self.model_inputs;
         let engine = self.engine.as_mut().expect("checked above");
-        let result = match &mut engine.model {
-            Model::Section(sim) => sim.advance_held(h, winds[0]).map_err(step_error),
-            Model::Forces(el) => el.advance_extrapolated(h, &elements[0]).map_err(step_error),
-            Model::Strip(batch) => batch.advance_held(h, winds).map_err(strip_step_error),
-            Model::ForcesStrip(batch) => batch
-                .advance_extrapolated(h, elements)
-                .map_err(strip_step_error),
-        };
+        let result = engine.model.advance(h, &self.model_inputs);
         match result {
             Ok(()) => {
                 self.last_successful_time = self.model_time();
@@ -1159,15 +722,10 @@ impl Instance {
             start_time: self.start_time,
             last_successful_time: self.last_successful_time,
             terminated: self.terminated,
-            engine: self.engine.as_ref().map(|e| {
-                let snap = match &e.model {
-                    Model::Section(sim) => EngineSnapshot::Section(sim.snapshot()),
-                    Model::Forces(el) => EngineSnapshot::Forces(el.snapshot()),
-                    Model::Strip(batch) => EngineSnapshot::Strip(batch.snapshot()),
-                    Model::ForcesStrip(batch) => EngineSnapshot::Strip(batch.snapshot()),
-                };
-                (e.key.clone(), snap)
-            }),
+            engine: self
+                .engine
+                .as_ref()
+                .map(|e| (e.key.clone(), e.model.snapshot_of())),
             stop_time: self.stop_time,
         };
         self.validate(&saved)
@@ -1328,22 +886,7 @@ impl Instance {
                     Some(e) => e.clone(),
                     None => self.build_from(key.clone())?,
                 };
-                let restored = match (&mut engine.model, snap) {
-                    (Model::Section(sim), EngineSnapshot::Section(x)) => {
-                        sim.restore(x).map_err(|e| e.to_string())
-                    }
-                    (Model::Forces(el), EngineSnapshot::Forces(x)) => {
-                        el.restore(x).map_err(|e| e.to_string())
-                    }
-                    (Model::Strip(batch), EngineSnapshot::Strip(x)) => {
-                        batch.restore(x).map_err(|e| e.to_string())
-                    }
-                    (Model::ForcesStrip(batch), EngineSnapshot::Strip(x)) => {
-                        batch.restore(x).map_err(|e| e.to_string())
-                    }
-                    _ => return Err(FmuError::FmuState("snapshot of another FMU".into())),
-                };
-                restored.map_err(FmuError::FmuState)?;
+                engine.model.restore_from(snap)?;
                 Some(engine)
             }
         };
@@ -1360,32 +903,6 @@ impl Instance {
         self.apply_tunables();
         Ok(())
     }
-}
-
-/// Read `file` with the chord made explicit. A relative path is resolved inside
-/// `resources` and may not leave it; an absolute path is read as given, on the importer's
-/// file system. Only regular files of a bounded size are read ([`crate::textfile`]).
-fn load_config(resources: &Path, file: &str) -> Result<Config, FmuError> {
-    let path = Path::new(file);
-    let path = if path.is_absolute() {
-        path.to_path_buf()
-    } else {
-        let joined = resources.join(path);
-        let (inside, root) = (joined.canonicalize(), resources.canonicalize());
-        match (inside, root) {
-            (Ok(p), Ok(root)) if p.starts_with(&root) => p,
-            (Ok(_), Ok(_)) => {
-                return Err(FmuError::OutOfRange {
-                    name: "config_file",
-                    value: file.into(),
-                    rule: "a relative path must stay inside the FMU's resources folder".into(),
-                })
-            }
-            // the reader names the path and the reason
-            _ => joined,
-        }
-    };
-    resolve_chord(Config::from_file(&path)?)
 }
 
 /// The value of parameter `which` of the table `vars` (searched from the end, where a
@@ -1409,130 +926,4 @@ fn real_param_in(vars: &[Variable], params: &[Option<Value>], which: Param) -> f
 /// section, section after section (a variable of the whole instance is section 0's).
 fn slot(v: &Variable, which: In) -> usize {
     v.section.unwrap_or(0) as usize * In::COUNT + which as usize
-}
-
-/// The wind of section `section`: its gusts and the deck's mean speed (section 0's slot).
-fn wind_of(x: &[f64], section: usize) -> WindSample {
-    let at = section * In::COUNT;
-    WindSample {
-        mean_speed: x[In::V as usize],
-        u: x[at + In::U as usize],
-        w: x[at + In::W as usize],
-    }
-}
-
-fn winds_of(x: &[f64], sections: usize) -> Vec<WindSample> {
-    (0..sections).map(|s| wind_of(x, s)).collect()
-}
-
-/// fmi2DoStep's error for a failed single-section advance.
-fn step_error(e: SimError) -> FmuError {
-    match e {
-        SimError::Diverged { .. } => FmuError::Diverged(e),
-        e => FmuError::Step(e.to_string()),
-    }
-}
-
-/// fmi2DoStep's error for a failed strip advance.
-fn strip_step_error(e: BatchError) -> FmuError {
-    match e {
-        BatchError::Diverged { .. } => FmuError::StripDiverged(e),
-        e => FmuError::Step(e.to_string()),
-    }
-}
-
-/// The outputs of every section of a strip into `cache` (see [`Instance::evaluate_outputs`]).
-fn strip_outputs(
-    batch: &mut SectionBatch,
-    winds: &[WindSample],
-    right_hand_side: bool,
-    cache: &mut OutputCache,
-) -> Result<(), FmuError> {
-    let status = batch.diverged_at().is_some() as i32;
-    if right_hand_side {
-        batch
-            .outputs(winds, &mut cache.sections)
-            .map_err(FmuError::Batch)?;
-        for s in 0..batch.len() {
-            let o = &cache.sections[s];
-            let value = Outputs::new(o.disp, o.vel, o.force, o.alpha, o.slow_angle, status);
-            cache.put(s, value);
-        }
-        return Ok(());
-    }
-    for s in 0..batch.len() {
-        let x = batch.state(s);
-        let (disp, vel) = ([x[0], x[1], x[2]], [x[3], x[4], x[5]]);
-        let slow_angle = x[StateLayout::SLOW_ANGLE];
-        let value = Outputs::new(disp, vel, [f64::NAN; 3], f64::NAN, slow_angle, status);
-        cache.put(s, value);
-    }
-    Ok(())
-}
-
-/// The outputs of every element of a force-element strip into `cache` (see
-/// [`Instance::evaluate_outputs`]).
-fn forces_strip_outputs(
-    batch: &mut ElementBatch,
-    inputs: &[ElementInputs],
-    right_hand_side: bool,
-    cache: &mut OutputCache,
-) -> Result<(), FmuError> {
-    let status = batch.diverged_at().is_some() as i32;
-    if right_hand_side {
-        batch
-            .outputs(inputs, &mut cache.elements)
-            .map_err(FmuError::Batch)?;
-    }
-    for (s, input) in inputs.iter().enumerate() {
-        let (m, o) = (input.aero.motion, &cache.elements[s]);
-        let (force, alpha, slow_angle) = if right_hand_side {
-            (o.force, o.alpha, o.slow_angle)
-        } else {
-            ([f64::NAN; 3], f64::NAN, batch.aux(s)[AeroModel::SLOW_ANGLE])
-        };
-        cache.put(
-            s,
-            Outputs::new(m.disp, m.vel, force, alpha, slow_angle, status),
-        );
-    }
-    Ok(())
-}
-
-/// The inputs of element `section` (the mean speed is the deck's, section 0's slot).
-fn element_inputs_of(x: &[f64], section: usize) -> ElementInputs {
-    let at = |i: In| x[section * In::COUNT + i as usize];
-    ElementInputs {
-        aero: AeroInputs {
-            wind: wind_of(x, section),
-            motion: Motion {
-                disp: [at(In::Y), at(In::Z), at(In::Theta)],
-                vel: [at(In::Ydot), at(In::Zdot), at(In::Thetadot)],
-            },
-        },
-        acc: [at(In::Ydd), at(In::Zdd), at(In::Thetadd)],
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn resource_uris() {
-        assert_eq!(
-            resource_path("file:///tmp/a%20b/res").unwrap(),
-            PathBuf::from("/tmp/a b/res")
-        );
-        assert_eq!(
-            resource_path("file:/tmp/x").unwrap(),
-            PathBuf::from("/tmp/x")
-        );
-        assert_eq!(
-            resource_path("file://localhost/tmp/x%2Fy").unwrap(),
-            PathBuf::from("/tmp/x/y")
-        );
-        assert!(resource_path("http://example.com/x").is_err());
-        assert!(resource_path("file:///tmp/%zz").is_err());
-    }
 }

@@ -2,7 +2,8 @@
 //! of parameters come from the default configuration shipped in the FMU's `resources/`
 //! (the built-in case [`crate::cases::DEFAULT_CASE`]).
 
-use super::instance::{resolve_chord, FmuError, LOG_CATEGORIES};
+use super::error::{FmuError, LOG_CATEGORIES};
+use super::resources::resolve_chord;
 use super::variables::{Causality, Fmu, Out, Role, Type, Value, Variability, Variable};
 use crate::config::Config;
 use quick_xml::events::{BytesDecl, BytesEnd, BytesStart, Event};

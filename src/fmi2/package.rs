@@ -2,7 +2,7 @@
 //! `resources/` (default configuration and the dataset TOMLs) and
 //! `documentation/index.html`. `fmu-build` zips them; the tests unpack the same list.
 
-use super::instance::FmuError;
+use super::error::FmuError;
 use super::model_description::{default_config, model_description};
 use super::variables::{Fmu, Role, DEFAULT_CONFIG_FILE};
 

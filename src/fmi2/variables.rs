@@ -818,7 +818,7 @@ mod tests {
 
     #[test]
     fn every_config_key_exists_in_the_default_case() {
-        let cfg = crate::fmi2::instance::resolve_chord(
+        let cfg = crate::fmi2::resources::resolve_chord(
             crate::cases::get(crate::cases::DEFAULT_CASE).unwrap(),
         )
         .unwrap();

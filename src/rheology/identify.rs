@@ -270,7 +270,7 @@ fn logit(t: f64) -> f64 {
 
 /// A fitted structure in the identification parametrisation.
 #[derive(Debug, Clone)]
-struct Model<'a> {
+struct Parametrisation<'a> {
     orders: &'a [Order],
     turbulence: bool,
     bounds: PoleBounds,
@@ -279,7 +279,7 @@ struct Model<'a> {
     damping: Option<DampingPart>,
 }
 
-impl Model<'_> {
+impl Parametrisation<'_> {
     fn carries_rate(&self, k: usize) -> bool {
         !self.turbulence && k == 0
     }
@@ -647,7 +647,7 @@ const MOTION_GAIN_WEIGHT: f64 = 1e-5;
 /// of one per element and angle (it shares states of equal poles), and blending the angles'
 /// outputs is interpolating their gains.
 struct SharedPoles<'a> {
-    model: &'a Model<'a>,
+    model: &'a Parametrisation<'a>,
     poles: Vec<usize>,
     gains: Vec<usize>,
     /// [`GAIN_WEIGHT`] or [`MOTION_GAIN_WEIGHT`] [-].
@@ -655,7 +655,7 @@ struct SharedPoles<'a> {
 }
 
 impl<'a> SharedPoles<'a> {
-    fn new(model: &'a Model<'a>, gain_weight: f64) -> Self {
+    fn new(model: &'a Parametrisation<'a>, gain_weight: f64) -> Self {
         let poles = model.pole_indices();
         let gains = (0..model.n_params())
             .filter(|i| !poles.contains(i))
@@ -996,7 +996,7 @@ fn identify_term_on_scale(
         .iter()
         .filter(|o| o.iter().map(|x| x.n_states()).sum::<usize>() <= options.max_states)
     {
-        let model = Model {
+        let model = Parametrisation {
             orders,
             turbulence,
             bounds,
@@ -1160,8 +1160,8 @@ pub fn identify_reporting(
 mod tests {
     use super::*;
 
-    fn model(orders: &[Order], turbulence: bool) -> Model<'_> {
-        Model {
+    fn model(orders: &[Order], turbulence: bool) -> Parametrisation<'_> {
+        Parametrisation {
             orders,
             turbulence,
             bounds: PoleBounds {
@@ -1227,7 +1227,7 @@ mod tests {
             std::f64::consts::TAU / vstar[vstar.len() - 1],
             std::f64::consts::TAU / vstar[0],
         );
-        let truth = Model {
+        let truth = Parametrisation {
             bounds: PoleBounds {
                 ln_lo: (w_lo / POLE_BAND_FACTOR).ln(),
                 ln_hi: (w_hi * POLE_BAND_FACTOR).ln(),
