@@ -38,6 +38,7 @@ import subprocess
 import sys
 import tempfile
 import time
+from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 import numpy as np
@@ -234,10 +235,11 @@ def internal_step_for(v):
     return min(5e-3, 0.9 * 31.0 / (290.0 * max(v, 1.0)))
 
 
-def wind_field(v, duration, h, seed, cli=CLI):
-    """(u, w) arrays (samples, nodes) at t = k·h, k = 0..duration/h, from `aerodeck bridge wind`."""
+def wind_field(v, duration, h, seed, cli=CLI, path=None):
+    """(u, w) arrays (samples, nodes) at t = k·h, k = 0..duration/h, from `aerodeck bridge wind`
+    (the CSV kept at `path` if given, e.g. for a second master)."""
     with tempfile.TemporaryDirectory() as d:
-        path = Path(d) / "wind.csv"
+        path = Path(path or Path(d) / "wind.csv")
         subprocess.run([str(cli), "bridge", "wind", "--speed", str(v), "--duration", str(duration),
                         "--dt", str(h), "--max-frequency", str(min(1.0, 0.5 / h)), "--seed", str(seed),
                         "--admittance", "--out", str(path)], check=True)
@@ -245,9 +247,10 @@ def wind_field(v, duration, h, seed, cli=CLI):
     return data[:, 1::2], data[:, 2::2]
 
 
-def simulate(bridge, v, duration, h=0.0125, wind=None, disturbance=None, fmu_path=FORCES_STRIP, log=None):
+def simulate(bridge, v, duration, h=0.0125, wind=None, disturbance=None, fmu_path=FORCES_STRIP, log=None, angle=0.0):
     """One coupled run at mean speed v [m/s]. wind = (u, w) per step and node (or None: still
-    turbulence); disturbance = initial modal displacement added to the static state.
+    turbulence); disturbance = initial modal displacement added to the static state; angle =
+    mean deck angle θ0 [rad] added to every section's θ (the modal θ is about it).
     Returns (t, q) with q (steps+1, modes) about the static state, and a status."""
     nm = len(bridge.f)
     disc = [oscillator_discretisation(f, xi, m, h) for f, xi, m in zip(bridge.f, bridge.xi, bridge.m)]
@@ -266,6 +269,7 @@ def simulate(bridge, v, duration, h=0.0125, wind=None, disturbance=None, fmu_pat
         rows = np.zeros((n, 11))
         rows[:, 0], rows[:, 1] = u[k], w[k]
         rows[:, 2:5] = bridge.motion(x[:, 0])
+        rows[:, 4] += angle
         rows[:, 5:8] = bridge.motion(x[:, 1])
         if acc is not None:
             rows[:, 8:11] = bridge.motion(acc)
@@ -345,46 +349,103 @@ def fd_flutter(modes, cli=CLI):
     return json.loads(subprocess.run(cmd, check=True, capture_output=True, text=True).stdout)
 
 
-def fd_buffeting(speeds, modes, cli=CLI):
-    cmd = [str(cli), "bridge", "buffeting", "--speeds", ",".join(f"{v:g}" for v in speeds)]
+def fd_buffeting(speeds, modes, cli=CLI, section=None, angle_deg=0.0):
+    """Multimode buffeting σ and statistical bandwidths at nodes 36, 26: with the tabulated
+    derivatives and quasi-steady admittances, or (`section`) the linearised transfer of the
+    section model at the deck angle `angle_deg` [deg]."""
+    cmd = [str(cli), "bridge", "buffeting", "-q", "--speeds", ",".join(f"{v:g}" for v in speeds)]
     cmd += ["--modes", ",".join(map(str, modes))] if modes else []
+    cmd += ["--section", str(section), "--angle-deg", f"{angle_deg:g}"] if section else []
     return json.loads(subprocess.run(cmd, check=True, capture_output=True, text=True).stdout)
 
 
-def td_flutter(bridge, mode_index, v_guess, duration, h, tol=0.005, log=print, fmu_path=FORCES_STRIP):
-    """Bisection on the growth rate σ [1/s] of the flutter mode's coordinate from a small
-    displacement (mid-span θ ≈ 0.5°), bracket from ±5 % around `v_guess`."""
-    runs = {}
+def record_length(fd_row, se):
+    """Record T [s] for a relative standard error `se` of σ_z and σ_θ·B/2 at midspan:
+    ε = 1/(2√(B_e T)) (Bendat & Piersol §8.2) with the smaller frequency-domain bandwidth
+    B_e [Hz] of the two. The lateral σ (mode 1 at 0.052 Hz) needs ≈ 10× longer."""
+    be = min(fd_row["bandwidth_mid"][1], fd_row["bandwidth_mid"][2])
+    return (0.5 / se) ** 2 / be
+
+
+def standard_errors(row, fd_row, duration):
+    """Standard errors [m] of the time-domain σ of a record of `duration` [s]."""
+    for name in ("mid", "quarter"):
+        for r, key in enumerate(["y", "z", "theta_half_b"]):
+            be = fd_row[f"bandwidth_{name}"][r]
+            row[f"se_{key}_{name}"] = row[f"std_{key}_{name}"] * 0.5 / math.sqrt(be * duration)
+
+
+def decay(bridge, mode_index, v, duration, h, fmu_path=FORCES_STRIP):
+    """Free decay of one mode in smooth wind at v [m/s] from a small displacement (mid-span
+    θ ≈ 0.5°): growth rate σ [1/s] and damped frequency f [Hz] of its modal coordinate by
+    the envelope fit of ``growth_rate``, the damping ratio ζ = −σ/|p| of the root
+    p = σ + i2πf [-]."""
+    d = np.zeros(len(bridge.f))
+    d[mode_index] = math.radians(0.5)
+    t, q, status = simulate(bridge, v, duration, h, disturbance=d, fmu_path=fmu_path)
+    if status != "ok":
+        raise RuntimeError(f"free decay at V = {v:g} m/s: {status}")
+    s, f = growth_rate(t, q[:, mode_index] - np.median(q[:, mode_index]))
+    return {"V": v, "growth_rate": s, "frequency": f, "damping_ratio": -s / math.hypot(s, 2 * math.pi * f)}
+
+
+def td_torsion_mode(bridge, mode_index, speeds, duration, h, log=print, fmu_path=FORCES_STRIP):
+    """The torsional mode with wind at each speed by a free decay (``decay``)."""
+    rows = []
+    for v in speeds:
+        t0 = time.time()
+        rows.append(decay(bridge, mode_index, v, duration, h, fmu_path))
+        r = rows[-1]
+        log(f"  V = {v:g} m/s: f = {r['frequency']:.4f} Hz, zeta = {r['damping_ratio']:+.4f} "
+            f"(sigma {r['growth_rate']:+.5f} 1/s, {time.time() - t0:.0f} s)")
+    return rows
+
+
+def td_flutter(bridge, mode_index, v_guess, duration, h, tol=0.001, log=print, fmu_path=FORCES_STRIP, known=()):
+    """Zero of the growth rate σ(V) [1/s] of the flutter mode's free decay (``decay``) by
+    regula falsi (Illinois), until two root estimates differ by less than `tol` (relative).
+    `known`: decay rows already run (e.g. the torsion rows) that may serve as bracket ends;
+    otherwise the bracket starts ±5 % around `v_guess`."""
+    runs = {r["V"]: (r["growth_rate"], r["frequency"]) for r in known}
 
     def sigma(v):
-        t0 = time.time()
-        d = np.zeros(len(bridge.f))
-        d[mode_index] = math.radians(0.5)
-        t, q, status = simulate(bridge, v, duration, h, disturbance=d, fmu_path=fmu_path)
-        s, f = growth_rate(t, q[:, mode_index] - np.median(q[:, mode_index]))
-        runs[v] = (s, f)
-        log(f"  V = {v:8.4f} m/s: sigma = {s:+.5f} 1/s, f = {f:.4f} Hz ({status}, {time.time() - t0:.0f} s)")
-        return s, f
+        if v not in runs:
+            t0 = time.time()
+            r = decay(bridge, mode_index, v, duration, h, fmu_path)
+            runs[v] = (r["growth_rate"], r["frequency"])
+            log(f"  V = {v:8.4f} m/s: sigma = {runs[v][0]:+.5f} 1/s, f = {runs[v][1]:.4f} Hz ({time.time() - t0:.0f} s)")
+        return runs[v]
 
-    lo, hi = 0.95 * v_guess, 1.05 * v_guess
-    s_lo, s_hi = sigma(lo), sigma(hi)
-    while s_lo[0] >= 0:
+    below = [v for v, (s, _) in runs.items() if s < 0]
+    above = [v for v, (s, _) in runs.items() if s >= 0]
+    lo = max(below) if below else 0.95 * v_guess
+    hi = min(above) if above else 1.05 * v_guess
+    (s_lo, _), (s_hi, _) = sigma(lo), sigma(hi)
+    while s_lo >= 0:
         hi, s_hi, lo = lo, s_lo, 0.9 * lo
-        s_lo = sigma(lo)
-    while s_hi[0] < 0:
+        s_lo = sigma(lo)[0]
+    while s_hi < 0:
         lo, s_lo, hi = hi, s_hi, 1.1 * hi
-        s_hi = sigma(hi)
-    while (hi - lo) / hi > tol:
-        mid = 0.5 * (lo + hi)
-        s = sigma(mid)
-        if s[0] < 0:
-            lo, s_lo = mid, s
+        s_hi = sigma(hi)[0]
+    w_lo, w_hi, side, vf, prev = s_lo, s_hi, 0, None, None
+    for _ in range(12):
+        vf = lo - w_lo * (hi - lo) / (w_hi - w_lo)
+        if prev is not None and abs(vf - prev) <= tol * vf:
+            break
+        prev = vf
+        s = sigma(round(vf, 4))[0]
+        if s < 0:
+            lo, w_lo = round(vf, 4), s
+            w_hi = 0.5 * w_hi if side == -1 else w_hi
+            side = -1
         else:
-            hi, s_hi = mid, s
-    vf = lo - s_lo[0] * (hi - lo) / (s_hi[0] - s_lo[0])
-    return {"flutter_speed": vf, "flutter_frequency": 0.5 * (s_lo[1] + s_hi[1]),
-            "bracket": [lo, hi], "growth_rate_at_bracket": [s_lo[0], s_hi[0]],
-            "frequency_at_bracket": [s_lo[1], s_hi[1]]}
+            hi, w_hi = round(vf, 4), s
+            w_lo = 0.5 * w_lo if side == 1 else w_lo
+            side = 1
+    near = min(runs, key=lambda v: abs(v - vf))
+    return {"flutter_speed": vf, "flutter_frequency": runs[near][1],
+            "bracket": [lo, hi], "growth_rate_at_bracket": [runs[lo][0], runs[hi][0]],
+            "frequency_at_bracket": [runs[lo][1], runs[hi][1]], "runs": len(runs) - len(known)}
 
 
 def plot_span(bridge, stats, fd_rows, path):
@@ -433,20 +494,48 @@ def plot_spectra(bridge, records, h, path):
     plt.close(fig)
 
 
+def td_buffeting(bridge, v, duration, transient, h, seed, fmu, fd_row=None, angle=0.0):
+    """One buffeting run at the mean deck angle `angle` [rad]: (row of σ at nodes 36/26 with
+    standard errors, σ per node, record)."""
+    total = transient + duration
+    wind = wind_field(v, total, h, seed)
+    t, q, status = simulate(bridge, v, total, h, wind=wind, fmu_path=fmu, angle=angle)
+    if status != "ok":
+        raise RuntimeError(f"buffeting at V = {v:g} m/s: {status}")
+    skip = int(round(transient / h))
+    s = node_std(bridge, q, skip)
+    row = {"V": v, "duration_s": duration}
+    for name, node in (("mid", MID), ("quarter", QUARTER)):
+        for r, key in enumerate(["y", "z", "theta_half_b"]):
+            row[f"std_{key}_{name}"] = float(s[node - 1, r])
+    if fd_row:
+        standard_errors(row, fd_row, duration)
+    row["modal_std"] = [float(x) for x in q[skip:].std(axis=0)]
+    return row, s, q[skip:]
+
+
 def main(argv=None):
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     p.add_argument("--out", default="out/iabse_2a", help="output directory")
     p.add_argument("--json", help="write {frequency_domain, time_domain} here")
     p.add_argument("--speeds", default="15,30,45,60", help="buffeting speeds [m/s]")
-    p.add_argument("--duration", type=float, default=200.0, help="buffeting record per speed [s] (after the transient)")
-    p.add_argument("--transient", type=float, default=50.0, help="discarded start [s]")
+    p.add_argument("--se", type=float, default=0.3,
+                   help="relative standard error of σ_z and σ_θ·B/2 at midspan that sizes each buffeting record "
+                        "(T = 1/(4 B_e se²) with the frequency-domain bandwidth B_e; 0.3 → 77–107 s, 0.1 → 700–960 s)")
+    p.add_argument("--duration", type=float, help="fixed buffeting record per speed [s] instead of --se")
+    p.add_argument("--transient", type=float, default=30.0, help="discarded start [s]")
     p.add_argument("--step", type=float, default=0.0125,
                    help="communication step H [s]: the explicit coupling's growth-rate error is third order in H, "
                         "≈ +0.012 1/s at 0.05 s, ≈ +0.0002 1/s (≈ 0.1 %% of the flutter speed) at 0.0125 s")
-    p.add_argument("--flutter-duration", type=float, default=60.0, help="record per flutter run [s]")
+    p.add_argument("--decay-duration", type=float, default=40.0,
+                   help="record per free-decay run (torsion rows and flutter search) [s]")
+    p.add_argument("--torsion-speeds", default="15,30,45,60,68", help="speeds of the torsion_mode rows [m/s]")
     p.add_argument("--modes", default="", help="modes used (default all 12), e.g. 2,9,11")
     p.add_argument("--seed", type=int, default=1)
-    p.add_argument("--no-flutter", action="store_true", help="skip the co-simulated flutter search")
+    p.add_argument("--angle-deg", type=float, default=0.0,
+                   help="mean deck angle θ0 [deg]: added to every section's θ input (the nonlinear QSTC + RM "
+                        "forces at θ0 + θ); the frequency-domain section model is linearised at θ0")
+    p.add_argument("--no-flutter", action="store_true", help="skip the co-simulated torsion rows and flutter search")
     p.add_argument("--single-fmus", action="store_true", help="one AeroDeckForces instance per node")
     a = p.parse_args(argv)
     out = Path(a.out)
@@ -457,44 +546,27 @@ def main(argv=None):
     fmu = FORCES_FMU if a.single_fmus else FORCES_STRIP
     if not fmu.exists():
         sys.exit(f"{fmu} not found: cargo run --release -p fmu-build -- --strips 71")
+    angle = math.radians(a.angle_deg)
     t_start = time.time()
 
-    fd_f = fd_flutter(modes)
-    fd_b = fd_buffeting(speeds, modes) if speeds else {"rows": []}
-    fd = {"flutter_speed": fd_f["flutter_speed"], "flutter_frequency": fd_f["flutter_frequency"],
-          "flutter_mode": fd_f["flutter_mode"], "torsion_mode": fd_f["torsion_mode"], "rows": fd_b["rows"]}
-    print(f"frequency domain: flutter {fd['flutter_speed']:.3f} m/s, {fd['flutter_frequency']:.4f} Hz "
-          f"(mode {fd['flutter_mode']}), {time.time() - t_start:.1f} s")
+    # the p-k and the tabulated-derivative buffeting run beside the co-simulation
+    pool = ThreadPoolExecutor(max_workers=2)
+    fd_f_job = pool.submit(fd_flutter, modes)
+    fd_b_job = pool.submit(fd_buffeting, speeds, modes) if speeds else None
+    fd_sec = fd_buffeting(speeds, modes, section=SECTION_FILE, angle_deg=a.angle_deg) if speeds else {"rows": []}
+    fd_rows = {r["V"]: r for r in fd_sec["rows"]}
+    print(f"frequency domain (section model, {a.angle_deg:g}°): {time.time() - t_start:.0f} s")
 
     td = {"rows": [], "timing_s": {}}
     stats, records = {}, {}
-    fd_rows = {r["V"]: r for r in fd_b["rows"]}
     for v in speeds:
         t0 = time.time()
-        total = a.transient + a.duration
-        wind = wind_field(v, total, a.step, a.seed)
-        t, q, status = simulate(bridge, v, total, a.step, wind=wind, fmu_path=fmu)
-        skip = int(round(a.transient / a.step))
-        if status != "ok":
-            print(f"  V = {v:g} m/s: {status}")
-            continue
-        s = node_std(bridge, q, skip)
-        stats[v], records[v] = s, q[skip:]
-        row = {"V": v}
-        for name, node in (("mid", MID), ("quarter", QUARTER)):
-            for r, key in enumerate(["y", "z", "theta_half_b"]):
-                row[f"std_{key}_{name}"] = float(s[node - 1, r])
-        # standard errors from the FD statistical bandwidths (Bendat & Piersol §8.2)
-        fr = fd_rows.get(v)
-        if fr:
-            for name in ("mid", "quarter"):
-                for r, key in enumerate(["y", "z", "theta_half_b"]):
-                    be = fr[f"bandwidth_{name}"][r]
-                    row[f"se_{key}_{name}"] = row[f"std_{key}_{name}"] * 0.5 / math.sqrt(be * a.duration)
-        row["modal_std"] = [float(x) for x in q[skip:].std(axis=0)]
+        duration = a.duration or record_length(fd_rows[v], a.se)
+        row, s, q = td_buffeting(bridge, v, duration, a.transient, a.step, a.seed, fmu, fd_rows.get(v), angle)
+        stats[v], records[v] = s, q
         td["rows"].append(row)
         td["timing_s"][f"{v:g}"] = time.time() - t0
-        print(f"  V = {v:g} m/s: mid σ_y, σ_z, σ_θB/2 = {s[MID - 1, 0]:.4f}, {s[MID - 1, 1]:.4f}, "
+        print(f"  V = {v:g} m/s, {duration:.0f} s: mid σ_y, σ_z, σ_θB/2 = {s[MID - 1, 0]:.4f}, {s[MID - 1, 1]:.4f}, "
               f"{s[MID - 1, 2]:.4f} m ({time.time() - t0:.0f} s)")
     np.savetxt(out / "node_std.csv",
                np.column_stack([np.repeat(list(stats), bridge.n_nodes), np.tile(np.arange(1, bridge.n_nodes + 1), len(stats)),
@@ -504,13 +576,28 @@ def main(argv=None):
         plot_span(bridge, stats, fd_rows, out / "span_std.png")
         plot_spectra(bridge, records, a.step, out / "spectra.png")
 
+    fd_f = fd_f_job.result()
+    fd_b = fd_b_job.result() if fd_b_job else {"rows": []}
+    fd = {"flutter_speed": fd_f["flutter_speed"], "flutter_frequency": fd_f["flutter_frequency"],
+          "flutter_mode": fd_f["flutter_mode"], "torsion_mode": fd_f["torsion_mode"], "rows": fd_b["rows"],
+          "rows_section": fd_sec["rows"]}
+    print(f"frequency domain: flutter {fd['flutter_speed']:.3f} m/s, {fd['flutter_frequency']:.4f} Hz "
+          f"(mode {fd['flutter_mode']})")
     if not a.no_flutter:
         m = bridge.mode_ids.index(fd["flutter_mode"])
-        tdf = td_flutter(bridge, m, fd["flutter_speed"], a.flutter_duration, a.step, fmu_path=fmu)
+        t0 = time.time()
+        print(f"torsion mode (mode {fd['flutter_mode']}) by free decay, {a.decay_duration:g} s each:")
+        td["torsion_mode"] = td_torsion_mode(bridge, m, [float(v) for v in a.torsion_speeds.split(",") if v],
+                                             a.decay_duration, a.step, fmu_path=fmu)
+        td["timing_s"]["torsion_mode"] = time.time() - t0
+        t0 = time.time()
+        tdf = td_flutter(bridge, m, fd["flutter_speed"], a.decay_duration, a.step, fmu_path=fmu,
+                         known=td["torsion_mode"])
+        td["timing_s"]["flutter"] = time.time() - t0
         td.update(tdf)
         print(f"co-simulation flutter {tdf['flutter_speed']:.3f} m/s ({tdf['flutter_frequency']:.4f} Hz), "
               f"FD {fd['flutter_speed']:.3f} m/s: {100 * (tdf['flutter_speed'] / fd['flutter_speed'] - 1):+.2f} %")
-    td["duration_s"], td["transient_s"], td["step_s"] = a.duration, a.transient, a.step
+    td["transient_s"], td["step_s"], td["angle_deg"], td["seed"] = a.transient, a.step, a.angle_deg, a.seed
     result = {"frequency_domain": fd, "time_domain": td, "wall_time_s": time.time() - t_start}
     if a.json:
         Path(a.json).parent.mkdir(parents=True, exist_ok=True)

@@ -69,3 +69,39 @@ def test_cosimulated_growth_rate_is_the_frequency_domain_root(strip71):
         f"V = {v} m/s: co-simulation σ = {sigma_td:+.5f} 1/s, p-k {sigma_fd:+.5f} 1/s (tolerance {tol:.5f})")
     # the frequency of the same root: 1 % (the p-k frequency changes by 3 % over the 6 %)
     assert f_td == pytest.approx(f, rel=0.01)
+
+
+def rust_master(cli_dir, v, wind, transient, strip):
+    """The `fmi`-crate master (examples/iabse_2a_master.rs), built in the test profile (a
+    no-op after `cargo test --all-targets`)."""
+    subprocess.run(["cargo", "build", "-q", "--profile", "test", "--example", "iabse_2a_master"],
+                   cwd=ROOT, check=True)
+    exe = TARGET / "debug" / "examples" / "iabse_2a_master"
+    out = subprocess.run([str(exe), "--speed", f"{v!r}", "--wind", str(wind), "--transient", f"{transient!r}",
+                          "--fmu", str(strip)], check=True, capture_output=True, text=True).stdout
+    return json.loads(out)
+
+
+def test_rust_master_gives_the_fmpy_masters_statistics(strip71, tmp_path):
+    """Two importers, one coupled bridge: fmpy and the `fmi` crate drive the same strip FMU
+    with the same wind file (bit-equal inputs), so the statistics agree to round-off. The
+    masters sum the modal projections in different orders (einsum against loops) and
+    discretise with different matrix exponentials (scipy against nalgebra): ≈ 1e-15 per
+    operation, kept at that level by the damped, stable system over 10 s, so 1e-9 relative is
+    far above round-off and far below any difference of coupling (a one-step lag in one
+    channel changes σ by ≈ 1e-3)."""
+    v, total, transient, h = 45.0, 10.0, 2.0, 0.0125
+    path = tmp_path / "wind.csv"
+    wind = bridge_example.wind_field(v, total, h, seed=5, path=path)
+    br = bridge_example.Bridge()
+    t, q, status = bridge_example.simulate(br, v, total, h, wind=wind, fmu_path=strip71)
+    assert status == "ok"
+    skip = int(round(transient / h))
+    s = bridge_example.node_std(br, q, skip)
+    rust = rust_master(TARGET, v, path, transient, strip71)
+    for name, node in (("mid", bridge_example.MID), ("quarter", bridge_example.QUARTER)):
+        for r, key in enumerate(["y", "z", "theta_half_b"]):
+            assert rust[f"std_{key}_{name}"] == pytest.approx(s[node - 1, r], rel=1e-9, abs=0), f"{key} {name}"
+    assert np.allclose(rust["modal_std"], q[skip:].std(axis=0), rtol=1e-9, atol=0)
+    scale = np.abs(q).max(axis=0)
+    assert np.all(np.abs(np.array(rust["q_final"]) - q[-1]) <= 1e-9 * scale)
