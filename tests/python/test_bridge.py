@@ -105,3 +105,68 @@ def test_rust_master_gives_the_fmpy_masters_statistics(strip71, tmp_path):
     assert np.allclose(rust["modal_std"], q[skip:].std(axis=0), rtol=1e-9, atol=0)
     scale = np.abs(q).max(axis=0)
     assert np.all(np.abs(np.array(rust["q_final"]) - q[-1]) <= 1e-9 * scale)
+
+
+class OneSection:
+    """The section of iabse_2a_section.toml as a one-node "bridge" for the master: three unit
+    modes y, z, θ with the configuration's frequencies, damping and masses (L = 1 m), the
+    structure the library integrates itself in `aerodeck simulate --config`."""
+
+    def __init__(self, cfg):
+        s = cfg["structure"]
+        self.phi = np.eye(3)[:, None, :]                            # (modes, nodes, 3)
+        self.f = np.array([s["frequency"][k] for k in ("y", "z", "theta")])
+        self.xi = np.array([s["damping_ratio"][k] for k in ("y", "z", "theta")])
+        length = cfg["section"]["length"]
+        self.m = np.array([s["mass"], s["mass"], s["inertia"]]) * length
+        self.strip = np.array([length])
+        self.chord, self.n_nodes, self.mode_ids = cfg["section"]["chord"], 1, [1, 2, 3]
+
+    def motion(self, q):
+        return np.einsum("mjr,m->jr", self.phi, q)
+
+    def project(self, f):
+        return np.einsum("mjr,jr->m", self.phi, f)
+
+
+def test_cosimulation_of_one_section_is_the_library_run(cli, forces_fmu, tmp_path):
+    """The master's coupling (one AeroDeckForces instance, explicit predictor–corrector at
+    the communication step H) against the library's own monolithic run of the same section
+    (`aerodeck simulate --config`, RK4 of structure + aero states at H/8, the wind samples
+    interpolated linearly as the master's corrector takes the forces linear over a step): 30 s
+    at 45 m/s from the static state in the midspan turbulence of the bridge. The
+    co-simulation must converge to the library run: the rms difference at H = 12.5 ms under
+    2·(ω_θ H)² = 1e-3 of the response's rms in z and θ, and at least halved at H/2 (measured
+    4e-5, 8e-5 and a quarter of that at H/2: second order; holding the wind instead lags the
+    response by half a sample, 5e-3, and does not shrink)."""
+    import tomllib
+    cfg = tomllib.loads(bridge_example.SECTION_CONFIG)
+    v, total = 45.0, 30.0
+    fine = 0.0125 / 2
+    u, w = bridge_example.wind_field(v, total, fine, seed=3)
+    node = bridge_example.MID - 1
+    wind = tmp_path / "wind.csv"
+    t_fine = np.arange(len(u)) * fine
+    np.savetxt(wind, np.column_stack([t_fine, u[:, node], w[:, node]]), delimiter=",", header="time,u,w",
+               comments="", fmt="%.17g")
+    out = tmp_path / "lib"
+    subprocess.run([cli, "simulate", "-q", "--config", str(bridge_example.SECTION_FILE), "--wind", str(wind),
+                    "--duration", f"{total}", "--out", str(out), "--set", f"wind.mean_speed={v}",
+                    "--set", f"run.dt={fine}", "--set", "run.substeps=4", "--set", "run.input_hold=false"],
+                   check=True, capture_output=True)
+    lib = np.genfromtxt(out / "timeseries.csv", delimiter=",", names=True, skip_header=1)  # after the units line
+    sec = OneSection(cfg)
+    errors = []
+    for every in (2, 1):  # H = 12.5 ms, then 6.25 ms
+        h = fine * every
+        t, q, status = bridge_example.simulate(sec, v, total, h, wind=(u[::every, [node]], w[::every, [node]]),
+                                               fmu_path=forces_fmu)
+        assert status == "ok"
+        ref = {k: lib[k][::every] - lib[k][0] for k in ("z", "theta")}
+        assert len(ref["z"]) == len(t)
+        errors.append([np.sqrt(np.mean((q[:, i] - ref[k]) ** 2)) / ref[k].std()
+                       for i, k in ((1, "z"), (2, "theta"))])
+    (ez, et), (ez2, et2) = errors
+    # second-order coupling: relative error ≈ (ω_θ H)² = (2π·0.278 Hz·12.5 ms)² = 4.8e-4
+    assert ez < 1e-3 and et < 1e-3, f"H = 12.5 ms: rms difference {ez:.2e} (z), {et:.2e} (θ) of the rms"
+    assert ez2 <= 0.5 * ez and et2 <= 0.5 * et, f"H/2: {ez2:.2e}, {et2:.2e} against {ez:.2e}, {et:.2e}"
