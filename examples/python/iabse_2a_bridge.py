@@ -342,10 +342,10 @@ def psd(x, h, seg=4096):
 SECTION_FILE = Path(__file__).resolve().parent / "iabse_2a_section.toml"
 
 
-def fd_flutter(modes, cli=CLI):
+def fd_flutter(modes, cli=CLI, section=None):
     """Multimode p-k with the linearised forces of the FMU's own section model (QSTC + RM),
     branches started at 15 m/s (below, the modes sit at V* < 1.3, outside the data)."""
-    cmd = [str(cli), "bridge", "flutter", "--section", str(SECTION_FILE), "--from-speed", "15"] + (["--modes", ",".join(map(str, modes))] if modes else [])
+    cmd = [str(cli), "bridge", "flutter", "--section", str(section or SECTION_FILE), "--from-speed", "15"] + (["--modes", ",".join(map(str, modes))] if modes else [])
     return json.loads(subprocess.run(cmd, check=True, capture_output=True, text=True).stdout)
 
 
@@ -535,6 +535,8 @@ def main(argv=None):
     p.add_argument("--angle-deg", type=float, default=0.0,
                    help="mean deck angle θ0 [deg]: added to every section's θ input (the nonlinear QSTC + RM "
                         "forces at θ0 + θ); the frequency-domain section model is linearised at θ0")
+    p.add_argument("--section", type=Path, default=SECTION_FILE,
+                   help="section configuration of every deck node (TOML as for the force FMU), e.g. another dataset")
     p.add_argument("--no-flutter", action="store_true", help="skip the co-simulated torsion rows and flutter search")
     p.add_argument("--single-fmus", action="store_true", help="one AeroDeckForces instance per node")
     a = p.parse_args(argv)
@@ -547,13 +549,15 @@ def main(argv=None):
     if not fmu.exists():
         sys.exit(f"{fmu} not found: cargo run --release -p fmu-build -- --strips 71")
     angle = math.radians(a.angle_deg)
+    global SECTION_CONFIG
+    SECTION_CONFIG = a.section.read_text()
     t_start = time.time()
 
     # the p-k and the tabulated-derivative buffeting run beside the co-simulation
     pool = ThreadPoolExecutor(max_workers=2)
-    fd_f_job = pool.submit(fd_flutter, modes)
+    fd_f_job = pool.submit(fd_flutter, modes, CLI, a.section)
     fd_b_job = pool.submit(fd_buffeting, speeds, modes) if speeds else None
-    fd_sec = fd_buffeting(speeds, modes, section=SECTION_FILE, angle_deg=a.angle_deg) if speeds else {"rows": []}
+    fd_sec = fd_buffeting(speeds, modes, section=a.section, angle_deg=a.angle_deg) if speeds else {"rows": []}
     fd_rows = {r["V"]: r for r in fd_sec["rows"]}
     print(f"frequency domain (section model, {a.angle_deg:g}°): {time.time() - t_start:.0f} s")
 

@@ -170,3 +170,24 @@ def test_cosimulation_of_one_section_is_the_library_run(cli, forces_fmu, tmp_pat
     # second-order coupling: relative error ≈ (ω_θ H)² = (2π·0.278 Hz·12.5 ms)² = 4.8e-4
     assert ez < 1e-3 and et < 1e-3, f"H = 12.5 ms: rms difference {ez:.2e} (z), {et:.2e} (θ) of the rms"
     assert ez2 <= 0.5 * ez and et2 <= 0.5 * et, f"H/2: {ez2:.2e}, {et2:.2e} against {ez:.2e}, {et:.2e}"
+
+
+def test_buffeting_cosimulation_is_the_frequency_domain_within_its_standard_error(strip71):
+    """FD = TD at one speed: the co-simulated σ of z at midspan and quarter span and of θ·B/2
+    at midspan (60 s after 20 s at 45 m/s, seed 11, H = 12.5 ms) against the multimode
+    frequency-domain σ of the same section model linearised (``--section``). The record's
+    relative standard error is 1/(2√(B_e T)) with the FD statistical bandwidth B_e (Bendat &
+    Piersol §8.2): 19 % for z (B_e ≈ 0.11-0.12 Hz), 40 % for θ (0.039 Hz); 3 SE per
+    quantity, three quantities: P(false failure) < 1 %. The transient 20 s is 2.4 decay
+    times 1/(ζω) = 1/B_e ≈ 8.5 s of the z modes; θ's build-up (variance as 1 − e^(−2t/25 s)) biases
+    its σ low by ≈ 2 %. At 60 m/s the co-simulated σ_z at midspan is 2.3-3.1 SE above
+    this FD on three seeds (README, IABSE 2a: open)."""
+    v, duration, transient = 45.0, 60.0, 20.0
+    fd = bridge_example.fd_buffeting([v], [], section=bridge_example.SECTION_FILE)["rows"][0]
+    br = bridge_example.Bridge()
+    row, _, _ = bridge_example.td_buffeting(br, v, duration, transient, 0.0125, 11, strip71, fd)
+    for key, name, r in (("z", "mid", 1), ("z", "quarter", 1), ("theta_half_b", "mid", 2)):
+        se = fd[f"std_{key}_{name}"] * 0.5 / math.sqrt(fd[f"bandwidth_{name}"][r] * duration)
+        td = row[f"std_{key}_{name}"]
+        assert abs(td - fd[f"std_{key}_{name}"]) < 3 * se, (
+            f"σ_{key} {name}: co-simulation {td:.4f} m, frequency domain {fd[f'std_{key}_{name}']:.4f} m ± {se:.4f} m")

@@ -1,6 +1,8 @@
 """Full-bridge co-simulation (examples/python/full_bridge_coupling.py) at reduced cost:
-20 AeroDeckForces instances on a 40 m modal span (2 vertical + 2 torsional modes), 12 s
-records, H = 5 ms, a coarse bracket bisected to 0.5 %. The coupled flutter speed must agree
+10 AeroDeckForces instances on a 40 m modal span (2 vertical + 2 torsional modes; the
+midpoint sums of the sine modes are exact for any N above the mode number, so the coupled
+modal equations are the generalised section's with 10 segments as with 20), 10 s records,
+H = 1 ms, a coarse bracket bisected to 0.5 %. The coupled flutter speed must agree
 within 2 % with the section-level flutter speed of the generalised section (``aerodeck
 flutter --case bb3t-c2-test2-1``, ≈ 15.07 m/s with the calibrated reconstructed bb3t data).
 
@@ -45,15 +47,15 @@ def test_zoh_oscillator_is_exact():
     t = 200 * h
     exact = np.exp(-zeta * w * t) * (np.cos(wd * t) + zeta * w / wd * np.sin(wd * t))
     assert x[0] == pytest.approx(exact, rel=1e-9)
-    # a held force gives the static deflection Q/K in the limit
-    x = np.zeros(2)
-    for _ in range(200000):
-        x = phi @ x + gamma * 1.0
-    assert x[0] == pytest.approx(1.0 / (m * w * w), rel=1e-3)
+    # a held force gives the static deflection Q/K in the limit: the fixed point of
+    # x = Φx + Γ·1, x = (I − Φ)⁻¹Γ, exactly (the limit of the iteration)
+    x = np.linalg.solve(np.eye(2) - phi, gamma * 1.0)
+    assert x[0] == pytest.approx(1.0 / (m * w * w), rel=1e-9)
+    assert abs(x[1]) < 1e-9 / (m * w)
 
 
 def test_full_bridge_flutter_agrees_with_the_section(forces_fmu, cli):
-    bridge = fbc.Bridge(n_segments=20, n_modes=2)
+    bridge = fbc.Bridge(n_segments=10, n_modes=2)
     ref = fbc.section_flutter(cli=cli, sets=fbc.section_sets(bridge))["flutter_speed"]
     vf, runs, (lo, hi) = fbc.find_flutter(bridge, [0.95 * ref, 1.05 * ref], tol=0.005, duration=10.0, h=1e-3,
                                           fmu_path=forces_fmu)
@@ -72,7 +74,7 @@ def test_growth_above_flutter_is_smooth(forces_fmu, cli):
     the QSTC nonlinearity only lowers it as the amplitude grows), and z oscillates about the
     static deflection: over 5–35 s (≈ 49 cycles at 1.64 Hz) a partial cycle moves the mean of
     a zero-mean oscillation by under 1 % of its amplitude, so 10 % of the rms is a wide bound."""
-    bridge = fbc.Bridge(n_segments=20, n_modes=2)
+    bridge = fbc.Bridge(n_segments=10, n_modes=2)
     ref = fbc.section_flutter(cli=cli, sets=fbc.section_sets(bridge))["flutter_speed"]
     rec = fbc.simulate(bridge, round(1.02 * ref, 3), duration=39.0, h=1e-3, fmu_path=forces_fmu)
     assert rec.info["status"] == "ok"
