@@ -54,8 +54,11 @@ struct Args {
     fmu: PathBuf,
 }
 
-/// Wind u, w [m/s] per sample (rows) and node (columns), read from the CSV.
-fn read_wind(path: &PathBuf, nodes: usize) -> Result<(Vec<Vec<f64>>, Vec<Vec<f64>>), String> {
+/// Samples (rows) by nodes (columns) [m/s].
+type Series = Vec<Vec<f64>>;
+
+/// Wind u, w [m/s] per sample and node, read from the CSV.
+fn read_wind(path: &std::path::Path, nodes: usize) -> Result<(Series, Series), String> {
     let text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
     let (mut u, mut w) = (Vec::new(), Vec::new());
     for (i, line) in text.lines().enumerate().skip(1) {

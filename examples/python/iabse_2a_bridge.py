@@ -247,10 +247,12 @@ def wind_field(v, duration, h, seed, cli=CLI, path=None):
     return data[:, 1::2], data[:, 2::2]
 
 
-def simulate(bridge, v, duration, h=0.0125, wind=None, disturbance=None, fmu_path=FORCES_STRIP, log=None, angle=0.0):
+def simulate(bridge, v, duration, h=0.0125, wind=None, disturbance=None, fmu_path=FORCES_STRIP, log=None, angle=0.0,
+             info=None):
     """One coupled run at mean speed v [m/s]. wind = (u, w) per step and node (or None: still
     turbulence); disturbance = initial modal displacement added to the static state; angle =
-    mean deck angle θ0 [rad] added to every section's θ (the modal θ is about it).
+    mean deck angle θ0 [rad] added to every section's θ (the modal θ is about it); info (a
+    dict) receives the static state "q_static".
     Returns (t, q) with q (steps+1, modes) about the static state, and a status."""
     nm = len(bridge.f)
     disc = [oscillator_discretisation(f, xi, m, h) for f, xi, m in zip(bridge.f, bridge.xi, bridge.m)]
@@ -286,6 +288,8 @@ def simulate(bridge, v, duration, h=0.0125, wind=None, disturbance=None, fmu_pat
         if done:
             break
     q_static = x[:, 0].copy()
+    if info is not None:
+        info["q_static"] = q_static
     if disturbance is not None:
         x[:, 0] += disturbance
     secs.set_inputs(inputs(0, x))
@@ -499,12 +503,16 @@ def td_buffeting(bridge, v, duration, transient, h, seed, fmu, fd_row=None, angl
     standard errors, σ per node, record)."""
     total = transient + duration
     wind = wind_field(v, total, h, seed)
-    t, q, status = simulate(bridge, v, total, h, wind=wind, fmu_path=fmu, angle=angle)
+    info = {}
+    t, q, status = simulate(bridge, v, total, h, wind=wind, fmu_path=fmu, angle=angle, info=info)
     if status != "ok":
         raise RuntimeError(f"buffeting at V = {v:g} m/s: {status}")
     skip = int(round(transient / h))
     s = node_std(bridge, q, skip)
     row = {"V": v, "duration_s": duration}
+    static = bridge.motion(info["q_static"])
+    row["static_theta_mid_deg"] = math.degrees(angle + static[MID - 1, 2])
+    row["static_z_mid"] = float(static[MID - 1, 1])
     for name, node in (("mid", MID), ("quarter", QUARTER)):
         for r, key in enumerate(["y", "z", "theta_half_b"]):
             row[f"std_{key}_{name}"] = float(s[node - 1, r])
