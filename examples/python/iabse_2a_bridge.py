@@ -26,8 +26,13 @@ discretisation with forces linear over the step), communication step H (default 
 sections (``cargo run --release -p fmu-build -- --strips 71``); ``--single-fmus`` uses 71
 ``AeroDeckForces`` instances instead (same results, 3.4× slower).
 
-Flutter by co-simulation: from a small displacement of the flutter mode (still air wind
-zero turbulence), the growth rate σ of its modal coordinate (envelope fit) is bisected on V.
+Torsional mode with wind (``torsion_mode`` rows): free decay of the flutter mode (mode 9)
+from a small displacement in smooth wind, growth rate σ and frequency of its modal
+coordinate by an envelope fit, ζ = −σ/|p|. Flutter by co-simulation: the zero of σ(V) by
+regula falsi from the 68 m/s decay and one above the p-k flutter speed.
+
+Default run: buffeting records sized to a 30 % standard error of σ_z and σ_θ·B/2 at
+midspan (``--se``), ≈ 9 min on this 2-core VM when loaded, ≈ 4 min when not (README).
 """
 
 import argparse
