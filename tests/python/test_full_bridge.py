@@ -54,20 +54,25 @@ def test_zoh_oscillator_is_exact():
     assert abs(x[1]) < 1e-9 / (m * w)
 
 
-def test_full_bridge_flutter_agrees_with_the_section(forces_fmu, cli):
+@pytest.fixture(scope="module")
+def section(cli):
+    """`aerodeck flutter` of the generalised section of the 2-mode span (once per module)."""
+    return fbc.section_flutter(cli=cli, sets=fbc.section_sets(fbc.Bridge(n_segments=10, n_modes=2)))
+
+
+def test_full_bridge_flutter_agrees_with_the_section(forces_fmu, section):
     bridge = fbc.Bridge(n_segments=10, n_modes=2)
-    ref = fbc.section_flutter(cli=cli, sets=fbc.section_sets(bridge))["flutter_speed"]
+    ref = section["flutter_speed"]
     vf, runs, (lo, hi) = fbc.find_flutter(bridge, [0.95 * ref, 1.05 * ref], tol=0.005, duration=10.0, h=1e-3,
                                           fmu_path=forces_fmu)
     assert (hi[0] - lo[0]) / vf <= 0.005 + 1e-12
     assert lo[1] < 0 < hi[1]
     assert abs(vf - ref) / ref < 0.02, f"coupled {vf:.4f} m/s against the section's {ref:.4f} m/s"
     # the first torsional mode is the one that flutters, near the section's flutter frequency
-    assert runs[hi[0]].frequency == pytest.approx(
-        fbc.section_flutter(cli=cli, sets=fbc.section_sets(bridge))["flutter_frequency"], rel=0.03)
+    assert runs[hi[0]].frequency == pytest.approx(section["flutter_frequency"], rel=0.03)
 
 
-def test_growth_above_flutter_is_smooth(forces_fmu, cli):
+def test_growth_above_flutter_is_smooth(forces_fmu, section):
     """2 % above the flutter speed the coupled run grows as flutter does: no numerical blow-up
     (an instability of the coupling or the RM states grows orders of magnitude faster than
     flutter, so a last-third growth rate under twice the first third's tells them apart;
@@ -75,7 +80,7 @@ def test_growth_above_flutter_is_smooth(forces_fmu, cli):
     static deflection: over 5–35 s (≈ 49 cycles at 1.64 Hz) a partial cycle moves the mean of
     a zero-mean oscillation by under 1 % of its amplitude, so 10 % of the rms is a wide bound."""
     bridge = fbc.Bridge(n_segments=10, n_modes=2)
-    ref = fbc.section_flutter(cli=cli, sets=fbc.section_sets(bridge))["flutter_speed"]
+    ref = section["flutter_speed"]
     rec = fbc.simulate(bridge, round(1.02 * ref, 3), duration=39.0, h=1e-3, fmu_path=forces_fmu)
     assert rec.info["status"] == "ok"
     thirds = [(3.0, 15.0), (15.0, 27.0), (27.0, 39.0)]
