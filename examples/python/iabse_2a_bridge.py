@@ -32,7 +32,7 @@ coordinate by an envelope fit, ζ = −σ/|p|. Flutter by co-simulation: the zer
 regula falsi from the 68 m/s decay and one above the p-k flutter speed.
 
 Default run: buffeting records sized to a 30 % standard error of σ_z and σ_θ·B/2 at
-midspan (``--se``), ≈ 9 min on this 2-core VM when loaded, ≈ 4 min when not (README).
+midspan (``--se``), ≈ 9 min on this 2-core VM when loaded, ≈ 5 min estimated when not (README).
 """
 
 import argparse
