@@ -72,11 +72,13 @@ def test_cosimulated_growth_rate_is_the_frequency_domain_root(strip71):
 
 
 def rust_master(cli_dir, v, wind, transient, strip):
-    """The `fmi`-crate master (examples/iabse_2a_master.rs), built in the test profile (a
-    no-op after `cargo test --all-targets`)."""
-    subprocess.run(["cargo", "build", "-q", "--profile", "test", "--example", "iabse_2a_master"],
-                   cwd=ROOT, check=True)
-    exe = TARGET / "debug" / "examples" / "iabse_2a_master"
+    """The `fmi`-crate master (examples/iabse_2a_master.rs), built in release next to the CLI
+    (`scripts/test-all` builds it before pytest and sets AERODECK_NO_BUILD=1)."""
+    if os.environ.get("AERODECK_NO_BUILD") != "1":
+        subprocess.run(["cargo", "build", "-q", "--release", "--example", "iabse_2a_master"],
+                       cwd=ROOT, check=True)
+    exe = TARGET / "release" / "examples" / "iabse_2a_master"
+    assert exe.exists(), f"{exe} missing (cargo build --release --example iabse_2a_master)"
     out = subprocess.run([str(exe), "--speed", f"{v!r}", "--wind", str(wind), "--transient", f"{transient!r}",
                           "--fmu", str(strip)], check=True, capture_output=True, text=True).stdout
     return json.loads(out)
