@@ -171,19 +171,42 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 },
             )
         });
+        let label = format!(
+            "{case} turbulent={turb} noise={noise} seed={seed} hidden=[{}]",
+            hidden
+                .iter()
+                .map(|e| e.name())
+                .collect::<Vec<_>>()
+                .join(" + ")
+        );
+        // one line per record on stderr (bar.println is silent when stderr is no terminal)
         match r {
-            Ok(r) => rows.push(Row {
-                hidden: hidden.iter().map(|e| e.name()).collect(),
-                named: r.missing_effects.iter().map(|e| e.name).collect(),
-                verdict: r.verdict.as_str(),
-                gap_before: r.gap_before.overall_gap_percent,
-                gap_after: r.gap_after.overall_gap_percent,
-                floor: r.noise_floor_percent,
-                seconds: t0.elapsed().as_secs_f64(),
-            }),
+            Ok(r) => {
+                let row = Row {
+                    hidden: hidden.iter().map(|e| e.name()).collect(),
+                    named: r.missing_effects.iter().map(|e| e.name).collect(),
+                    verdict: r.verdict.as_str(),
+                    gap_before: r.gap_before.overall_gap_percent,
+                    gap_after: r.gap_after.overall_gap_percent,
+                    floor: r.noise_floor_percent,
+                    seconds: t0.elapsed().as_secs_f64(),
+                };
+                bar.suspend(|| {
+                    eprintln!(
+                        "{label}: {} [{}] gap {:.2} % → {:.2} %, floor {:.2} %, {:.1} s",
+                        row.verdict,
+                        row.named.join(" + "),
+                        row.gap_before,
+                        row.gap_after,
+                        row.floor,
+                        row.seconds
+                    )
+                });
+                rows.push(row);
+            }
             Err(e) => {
                 failed += 1;
-                bar.println(format!("{case} {hidden:?} turb={turb} noise={noise}: {e}"));
+                bar.suspend(|| eprintln!("{label}: failed to run: {e}"));
             }
         }
         bar.inc(1);

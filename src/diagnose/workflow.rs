@@ -103,7 +103,10 @@ struct Candidate {
     effect: Effect,
     cfg: Config,
     assessed: Assessed,
+    /// The candidate's own fitted parameters.
     parameters: Vec<Parameter>,
+    /// The parameters of effects already added, refitted with it.
+    refitted: Vec<Parameter>,
     delta: f64,
     excess_closed: f64,
 }
@@ -376,7 +379,10 @@ fn param_count(e: Effect, cfg: &Config) -> usize {
 }
 
 /// Step: fit every candidate (in the order of its significance) on the training blocks and
-/// score it on the held-out blocks against `current`.
+/// score it on the held-out blocks against `current`. The structural parameters of the
+/// effects already `added` are refitted with each candidate: fitted without the candidate,
+/// they absorbed part of its signature (a frequency moved to mimic a missing slow-angle
+/// schedule), and frozen there they keep the candidate from closing the rest.
 #[allow(clippy::too_many_arguments)]
 fn trials(
     study: &Study,
@@ -386,6 +392,7 @@ fn trials(
     round: usize,
     ev: &[Evidence],
     skip: &[Effect],
+    added: &[AddedEffect],
     log: &mut Vec<Trial>,
     notes: &mut Vec<String>,
 ) -> Result<Vec<Candidate>, DiagnoseError> {
@@ -396,17 +403,34 @@ fn trials(
         .map(|e| (e, best_p(e, ev)))
         .collect();
     order.sort_by(|a, b| a.1.total_cmp(&b.1));
+    let refit: Vec<(String, f64, &'static str)> = added
+        .iter()
+        .filter(|a| !a.effect.is_aerodynamic())
+        .flat_map(|a| a.effect.parameters(cfg))
+        .collect();
     let n = current.n_eff_held;
     let base_crit = study.criterion(current, n, 0);
     let mut out = Vec::new();
     for (rank, (eff, p)) in order.into_iter().enumerate() {
-        let params = eff.parameters(cfg);
-        let (new_cfg, fitted) = if params.is_empty() {
+        let own = eff.parameters(cfg);
+        let n_own = own.len();
+        let params: Vec<(String, f64, &'static str)> = own.iter().chain(&refit).cloned().collect();
+        let (new_cfg, mut fitted) = if params.is_empty() {
             (eff.apply(cfg, &[]), Vec::new())
         } else {
             let start_values: Vec<f64> = params.iter().map(|p| p.1).collect();
             let c0 = cfg.clone();
-            let make = move |v: &[f64]| eff.try_apply(&c0, v).ok();
+            let keys: Vec<String> = refit.iter().map(|r| r.0.clone()).collect();
+            let make = move |v: &[f64]| {
+                let sets: Vec<String> = keys
+                    .iter()
+                    .zip(&v[n_own..])
+                    .map(|(k, x)| format!("{k}={x:?}"))
+                    .collect();
+                eff.try_apply(&c0, &v[..n_own])
+                    .and_then(|c| c.with_overrides(&sets))
+                    .ok()
+            };
             let fit_from = |start: &[f64]| {
                 fit(
                     &make,
@@ -417,10 +441,18 @@ fn trials(
                 )
             };
             let mut f = fit_from(&start_values)?;
-            // a frequency fit is also started where the measured mode peaks say; the
-            // lower training cost wins
-            if eff == Effect::StructuralFrequency {
-                if let Some(g) = peak_start(study, current, &params)
+            // a fit of structural frequencies is also started where the measured mode
+            // peaks say (against the candidate's own simulation); the lower training
+            // cost wins
+            if params.iter().any(|p| is_frequency_key(&p.0)) {
+                let sims = if eff == Effect::StructuralFrequency && refit.is_empty() {
+                    Some(current.sims.clone())
+                } else {
+                    make(&start_values)
+                        .and_then(|c| simulate_all(&c, &study.recs, &|r| r.len()).ok())
+                };
+                if let Some(g) = sims
+                    .and_then(|s| peak_start(study, &s, &params))
                     .filter(|s| *s != start_values)
                     .and_then(|s| fit_from(&s).ok())
                 {
@@ -440,7 +472,10 @@ fn trials(
                     start_value: *v0,
                 })
                 .collect::<Vec<_>>();
-            (eff.apply(cfg, &f.values), ps)
+            (
+                make(&f.values).expect("a fitted parameter set is admissible"),
+                ps,
+            )
         };
         let Ok(a) = study.assess(&new_cfg) else {
             notes.push(format!(
@@ -466,11 +501,13 @@ fn trials(
             delta_criterion: delta,
             excess_closed,
         });
+        let refitted = fitted.split_off(n_own.min(fitted.len()));
         out.push(Candidate {
             effect: eff,
             cfg: new_cfg,
             assessed: a,
             parameters: fitted,
+            refitted,
             delta,
             excess_closed,
         });
@@ -478,24 +515,33 @@ fn trials(
     Ok(out)
 }
 
-/// Start values of the structural frequencies `params` (keys `structure.frequency.<dof>`)
-/// from the measured and simulated mode peaks of the training blocks, averaged over the
-/// records ([`super::peaks`]); a frequency no record shows its mode's peak for keeps its
-/// value. None when a key names no DOF.
+fn is_frequency_key(key: &str) -> bool {
+    key.starts_with("structure.frequency.")
+}
+
+/// Start values of `params`: the structural frequencies (keys `structure.frequency.<dof>`)
+/// from the measured mode peaks of the training blocks against those of `sims` (the model
+/// at the current values), averaged over the records ([`super::peaks`]); other keys, and a
+/// frequency no record shows its mode's peak for, keep their value. None when a frequency
+/// key names no DOF.
 fn peak_start(
     study: &Study,
-    current: &Assessed,
+    sims: &[Simulated],
     params: &[(String, f64, &'static str)],
 ) -> Option<Vec<f64>> {
     let mut out = Vec::new();
     for (key, f_s, _) in params {
+        if !is_frequency_key(key) {
+            out.push(*f_s);
+            continue;
+        }
         let dof = key.rsplit('.').next()?;
         let mut shifted = Vec::new();
         for (((rec, b), sim), bands) in study
             .recs
             .iter()
             .zip(&study.blocks)
-            .zip(&current.sims)
+            .zip(sims)
             .zip(&study.bands)
         {
             let Some(band) = bands.iter().find(|x| x.name == format!("mode-{dof}")) else {
@@ -644,7 +690,7 @@ pub fn diagnose(
         // structural parameters already refitted are not refitted again
         skip.extend(added.iter().map(|a| a.effect));
         let cands = trials(
-            &study, &cfg, &current, f2, round, &last_ev, &skip, &mut log, &mut notes,
+            &study, &cfg, &current, f2, round, &last_ev, &skip, &added, &mut log, &mut notes,
         )?;
         let Some(best) = cands
             .into_iter()
@@ -653,6 +699,13 @@ pub fn diagnose(
         else {
             break;
         };
+        for p in &best.refitted {
+            for q in added.iter_mut().flat_map(|a| a.parameters.iter_mut()) {
+                if q.key == p.key {
+                    (q.value, q.std) = (p.value, p.std);
+                }
+            }
+        }
         let (a, c, s) = added_effect(best, &current.gap, &last_ev);
         added.push(a);
         cfg = c;
