@@ -731,3 +731,39 @@ fn own_simulation_fed_back_is_no_missing_effect() {
     );
     assert!(stderr.contains("channel `y` left out"), "{stderr}");
 }
+
+/// A 60 s turbulent record with 1 % sensor noise (truth = model, test 1-3): its ~1500
+/// held-out samples at 50 Hz leave response-free bins only above the noise corner, so the
+/// floor's own standard error (≥ 45 % of ln F² on such records, seeds 1–3 at 1 and 5 %
+/// noise) puts its lower three-standard-error bound below what the block resolves
+/// (6/√N_eff ≈ 30 %): the floor is undetermined. Every candidate is still fitted, none
+/// closes half the gap, and the verdict says the record cannot tell, and why.
+#[test]
+fn short_turbulent_record_is_inconclusive() {
+    let cfg = cases::get("bb3t-c1-test1-3").unwrap();
+    let mut spec = TruthSpec::new(cfg.clone(), 60.0, 0.02, 1);
+    spec.noise_fraction = 0.01;
+    let r = diagnose(&cfg, &[synthesize(&spec).unwrap()], &Options::default()).unwrap();
+    show("short turbulent control", &r);
+    assert_eq!(r.verdict, Verdict::Inconclusive);
+    assert!(!r.noise_floor.is_determined());
+    assert!(r.missing_effects.is_empty(), "{:?}", names(&r));
+    let candidates: Vec<&str> = aerodeck::diagnose::EFFECTS
+        .iter()
+        .filter(|e| e.is_candidate(&cfg))
+        .map(|e| e.name())
+        .collect();
+    let fitted: Vec<&str> = r.trials.iter().map(|t| t.name).collect();
+    assert_eq!(fitted.len(), candidates.len(), "{fitted:?}");
+    assert!(candidates.iter().all(|c| fitted.contains(c)), "{fitted:?}");
+    let note = r
+        .notes
+        .iter()
+        .find(|n| n.contains("is undetermined"))
+        .unwrap_or_else(|| panic!("no note explains the verdict: {:#?}", r.notes));
+    assert!(
+        note.contains("`z`") || note.contains("`theta`"),
+        "the note names no channel: {note}"
+    );
+    assert!(note.contains("longer record"), "{note}");
+}
