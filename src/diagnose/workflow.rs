@@ -1,6 +1,7 @@
-//! The loop, one function per step: validate the records → the gap and the noise floor →
-//! (while the gap is above the floor) evidence → fit and score every candidate → add the
-//! best → prune what no longer earns its place → the report.
+//! The loop, one function per step: validate the records ([`super::study`]) → the gap and
+//! the noise floor → (while the gap is above the floor) evidence → fit and score every
+//! candidate ([`super::trials`]) → add the best → prune what no longer earns its place →
+//! the verdict → the report.
 //!
 //! Decision: every candidate of the library the model lacks is fitted on the training
 //! blocks and scored on the held-out blocks, whatever its signature's significance (which
@@ -11,22 +12,21 @@
 //! Welch spectrum, Bendat & Piersol §8.2.1) and k the number of fitted parameters (a switch
 //! counts as one). A candidate is added when it lowers the criterion and closes at least
 //! half of the excess G² − F² over the noise floor F² (less is a side effect of fitting
-//! something else, e.g. a damping that absorbs part of a sensor lag). The search stops when
-//! the gap is within the floor. Several records (one per wind speed) share one model, so
+//! something else, e.g. a damping that absorbs part of a sensor lag); from the second round
+//! on, the structural parameters already added are refitted with each candidate. The
+//! search stops when the gap is within the floor. Several records (one per wind speed) share one model, so
 //! an aerodynamic effect (which grows with V) and a structural one (which does not) are
 //! told apart by which explains all records on their held-out blocks.
 
-use super::blocks::{channel_gap, overall, Band, Blocks, Gap};
-use super::fit::{fit, simulate_all, Simulated};
+use super::blocks::Gap;
+use super::fit::{simulate_all, Simulated};
 use super::floor::{channel_floor, inter_sample_shift, noise_floor, noise_model, NoiseFloor};
 use super::lines::{line_centres, line_tests};
-use super::peaks::{mode_peak, shifted_frequency};
-use super::report::{AddedEffect, OptionsInfo, Parameter, RecordInfo, Report, Trial, Verdict};
-use super::signature::{
-    build_tests, line_bins, significance, ChannelData, Evidence, RecordSignals,
-};
+use super::report::{AddedEffect, OptionsInfo, RecordInfo, Report, Trial, Verdict};
+use super::signature::{build_tests, significance, Evidence};
 use super::spectral::Spectrum;
-use super::validate::validate;
+use super::study::{diff, Assessed, Study};
+use super::trials::{param_count, trials, Candidate};
 use super::{DiagnoseError, Effect, MeasuredRecord, EFFECTS};
 use crate::config::{Config, Interpolation};
 use crate::wind::WindRecord;
@@ -61,197 +61,12 @@ impl Default for Options {
 /// Share of the excess G² − F² a candidate must close to be added.
 const MIN_EXCESS_CLOSED: f64 = 0.5;
 
-/// State of one model against the records.
-struct Assessed {
-    sims: Vec<Simulated>,
-    gap: Gap,
-    /// Mean normalised squared held-out residual G² [-].
-    g2: f64,
-    /// Effective independent held-out samples.
-    n_eff_held: f64,
-    /// Effective independent training samples.
-    n_eff_train: f64,
-}
-
-fn n_eff(r: &[f64], dt: f64) -> f64 {
-    let seg = (r.len() / 8).clamp(16, 8192);
-    if r.len() < seg {
-        return r.len() as f64;
-    }
-    let psd = crate::signal::welch(r, 1.0 / dt, seg, 0.5);
-    let n = crate::signal::effective_samples(&psd.density, psd.resolution(), r.len() as f64 * dt);
-    if n.is_finite() {
-        n.min(r.len() as f64)
-    } else {
-        r.len() as f64
-    }
-}
-
-fn diff(a: &[f64], b: &[f64]) -> Vec<f64> {
-    a.iter().zip(b).map(|(x, y)| x - y).collect()
-}
-
-struct Study<'a> {
-    recs: Vec<MeasuredRecord>,
-    blocks: Vec<Blocks>,
-    bands: Vec<Vec<Band>>,
-    opts: &'a Options,
-}
-
-/// A candidate fitted and scored.
-struct Candidate {
-    effect: Effect,
-    cfg: Config,
-    assessed: Assessed,
-    /// The candidate's own fitted parameters.
-    parameters: Vec<Parameter>,
-    /// The parameters of effects already added, refitted with it.
-    refitted: Vec<Parameter>,
-    delta: f64,
-    excess_closed: f64,
-}
-
-impl Study<'_> {
-    fn assess(&self, cfg: &Config) -> Result<Assessed, String> {
-        let sims = simulate_all(cfg, &self.recs, &|r| r.len())?;
-        let mut channels = Vec::new();
-        let (mut nh, mut nt) = (0.0, 0.0);
-        for (((rec, b), sim), bands) in self
-            .recs
-            .iter()
-            .zip(&self.blocks)
-            .zip(&sims)
-            .zip(&self.bands)
-        {
-            let (mut h, mut t) = (0.0, 0.0);
-            for ((name, y), s) in rec.channels.iter().zip(&sim.channels) {
-                let (yh, sh) = (&y[b.held.clone()], &s[b.held.clone()]);
-                channels.push(channel_gap(&rec.origin, name, yh, sh, rec.dt, bands));
-                h += n_eff(&diff(yh, sh), rec.dt);
-                t += n_eff(&diff(&y[b.train.clone()], &s[b.train.clone()]), rec.dt);
-            }
-            nh += h / rec.channels.len() as f64;
-            nt += t / rec.channels.len() as f64;
-        }
-        let g2 = channels
-            .iter()
-            .map(|c| (c.gap_percent / 100.0).powi(2))
-            .sum::<f64>()
-            / channels.len() as f64;
-        let gap = Gap {
-            overall_gap_percent: overall(&channels),
-            channels,
-        };
-        Ok(Assessed {
-            sims,
-            gap,
-            g2,
-            n_eff_held: nh,
-            n_eff_train: nt,
-        })
-    }
-
-    fn criterion(&self, a: &Assessed, n: f64, k: usize) -> f64 {
-        n * a.g2.max(1e-300).ln() + k as f64 * n.ln()
-    }
-
-    fn channel_data(&self, sims: &[Simulated]) -> (Vec<ChannelData>, Vec<RecordSignals>) {
-        let mut data = Vec::new();
-        let mut signals = Vec::new();
-        for (i, ((rec, b), sim)) in self.recs.iter().zip(&self.blocks).zip(sims).enumerate() {
-            let tr = b.train.clone();
-            for ((name, y), s) in rec.channels.iter().zip(&sim.channels) {
-                data.push(ChannelData {
-                    record: i,
-                    record_name: rec.origin.clone(),
-                    channel: name.clone(),
-                    r: Spectrum::of(&diff(&y[tr.clone()], &s[tr.clone()]), rec.dt),
-                    y: Spectrum::of(&s[tr.clone()], rec.dt),
-                    t0: tr.start as f64 * rec.dt,
-                });
-            }
-            let dev: Vec<f64> = sim.alpha[tr.clone()]
-                .iter()
-                .map(|a| (a - sim.static_angle).powi(2))
-                .collect();
-            signals.push(RecordSignals {
-                bands: self.bands[i].clone(),
-                alpha_dev_sq: Spectrum::of(&dev, rec.dt),
-                slow_angle: Spectrum::of(&sim.slow_angle[tr.clone()], rec.dt),
-                lines: line_bins(
-                    &Spectrum::of(&rec.wind.u[tr.clone()], rec.dt),
-                    &Spectrum::of(&rec.wind.w[tr.clone()], rec.dt),
-                ),
-            });
-        }
-        (data, signals)
-    }
-
-    /// Spectra of the change each RM switch makes to the simulated response (for its score
-    /// test); switches that diverge or change nothing are returned as `inert` with a note.
-    #[allow(clippy::type_complexity)]
-    fn switch_sensitivities(
-        &self,
-        cfg: &Config,
-        sims: &[Simulated],
-        round: usize,
-        notes: &mut Vec<String>,
-    ) -> (Vec<(Effect, Vec<Spectrum>)>, Vec<Effect>) {
-        let mut sens = Vec::new();
-        let mut inert = Vec::new();
-        for e in EFFECTS.iter().copied().filter(|e| {
-            e.is_candidate(cfg)
-                && matches!(
-                    e,
-                    Effect::B1RateCorrection
-                        | Effect::UnsteadySelfExcitedForces
-                        | Effect::AerodynamicAdmittance
-                )
-        }) {
-            let switch = e.switch().map(|s| s.0).unwrap_or("");
-            let on = match simulate_all(&e.apply(cfg, &[]), &self.recs, &|r| r.len()) {
-                Ok(on) => on,
-                Err(err) => {
-                    if round == 0 {
-                        notes.push(format!(
-                            "`{}`: setting `{switch}` makes the model diverge ({err}), so the effect cannot be tested",
-                            e.name()
-                        ));
-                    }
-                    inert.push(e);
-                    continue;
-                }
-            };
-            let mut g = Vec::new();
-            let mut any = false;
-            for ((b, s0), s1) in self.blocks.iter().zip(sims).zip(&on) {
-                for (c0, c1) in s0.channels.iter().zip(&s1.channels) {
-                    let d = diff(&c1[b.train.clone()], &c0[b.train.clone()]);
-                    any |= d.iter().any(|v| *v != 0.0);
-                    g.push(Spectrum::of(&d, self.recs[0].dt));
-                }
-            }
-            if any {
-                sens.push((e, g));
-            } else {
-                if round == 0 {
-                    notes.push(format!(
-                        "`{}`: setting `{switch}` changes nothing with this dataset (its rheological-model bank is empty), so the effect cannot be tested",
-                        e.name()
-                    ));
-                }
-                inert.push(e);
-            }
-        }
-        (sens, inert)
-    }
-}
-
 /// Step: the gap of the given model and the noise floor of every channel.
 fn gap_and_floor(
     study: &Study,
     base: &Config,
     start: &Assessed,
+    notes: &mut Vec<String>,
 ) -> Result<NoiseFloor, DiagnoseError> {
     let shifted: Vec<MeasuredRecord> = study
         .recs
@@ -293,7 +108,11 @@ fn gap_and_floor(
             ));
         }
     }
-    Ok(noise_floor(channels, start.n_eff_held))
+    let floor = noise_floor(channels, start.n_eff_held);
+    if floor.channels.iter().any(|c| c.noise.is_none()) {
+        notes.push("a channel has no frequency band free of model response: its noise floor is taken as 0 %, so any gap there counts as unexplained".into());
+    }
+    Ok(floor)
 }
 
 /// Step: every statistic of a round for model `cfg` with simulations `sims` — the surrogate
@@ -367,207 +186,11 @@ fn pointed(e: &Evidence) -> Vec<Effect> {
 }
 
 /// Smallest p-value of the evidence pointing to `eff` (1 when none).
-fn best_p(eff: Effect, ev: &[Evidence]) -> f64 {
+pub(super) fn best_p(eff: Effect, ev: &[Evidence]) -> f64 {
     ev.iter()
         .filter(|e| pointed(e).contains(&eff))
         .map(|e| e.p_value)
         .fold(1.0, f64::min)
-}
-
-fn param_count(e: Effect, cfg: &Config) -> usize {
-    e.parameters(cfg).len().max(1)
-}
-
-/// Step: fit every candidate (in the order of its significance) on the training blocks and
-/// score it on the held-out blocks against `current`. The structural parameters of the
-/// effects already `added` are refitted with each candidate: fitted without the candidate,
-/// they absorbed part of its signature (a frequency moved to mimic a missing slow-angle
-/// schedule), and frozen there they keep the candidate from closing the rest.
-#[allow(clippy::too_many_arguments)]
-fn trials(
-    study: &Study,
-    cfg: &Config,
-    current: &Assessed,
-    f2: f64,
-    round: usize,
-    ev: &[Evidence],
-    skip: &[Effect],
-    added: &[AddedEffect],
-    log: &mut Vec<Trial>,
-    notes: &mut Vec<String>,
-) -> Result<Vec<Candidate>, DiagnoseError> {
-    let mut order: Vec<(Effect, f64)> = EFFECTS
-        .iter()
-        .copied()
-        .filter(|e| e.is_candidate(cfg) && !skip.contains(e))
-        .map(|e| (e, best_p(e, ev)))
-        .collect();
-    order.sort_by(|a, b| a.1.total_cmp(&b.1));
-    let refit: Vec<(String, f64, &'static str)> = added
-        .iter()
-        .filter(|a| !a.effect.is_aerodynamic())
-        .flat_map(|a| a.effect.parameters(cfg))
-        .collect();
-    let n = current.n_eff_held;
-    let base_crit = study.criterion(current, n, 0);
-    let mut out = Vec::new();
-    for (rank, (eff, p)) in order.into_iter().enumerate() {
-        let own = eff.parameters(cfg);
-        let n_own = own.len();
-        let params: Vec<(String, f64, &'static str)> = own.iter().chain(&refit).cloned().collect();
-        let (new_cfg, mut fitted) = if params.is_empty() {
-            (eff.apply(cfg, &[]), Vec::new())
-        } else {
-            let start_values: Vec<f64> = params.iter().map(|p| p.1).collect();
-            let c0 = cfg.clone();
-            let keys: Vec<String> = refit.iter().map(|r| r.0.clone()).collect();
-            let make = move |v: &[f64]| {
-                let sets: Vec<String> = keys
-                    .iter()
-                    .zip(&v[n_own..])
-                    .map(|(k, x)| format!("{k}={x:?}"))
-                    .collect();
-                eff.try_apply(&c0, &v[..n_own])
-                    .and_then(|c| c.with_overrides(&sets))
-                    .ok()
-            };
-            let fit_from = |start: &[f64]| {
-                fit(
-                    &make,
-                    start,
-                    &study.recs,
-                    &study.blocks,
-                    current.n_eff_train,
-                )
-            };
-            let mut f = fit_from(&start_values)?;
-            // a fit of structural frequencies is also started where the measured mode
-            // peaks say (against the candidate's own simulation); the lower training
-            // cost wins
-            if params.iter().any(|p| is_frequency_key(&p.0)) {
-                let sims = if eff == Effect::StructuralFrequency && refit.is_empty() {
-                    Some(current.sims.clone())
-                } else {
-                    make(&start_values)
-                        .and_then(|c| simulate_all(&c, &study.recs, &|r| r.len()).ok())
-                };
-                if let Some(g) = sims
-                    .and_then(|s| peak_start(study, &s, &params))
-                    .filter(|s| *s != start_values)
-                    .and_then(|s| fit_from(&s).ok())
-                {
-                    if g.cost < f.cost {
-                        f = g;
-                    }
-                }
-            }
-            let ps = params
-                .iter()
-                .zip(f.values.iter().zip(&f.std))
-                .map(|((key, v0, unit), (v, s))| Parameter {
-                    key: key.clone(),
-                    value: *v,
-                    std: *s,
-                    unit,
-                    start_value: *v0,
-                })
-                .collect::<Vec<_>>();
-            (
-                make(&f.values).expect("a fitted parameter set is admissible"),
-                ps,
-            )
-        };
-        let Ok(a) = study.assess(&new_cfg) else {
-            notes.push(format!(
-                "round {round}: `{}` makes the model diverge; skipped",
-                eff.name()
-            ));
-            continue;
-        };
-        let delta = study.criterion(&a, n, param_count(eff, cfg)) - base_crit;
-        let excess = current.g2 - f2;
-        let excess_closed = if excess > 0.0 {
-            (current.g2 - a.g2) / excess
-        } else {
-            0.0
-        };
-        log.push(Trial {
-            round,
-            name: eff.name(),
-            significance_rank: rank + 1,
-            best_p_value: p,
-            parameters: fitted.clone(),
-            held_out_gap_percent: a.gap.overall_gap_percent,
-            delta_criterion: delta,
-            excess_closed,
-        });
-        let refitted = fitted.split_off(n_own.min(fitted.len()));
-        out.push(Candidate {
-            effect: eff,
-            cfg: new_cfg,
-            assessed: a,
-            parameters: fitted,
-            refitted,
-            delta,
-            excess_closed,
-        });
-    }
-    Ok(out)
-}
-
-fn is_frequency_key(key: &str) -> bool {
-    key.starts_with("structure.frequency.")
-}
-
-/// Start values of `params`: the structural frequencies (keys `structure.frequency.<dof>`)
-/// from the measured mode peaks of the training blocks against those of `sims` (the model
-/// at the current values), averaged over the records ([`super::peaks`]); other keys, and a
-/// frequency no record shows its mode's peak for, keep their value. None when a frequency
-/// key names no DOF.
-fn peak_start(
-    study: &Study,
-    sims: &[Simulated],
-    params: &[(String, f64, &'static str)],
-) -> Option<Vec<f64>> {
-    let mut out = Vec::new();
-    for (key, f_s, _) in params {
-        if !is_frequency_key(key) {
-            out.push(*f_s);
-            continue;
-        }
-        let dof = key.rsplit('.').next()?;
-        let mut shifted = Vec::new();
-        for (((rec, b), sim), bands) in study
-            .recs
-            .iter()
-            .zip(&study.blocks)
-            .zip(sims)
-            .zip(&study.bands)
-        {
-            let Some(band) = bands.iter().find(|x| x.name == format!("mode-{dof}")) else {
-                continue;
-            };
-            let Some(c) = rec.channels.iter().position(|(n, _)| n == dof) else {
-                continue;
-            };
-            let tr = b.train.clone();
-            let lines = line_bins(
-                &Spectrum::of(&rec.wind.u[tr.clone()], rec.dt),
-                &Spectrum::of(&rec.wind.w[tr.clone()], rec.dt),
-            );
-            let y = mode_peak(&rec.channels[c].1[tr.clone()], rec.dt, band, &lines);
-            let s = mode_peak(&sim.channels[c][tr.clone()], rec.dt, band, &lines);
-            if let (Some(y), Some(s)) = (y, s) {
-                shifted.push(shifted_frequency(*f_s, y, s));
-            }
-        }
-        if shifted.is_empty() {
-            out.push(*f_s);
-        } else {
-            out.push(shifted.iter().sum::<f64>() / shifted.len() as f64);
-        }
-    }
-    Some(out)
 }
 
 fn added_effect(c: Candidate, before: &Gap, ev: &[Evidence]) -> (AddedEffect, Config, Assessed) {
@@ -599,36 +222,152 @@ fn added_effect(c: Candidate, before: &Gap, ev: &[Evidence]) -> (AddedEffect, Co
     )
 }
 
-/// Step: drop any effect whose removal does not worsen the held-out criterion.
-fn prune(
+/// The state of the search: the model so far, its assessment, the effects added, every
+/// trial, and the evidence of the last round.
+struct Search {
+    cfg: Config,
+    current: Assessed,
+    added: Vec<AddedEffect>,
+    trials: Vec<Trial>,
+    /// Every statistic of the first round.
+    initial_tests: Vec<Evidence>,
+    last_evidence: Vec<Evidence>,
+    /// Rounds that added an effect.
+    round: usize,
+    /// Effects added and then dropped by [`prune`].
+    dropped: Vec<&'static str>,
+}
+
+impl Search {
+    /// Add candidate `best`: the earlier effects' parameters it refitted take its values.
+    fn add(&mut self, best: Candidate) {
+        for p in &best.refitted {
+            for q in self.added.iter_mut().flat_map(|a| a.parameters.iter_mut()) {
+                if q.key == p.key {
+                    (q.value, q.std) = (p.value, p.std);
+                }
+            }
+        }
+        let (a, c, s) = added_effect(best, &self.current.gap, &self.last_evidence);
+        self.added.push(a);
+        self.cfg = c;
+        self.current = s;
+        self.round += 1;
+    }
+}
+
+/// The candidate to add: the lowest criterion among those that lower it and close at least
+/// [`MIN_EXCESS_CLOSED`] of the excess.
+fn best_candidate(cands: Vec<Candidate>) -> Option<Candidate> {
+    cands
+        .into_iter()
+        .filter(|c| c.delta < 0.0 && c.excess_closed >= MIN_EXCESS_CLOSED)
+        .min_by(|a, b| a.delta.total_cmp(&b.delta))
+}
+
+/// Step: rounds of evidence → trials → add the best, from model `base`, until the gap is
+/// within a determined floor or no candidate earns its place.
+fn search(
     study: &Study,
     base: &Config,
-    added: &mut Vec<AddedEffect>,
-    cfg: &mut Config,
-    current: &mut Assessed,
-) -> Vec<&'static str> {
-    let mut dropped = Vec::new();
-    if added.len() < 2 {
-        return dropped;
+    floor: &NoiseFloor,
+    start: Assessed,
+    notes: &mut Vec<String>,
+) -> Result<Search, DiagnoseError> {
+    let f2 = floor.square_for_excess();
+    let (first, mut skip) = evidence(study, base, &start.sims, 0, notes);
+    let mut s = Search {
+        cfg: base.clone(),
+        current: start,
+        added: Vec::new(),
+        trials: Vec::new(),
+        initial_tests: first.clone(),
+        last_evidence: first,
+        round: 0,
+        dropped: Vec::new(),
+    };
+    let settled = |a: &Assessed| floor.is_determined() && floor.within(a.g2, a.n_eff_held);
+    while !settled(&s.current) && s.round < EFFECTS.len() {
+        if s.round > 0 {
+            (s.last_evidence, skip) = evidence(study, &s.cfg, &s.current.sims, s.round, notes);
+        }
+        // an effect already added is no candidate again (its structural parameters are
+        // refitted with each candidate)
+        skip.extend(s.added.iter().map(|a| a.effect));
+        let cands = trials(
+            study,
+            &s.cfg,
+            &s.current,
+            f2,
+            s.round,
+            &s.last_evidence,
+            &skip,
+            &s.added,
+            &mut s.trials,
+            notes,
+        )?;
+        let Some(best) = best_candidate(cands) else {
+            break;
+        };
+        s.add(best);
+    }
+    Ok(s)
+}
+
+/// Step: drop any effect whose removal does not worsen the held-out criterion.
+fn prune(study: &Study, base: &Config, s: &mut Search) {
+    if s.added.len() < 2 {
+        return;
     }
     let mut i = 0;
-    while i < added.len() {
-        let eff = added[i].effect;
-        let without = eff.revert(cfg, base);
-        let n = current.n_eff_held;
+    while i < s.added.len() {
+        let eff = s.added[i].effect;
+        let without = eff.revert(&s.cfg, base);
+        let n = s.current.n_eff_held;
         if let Ok(a) = study.assess(&without) {
-            let keep = study.criterion(current, n, param_count(eff, base));
+            let keep = study.criterion(&s.current, n, param_count(eff, base));
             if study.criterion(&a, n, 0) <= keep {
-                dropped.push(eff.name());
-                added.remove(i);
-                *cfg = without;
-                *current = a;
+                s.dropped.push(eff.name());
+                s.added.remove(i);
+                s.cfg = without;
+                s.current = a;
                 continue;
             }
         }
         i += 1;
     }
-    dropped
+}
+
+/// Step: the verdict from whether the final gap is `explained` by the floor, whether effects
+/// were added, and whether the floor is determined.
+fn verdict(explained: bool, none_added: bool, floor_determined: bool) -> Verdict {
+    match (explained, none_added, floor_determined) {
+        (true, true, true) => Verdict::NoMissingEffect,
+        (true, true, false) => Verdict::Inconclusive,
+        (true, false, _) => Verdict::EffectsFound,
+        (false, _, _) => Verdict::Unexplained,
+    }
+}
+
+/// Step (gap above the floor at the end): the significant statistics of the final model,
+/// and a note saying the library closes no more.
+fn unexplained_evidence(
+    study: &Study,
+    floor: &NoiseFloor,
+    s: &mut Search,
+    notes: &mut Vec<String>,
+) -> Vec<Evidence> {
+    if s.round > 0 || !s.dropped.is_empty() {
+        s.last_evidence = evidence(study, &s.cfg, &s.current.sims, s.round + 1, notes).0;
+    }
+    notes.push(format!(
+        "held-out gap {:.2} % stays above the noise floor {:.2} % (tolerance ×{:.3} on G²): no candidate of the library closes the rest",
+        s.current.gap.overall_gap_percent, floor.overall_percent, floor.tolerance_factor
+    ));
+    std::mem::take(&mut s.last_evidence)
+        .into_iter()
+        .filter(|t| t.significant)
+        .collect()
 }
 
 /// The noise floor of `records` against model `base` alone (the workflow's second step),
@@ -638,17 +377,9 @@ pub fn noise_floor_of(
     records: &[MeasuredRecord],
     opts: &Options,
 ) -> Result<NoiseFloor, DiagnoseError> {
-    let v = validate(base, records, opts, &mut Vec::new())?;
-    let study = Study {
-        recs: v.records,
-        blocks: v.blocks,
-        bands: v.bands,
-        opts,
-    };
-    let start = study
-        .assess(base)
-        .map_err(|e| DiagnoseError::Model(format!("the given model: {e}")))?;
-    gap_and_floor(&study, base, &start)
+    let (study, _) = Study::new(base, records, opts, &mut Vec::new())?;
+    let start = study.assess_given(base)?;
+    gap_and_floor(&study, base, &start, &mut Vec::new())
 }
 
 /// Run the workflow on `records` (one per wind speed) from model `base`.
@@ -658,98 +389,31 @@ pub fn diagnose(
     opts: &Options,
 ) -> Result<Report, DiagnoseError> {
     let mut notes = Vec::new();
-    let v = validate(base, records, opts, &mut notes)?;
-    let study = Study {
-        recs: v.records,
-        blocks: v.blocks,
-        bands: v.bands,
-        opts,
-    };
-    let start = study
-        .assess(base)
-        .map_err(|e| DiagnoseError::Model(format!("the given model: {e}")))?;
-    let floor = gap_and_floor(&study, base, &start)?;
-    let f2 = floor.square_for_excess();
-    if floor.channels.iter().any(|c| c.noise.is_none()) {
-        notes.push("a channel has no frequency band free of model response: its noise floor is taken as 0 %, so any gap there counts as unexplained".into());
-    }
-    let gap_before = start.gap.clone();
-    let sims_before = start.sims.clone();
-    let mut cfg = base.clone();
-    let mut current = start;
-    let mut added: Vec<AddedEffect> = Vec::new();
-    let mut log = Vec::new();
-    let (mut last_ev, mut skip) = evidence(&study, &cfg, &current.sims, 0, &mut notes);
-    let initial_tests = last_ev.clone();
-    let mut round = 0;
-    let settled = |a: &Assessed| floor.is_determined() && floor.within(a.g2, a.n_eff_held);
-    while !settled(&current) && round < EFFECTS.len() {
-        if round > 0 {
-            (last_ev, skip) = evidence(&study, &cfg, &current.sims, round, &mut notes);
-        }
-        // structural parameters already refitted are not refitted again
-        skip.extend(added.iter().map(|a| a.effect));
-        let cands = trials(
-            &study, &cfg, &current, f2, round, &last_ev, &skip, &added, &mut log, &mut notes,
-        )?;
-        let Some(best) = cands
-            .into_iter()
-            .filter(|c| c.delta < 0.0 && c.excess_closed >= MIN_EXCESS_CLOSED)
-            .min_by(|a, b| a.delta.total_cmp(&b.delta))
-        else {
-            break;
-        };
-        for p in &best.refitted {
-            for q in added.iter_mut().flat_map(|a| a.parameters.iter_mut()) {
-                if q.key == p.key {
-                    (q.value, q.std) = (p.value, p.std);
-                }
-            }
-        }
-        let (a, c, s) = added_effect(best, &current.gap, &last_ev);
-        added.push(a);
-        cfg = c;
-        current = s;
-        round += 1;
-    }
-    let dropped = prune(&study, base, &mut added, &mut cfg, &mut current);
-    let explained = floor.within(current.g2, current.n_eff_held);
-    let verdict = match (explained, added.is_empty(), floor.is_determined()) {
-        (true, true, true) => Verdict::NoMissingEffect,
-        (true, true, false) => Verdict::Inconclusive,
-        (true, false, _) => Verdict::EffectsFound,
-        (false, _, _) => Verdict::Unexplained,
-    };
+    let (study, left_out) = Study::new(base, records, opts, &mut notes)?;
+    let start = study.assess_given(base)?;
+    let floor = gap_and_floor(&study, base, &start, &mut notes)?;
+    let before = (start.gap.clone(), start.sims.clone());
+    let mut s = search(&study, base, &floor, start, &mut notes)?;
+    prune(&study, base, &mut s);
+    let explained = floor.within(s.current.g2, s.current.n_eff_held);
+    let verdict = verdict(explained, s.added.is_empty(), floor.is_determined());
     if !floor.is_determined() {
         notes.push(undetermined_floor_note(&floor));
     }
-    let unexplained_evidence = if explained {
+    let unexplained = if explained {
         Vec::new()
     } else {
-        if round > 0 || !dropped.is_empty() {
-            last_ev = evidence(&study, &cfg, &current.sims, round + 1, &mut notes).0;
-        }
-        notes.push(format!(
-            "held-out gap {:.2} % stays above the noise floor {:.2} % (tolerance ×{:.3} on G²): no candidate of the library closes the rest",
-            current.gap.overall_gap_percent, floor.overall_percent, floor.tolerance_factor
-        ));
-        last_ev.into_iter().filter(|t| t.significant).collect()
+        unexplained_evidence(&study, &floor, &mut s, &mut notes)
     };
     Ok(report(
         &study,
-        v.left_out,
+        left_out,
         verdict,
         base,
-        cfg,
         floor,
-        gap_before,
-        sims_before,
-        current,
-        added,
-        unexplained_evidence,
-        initial_tests,
-        log,
-        dropped,
+        before,
+        s,
+        unexplained,
         notes,
     ))
 }
@@ -796,16 +460,10 @@ fn report(
     left_out: Vec<Vec<String>>,
     verdict: Verdict,
     base: &Config,
-    cfg: Config,
     floor: NoiseFloor,
-    gap_before: Gap,
-    sims_before: Vec<Simulated>,
-    current: Assessed,
-    added: Vec<AddedEffect>,
+    (gap_before, sims_before): (Gap, Vec<Simulated>),
+    s: Search,
     unexplained_evidence: Vec<Evidence>,
-    initial_tests: Vec<Evidence>,
-    trials: Vec<Trial>,
-    dropped: Vec<&'static str>,
     notes: Vec<String>,
 ) -> Report {
     let records = study
@@ -829,14 +487,14 @@ fn report(
         verdict,
         records,
         gap_before,
-        gap_after: current.gap.clone(),
+        gap_after: s.current.gap.clone(),
         noise_floor_percent: floor.overall_percent,
         noise_floor: floor,
-        missing_effects: added,
+        missing_effects: s.added,
         unexplained_evidence,
-        initial_tests,
-        trials,
-        dropped,
+        initial_tests: s.initial_tests,
+        trials: s.trials,
+        dropped: s.dropped,
         notes,
         options: OptionsInfo {
             surrogates: study.opts.surrogates,
@@ -844,10 +502,10 @@ fn report(
             criterion: "N_eff·ln(G²) + k·ln(N_eff) on the held-out blocks (G² mean squared normalised residual, k fitted parameters, a switch counts 1); a candidate is added when it lowers it and closes ≥ half of G² − F² (F the noise floor); the search stops within the floor",
         },
         base_config: base.clone(),
-        config: cfg,
+        config: s.cfg,
         used_records: study.recs.clone(),
         sims_before,
-        sims_after: current.sims,
+        sims_after: s.current.sims,
         blocks: study.blocks.clone(),
         bands: study.bands.clone(),
     }
