@@ -38,27 +38,81 @@ impl SpectralStats {
 }
 
 /// Response PSD [unit²/Hz] of the free DOFs at `f` [Hz] for the input PSD `s_b` [1/Hz]
-/// of (u/V, w/V), taken uncorrelated.
-fn response_psd(
-    lin: &LinearModel,
-    ac: &DMatrix<Complex<f64>>,
-    bc: &DMatrix<Complex<f64>>,
-    f: f64,
-    s_b: [f64; 2],
-) -> [f64; 3] {
-    let n = lin.dim();
-    let m = DMatrix::<Complex<f64>>::identity(n, n) * Complex::new(0.0, TAU * f) - ac;
-    let h = m
-        .lu()
-        .solve(bc)
-        .unwrap_or_else(|| DMatrix::from_element(n, 2, Complex::new(f64::INFINITY, 0.0)));
+/// of (u/V, w/V), taken uncorrelated. With A = Q H Qᵀ (H upper Hessenberg),
+/// (iωI − A)⁻¹B = Q (iωI − H)⁻¹ QᵀB costs O(n²) per frequency instead of an O(n³) LU.
+fn response_psd(lin: &LinearModel, hess: &HessenbergForm, f: f64, s_b: [f64; 2]) -> [f64; 3] {
+    let y = hess.solve(TAU * f);
     let mut g = [0.0; 3];
     for &d in &lin.dofs {
         if let Some(r) = lin.disp_index(d) {
-            g[d] = h[(r, 0)].norm_sqr() * s_b[0] + h[(r, 1)].norm_sqr() * s_b[1];
+            let h = |c: usize| -> Complex<f64> {
+                match &y {
+                    Some(y) => (0..y.nrows()).map(|j| y[(j, c)] * hess.q[(r, j)]).sum(),
+                    None => Complex::new(f64::INFINITY, 0.0),
+                }
+            };
+            g[d] = h(0).norm_sqr() * s_b[0] + h(1).norm_sqr() * s_b[1];
         }
     }
     g
+}
+
+/// A = Q H Qᵀ with H upper Hessenberg and Q orthogonal, and QᵀB.
+struct HessenbergForm {
+    q: DMatrix<f64>,
+    h: DMatrix<f64>,
+    qtb: DMatrix<f64>,
+}
+
+impl HessenbergForm {
+    fn new(lin: &LinearModel) -> Self {
+        let (q, h) = lin.a.clone().hessenberg().unpack();
+        let qtb = q.transpose() * &lin.b;
+        Self { q, h, qtb }
+    }
+
+    /// (iωI − H)⁻¹ QᵀB by Gaussian elimination with partial pivoting between adjacent rows
+    /// (the only ones with a sub-diagonal entry); None when singular.
+    fn solve(&self, omega: f64) -> Option<DMatrix<Complex<f64>>> {
+        let n = self.h.nrows();
+        let mut m = self.h.map(|x| Complex::new(-x, 0.0));
+        for i in 0..n {
+            m[(i, i)] += Complex::new(0.0, omega);
+        }
+        let mut r = self.qtb.map(|x| Complex::new(x, 0.0));
+        for k in 0..n.saturating_sub(1) {
+            if m[(k + 1, k)].norm() > m[(k, k)].norm() {
+                m.swap_rows(k, k + 1);
+                r.swap_rows(k, k + 1);
+            }
+            let p = m[(k, k)];
+            if p.norm() == 0.0 {
+                return None;
+            }
+            let l = m[(k + 1, k)] / p;
+            for j in k..n {
+                let x = m[(k, j)];
+                m[(k + 1, j)] -= l * x;
+            }
+            for c in 0..r.ncols() {
+                let x = r[(k, c)];
+                r[(k + 1, c)] -= l * x;
+            }
+        }
+        for i in (0..n).rev() {
+            if m[(i, i)].norm() == 0.0 {
+                return None;
+            }
+            for c in 0..r.ncols() {
+                let mut s = r[(i, c)];
+                for j in i + 1..n {
+                    s -= m[(i, j)] * r[(j, c)];
+                }
+                r[(i, c)] = s / m[(i, i)];
+            }
+        }
+        Some(r)
+    }
 }
 
 /// σ and B_e of the response of `lin` to the input PSD `s_b(f)` [1/Hz], integrated over
@@ -69,8 +123,7 @@ pub fn spectral_response(
     s_b: &dyn Fn(f64) -> [f64; 2],
     f_max: f64,
 ) -> SpectralStats {
-    let ac = lin.a.map(|x| Complex::new(x, 0.0));
-    let bc = lin.b.map(|x| Complex::new(x, 0.0));
+    let hess = HessenbergForm::new(lin);
     // modal peaks as integration breakpoints (none if the eigenvalues fail: plain quadrature)
     let poles: Vec<(f64, f64)> = super::eigen::eigenvalues(&lin.a)
         .unwrap_or_default()
@@ -78,7 +131,7 @@ pub fn spectral_response(
         .filter(|l| l.im > 0.0)
         .map(|l| (l.norm() / TAU, (-l.re / l.norm()).abs().max(1e-4)))
         .collect();
-    integrate_response(&|f| response_psd(lin, &ac, &bc, f, s_b(f)), &poles, f_max)
+    integrate_response(&|f| response_psd(lin, &hess, f, s_b(f)), &poles, f_max)
 }
 
 /// σ and B_e of the one-sided response PSD `g(f)` of (y, z, θ) [unit²/Hz], integrated over
@@ -179,6 +232,9 @@ pub struct RecordStats {
     pub duration: f64,
 }
 
+/// Steps between two progress reports of [`simulate_std_reporting`].
+pub const PROGRESS_STEPS: usize = 4096;
+
 /// Simulate `model` from its static equilibrium in `wind` for `transient + duration` [s]
 /// with the step settings of `run`, and return σ of y, z, θ over the last `duration` [s].
 pub fn simulate_std(
@@ -187,6 +243,19 @@ pub fn simulate_std(
     wind: &dyn WindField,
     transient: f64,
     duration: f64,
+) -> Result<RecordStats, AnalysisError> {
+    simulate_std_reporting(model, run, wind, transient, duration, &|_| {})
+}
+
+/// [`simulate_std`], calling `progress` with the simulated fraction [-] every
+/// [`PROGRESS_STEPS`] steps.
+pub fn simulate_std_reporting(
+    model: SectionModel,
+    run: &RunConfig,
+    wind: &dyn WindField,
+    transient: f64,
+    duration: f64,
+    progress: &dyn Fn(f64),
 ) -> Result<RecordStats, AnalysisError> {
     let w0 = wind.at(0.0);
     let mut sim = Simulation::new(model, StepSettings::from_run(run), 0.0, &w0, true, [0.0; 3]);
@@ -197,6 +266,9 @@ pub fn simulate_std(
     for k in 0..n_skip + n {
         sim.advance(run.dt, wind)
             .map_err(|e| AnalysisError::Simulation(e.to_string()))?;
+        if k % PROGRESS_STEPS == 0 {
+            progress(k as f64 / (n_skip + n) as f64);
+        }
         if k >= n_skip {
             let c = (k - n_skip + 1) as f64;
             for d in 0..3 {
