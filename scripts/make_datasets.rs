@@ -690,7 +690,9 @@ const GREATBELT_HEADER: &str = "\
 #   limit K_D - C_L = 0.203), so B1y = B1z: the drag sees the flow angle of the lift
 #                                                                               [reconstructed]
 #   held constant at -10 and +10 deg                                             [reconstructed]
-# - no admittances in the source: none tabulated.";
+# - admittance = quasi-steady-davenport: the benchmark's buffeting, quasi-steady coefficients
+#   times Davenport's amplitude admittance on every term (model-spec sections 7, 8); the time
+#   domain realises chi_D by a minimum-phase lag-lead fit (`aero::admittance`). [from-text]";
 
 fn greatbelt() -> Dataset {
     let (grid, values) = polimi_csv_table(GREATBELT_CSV);
@@ -748,6 +750,6 @@ fn greatbelt() -> Dataset {
         depth: None,
         drag_reference: Default::default(),
         scanlan_derivatives: vec![],
-        admittance: AdmittanceModel::Tabulated,
+        admittance: AdmittanceModel::QuasiSteadyDavenport,
     }
 }

@@ -36,7 +36,7 @@ const BUILTIN: &[Builtin] = &[
     Builtin {
         name: "greatbelt",
         dataset: include_str!("../../data/greatbelt.toml"),
-        rm_parameters: None,
+        rm_parameters: Some(include_str!("../../data/rm/greatbelt.toml")),
     },
 ];
 
