@@ -10,15 +10,16 @@
 //! alongside, so the time-domain numbers are checked against their own linearisation.
 
 use super::buffeting::{
-    simulate_std, spectral_response, von_karman_u, von_karman_w, SpectralStats,
+    simulate_std_reporting, spectral_response, von_karman_u, von_karman_w, SpectralStats,
 };
 use super::modal::{modes_at, Dof, Mode};
-use super::{config_at, flutter, linearize, AnalysisError};
+use super::{config_at, flutter, linearize, AnalysisError, LinearModel};
 use crate::aero::admittance::davenport;
 use crate::config::Config;
-use crate::section::build_model;
+use crate::section::{build_model, SectionModel};
 use crate::wind::{WindError, WindField};
 use serde::Serialize;
+use std::time::Instant;
 
 /// The wind of a configuration over a duration [s] (the CLI passes the crate's generator).
 pub type WindSource<'a> = &'a dyn Fn(&Config, f64) -> Result<Box<dyn WindField>, WindError>;
@@ -73,6 +74,138 @@ pub struct Row {
     pub td_standard_error_theta: Option<f64>,
     /// Analysed time-domain record length [s] (after the transient).
     pub td_duration: Option<f64>,
+}
+
+/// Length of a time-domain record (after the transient).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Record {
+    /// Sized for a relative standard error `error` [-] of σ̂ on the free DOF of narrowest
+    /// statistical bandwidth B_e: T = 1/(4 ε² B_e) (Bendat & Piersol §8.2), within
+    /// [[`MIN_RECORD`], `max_duration`] [s].
+    TargetError { error: f64, max_duration: f64 },
+    /// A fixed record [s].
+    Duration(f64),
+}
+
+/// Shortest record sized by a target error [s] (ten periods of the slowest 11a/11c mode).
+pub const MIN_RECORD: f64 = 600.0;
+
+impl Record {
+    /// Record length [s] for the response statistics `stats` of the free DOFs `dofs`.
+    pub fn duration(&self, stats: &SpectralStats, dofs: &[usize]) -> f64 {
+        match *self {
+            Record::Duration(t) => t,
+            Record::TargetError {
+                error,
+                max_duration,
+            } => {
+                let be = dofs
+                    .iter()
+                    .map(|&d| stats.bandwidth[d])
+                    .filter(|&b| b > 0.0)
+                    .fold(f64::INFINITY, f64::min);
+                (1.0 / (4.0 * error * error * be))
+                    .clamp(MIN_RECORD, max_duration.max(MIN_RECORD))
+                    .ceil()
+            }
+        }
+    }
+}
+
+/// σ of one time-domain run and their standard errors.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TimeDomain {
+    /// σ of y, z, θ [m, m, rad] over the record (0 on restrained DOFs).
+    pub sigma: [f64; 3],
+    /// Relative standard error of each σ̂ [-], from the linearised model's B_e and the
+    /// record length (0 on restrained DOFs).
+    pub standard_error: [f64; 3],
+    /// Analysed record [s] and the transient before it [s].
+    pub duration: f64,
+    pub transient: f64,
+    /// Wall time of the run [s] (wind generation and integration).
+    pub wall_time: f64,
+}
+
+/// How a time-domain run ended.
+#[derive(Debug, Clone, PartialEq)]
+pub enum TdOutcome {
+    Done(TimeDomain),
+    /// The nonlinear run diverged (the message says when and which state).
+    Diverged(String),
+    /// The wind field could not be generated (the message says why).
+    NoWind(String),
+}
+
+/// The time-domain step of 11a and 11c: the nonlinear `model` of `cfg_v` (the case at one
+/// mean speed) from its static equilibrium in the turbulent wind of `wind`, a transient of
+/// ten time constants of the slowest eigenvalue of its linearisation `lin` (every state:
+/// structural, RM and slow-angle), then a record of `record`; σ of each DOF and its
+/// standard error from the model's own spectrum `as_model`. `progress` gets the simulated
+/// fraction [-].
+pub fn time_domain(
+    cfg_v: &Config,
+    model: SectionModel,
+    lin: &LinearModel,
+    as_model: &SpectralStats,
+    record: Record,
+    wind: WindSource,
+    progress: &dyn Fn(f64),
+) -> Result<TdOutcome, AnalysisError> {
+    let started = Instant::now();
+    let turb =
+        cfg_v.wind.turbulence.as_ref().ok_or_else(|| {
+            AnalysisError::BadInput("the time domain needs wind.turbulence".into())
+        })?;
+    let f_max = turb.max_frequency.unwrap_or(0.5 / cfg_v.run.dt);
+    let duration = record.duration(as_model, &lin.dofs);
+    let slowest = super::eigen::eigenvalues(&lin.a)?
+        .iter()
+        .map(|l| -l.re)
+        .fold(f64::INFINITY, f64::min);
+    if !(slowest > 0.0 && slowest.is_finite()) {
+        return Err(AnalysisError::BadInput(format!(
+            "the section at {} m/s is not asymptotically stable (slowest Re λ {:+.3e} 1/s): no stationary response",
+            cfg_v.wind.mean_speed, -slowest
+        )));
+    }
+    let transient = (10.0 / slowest).ceil();
+    let total = transient + duration;
+    // enough frequency lines that the synthetic record does not repeat within it
+    let lines = ((f_max * total).log2().ceil().exp2() as usize).max(turb.frequency_lines);
+    let cfg_td = cfg_v.clone().with_overrides(&[
+        format!("run.duration={total:?}"),
+        format!("wind.turbulence.frequency_lines={lines}"),
+    ])?;
+    let w = match wind(&cfg_td, total) {
+        Ok(w) => w,
+        Err(e) => return Ok(TdOutcome::NoWind(e.to_string())),
+    };
+    match simulate_std_reporting(
+        model,
+        &cfg_td.run,
+        w.as_ref(),
+        transient,
+        duration,
+        progress,
+    ) {
+        Ok(rec) => {
+            let mut standard_error = [0.0; 3];
+            for &d in &lin.dofs {
+                standard_error[d] = as_model.sigma_error(d, rec.duration);
+            }
+            Ok(TdOutcome::Done(TimeDomain {
+                sigma: rec.sigma,
+                standard_error,
+                duration: rec.duration,
+                transient,
+                wall_time: started.elapsed().as_secs_f64(),
+            }))
+        }
+        // linearly stable but the nonlinear, turbulent run diverges (close to flutter)
+        Err(AnalysisError::Simulation(e)) => Ok(TdOutcome::Diverged(e)),
+        Err(e) => Err(e),
+    }
 }
 
 /// The benchmark result.
@@ -177,40 +310,20 @@ pub fn run(
         row.std_z_fd_model = Some(as_model.sigma[1]);
         row.std_theta_half_b_fd_model = Some(as_model.sigma[2] * half_b);
         if let (Some(source), false) = (wind, td_failed) {
-            let be = as_model.bandwidth[1].min(as_model.bandwidth[2]);
-            let duration = (1.0 / (4.0 * settings.target_error.powi(2) * be))
-                .clamp(600.0, settings.max_duration)
-                .ceil();
-            let slowest = super::eigen::eigenvalues(&lin.a)?
-                .iter()
-                .filter(|l| l.im > 0.0)
-                .map(|l| -l.re)
-                .fold(f64::INFINITY, f64::min);
-            let transient = (10.0 / slowest).ceil();
-            let total = transient + duration;
-            // enough frequency lines that the synthetic record does not repeat within it
-            let lines = ((f_max * total).log2().ceil().exp2() as usize).max(turb.frequency_lines);
-            let cfg_td = cfg_v.clone().with_overrides(&[
-                format!("run.duration={total:?}"),
-                format!("wind.turbulence.frequency_lines={lines}"),
-            ])?;
-            match source(&cfg_td, total) {
-                Ok(w) => match simulate_std(model, &cfg_td.run, w.as_ref(), transient, duration) {
-                    Ok(rec) => {
-                        row.std_z_td = Some(rec.sigma[1]);
-                        row.std_theta_half_b_td = Some(rec.sigma[2] * half_b);
-                        row.td_standard_error_z = Some(as_model.sigma_error(1, rec.duration));
-                        row.td_standard_error_theta = Some(as_model.sigma_error(2, rec.duration));
-                        row.td_duration = Some(rec.duration);
-                    }
-                    // linearly stable but the nonlinear, turbulent run diverges (close to
-                    // flutter): the row says so, the other speeds still run
-                    Err(AnalysisError::Simulation(e)) => {
-                        row.status = format!("time domain diverged: {e}");
-                    }
-                    Err(e) => return Err(e),
-                },
-                Err(e) => {
+            let record = Record::TargetError {
+                error: settings.target_error,
+                max_duration: settings.max_duration,
+            };
+            match time_domain(&cfg_v, model, &lin, &as_model, record, source, &|_| {})? {
+                TdOutcome::Done(td) => {
+                    row.std_z_td = Some(td.sigma[1]);
+                    row.std_theta_half_b_td = Some(td.sigma[2] * half_b);
+                    row.td_standard_error_z = Some(td.standard_error[1]);
+                    row.td_standard_error_theta = Some(td.standard_error[2]);
+                    row.td_duration = Some(td.duration);
+                }
+                TdOutcome::Diverged(e) => row.status = format!("time domain diverged: {e}"),
+                TdOutcome::NoWind(e) => {
                     notes.push(format!("time domain not run: {e}"));
                     td_failed = true;
                 }
@@ -227,17 +340,22 @@ pub fn run(
     })
 }
 
-/// IABSE TG3.1 step 11c (model-spec §8): the frequency domain straight from the dataset's
-/// flutter derivatives at the mounting angle (p-k, no RM), quasi-steady buffeting from u and
-/// w times Davenport's amplitude admittance on every term.
+/// IABSE TG3.1 step 11c (model-spec §8). Frequency domain straight from the dataset's flutter
+/// derivatives at the mounting angle (p-k, no RM), quasi-steady buffeting from u and w times
+/// Davenport's amplitude admittance on every term. Time domain (when asked): the nonlinear
+/// section (QSTC + the dataset's RMs, the buffeting RMs realising Davenport's admittance)
+/// in u and w turbulence, next to the frequency domain of its linearisation (its reference).
 pub mod step_11c {
     use super::super::derivative_fd::Buffeting;
     use super::super::pk::FlutterSection;
-    use super::AnalysisError;
+    use super::super::{config_at, flutter, linearize};
+    use super::{time_domain, AnalysisError, Record, TdOutcome, WindSource};
     use crate::aero::derivatives::{motion_transfer, qstc_admittance, FlutterDerivatives};
     use crate::aero::StaticCoefficients;
-    use crate::config::Config;
+    use crate::config::{Config, TurbulenceConfig};
+    use crate::section::build_model;
     use crate::structure::Structure;
+    use crate::wind::turbulence::{von_karman_u, von_karman_w};
     use nalgebra::Complex;
     use serde::Serialize;
     use std::f64::consts::TAU;
@@ -247,6 +365,8 @@ pub mod step_11c {
     pub const RESPONSE_SPEEDS: [f64; 4] = [15.0, 30.0, 45.0, 60.0];
     /// Continuation step of the p-k mode tracking [m/s].
     const TRACK_STEP: f64 = 0.5;
+    /// Default time-domain record [s] (issue 15: 60 000 s runs at 15–60 m/s).
+    pub const RECORD: f64 = 60_000.0;
 
     /// Torsional mode at one speed.
     #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -260,14 +380,47 @@ pub mod step_11c {
         pub damping_ratio: f64,
     }
 
-    /// Frequency-domain standard deviations at one speed [m].
+    /// Standard deviations at one speed: σ_y [m], σ_z [m], σ_θ·B/2 [m]. `*_fd` from the
+    /// flutter derivatives; `*_fd_model` of the RM section's linearisation as simulated
+    /// (the reference of the time domain); `*_td` the nonlinear time domain. The RM and time-domain
+    /// fields are absent when the time domain is not asked for or not run (`status` says why).
     #[derive(Debug, Clone, PartialEq, Serialize)]
     pub struct ResponseRow {
+        /// Mean wind speed [m/s].
         #[serde(rename = "V")]
         pub v: f64,
+        /// `stable`, `time domain diverged: …`, or `unstable: …` (the RM section at this speed).
+        pub status: String,
         pub std_y_fd: f64,
         pub std_z_fd: f64,
         pub std_theta_half_b_fd: f64,
+        #[serde(skip_serializing_if = "Option::is_none")]
+        pub std_y_fd_model: Option<f64>,
+        #[serde(skip_serializing_if = "Option::is_none")]
+        pub std_z_fd_model: Option<f64>,
+        #[serde(skip_serializing_if = "Option::is_none")]
+        pub std_theta_half_b_fd_model: Option<f64>,
+        #[serde(skip_serializing_if = "Option::is_none")]
+        pub std_y_td: Option<f64>,
+        #[serde(skip_serializing_if = "Option::is_none")]
+        pub std_z_td: Option<f64>,
+        #[serde(skip_serializing_if = "Option::is_none")]
+        pub std_theta_half_b_td: Option<f64>,
+        /// Relative standard error [-] of the time-domain σ̂_y, σ̂_z, σ̂_θ, from B_e and T.
+        #[serde(skip_serializing_if = "Option::is_none")]
+        pub td_standard_error_y: Option<f64>,
+        #[serde(skip_serializing_if = "Option::is_none")]
+        pub td_standard_error_z: Option<f64>,
+        #[serde(skip_serializing_if = "Option::is_none")]
+        pub td_standard_error_theta: Option<f64>,
+        /// Analysed record [s] (after the transient) and the transient before it [s].
+        #[serde(skip_serializing_if = "Option::is_none")]
+        pub td_duration: Option<f64>,
+        #[serde(skip_serializing_if = "Option::is_none")]
+        pub td_transient: Option<f64>,
+        /// Wall time of the time-domain run on this machine [s].
+        #[serde(skip_serializing_if = "Option::is_none")]
+        pub td_wall_time: Option<f64>,
     }
 
     #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -275,9 +428,22 @@ pub mod step_11c {
         /// p-k flutter speed [m/s] and frequency [Hz].
         pub flutter_speed: f64,
         pub flutter_frequency: f64,
+        /// Flutter speed of the RM section [m/s] (every eigenvalue), with the time domain.
+        #[serde(skip_serializing_if = "Option::is_none")]
+        pub rm_flutter_speed: Option<f64>,
         pub torsion: Vec<TorsionRow>,
         pub response: Vec<ResponseRow>,
         pub notes: Vec<String>,
+    }
+
+    /// What the time domain needs.
+    pub struct TimeDomainInput<'a> {
+        /// The wind of a configuration over a duration (the CLI passes the crate's generator).
+        pub wind: WindSource<'a>,
+        /// Record length per speed (default [`RECORD`]).
+        pub record: Record,
+        /// Called with the fraction [-] of the whole time domain (every speed) done.
+        pub progress: &'a dyn Fn(f64),
     }
 
     /// The section, its motion transfer functions and its buffeting inputs.
@@ -316,7 +482,7 @@ pub mod step_11c {
 
     /// p-k eigenvalues [1/s] of every branch (order of the free DOFs y, z, θ) at `v` [m/s],
     /// tracked from still air in steps of [`TRACK_STEP`].
-    fn modes_at(
+    pub fn modes_at(
         sec: &FlutterSection,
         t: super::super::pk::Transfer,
         v: f64,
@@ -333,15 +499,32 @@ pub mod step_11c {
         Ok(lam)
     }
 
-    /// Run step 11c for `cfg` (the `iabse-11c` case or a variant).
-    pub fn run(cfg: &Config) -> Result<Benchmark, AnalysisError> {
+    /// One-sided PSDs [1/Hz] of (u/V, w/V) at `v` [m/s] (von Kármán, model-spec §7).
+    fn input_psd(turb: &TurbulenceConfig, v: f64) -> impl Fn(f64) -> [f64; 2] + '_ {
+        let (su, sw) = (turb.intensity_u * v, turb.intensity_w * v);
+        move |f: f64| {
+            [
+                von_karman_u(f, su, turb.length_scale_u, v) / (v * v),
+                von_karman_w(f, sw, turb.length_scale_w, v) / (v * v),
+            ]
+        }
+    }
+
+    /// Run step 11c for `cfg` (the `iabse-11c` case or a variant) with the response table
+    /// at `speeds` [m/s] ([`RESPONSE_SPEEDS`] for the benchmark); the time domain when `td`
+    /// is given.
+    pub fn run(
+        cfg: &Config,
+        speeds: &[f64],
+        td: Option<TimeDomainInput>,
+    ) -> Result<Benchmark, AnalysisError> {
         let turb =
             cfg.wind.turbulence.clone().ok_or_else(|| {
                 AnalysisError::BadInput("the benchmark needs wind.turbulence".into())
             })?;
         let (sec, t, b) = section(cfg)?;
-        let speeds: Vec<f64> = (1..=200).map(|k| k as f64).collect();
-        let fl = sec.pk_flutter(&t, &speeds, 1e-3)?;
+        let scan: Vec<f64> = (1..=200).map(|k| k as f64).collect();
+        let fl = sec.pk_flutter(&t, &scan, 1e-3)?;
         let torsion_branch = (0..3).filter(|&d| !sec.structure.restrained[d]).count() - 1;
         let mut torsion = vec![];
         for v in MODE_SPEEDS {
@@ -359,36 +542,110 @@ pub mod step_11c {
             "frequency domain from the flutter derivatives (p-k receptance, no RM); buffeting quasi-steady times Davenport's amplitude admittance on every term".to_string(),
         ];
         let half_b = 0.5 * sec.chord;
-        for v in RESPONSE_SPEEDS {
+        for &v in speeds {
             if v >= fl.speed {
                 notes.push(format!("V = {v} m/s: above the flutter speed, no response"));
                 continue;
             }
             let modes: Vec<Complex<f64>> = modes_at(&sec, &t, v)?.into_iter().flatten().collect();
-            let (su, sw) = (turb.intensity_u * v, turb.intensity_w * v);
-            let psd = |f: f64| {
-                [
-                    crate::wind::turbulence::von_karman_u(f, su, turb.length_scale_u, v) / (v * v),
-                    crate::wind::turbulence::von_karman_w(f, sw, turb.length_scale_w, v) / (v * v),
-                ]
-            };
-            let stats = sec.buffeting_response(&t, &b, v, &psd, &modes, f_max)?;
+            let stats = sec.buffeting_response(&t, &b, v, &input_psd(&turb, v), &modes, f_max)?;
             response.push(ResponseRow {
                 v,
+                status: "stable".into(),
                 std_y_fd: stats.sigma[0],
                 std_z_fd: stats.sigma[1],
                 std_theta_half_b_fd: stats.sigma[2] * half_b,
+                std_y_fd_model: None,
+                std_z_fd_model: None,
+                std_theta_half_b_fd_model: None,
+                std_y_td: None,
+                std_z_td: None,
+                std_theta_half_b_td: None,
+                td_standard_error_y: None,
+                td_standard_error_z: None,
+                td_standard_error_theta: None,
+                td_duration: None,
+                td_transient: None,
+                td_wall_time: None,
             });
         }
-        notes.push(
-            "time domain not run for 11c: it needs RMs identified on the Great Belt derivatives that are stable at every speed (issue 15 items 1-3)".into(),
-        );
+        let mut rm_flutter_speed = None;
+        match td {
+            Some(td) => {
+                rm_flutter_speed =
+                    Some(flutter::find(cfg, &flutter::default_speeds(cfg)?, 0.01)?.flutter_speed);
+                notes.push(
+                    "time domain: the nonlinear section (QSTC + the dataset's RMs, buffeting RMs realising Davenport's admittance by a minimum-phase fit) from its static equilibrium; *_fd_model is its linearisation as simulated, the reference of *_td".into(),
+                );
+                let n = response.len();
+                for (k, row) in response.iter_mut().enumerate() {
+                    let progress = |f: f64| (td.progress)((k as f64 + f) / n as f64);
+                    let note = rm_row(cfg, &turb, half_b, &td, &progress, row)?;
+                    notes.extend(note);
+                }
+            }
+            None => notes.push("time domain not run (not asked for)".into()),
+        }
         Ok(Benchmark {
             flutter_speed: fl.speed,
             flutter_frequency: fl.frequency,
+            rm_flutter_speed,
             torsion,
             response,
             notes,
         })
+    }
+
+    /// The RM section's frequency domain and time domain at the row's speed; a note when the
+    /// wind cannot be generated.
+    fn rm_row(
+        cfg: &Config,
+        turb: &TurbulenceConfig,
+        half_b: f64,
+        td: &TimeDomainInput,
+        progress: &dyn Fn(f64),
+        row: &mut ResponseRow,
+    ) -> Result<Option<String>, AnalysisError> {
+        let v = row.v;
+        let cfg_v = config_at(cfg, v)?;
+        let model = build_model(&cfg_v)?;
+        let lin = linearize(&model);
+        let worst = super::super::eigen::eigenvalues(&lin.a)?
+            .iter()
+            .map(|l| l.re)
+            .fold(f64::NEG_INFINITY, f64::max);
+        if !(worst < 0.0) {
+            row.status = format!(
+                "unstable: the RM section at {v} m/s has an eigenvalue with Re λ = {worst:+.3e} 1/s, no stationary response"
+            );
+            return Ok(None);
+        }
+        let f_max = turb.max_frequency.unwrap_or(0.5 / cfg.run.dt);
+        let as_model = super::spectral_response(&lin, &input_psd(turb, v), f_max);
+        row.std_y_fd_model = Some(as_model.sigma[0]);
+        row.std_z_fd_model = Some(as_model.sigma[1]);
+        row.std_theta_half_b_fd_model = Some(as_model.sigma[2] * half_b);
+        match time_domain(&cfg_v, model, &lin, &as_model, td.record, td.wind, progress)? {
+            TdOutcome::Done(r) => {
+                row.std_y_td = Some(r.sigma[0]);
+                row.std_z_td = Some(r.sigma[1]);
+                row.std_theta_half_b_td = Some(r.sigma[2] * half_b);
+                row.td_standard_error_y = Some(r.standard_error[0]);
+                row.td_standard_error_z = Some(r.standard_error[1]);
+                row.td_standard_error_theta = Some(r.standard_error[2]);
+                row.td_duration = Some(r.duration);
+                row.td_transient = Some(r.transient);
+                row.td_wall_time = Some(r.wall_time);
+                Ok(None)
+            }
+            TdOutcome::Diverged(e) => {
+                row.status = format!("time domain diverged: {e}");
+                Ok(None)
+            }
+            TdOutcome::NoWind(e) => {
+                row.status = "time domain not run: no wind".into();
+                Ok(Some(format!("V = {v} m/s: time domain not run: {e}")))
+            }
+        }
     }
 }

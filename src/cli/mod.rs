@@ -46,7 +46,7 @@ enum Command {
     Modal(modal::ModalArgs),
     /// Locate the flutter speed of the linearised model; prints JSON.
     Flutter(flutter::FlutterArgs),
-    /// External benchmark (iabse-11a): modal, buffeting and flutter table.
+    /// External benchmark (iabse-11a, iabse-11c): modal, buffeting and flutter table.
     Benchmark(benchmark::BenchmarkArgs),
     /// Find the effects a model misses against measured records; write report.json, report.md, model.toml, plots.
     Diagnose(diagnose::DiagnoseArgs),
@@ -146,7 +146,7 @@ pub fn main() -> i32 {
         Some(Command::Identify(a)) => identify::run(&a, cli.quiet),
         Some(Command::Modal(a)) => modal::run(&a, cli.quiet),
         Some(Command::Flutter(a)) => flutter::run(&a, cli.quiet),
-        Some(Command::Benchmark(a)) => benchmark::run(&a),
+        Some(Command::Benchmark(a)) => benchmark::run(&a, cli.quiet),
         Some(Command::Diagnose(a)) => diagnose::run(&a),
         Some(Command::Bridge(a)) => bridge::run(&a),
     };
