@@ -614,7 +614,7 @@ pub mod step_11c {
             .iter()
             .map(|l| l.re)
             .fold(f64::NEG_INFINITY, f64::max);
-        if !(worst < 0.0) {
+        if worst.is_nan() || worst >= 0.0 {
             row.status = format!(
                 "unstable: the RM section at {v} m/s has an eigenvalue with Re λ = {worst:+.3e} 1/s, no stationary response"
             );
