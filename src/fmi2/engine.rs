@@ -138,8 +138,25 @@ impl Engine {
     }
 }
 
-fn another_fmus() -> FmuError {
-    FmuError::FmuState("snapshot of another FMU".into())
+/// The snapshot, restore and clone methods of an engine whose snapshot is
+/// `EngineSnapshot::$variant`.
+macro_rules! snapshot_methods {
+    ($variant:ident) => {
+        fn snapshot_of(&self) -> EngineSnapshot {
+            EngineSnapshot::$variant(self.snapshot())
+        }
+        fn restore_from(&mut self, s: &EngineSnapshot) -> Result<(), FmuError> {
+            match s {
+                EngineSnapshot::$variant(x) => self
+                    .restore(x)
+                    .map_err(|e| FmuError::FmuState(e.to_string())),
+                _ => Err(FmuError::FmuState("snapshot of another FMU".into())),
+            }
+        }
+        fn boxed_clone(&self) -> Box<dyn FmuModel> {
+            Box::new(self.clone())
+        }
+    };
 }
 
 impl FmuModel for Simulation {
@@ -174,20 +191,7 @@ impl FmuModel for Simulation {
         cache.put(0, Outputs::new(disp, vel, force, alpha, slow_angle, status));
         Ok(())
     }
-    fn snapshot_of(&self) -> EngineSnapshot {
-        EngineSnapshot::Section(self.snapshot())
-    }
-    fn restore_from(&mut self, s: &EngineSnapshot) -> Result<(), FmuError> {
-        match s {
-            EngineSnapshot::Section(x) => self
-                .restore(x)
-                .map_err(|e| FmuError::FmuState(e.to_string())),
-            _ => Err(another_fmus()),
-        }
-    }
-    fn boxed_clone(&self) -> Box<dyn FmuModel> {
-        Box::new(self.clone())
-    }
+    snapshot_methods!(Section);
 }
 
 impl FmuModel for ForceElement {
@@ -225,20 +229,7 @@ impl FmuModel for ForceElement {
         );
         Ok(())
     }
-    fn snapshot_of(&self) -> EngineSnapshot {
-        EngineSnapshot::Forces(self.snapshot())
-    }
-    fn restore_from(&mut self, s: &EngineSnapshot) -> Result<(), FmuError> {
-        match s {
-            EngineSnapshot::Forces(x) => self
-                .restore(x)
-                .map_err(|e| FmuError::FmuState(e.to_string())),
-            _ => Err(another_fmus()),
-        }
-    }
-    fn boxed_clone(&self) -> Box<dyn FmuModel> {
-        Box::new(self.clone())
-    }
+    snapshot_methods!(Forces);
 }
 
 impl FmuModel for SectionBatch {
@@ -264,20 +255,7 @@ impl FmuModel for SectionBatch {
     ) -> Result<(), FmuError> {
         strip_outputs(self, &inputs.winds, right_hand_side, cache)
     }
-    fn snapshot_of(&self) -> EngineSnapshot {
-        EngineSnapshot::Strip(self.snapshot())
-    }
-    fn restore_from(&mut self, s: &EngineSnapshot) -> Result<(), FmuError> {
-        match s {
-            EngineSnapshot::Strip(x) => self
-                .restore(x)
-                .map_err(|e| FmuError::FmuState(e.to_string())),
-            _ => Err(another_fmus()),
-        }
-    }
-    fn boxed_clone(&self) -> Box<dyn FmuModel> {
-        Box::new(self.clone())
-    }
+    snapshot_methods!(Strip);
 }
 
 impl FmuModel for ElementBatch {
@@ -303,20 +281,7 @@ impl FmuModel for ElementBatch {
     ) -> Result<(), FmuError> {
         forces_strip_outputs(self, &inputs.elements, right_hand_side, cache)
     }
-    fn snapshot_of(&self) -> EngineSnapshot {
-        EngineSnapshot::Strip(self.snapshot())
-    }
-    fn restore_from(&mut self, s: &EngineSnapshot) -> Result<(), FmuError> {
-        match s {
-            EngineSnapshot::Strip(x) => self
-                .restore(x)
-                .map_err(|e| FmuError::FmuState(e.to_string())),
-            _ => Err(another_fmus()),
-        }
-    }
-    fn boxed_clone(&self) -> Box<dyn FmuModel> {
-        Box::new(self.clone())
-    }
+    snapshot_methods!(Strip);
 }
 
 /// Values of the outputs of one section at one instant.
