@@ -15,7 +15,7 @@ use super::buffeting::{
 use super::modal::{modes_at, Dof, Mode};
 use super::{config_at, flutter, linearize, AnalysisError, LinearModel};
 use crate::aero::admittance::davenport;
-use crate::config::Config;
+use crate::config::{Config, TurbulenceConfig};
 use crate::section::{build_model, SectionModel};
 use crate::wind::{WindError, WindField};
 use serde::Serialize;
@@ -208,6 +208,17 @@ pub fn time_domain(
     }
 }
 
+/// One-sided PSDs [1/Hz] of (u/V, w/V) at `v` [m/s] (von Kármán, model-spec §7).
+fn input_psd(turb: &TurbulenceConfig, v: f64) -> impl Fn(f64) -> [f64; 2] + '_ {
+    let (su, sw) = (turb.intensity_u * v, turb.intensity_w * v);
+    move |f: f64| {
+        [
+            von_karman_u(f, su, turb.length_scale_u, v) / (v * v),
+            von_karman_w(f, sw, turb.length_scale_w, v) / (v * v),
+        ]
+    }
+}
+
 /// The benchmark result.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Benchmark {
@@ -283,13 +294,7 @@ pub fn run(
         let lin = linearize(&model);
         let half_b = 0.5 * model.aero.qstc.chord;
         let chord = model.aero.qstc.chord;
-        let (su, sw) = (turb.intensity_u * v, turb.intensity_w * v);
-        let psd = |f: f64| {
-            [
-                von_karman_u(f, su, turb.length_scale_u, v) / (v * v),
-                von_karman_w(f, sw, turb.length_scale_w, v) / (v * v),
-            ]
-        };
+        let psd = input_psd(&turb, v);
         // the reference: quasi-steady buffeting (buffeting RMs off) times the exact Davenport
         // χ_D on the force amplitude (χ_D² on the PSD, model-spec §7); the time domain applies
         // it through its minimum-phase buffeting RM, so the model's own spectrum (`as_model`)
@@ -349,13 +354,12 @@ pub mod step_11c {
     use super::super::derivative_fd::Buffeting;
     use super::super::pk::FlutterSection;
     use super::super::{config_at, flutter, linearize};
-    use super::{time_domain, AnalysisError, Record, TdOutcome, WindSource};
+    use super::{input_psd, time_domain, AnalysisError, Record, TdOutcome, WindSource};
     use crate::aero::derivatives::{motion_transfer, qstc_admittance, FlutterDerivatives};
     use crate::aero::StaticCoefficients;
     use crate::config::{Config, TurbulenceConfig};
     use crate::section::build_model;
     use crate::structure::Structure;
-    use crate::wind::turbulence::{von_karman_u, von_karman_w};
     use nalgebra::Complex;
     use serde::Serialize;
     use std::f64::consts::TAU;
@@ -497,17 +501,6 @@ pub mod step_11c {
             lam = sec.pk_eigenvalues(t, v * k as f64 / n as f64, &lam)?;
         }
         Ok(lam)
-    }
-
-    /// One-sided PSDs [1/Hz] of (u/V, w/V) at `v` [m/s] (von Kármán, model-spec §7).
-    fn input_psd(turb: &TurbulenceConfig, v: f64) -> impl Fn(f64) -> [f64; 2] + '_ {
-        let (su, sw) = (turb.intensity_u * v, turb.intensity_w * v);
-        move |f: f64| {
-            [
-                von_karman_u(f, su, turb.length_scale_u, v) / (v * v),
-                von_karman_w(f, sw, turb.length_scale_w, v) / (v * v),
-            ]
-        }
     }
 
     /// Run step 11c for `cfg` (the `iabse-11c` case or a variant) with the response table
