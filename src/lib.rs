@@ -9,7 +9,7 @@
 //! - [`aero`] static coefficients, QSTC forces, flutter derivatives; [`rheology`] RMs;
 //!   [`aero_state`] the aerodynamic state model (QSTC + slow angle + RM states);
 //! - [`structure`] sectional mass/damping/stiffness; [`section`] the assembled model;
-//! - [`integrate`] RK4 and Dormand–Prince; [`simulation`] a stateful run; [`force_element`]
+//! - [`integrate`] RK4 and Dormand–Prince; [`least_squares`] Levenberg–Marquardt; [`simulation`] a stateful run; [`force_element`]
 //!   the aerodynamic states alone, driven by prescribed motion;
 //! - [`wind`] wind inputs; [`signal`] spectra and statistics; [`table`] the CSV reader;
 //! - [`analysis`] linearisation, modal and flutter analysis; [`batch`] many sections
@@ -34,6 +34,7 @@ pub mod fixtures;
 pub mod fmi2;
 pub mod force_element;
 pub mod integrate;
+pub mod least_squares;
 pub mod report;
 pub mod rheology;
 pub mod run;

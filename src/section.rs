@@ -25,8 +25,10 @@ pub enum ModelError {
     Dataset(#[from] crate::dataset::DatasetError),
     #[error(transparent)]
     Equilibrium(#[from] EquilibriumError),
-    #[error("rheological parameters: {0}")]
-    Rheology(String),
+    #[error(transparent)]
+    RmParameters(#[from] crate::rheology::ParameterError),
+    #[error("identifying the RMs of the dataset: {0}")]
+    RmIdentification(#[from] crate::rheology::identify::IdentifyError),
 }
 
 /// Where each quantity lives in the state vector.

@@ -5,26 +5,8 @@
 //! needs it). What the columns mean is the caller's business: this layer checks the shape
 //! and turns cells into finite numbers with errors that name the file, line and column.
 
+pub use crate::textfile::Location;
 use thiserror::Error;
-
-/// Where in a text file something is: `file:line` (1-based), and the column when known
-/// (shown as `file:line: column `name``).
-#[derive(Debug, Clone, PartialEq, Eq)]
-pub struct Location {
-    pub file: String,
-    pub line: usize,
-    pub column: Option<String>,
-}
-
-impl std::fmt::Display for Location {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        write!(f, "{}:{}", self.file, self.line)?;
-        if let Some(c) = &self.column {
-            write!(f, ": column `{c}`")?;
-        }
-        Ok(())
-    }
-}
 
 /// Errors of reading a table.
 #[derive(Debug, Clone, PartialEq, Error)]

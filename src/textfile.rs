@@ -1,10 +1,59 @@
 //! Reading the small text files of a run (configurations, datasets, RM parameters): only
 //! regular files, at most [`MAX_TEXT_FILE_BYTES`], so a FIFO, a device or a huge file named
 //! by mistake is refused at once instead of blocking or exhausting the host (an FMU reads
-//! these inside its importer's process).
+//! these inside its importer's process). [`Location`] is where in such a file something is,
+//! for every file the tool reads (TOML files and CSV tables).
 
 use std::io::Read;
 use std::path::Path;
+
+/// Where in a text file something is: `file:line` (1-based), and the column when known
+/// (shown as `file:line: column `name``).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Location {
+    pub file: String,
+    pub line: usize,
+    pub column: Option<String>,
+}
+
+impl Location {
+    /// Line `line` of `file`, no column.
+    pub fn line(file: &str, line: usize) -> Self {
+        Self {
+            file: file.into(),
+            line,
+            column: None,
+        }
+    }
+
+    /// Column `column` of line `line` of `file` (a table's cell).
+    pub fn cell(file: &str, line: usize, column: &str) -> Self {
+        Self {
+            column: Some(column.into()),
+            ..Self::line(file, line)
+        }
+    }
+
+    /// Where the TOML error `e` in `text` (the contents of `file`) is: its line, 0 when the
+    /// error has no position (a value missing from the whole document).
+    pub fn in_toml(file: &str, text: &str, e: &toml::de::Error) -> Self {
+        let line = e
+            .span()
+            .map(|s| text[..s.start.min(text.len())].matches('\n').count() + 1)
+            .unwrap_or(0);
+        Self::line(file, line)
+    }
+}
+
+impl std::fmt::Display for Location {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{}:{}", self.file, self.line)?;
+        if let Some(c) = &self.column {
+            write!(f, ": column `{c}`")?;
+        }
+        Ok(())
+    }
+}
 
 /// Largest text file read [bytes]: 16 MiB, 100 times the largest shipped dataset.
 pub const MAX_TEXT_FILE_BYTES: u64 = 16 << 20;

@@ -19,17 +19,14 @@ pub mod section_transfer;
 
 pub use model::BridgeModel;
 
+use crate::textfile::Location;
 use thiserror::Error;
 
 /// Errors of the bridge layer.
 #[derive(Debug, Error, Clone, PartialEq)]
 pub enum BridgeError {
-    #[error("{file}:{line}: {message}")]
-    Data {
-        file: String,
-        line: usize,
-        message: String,
-    },
+    #[error("{at}: {message}")]
+    Data { at: Location, message: String },
     #[error("{0}")]
     BadInput(String),
     #[error(transparent)]

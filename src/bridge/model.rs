@@ -5,7 +5,7 @@
 
 use super::BridgeError;
 use crate::aero::Coefficients;
-use crate::table::Table;
+use crate::table::{Location, Table};
 use crate::wind::field::Decay;
 use serde::Deserialize;
 
@@ -96,8 +96,7 @@ pub struct BridgeModel {
 
 fn data_err(file: &str, line: usize, message: impl Into<String>) -> BridgeError {
     BridgeError::Data {
-        file: file.into(),
-        line,
+        at: Location::line(file, line),
         message: message.into(),
     }
 }
@@ -183,12 +182,9 @@ struct WindCoherence {
 fn parse_toml<T: serde::de::DeserializeOwned>(
     (file, text): (&str, &str),
 ) -> Result<T, BridgeError> {
-    toml::from_str(text).map_err(|e| {
-        let line = e
-            .span()
-            .map(|s| text[..s.start].lines().count().max(1))
-            .unwrap_or(0);
-        data_err(file, line, e.message().to_string())
+    toml::from_str(text).map_err(|e| BridgeError::Data {
+        at: Location::in_toml(file, text, &e),
+        message: e.message().trim().to_string(),
     })
 }
 

@@ -1,18 +1,15 @@
 //! Errors of the configuration layer. Every variant names the key, and the file and line
 //! where one is known.
 
+use crate::textfile::Location;
 use thiserror::Error;
 
 #[derive(Debug, Error, Clone, PartialEq)]
 pub enum ConfigError {
     #[error("cannot read {path}: {message}")]
     Io { path: String, message: String },
-    #[error("{file}:{line}: {message}")]
-    Parse {
-        file: String,
-        line: usize,
-        message: String,
-    },
+    #[error("{at}: {message}")]
+    Parse { at: Location, message: String },
     #[error("{}invalid value {value} for key `{key}`: {reason}", file.as_ref().map(|f| format!("{f}: ")).unwrap_or_default())]
     Invalid {
         file: Option<String>,
@@ -28,13 +25,8 @@ pub enum ConfigError {
 
 impl ConfigError {
     pub(crate) fn parse(file: &str, text: &str, e: toml::de::Error) -> Self {
-        let line = e
-            .span()
-            .map(|s| text[..s.start.min(text.len())].matches('\n').count() + 1)
-            .unwrap_or(0);
         ConfigError::Parse {
-            file: file.into(),
-            line,
+            at: Location::in_toml(file, text, &e),
             message: e.message().trim().to_string(),
         }
     }

@@ -1,3 +1,4 @@
+use crate::textfile::Location;
 use thiserror::Error;
 
 /// Errors of the dataset layer; each names the file and the field.
@@ -7,17 +8,12 @@ pub enum DatasetError {
     Unknown(String),
     #[error("cannot read dataset {path}: {message}")]
     Io { path: String, message: String },
-    #[error("{file}:{line}: {message}")]
-    Parse {
-        file: String,
-        line: usize,
-        message: String,
-    },
-    #[error("{file}:{line}: field `{field}` {reason}")]
+    #[error("{at}: {message}")]
+    Parse { at: Location, message: String },
+    /// `at.line` is 0 when the field is not written in the file.
+    #[error("{at}: field `{field}` {reason}")]
     InvalidAt {
-        file: String,
-        /// 1-based; 0 when the field is not written in the file.
-        line: usize,
+        at: Location,
         field: String,
         reason: String,
     },

@@ -1,6 +1,7 @@
 //! Loading datasets: the built-in ones embedded from `data/`, or a TOML file on disk.
 
 use super::{Dataset, DatasetError};
+use crate::textfile::Location;
 use std::path::Path;
 
 /// A built-in dataset: its TOML and, where shipped, its identified RM parameters (written by
@@ -79,16 +80,9 @@ pub fn load(name_or_path: &str) -> Result<Dataset, DatasetError> {
 /// Parse, validate and normalise ([`Dataset::normalised`]) a dataset TOML text; `origin`
 /// names it in errors, which give the line of the offending field.
 pub fn parse(text: &str, origin: &str) -> Result<Dataset, DatasetError> {
-    let ds: Dataset = toml::from_str(text).map_err(|e| {
-        let line = e
-            .span()
-            .map(|s| text[..s.start.min(text.len())].matches('\n').count() + 1)
-            .unwrap_or(0);
-        DatasetError::Parse {
-            file: origin.into(),
-            line,
-            message: e.message().trim().to_string(),
-        }
+    let ds: Dataset = toml::from_str(text).map_err(|e| DatasetError::Parse {
+        at: Location::in_toml(origin, text, &e),
+        message: e.message().trim().to_string(),
     })?;
     ds.validate(origin).map_err(|e| match e {
         DatasetError::Invalid {
@@ -96,8 +90,7 @@ pub fn parse(text: &str, origin: &str) -> Result<Dataset, DatasetError> {
             field,
             reason,
         } => DatasetError::InvalidAt {
-            line: field_line(text, &field),
-            file,
+            at: Location::line(&file, field_line(text, &field)),
             field,
             reason,
         },

@@ -1,6 +1,7 @@
 //! The one error type of the discrepancy workflow. Input problems name the file, the line
 //! and the column; the CLI maps every input variant to exit code 2.
 
+use crate::textfile::Location;
 use thiserror::Error;
 
 #[derive(Debug, Error, Clone, PartialEq)]
@@ -22,23 +23,16 @@ pub enum DiagnoseError {
     },
     #[error(transparent)]
     Table(#[from] crate::table::TableError),
-    #[error("{path}:{line}: column `{column}`: {message}")]
-    BadCell {
-        path: String,
-        line: usize,
-        column: String,
-        message: String,
-    },
-    #[error("{path}:{line}: column `time`: {time} s does not increase")]
-    NonMonotonicTime {
-        path: String,
-        line: usize,
-        time: f64,
-    },
-    #[error("{path}:{line}: column `time`: sample interval {interval} s differs from the record's {nominal} s by more than 1 % (resample the record uniformly)")]
+    /// `at` names the column.
+    #[error("{at}: {message}")]
+    BadCell { at: Location, message: String },
+    /// `at` names the column `time`.
+    #[error("{at}: {time} s does not increase")]
+    NonMonotonicTime { at: Location, time: f64 },
+    /// `at` names the column `time`.
+    #[error("{at}: sample interval {interval} s differs from the record's {nominal} s by more than 1 % (resample the record uniformly)")]
     NonUniformTime {
-        path: String,
-        line: usize,
+        at: Location,
         interval: f64,
         nominal: f64,
     },

@@ -5,7 +5,7 @@
 use super::DiagnoseError;
 use crate::config::Interpolation;
 use crate::run::CHANNELS;
-use crate::table::Table;
+use crate::table::{Location, Table};
 use crate::wind::WindRecord;
 use std::path::Path;
 
@@ -119,8 +119,7 @@ impl MeasuredRecord {
         let t = &cols[table.require("time")?];
         if let Some(k) = (1..t.len()).find(|&k| t[k] <= t[k - 1]) {
             return Err(DiagnoseError::NonMonotonicTime {
-                path: origin.into(),
-                line: line_of_row[k],
+                at: Location::cell(origin, line_of_row[k], "time"),
                 time: t[k],
             });
         }
@@ -145,8 +144,7 @@ impl MeasuredRecord {
             .position(|d| ((d - dt) / dt).abs() > UNIFORM_TOLERANCE)
         {
             return Err(DiagnoseError::NonUniformTime {
-                path: origin.into(),
-                line: line_of_row[k + 1],
+                at: Location::cell(origin, line_of_row[k + 1], "time"),
                 interval: raw[k],
                 nominal: dt,
             });
@@ -154,9 +152,7 @@ impl MeasuredRecord {
         let v = col("V").unwrap_or_else(|| vec![default_mean_speed; n]);
         if let Some(k) = v.iter().position(|x| *x <= 0.0) {
             return Err(DiagnoseError::BadCell {
-                path: origin.into(),
-                line: line_of_row[k],
-                column: "V".into(),
+                at: Location::cell(origin, line_of_row[k], "V"),
                 message: format!(
                     "mean speed {} m/s must be > 0 (without a V column, set wind.mean_speed)",
                     v[k]

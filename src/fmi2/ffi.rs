@@ -164,7 +164,7 @@ where
     match result {
         Ok(()) => Status::Ok as fmi2Status,
         Err(e) => {
-            comp.instance.log_error(&e);
+            comp.instance.on_error(&e);
             e.status() as fmi2Status
         }
     }
@@ -793,6 +793,9 @@ mod tests {
         static HOST_HOOK_SAW: Cell<bool> = const { Cell::new(false) };
     }
 
+    /// A panic inside a call returns fmi2Fatal with its place, stays off the host's panic
+    /// hook, and breaks the instance it happened in: every later call but fmi2FreeInstance
+    /// is refused with fmi2Error, and freeing it works.
     #[test]
     fn a_panic_inside_a_call_is_fatal_with_its_place_and_stays_off_the_host_hook() {
         let host = std::panic::take_hook();
@@ -820,5 +823,49 @@ mod tests {
             HOST_HOOK_SAW.with(Cell::get),
             "the host's hook was replaced"
         );
+
+        // On a real instance the panic breaks it (the panic hook is process-wide, so this
+        // runs in the same test): every later call but fmi2FreeInstance is refused.
+        let dir = std::env::temp_dir().join(format!("aerodeck-fatal-{}", std::process::id()));
+        for (path, bytes) in package::files(Fmu::Section).unwrap() {
+            if let Some(rest) = path.strip_prefix("resources/") {
+                let file = dir.join("resources").join(rest);
+                std::fs::create_dir_all(file.parent().unwrap()).unwrap();
+                std::fs::write(file, bytes).unwrap();
+            }
+        }
+        let name = CString::new("panicking").unwrap();
+        let guid = CString::new(Fmu::Section.guid()).unwrap();
+        let uri = format!("file://{}", dir.join("resources").display());
+        let resources = CString::new(uri).unwrap();
+        let functions = CallbackFunctions {
+            logger: None,
+            allocate_memory: None,
+            free_memory: None,
+            step_finished: None,
+            component_environment: std::ptr::null_mut(),
+        };
+        // SAFETY: valid C strings and callbacks; the instance is freed below.
+        let c = unsafe {
+            fmi2Instantiate(
+                name.as_ptr(),
+                FMI2_CO_SIMULATION,
+                guid.as_ptr(),
+                resources.as_ptr(),
+                &functions,
+                0,
+                0,
+            )
+        };
+        assert!(!c.is_null(), "instantiate");
+        // SAFETY: `c` is the live instance above.
+        unsafe {
+            let status = with(c, Function::SetValue, |_| panic!("a defect in a setter"));
+            assert_eq!(status, Status::Fatal as fmi2Status);
+            assert_eq!(fmi2Reset(c), Status::Error as fmi2Status);
+            assert_eq!(fmi2EnterInitializationMode(c), Status::Error as fmi2Status);
+            fmi2FreeInstance(c);
+        }
+        std::fs::remove_dir_all(&dir).unwrap();
     }
 }

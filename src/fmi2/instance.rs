@@ -2,15 +2,14 @@
 //! [`Engine`]), time, status, logging and FMU state snapshots. The `ffi` layer only converts
 //! C arguments and calls these methods.
 
-use super::engine::{
-    element_inputs_of, wind_of, BuildKey, Engine, EngineSnapshot, ModelInputs, OutputCache,
-};
+use super::engine::{element_inputs_of, wind_of, BuildKey, Engine, ModelInputs, OutputCache};
 use super::error::{FmuError, LogFn, Status, LOG_CATEGORIES};
 use super::resources::load_config;
 use super::saved_state::{SavedState, STATE_FORMAT, STATE_VERSION};
 use super::state_machine::{check, Function, State};
 use super::variables::{
-    config_value, Causality, Fmu, In, Out, Param, Role, Type, Value, Variability, Variable,
+    config_value, input_slot as slot, Causality, Fmu, In, Out, Param, Role, Type, Value,
+    Variability, Variable,
 };
 use crate::config::Config;
 use std::path::PathBuf;
@@ -146,9 +145,15 @@ impl Instance {
         check(function, self.state)
     }
 
-    /// Log an error (always, as the Reference FMUs do).
-    pub fn log_error(&self, e: &FmuError) {
+    /// Log an error (always, as the Reference FMUs do) and take the state it leaves (FMI 2.0
+    /// §2.1.3, as the Reference FMUs): after fmi2Fatal only fmi2FreeInstance is allowed; a
+    /// failed computation has already ended the instance ([`State::TERMINATED`]); an
+    /// argument or calling-sequence error changed nothing.
+    pub fn on_error(&mut self, e: &FmuError) {
         (self.log)(e.status(), e.category(), &e.to_string());
+        if e.status() == Status::Fatal {
+            self.state = State::FATAL;
+        }
     }
 
     fn debug(&self, message: impl FnOnce() -> String) {
@@ -228,8 +233,12 @@ impl Instance {
     }
 
     /// Build the model from the parameters and the current inputs.
+    /// A model that cannot be built ends the instance (Terminated: fmi2Reset, or free it).
     pub fn exit_initialization_mode(&mut self) -> Result<(), FmuError> {
-        self.ensure_engine()?;
+        if let Err(e) = self.ensure_engine() {
+            self.state = State::TERMINATED;
+            return Err(e);
+        }
         self.state = State::STEP_COMPLETE;
         self.debug(|| {
             format!(
@@ -690,10 +699,14 @@ impl Instance {
                 Ok(())
             }
             Err(e) => {
-                if e.status() == Status::Discard {
-                    self.state = State::STEP_FAILED;
-                    self.terminated = true;
-                }
+                // a divergence is a Discard (the state kept at the last successful time);
+                // any other failure of the step ends the instance
+                self.state = if e.status() == Status::Discard {
+                    State::STEP_FAILED
+                } else {
+                    State::TERMINATED
+                };
+                self.terminated = true;
                 Err(e)
             }
         }
@@ -733,146 +746,9 @@ impl Instance {
         Ok(saved)
     }
 
-    /// Check every part of `s` against this FMU before any of it is applied: the GUID, the
-    /// state name, the count and type of every value, the ranges of the variable table,
-    /// finiteness, and that a model exists after initialisation. Returns the state.
+    /// [`SavedState::validate_for`] this FMU: the state `s` would restore, or why not.
     pub fn validate(&self, s: &SavedState) -> Result<State, FmuError> {
-        let bad = |m: String| Err(FmuError::FmuState(m));
-        if s.guid != self.fmu.guid() {
-            return bad(format!(
-                "the state belongs to FMU {}, not {}",
-                s.guid,
-                self.fmu.guid()
-            ));
-        }
-        let state = [
-            State::INSTANTIATED,
-            State::INITIALIZATION_MODE,
-            State::STEP_COMPLETE,
-            State::STEP_FAILED,
-            State::TERMINATED,
-        ]
-        .into_iter()
-        .find(|st| st.name() == s.state)
-        .ok_or_else(|| FmuError::FmuState(format!("unknown state `{}`", s.state)))?;
-        let n = self.vars.len();
-        if s.explicit.len() != n {
-            return bad(format!(
-                "the state has {} flags, the FMU {n} variables",
-                s.explicit.len()
-            ));
-        }
-        self.validate_values(&s.params, &s.inputs)?;
-        for (name, t) in [
-            ("startTime", Some(s.start_time)),
-            ("lastSuccessfulTime", Some(s.last_successful_time)),
-            ("stopTime", s.stop_time),
-        ] {
-            if t.is_some_and(|t| !t.is_finite()) {
-                return bad(format!("{name} is not finite"));
-            }
-        }
-        match &s.engine {
-            None if state != State::INSTANTIATED && state != State::INITIALIZATION_MODE => {
-                return bad(format!("state {} without a model", s.state))
-            }
-            None => {}
-            Some((key, snap)) => {
-                self.validate_values(&key.params, &key.inputs)?;
-                let (time, values, kind) = match snap {
-                    EngineSnapshot::Section(x) => {
-                        let extra = [x.adaptive_step, x.diverged.unwrap_or(0.0)];
-                        (x.time, [&x.state[..], &extra].concat(), Fmu::Section)
-                    }
-                    EngineSnapshot::Forces(x) => (
-                        x.time,
-                        [&x.aux[..], &[x.diverged.unwrap_or(0.0)]].concat(),
-                        Fmu::Forces,
-                    ),
-                    EngineSnapshot::Strip(x) => {
-                        let n = self.fmu.sections();
-                        let counts = [x.steps.len(), x.outside_table.len()];
-                        if x.states.len() % n != 0 || counts != [n; 2] {
-                            return bad(format!(
-                                "a strip snapshot of {} state values and {counts:?} counters \
-                                 is not one of {n} sections",
-                                x.states.len()
-                            ));
-                        }
-                        if !self.fmu.is_strip() {
-                            return bad(format!("a strip's snapshot, not {:?}'s", self.fmu));
-                        }
-                        let extra = [x.diverged.unwrap_or(0.0)];
-                        (x.time, [&x.states[..], &extra].concat(), self.fmu)
-                    }
-                };
-                if kind != self.fmu {
-                    return bad(format!("a model snapshot of {kind:?}, not {:?}", self.fmu));
-                }
-                if !key.start_time.is_finite() || !time.is_finite() {
-                    return bad("a model time is not finite".into());
-                }
-                if let Some(i) = values.iter().position(|v| !v.is_finite()) {
-                    return bad(format!("model state value {i} is not finite"));
-                }
-            }
-        }
-        Ok(state)
-    }
-
-    /// Parameters of the type and range of the variable table (`None` exactly for the
-    /// variables that are not parameters), and inputs in their ranges.
-    fn validate_values(&self, params: &[Option<Value>], inputs: &[f64]) -> Result<(), FmuError> {
-        let vars = self.vars;
-        if params.len() != vars.len() {
-            return Err(FmuError::FmuState(format!(
-                "the state has {} variables, the FMU {}",
-                params.len(),
-                vars.len()
-            )));
-        }
-        for (v, p) in vars.iter().zip(params) {
-            let ok = match (p, v.is_parameter()) {
-                (None, false) => true,
-                (Some(Value::Real(x)), true) => v.ty == Type::Real && v.range.check(*x).is_ok(),
-                (Some(Value::Integer(_)), true) => v.ty == Type::Integer,
-                (Some(Value::Boolean(_)), true) => v.ty == Type::Boolean,
-                (Some(Value::String(_)), true) => v.ty == Type::String,
-                _ => false,
-            };
-            if !ok {
-                return Err(FmuError::FmuState(format!(
-                    "parameter `{}` is {p:?}, not a {:?} in its range",
-                    v.name, v.ty
-                )));
-            }
-        }
-        let count = self.fmu.sections() * In::COUNT;
-        if inputs.len() != count {
-            return Err(FmuError::FmuState(format!(
-                "the state has {} input values, the FMU {count}",
-                inputs.len()
-            )));
-        }
-        if let Some(i) = inputs.iter().position(|x| !x.is_finite()) {
-            return Err(FmuError::FmuState(format!("input {i} is not finite")));
-        }
-        let mut used = vec![false; count];
-        for v in vars {
-            if let Role::Input(i) = v.role {
-                used[slot(v, i)] = true;
-                v.range
-                    .check(inputs[slot(v, i)])
-                    .map_err(|rule| FmuError::FmuState(format!("input `{}` {rule}", v.name)))?;
-            }
-        }
-        // inputs this FMU does not have stay at their start value 0
-        if let Some(i) = (0..count).find(|&i| !used[i] && inputs[i] != 0.0) {
-            return Err(FmuError::FmuState(format!(
-                "input {i} is not one of this FMU's and must be 0"
-            )));
-        }
-        Ok(())
+        s.validate_for(self.fmu)
     }
 
     /// fmi2SetFMUstate: validates all of `s` first, then rebuilds the model when it was
@@ -920,10 +796,4 @@ fn real_param_in(vars: &[Variable], params: &[Option<Value>], which: Param) -> f
         Value::Real(x) => *x,
         other => unreachable!("{which:?} is Real, found {other:?}"),
     }
-}
-
-/// Index of input `which` of variable `v` in an instance's inputs: [`In::COUNT`] values per
-/// section, section after section (a variable of the whole instance is section 0's).
-fn slot(v: &Variable, which: In) -> usize {
-    v.section.unwrap_or(0) as usize * In::COUNT + which as usize
 }

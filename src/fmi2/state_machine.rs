@@ -18,6 +18,9 @@ impl State {
     /// Only after fmi2CancelStep of an asynchronous step (never reached here).
     pub const STEP_CANCELED: State = State(1 << 6);
     pub const TERMINATED: State = State(1 << 7);
+    /// After a call returned fmi2Fatal (a panic inside the FMU): the instance may be
+    /// inconsistent, so only fmi2FreeInstance is allowed.
+    pub const FATAL: State = State(1 << 8);
 
     pub fn name(self) -> &'static str {
         match self {
@@ -29,6 +32,7 @@ impl State {
             State::STEP_FAILED => "stepFailed",
             State::STEP_CANCELED => "stepCanceled",
             State::TERMINATED => "terminated",
+            State::FATAL => "fatal",
             _ => "invalid",
         }
     }
@@ -63,6 +67,7 @@ const ANY: u16 = State::INSTANTIATED.0
     | State::STEP_CANCELED.0
     | State::TERMINATED.0;
 const FREE: u16 = ANY & !State::STEP_IN_PROGRESS.0;
+const FREE_OR_FATAL: u16 = FREE | State::FATAL.0;
 const AFTER_INIT: u16 = State::INITIALIZATION_MODE.0
     | State::STEP_COMPLETE.0
     | State::STEP_FAILED.0
@@ -75,7 +80,7 @@ impl Function {
     const fn allowed_states(self) -> u16 {
         match self {
             Function::SetDebugLogging => ANY,
-            Function::FreeInstance => FREE,
+            Function::FreeInstance => FREE_OR_FATAL,
             Function::SetupExperiment => State::INSTANTIATED.0,
             Function::EnterInitializationMode => State::INSTANTIATED.0,
             Function::ExitInitializationMode => State::INITIALIZATION_MODE.0,
@@ -134,5 +139,8 @@ mod tests {
         assert!(check(Function::Terminate, State::STEP_FAILED).is_ok());
         assert!(check(Function::SetValue, State::TERMINATED).is_err());
         assert!(check(Function::CancelStep, State::STEP_COMPLETE).is_err());
+        assert!(check(Function::FreeInstance, State::FATAL).is_ok());
+        assert!(check(Function::Reset, State::FATAL).is_err());
+        assert!(check(Function::GetValue, State::FATAL).is_err());
     }
 }

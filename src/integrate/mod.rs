@@ -8,6 +8,18 @@ pub use dopri::{AdaptiveStats, Dopri5};
 pub use rk4::{step_slices, substeps, Rk4};
 
 use nalgebra::DVector;
+use serde::{Deserialize, Serialize};
+
+/// Time integrator.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum IntegratorKind {
+    /// Classical fixed-step Runge–Kutta 4 with `run.substeps` steps per output interval.
+    #[default]
+    Rk4,
+    /// Dormand–Prince 5(4) with error control (`run.rtol`, `run.atol`).
+    Dopri5,
+}
 
 /// A first-order system ẋ = f(t, x).
 pub trait OdeSystem {

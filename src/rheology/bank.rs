@@ -389,7 +389,14 @@ impl RmBank {
             bank.term_table.push(table);
             for (knot, at_angle) in term.angles.iter().enumerate() {
                 for element in &at_angle.elements {
-                    let mut realisation = element.realisation().map_err(ParameterError)?;
+                    let mut realisation =
+                        element
+                            .realisation()
+                            .map_err(|source| ParameterError::Element {
+                                term: format!("{:?}/{:?}", term.force, term.input),
+                                angle_deg: at_angle.angle_deg,
+                                source,
+                            })?;
                     if !term.input.allows_rate_feedthrough() {
                         realisation.rate_gain = 0.0; // no ψ' feed-through (validated to round-off)
                     }

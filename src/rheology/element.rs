@@ -18,6 +18,7 @@
 
 use nalgebra::Complex;
 use serde::{Deserialize, Serialize};
+use thiserror::Error;
 
 /// Order of an RM element: 0, 1 or 2 (number of mechanical degrees of freedom added is
 /// 0, 1, 1; number of first-order states of the realisation is 0, 1, 2).
@@ -41,15 +42,26 @@ impl Order {
 }
 
 impl TryFrom<u8> for Order {
-    type Error = String;
-    fn try_from(v: u8) -> Result<Self, String> {
+    type Error = ElementError;
+    fn try_from(v: u8) -> Result<Self, ElementError> {
         match v {
             0 => Ok(Order::Zero),
             1 => Ok(Order::One),
             2 => Ok(Order::Two),
-            _ => Err(format!("RM element order must be 0, 1 or 2, got {v}")),
+            _ => Err(ElementError::Order(v)),
         }
     }
+}
+
+/// Why an element cannot be used.
+#[derive(Debug, Error, Clone, PartialEq)]
+pub enum ElementError {
+    #[error("RM element order must be 0, 1 or 2, got {0}")]
+    Order(u8),
+    #[error("RM element {0:?} has a singular denominator")]
+    Singular(Element),
+    #[error("RM element {0:?} has an unstable pole")]
+    Unstable(Element),
 }
 
 impl From<Order> for u8 {
@@ -106,7 +118,7 @@ impl Element {
 
     /// The ψ-driven realisation, or why the element cannot be realised (unstable or
     /// singular denominator).
-    pub fn realisation(&self) -> Result<Realisation, String> {
+    pub fn realisation(&self) -> Result<Realisation, ElementError> {
         let Element {
             order,
             k1,
@@ -165,10 +177,10 @@ impl Element {
             re.c1,
         ];
         if !values.iter().all(|&x| finite(x)) {
-            return Err(format!("RM element {self:?} has a singular denominator"));
+            return Err(ElementError::Singular(*self));
         }
         if !re.is_stable() {
-            return Err(format!("RM element {self:?} has an unstable pole"));
+            return Err(ElementError::Unstable(*self));
         }
         Ok(re)
     }
@@ -369,7 +381,7 @@ mod tests {
             r2: 0.5,
             m: 0.0,
         };
-        assert!(e.realisation().unwrap_err().contains("unstable"));
+        assert!(matches!(e.realisation(), Err(ElementError::Unstable(_))));
         let e = Element {
             order: Order::Two,
             k1: 1.0,

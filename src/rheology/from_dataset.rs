@@ -24,14 +24,9 @@ pub fn targets(ds: &Dataset, anchor_vstar: Option<f64>) -> Result<Vec<TermTarget
     let coefficients = StaticCoefficients::from_table(&ds.static_coefficients);
     let b1 = B1Lengths::from_table(&ds.b1, 1.0); // chord 1: lengths are B1/B ratios
     let table = match anchor_vstar {
-        Some(_) => Some(
-            FlutterDerivatives::new(&ds.flutter_derivatives).map_err(|e| {
-                IdentifyError::BadTarget(
-                    "flutter_derivatives (the flutter anchor)".into(),
-                    e.to_string(),
-                )
-            })?,
-        ),
+        Some(_) => {
+            Some(FlutterDerivatives::new(&ds.flutter_derivatives).map_err(IdentifyError::Anchor)?)
+        }
         None => None,
     };
     let mut out = Vec::new();

@@ -2,15 +2,44 @@
 //! elements with their order and mechanical parameters (k1, r1, k2, r2, m). Written by
 //! `aerodeck identify`, read back through the config key `aero.rm.parameters`.
 
-use super::element::{Element, Order};
+use super::element::{Element, ElementError, Order};
+use crate::textfile::Location;
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 use thiserror::Error;
 
-/// A parameter file that cannot be used.
+/// RM parameters that cannot be used; `term` names a term as `Z/Theta` (force/input).
 #[derive(Debug, Error, Clone, PartialEq)]
-#[error("RM parameters: {0}")]
-pub struct ParameterError(pub String);
+pub enum ParameterError {
+    #[error("RM parameters: term {term}: no angle")]
+    NoAngle { term: String },
+    #[error("RM parameters: term {term}: angles must be strictly increasing")]
+    AnglesNotIncreasing { term: String },
+    #[error("RM parameters: term {term}: element orders at {angle_deg}° differ from those at the first angle")]
+    OrdersDiffer { term: String, angle_deg: f64 },
+    #[error("RM parameters: term {term} at {angle_deg}°: {source}")]
+    Element {
+        term: String,
+        angle_deg: f64,
+        source: ElementError,
+    },
+    #[error("RM parameters: term {term}: element at {angle_deg}° has a ψ' feed-through d1 = {rate_gain} on an input that allows none")]
+    FeedThrough {
+        term: String,
+        angle_deg: f64,
+        rate_gain: f64,
+    },
+    #[error("RM parameters: term {term} given twice")]
+    Duplicate { term: String },
+    #[error(
+        "RM parameters: {at}: {message} (not an RM parameter file written by `aerodeck identify`)"
+    )]
+    Syntax { at: Location, message: String },
+    #[error("RM parameters: cannot write TOML: {0}")]
+    Serialise(String),
+    #[error("RM parameters: {path}: {message}")]
+    Io { path: String, message: String },
+}
 
 /// Force component of a term (row of the transfer matrices).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -106,36 +135,38 @@ impl TermParameters {
     }
 
     fn validate(&self) -> Result<(), ParameterError> {
-        let name = format!("term {:?}/{:?}", self.force, self.input);
-        let err = |m: String| Err(ParameterError(format!("{name}: {m}")));
+        let term = format!("{:?}/{:?}", self.force, self.input);
         if self.angles.is_empty() {
-            return err("no angle".into());
+            return Err(ParameterError::NoAngle { term });
         }
         if !self
             .angles
             .windows(2)
             .all(|w| w[0].angle_deg < w[1].angle_deg)
         {
-            return err("angles must be strictly increasing".into());
+            return Err(ParameterError::AnglesNotIncreasing { term });
         }
         let orders = self.orders();
         for a in &self.angles {
             if a.elements.iter().map(|e| e.order).collect::<Vec<_>>() != orders {
-                return err(format!(
-                    "element orders at {}° differ from those at the first angle",
-                    a.angle_deg
-                ));
+                return Err(ParameterError::OrdersDiffer {
+                    term,
+                    angle_deg: a.angle_deg,
+                });
             }
             for e in &a.elements {
-                let r = e
-                    .realisation()
-                    .map_err(|m| ParameterError(format!("{name} at {}°: {m}", a.angle_deg)))?;
+                let r = e.realisation().map_err(|source| ParameterError::Element {
+                    term: term.clone(),
+                    angle_deg: a.angle_deg,
+                    source,
+                })?;
                 if !self.input.allows_rate_feedthrough() && r.rate_gain.abs() > RATE_GAIN_ROUND_OFF
                 {
-                    return err(format!(
-                        "element at {}° has a ψ' feed-through d1 = {} on an input that allows none",
-                        a.angle_deg, r.rate_gain
-                    ));
+                    return Err(ParameterError::FeedThrough {
+                        term,
+                        angle_deg: a.angle_deg,
+                        rate_gain: r.rate_gain,
+                    });
                 }
             }
         }
@@ -165,34 +196,48 @@ impl RmParameters {
                 .iter()
                 .any(|o| o.force == t.force && o.input == t.input)
             {
-                return Err(ParameterError(format!(
-                    "term {:?}/{:?} given twice",
-                    t.force, t.input
-                )));
+                return Err(ParameterError::Duplicate {
+                    term: format!("{:?}/{:?}", t.force, t.input),
+                });
             }
         }
         Ok(())
     }
 
-    pub fn from_toml(text: &str) -> Result<Self, ParameterError> {
-        let p: Self = toml::from_str(text).map_err(|e| ParameterError(e.to_string()))?;
+    /// The parameters written in `text`, validated; `file` names the text in errors.
+    pub fn from_toml_in(file: &str, text: &str) -> Result<Self, ParameterError> {
+        let p: Self = toml::from_str(text).map_err(|e| ParameterError::Syntax {
+            at: Location::in_toml(file, text, &e),
+            message: e.message().trim().to_string(),
+        })?;
         p.validate()?;
         Ok(p)
     }
 
-    pub fn to_toml(&self) -> Result<String, ParameterError> {
-        toml::to_string(self).map_err(|e| ParameterError(e.to_string()))
+    /// [`Self::from_toml_in`] of a text without a file (named `<text>` in errors).
+    pub fn from_toml(text: &str) -> Result<Self, ParameterError> {
+        Self::from_toml_in("<text>", text)
     }
 
+    pub fn to_toml(&self) -> Result<String, ParameterError> {
+        toml::to_string(self).map_err(|e| ParameterError::Serialise(e.to_string()))
+    }
+
+    /// The parameter file `path` ([`crate::textfile::read`]: a regular file of bounded size).
     pub fn load(path: &Path) -> Result<Self, ParameterError> {
-        let text = std::fs::read_to_string(path)
-            .map_err(|e| ParameterError(format!("{}: {e}", path.display())))?;
-        Self::from_toml(&text).map_err(|e| ParameterError(format!("{}: {}", path.display(), e.0)))
+        let file = path.display().to_string();
+        let text = crate::textfile::read(path).map_err(|message| ParameterError::Io {
+            path: file.clone(),
+            message,
+        })?;
+        Self::from_toml_in(&file, &text)
     }
 
     pub fn save(&self, path: &Path) -> Result<(), ParameterError> {
-        std::fs::write(path, self.to_toml()?)
-            .map_err(|e| ParameterError(format!("{}: {e}", path.display())))
+        std::fs::write(path, self.to_toml()?).map_err(|e| ParameterError::Io {
+            path: path.display().to_string(),
+            message: e.to_string(),
+        })
     }
 }
 
@@ -228,25 +273,35 @@ elements = [{ order = 1, k1 = 0.4, r1 = 0.6, r2 = 1.1 }]
 
     #[test]
     fn inconsistent_files_are_refused() {
+        let refusal = |text: &str| RmParameters::from_toml(text).unwrap_err();
         let swapped = SAMPLE.replace("angle_deg = 3.0", "angle_deg = -3.0");
-        assert!(RmParameters::from_toml(&swapped)
-            .unwrap_err()
-            .0
-            .contains("increasing"));
+        assert!(matches!(
+            refusal(&swapped),
+            ParameterError::AnglesNotIncreasing { .. }
+        ));
         let other_order = SAMPLE.replacen("order = 1, k1 = 0.4", "order = 0, k1 = 0.4", 1);
-        assert!(RmParameters::from_toml(&other_order)
-            .unwrap_err()
-            .0
-            .contains("orders"));
+        assert!(matches!(
+            refusal(&other_order),
+            ParameterError::OrdersDiffer { angle_deg, .. } if angle_deg == 3.0
+        ));
         let unstable = SAMPLE.replace("r2 = 1.1", "r2 = -1.1");
-        assert!(RmParameters::from_toml(&unstable)
-            .unwrap_err()
-            .0
-            .contains("unstable"));
+        assert!(matches!(
+            refusal(&unstable),
+            ParameterError::Element {
+                source: ElementError::Unstable(_),
+                ..
+            }
+        ));
         let buffeting = SAMPLE.replace("input = \"theta\"", "input = \"w\"");
-        assert!(RmParameters::from_toml(&buffeting)
-            .unwrap_err()
-            .0
-            .contains("feed-through"));
+        assert!(matches!(
+            refusal(&buffeting),
+            ParameterError::FeedThrough { .. }
+        ));
+        let syntax = SAMPLE.replace("angle_deg = -2.0", "angle_deg = ");
+        let e = refusal(&syntax);
+        assert!(
+            matches!(&e, ParameterError::Syntax { at, .. } if at.line == 7),
+            "{e}"
+        );
     }
 }

@@ -46,8 +46,7 @@ pub fn build_with_dataset(cfg: &Config, ds: &Dataset) -> Result<SectionModel, Mo
             cfg.section.length,
             cfg.aero.rm.self_excited,
             cfg.aero.rm.buffeting,
-        )
-        .map_err(|e| ModelError::Rheology(e.to_string()))?
+        )?
     } else {
         RmBank::empty()
     };
@@ -73,7 +72,6 @@ pub fn build_with_dataset(cfg: &Config, ds: &Dataset) -> Result<SectionModel, Mo
 /// parameters shipped for a built-in dataset (`data/rm/`), else the cached identification
 /// of the dataset's tables (`rheology::cache`), identified now if not cached.
 pub fn rm_parameters(cfg: &Config, ds: &Dataset) -> Result<RmParameters, ModelError> {
-    let err = |e: &dyn std::fmt::Display| ModelError::Rheology(e.to_string());
     if let Some(path) = &cfg.aero.rm.parameters {
         return load_rm_parameters(path);
     }
@@ -81,31 +79,23 @@ pub fn rm_parameters(cfg: &Config, ds: &Dataset) -> Result<RmParameters, ModelEr
     // named or loaded from an exported file (as the FMUs do from their resources/)
     if let Some(text) = rheology::builtin_parameters(&ds.name) {
         if dataset::load(&ds.name).is_ok_and(|builtin| builtin == *ds) {
-            return RmParameters::from_toml(text).map_err(|e| err(&e));
+            let file = format!("the shipped RM parameters of {}", ds.name);
+            return Ok(RmParameters::from_toml_in(&file, text)?);
         }
     }
     // a user dataset: identified once, then from the cache (rheology::cache)
     let dir = rheology::cache::default_dir();
-    rheology::cache::identify_cached_in(dir.as_deref(), ds, &Default::default(), &mut |_, _| {})
-        .map(|(p, _)| p)
-        .map_err(|e| err(&e))
+    let (params, _) = rheology::cache::identify_cached_in(
+        dir.as_deref(),
+        ds,
+        &Default::default(),
+        &mut |_, _| {},
+    )?;
+    Ok(params)
 }
 
 /// The RM parameter file `path`; errors name the file and the line, never quote its text
 /// (a wrong path may name any file the process can read).
 fn load_rm_parameters(path: &std::path::Path) -> Result<RmParameters, ModelError> {
-    let err = |m: String| ModelError::Rheology(format!("{}: {m}", path.display()));
-    let text = crate::textfile::read(path).map_err(err)?;
-    let p: RmParameters = toml::from_str(&text).map_err(|e| {
-        let line = e
-            .span()
-            .map(|s| text[..s.start.min(text.len())].matches('\n').count() + 1)
-            .unwrap_or(0);
-        err(format!(
-            "line {line}: {} (not an RM parameter file written by `aerodeck identify`)",
-            e.message().trim()
-        ))
-    })?;
-    p.validate().map_err(|e| err(e.to_string()))?;
-    Ok(p)
+    Ok(RmParameters::load(path)?)
 }

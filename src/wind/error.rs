@@ -1,3 +1,4 @@
+use crate::textfile::Location;
 use thiserror::Error;
 
 /// Errors of the wind layer: CSV problems name the file, line and column.
@@ -7,19 +8,11 @@ pub enum WindError {
     Io { path: String, message: String },
     #[error("{path}: missing column `{column}` (header must name time,u,w and optionally V)")]
     MissingColumn { path: String, column: String },
-    #[error("{path}:{line}: column `{column}`: {message}")]
-    BadCell {
-        path: String,
-        line: usize,
-        column: String,
-        message: String,
-    },
-    #[error("{path}:{line}: time {time} s does not increase")]
-    NonMonotonicTime {
-        path: String,
-        line: usize,
-        time: f64,
-    },
+    /// `at` names the column.
+    #[error("{at}: {message}")]
+    BadCell { at: Location, message: String },
+    #[error("{at}: time {time} s does not increase")]
+    NonMonotonicTime { at: Location, time: f64 },
     #[error(transparent)]
     Table(crate::table::TableError),
     #[error("{path}: {message}")]

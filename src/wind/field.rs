@@ -17,8 +17,8 @@
 //! generator.
 
 use super::turbulence::{von_karman_u, von_karman_w, SpectralGrid};
+use super::TurbulenceConfig;
 use super::WindError;
-use crate::config::TurbulenceConfig;
 use nalgebra::{Cholesky, DMatrix};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;

@@ -1,7 +1,7 @@
 //! Mono-, bi- and tri-harmonic vertical gusts of the active turbulence generator
 //! (thesis Tables 2.6–2.7): w(t) = Σ a_k sin(2π f_k t + φ_k).
 
-use crate::config::HarmonicConfig;
+use super::HarmonicConfig;
 
 /// One component: amplitude [m/s], frequency [Hz], phase [rad].
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -4,6 +4,7 @@
 //! spectral representation method (model-spec §7) and recorded CSV series. They add up:
 //! a config with harmonics and turbulence gives their sum on top of the mean.
 
+pub mod config;
 mod error;
 pub mod field;
 mod harmonic;
@@ -14,7 +15,7 @@ pub use error::WindError;
 pub use harmonic::HarmonicGust;
 pub use record::WindRecord;
 
-use crate::config::WindConfig;
+pub use config::{HarmonicConfig, Interpolation, TurbulenceConfig, WindConfig};
 
 /// Wind seen by the section at one instant.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]

@@ -7,9 +7,9 @@
 //! be a finite number, `time` must increase strictly and there must be at least two rows.
 //! Without a `V` column the mean speed is the configured `default_mean_speed`.
 
+use super::Interpolation;
 use super::{WindError, WindField, WindSample};
-use crate::config::Interpolation;
-use crate::table::{Table, TableError};
+use crate::table::{Location, Table, TableError};
 use std::io::Read;
 use std::path::Path;
 
@@ -86,8 +86,7 @@ impl WindRecord {
             if let Some(&last) = time.last() {
                 if t <= last {
                     return Err(WindError::NonMonotonicTime {
-                        path: origin.to_string(),
-                        line: row.line,
+                        at: Location::cell(origin, row.line, "time"),
                         time: t,
                     });
                 }
@@ -99,9 +98,7 @@ impl WindRecord {
                 Some(i) => match cell(i)? {
                     v if v < 0.0 => {
                         return Err(WindError::BadCell {
-                            path: origin.to_string(),
-                            line: row.line,
-                            column: "V".into(),
+                            at: Location::cell(origin, row.line, "V"),
                             message: format!("the mean wind speed {v} m/s is negative (V >= 0)"),
                         })
                     }
@@ -156,17 +153,14 @@ impl WindRecord {
         for (name, col) in [("time", &time), ("V", &mean_speed), ("u", &u), ("w", &w)] {
             if let Some(i) = col.iter().position(|x| !x.is_finite()) {
                 return Err(WindError::BadCell {
-                    path: origin.into(),
-                    line: i + 1,
-                    column: name.into(),
+                    at: Location::cell(origin, i + 1, name),
                     message: format!("{} is not finite", col[i]),
                 });
             }
         }
         if let Some(i) = time.windows(2).position(|p| p[1] <= p[0]) {
             return Err(WindError::NonMonotonicTime {
-                path: origin.into(),
-                line: i + 2,
+                at: Location::cell(origin, i + 2, "time"),
                 time: time[i + 1],
             });
         }
@@ -212,12 +206,7 @@ impl WindRecord {
 /// A table error in the wind layer's terms (a bad cell or a missing column stays one).
 fn table_error(e: TableError) -> WindError {
     match e {
-        TableError::BadCell { at, message } => WindError::BadCell {
-            path: at.file,
-            line: at.line,
-            column: at.column.unwrap_or_default(),
-            message,
-        },
+        TableError::BadCell { at, message } => WindError::BadCell { at, message },
         TableError::MissingColumn { file, column, .. } => {
             WindError::MissingColumn { path: file, column }
         }
@@ -305,17 +294,18 @@ mod tests {
         .unwrap();
         assert_eq!(r.time.len(), 2);
         match read(text, Interpolation::Linear) {
-            Err(WindError::BadCell {
-                path, line, column, ..
-            }) => {
-                assert_eq!((path.as_str(), line, column.as_str()), ("mem.csv", 9, "u"));
+            Err(WindError::BadCell { at, .. }) => {
+                assert_eq!(at, Location::cell("mem.csv", 9, "u"));
             }
             other => panic!("expected BadCell, got {other:?}"),
         }
         let crlf = "time,u,w\r\n# c\r\n\r\n0,0,0\r\n1,?,0\r\n";
         assert!(matches!(
             read(crlf, Interpolation::Linear),
-            Err(WindError::BadCell { line: 5, .. })
+            Err(WindError::BadCell {
+                at: Location { line: 5, .. },
+                ..
+            })
         ));
     }
 
@@ -351,17 +341,8 @@ mod tests {
             ("time,u,w\n0,0,0\n,0,0\n", 3, "time"),
         ] {
             match read(text, Interpolation::Linear) {
-                Err(WindError::BadCell {
-                    path,
-                    line: l,
-                    column,
-                    ..
-                }) => {
-                    assert_eq!(
-                        (path.as_str(), l, column.as_str()),
-                        ("mem.csv", line, col),
-                        "{text}"
-                    )
+                Err(WindError::BadCell { at, .. }) => {
+                    assert_eq!(at, Location::cell("mem.csv", line, col), "{text}")
                 }
                 other => panic!("expected BadCell for {text:?}, got {other:?}"),
             }
@@ -371,8 +352,8 @@ mod tests {
     #[test]
     fn non_monotonic_time_and_too_few_rows() {
         match read("time,u,w\n0,0,0\n1,0,0\n1,0,0\n", Interpolation::Linear) {
-            Err(WindError::NonMonotonicTime { line, time, .. }) => {
-                assert_eq!((line, time), (4, 1.0))
+            Err(WindError::NonMonotonicTime { at, time }) => {
+                assert_eq!((at.line, time), (4, 1.0))
             }
             other => panic!("expected NonMonotonicTime, got {other:?}"),
         }
@@ -388,7 +369,10 @@ mod tests {
                 vec![0.0; 2],
                 Interpolation::Linear
             ),
-            Err(WindError::NonMonotonicTime { line: 2, .. })
+            Err(WindError::NonMonotonicTime {
+                at: Location { line: 2, .. },
+                ..
+            })
         ));
         assert!(matches!(
             WindRecord::from_samples(
@@ -398,7 +382,10 @@ mod tests {
                 vec![0.0; 2],
                 Interpolation::Linear
             ),
-            Err(WindError::BadCell { line: 2, .. })
+            Err(WindError::BadCell {
+                at: Location { line: 2, .. },
+                ..
+            })
         ));
         assert!(matches!(
             WindRecord::from_samples(

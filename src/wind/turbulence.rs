@@ -16,8 +16,8 @@
 //! chosen so that this period is at least the duration, i.e. the record never repeats
 //! within the simulated time (see [`SpectralGrid`]).
 
+use super::{Interpolation, TurbulenceConfig};
 use super::{WindError, WindRecord};
-use crate::config::{Interpolation, TurbulenceConfig};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rustfft::{num_complex::Complex, FftPlanner};
