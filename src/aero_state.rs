@@ -3,7 +3,7 @@
 //! same model drives the section FMU and the force-element FMU. It sits above [`crate::aero`]
 //! and [`crate::rheology`] (the RMs correct the QSTC and are identified against it).
 
-use crate::aero::{Motion, Qstc};
+use crate::aero::{Motion, Qstc, QstcTangent};
 use crate::rheology::{RmBank, RmInputs};
 use crate::wind::WindSample;
 
@@ -44,6 +44,9 @@ pub struct AeroModel {
     pub schedule_on_slow_angle: bool,
     /// Static angle θ0 [rad] used when scheduling is frozen.
     pub static_angle: f64,
+    /// The QSTC replaced by its tangent at the static angle and the RMs frozen there
+    /// (`aero.linearized`): the section linearised about the mean wind. None: nonlinear.
+    pub linear: Option<QstcTangent>,
 }
 
 impl AeroModel {
@@ -68,7 +71,7 @@ impl AeroModel {
 
     #[inline]
     fn schedule_angle(&self, slow_angle: f64) -> f64 {
-        if self.schedule_on_slow_angle {
+        if self.schedule_on_slow_angle && self.linear.is_none() {
             slow_angle
         } else {
             self.static_angle
@@ -111,7 +114,10 @@ impl AeroModel {
                 outside: false,
             };
         }
-        let q = self.qstc.forces(&inp.motion, &inp.wind, sched);
+        let q = match &self.linear {
+            Some(t) => self.qstc.linear_forces(t, &inp.motion, &inp.wind),
+            None => self.qstc.forces(&inp.motion, &inp.wind, sched),
+        };
         let mut force = q.force;
         {
             let cutoff = std::f64::consts::TAU * v / (self.qstc.chord * self.slow_angle_vstar);

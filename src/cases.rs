@@ -118,6 +118,7 @@ fn bb3t_base(name: &str, s: Suspension, mean_speed: f64) -> Config {
             qstc: QstcConfig::default(),
             static_coefficients: StaticConfig::default(),
             rm: RmConfig::default(),
+            linearized: false,
         },
         wind: WindConfig {
             mean_speed,
@@ -217,6 +218,7 @@ fn iabse_case() -> Case {
             qstc: QstcConfig::default(),
             static_coefficients: StaticConfig::default(),
             rm: RmConfig::default(),
+            linearized: false,
         },
         wind: WindConfig {
             mean_speed: 30.0,

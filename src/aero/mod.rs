@@ -10,5 +10,5 @@ mod static_coeffs;
 pub mod theodorsen;
 
 pub use b1::B1Lengths;
-pub use qstc::{Motion, Qstc, QstcForces, QstcMatrices};
+pub use qstc::{Motion, Qstc, QstcForces, QstcMatrices, QstcTangent};
 pub use static_coeffs::{Coefficients, StaticCoefficients};

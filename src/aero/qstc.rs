@@ -1,7 +1,7 @@
 //! Nonlinear corrected quasi-steady forces (QSTC), model-spec §2 (thesis eq. 1-13..1-15
 //! with a B1 length per component), and their closed-form linearisation (eq. 1-43..1-45).
 
-use super::{B1Lengths, StaticCoefficients};
+use super::{B1Lengths, Coefficients, StaticCoefficients};
 use crate::wind::WindSample;
 use nalgebra::{Matrix3, Matrix3x2};
 
@@ -113,10 +113,65 @@ impl Qstc {
     /// eq. 1-43..1-45 with the B1 lengths at `theta0` (and the moment row of A_m carrying B,
     /// which eq. 1-45 drops by a typo).
     pub fn linearization(&self, theta0: f64, v: f64) -> QstcMatrices {
-        let c = self.coefficients.at(theta0);
-        let [b1y, b1z, b1t] = self.b1_at(theta0);
-        let b = self.chord;
-        let q = 0.5 * self.air_density * b * self.length;
+        self.tangent(theta0).matrices(self, v)
+    }
+
+    /// The tangent of the forces at rest at angle `theta0` [rad] (`aero.linearized`).
+    pub fn tangent(&self, theta0: f64) -> QstcTangent {
+        QstcTangent {
+            angle: theta0,
+            coefficients: self.coefficients.at(theta0),
+            b1: self.b1_at(theta0),
+        }
+    }
+
+    /// Forces of the tangent `t` (every term of second order in u, w and the motion
+    /// dropped): F = F0 + K_aQ·(θ0 − θ) e_θ − R_aQ ẋ + A_mQ (u, w)/V, with F0, K_aQ, R_aQ and
+    /// A_mQ at the sample's mean speed; the angles of attack are the kinematic ones.
+    #[inline]
+    pub fn linear_forces(&self, t: &QstcTangent, m: &Motion, wind: &WindSample) -> QstcForces {
+        let v = wind.mean_speed;
+        let c = &t.coefficients;
+        let q = 0.5 * self.air_density * self.chord * self.length * v * v;
+        let mat = t.matrices(self, v);
+        let rotation = m.disp[2] - t.angle;
+        let b = [wind.u / v, wind.w / v];
+        let mut out = QstcForces::default();
+        let f0 = [q * c.drag, q * c.lift, q * self.chord * c.moment];
+        for i in 0..3 {
+            out.force[i] = f0[i] - mat.stiffness[(i, 2)] * rotation
+                + mat.admittance[(i, 0)] * b[0]
+                + mat.admittance[(i, 1)] * b[1]
+                - (0..3).map(|j| mat.damping[(i, j)] * m.vel[j]).sum::<f64>();
+            out.alpha[i] = m.disp[2]
+                + flow_angle(
+                    wind.w - m.vel[1] - t.b1[i] * m.vel[2],
+                    v + wind.u - m.vel[0],
+                );
+        }
+        let (lo, hi) = self.coefficients.range();
+        out.outside = out.alpha.iter().any(|&a| a < lo || a > hi);
+        out
+    }
+}
+
+/// The QSTC at rest at one angle: the coefficients, slopes and B1 lengths there.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct QstcTangent {
+    /// Angle θ0 [rad] of the tangent (the static angle).
+    pub angle: f64,
+    coefficients: Coefficients,
+    /// B1 lengths [m] at θ0 (zero when the correction is off).
+    b1: [f64; 3],
+}
+
+impl QstcTangent {
+    /// K_aQ, R_aQ, A_mQ of `qstc` at mean speed `v` [m/s], eq. 1-43..1-45.
+    fn matrices(&self, qstc: &Qstc, v: f64) -> QstcMatrices {
+        let c = &self.coefficients;
+        let [b1y, b1z, b1t] = self.b1;
+        let b = qstc.chord;
+        let q = 0.5 * qstc.air_density * b * qstc.length;
         let (kd_cl, kl_cd) = (c.drag_slope - c.lift, c.lift_slope + c.drag);
         let damping = q
             * v

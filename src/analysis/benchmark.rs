@@ -8,6 +8,11 @@
 //! minimum-phase buffeting RM to Davenport, the same code reports the RM model. The
 //! frequency-domain σ of the model exactly as simulated (no admittance added) is reported
 //! alongside, so the time-domain numbers are checked against their own linearisation.
+//!
+//! The benchmarks are defined by linear buffeting theory, so their time domain simulates
+//! the section linearised about the mean wind (`aero.linearized`), the model the frequency
+//! domain describes; the nonlinear section's run is added on request (`nonlinear`) with
+//! the same wind realisation, so its difference is the nonlinearity's effect.
 
 use super::buffeting::{
     simulate_std_reporting, spectral_response, von_karman_u, von_karman_w, SpectralStats,
@@ -33,6 +38,8 @@ pub struct Settings {
     pub target_error: f64,
     /// Longest analysed record [s] (the achieved error is reported).
     pub max_duration: f64,
+    /// Also run the nonlinear section in the same wind (`*_td_nonlinear`).
+    pub nonlinear: bool,
 }
 
 impl Default for Settings {
@@ -41,6 +48,7 @@ impl Default for Settings {
             speeds: vec![15.0, 30.0, 45.0, 60.0, 75.0],
             target_error: 0.02,
             max_duration: 36_000.0,
+            nonlinear: false,
         }
     }
 }
@@ -59,10 +67,12 @@ pub struct Row {
     /// Torsion natural frequency [Hz] and damping ratio [-].
     pub f_torsion: Option<f64>,
     pub zeta_torsion: Option<f64>,
-    /// σ_z [m] time domain and frequency domain (with the Davenport admittance).
+    /// σ_z [m] time domain (the linearised section) and frequency domain (with the
+    /// Davenport admittance).
     pub std_z_td: Option<f64>,
     pub std_z_fd: Option<f64>,
-    /// σ_θ·B/2 [m] time domain and frequency domain (with the Davenport admittance).
+    /// σ_θ·B/2 [m] time domain (the linearised section) and frequency domain (with the
+    /// Davenport admittance).
     pub std_theta_half_b_td: Option<f64>,
     pub std_theta_half_b_fd: Option<f64>,
     /// Frequency-domain σ_z [m] and σ_θ·B/2 [m] of the model as simulated (no admittance
@@ -74,6 +84,11 @@ pub struct Row {
     pub td_standard_error_theta: Option<f64>,
     /// Analysed time-domain record length [s] (after the transient).
     pub td_duration: Option<f64>,
+    /// σ_z [m] and σ_θ·B/2 [m] of the nonlinear section in the same wind (when asked).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub std_z_td_nonlinear: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub std_theta_half_b_td_nonlinear: Option<f64>,
 }
 
 /// Length of a time-domain record (after the transient).
@@ -131,14 +146,14 @@ pub struct TimeDomain {
 #[derive(Debug, Clone, PartialEq)]
 pub enum TdOutcome {
     Done(TimeDomain),
-    /// The nonlinear run diverged (the message says when and which state).
+    /// The run diverged (the message says when and which state).
     Diverged(String),
     /// The wind field could not be generated (the message says why).
     NoWind(String),
 }
 
-/// The time-domain step of 11a and 11c: the nonlinear `model` of `cfg_v` (the case at one
-/// mean speed) from its static equilibrium in the turbulent wind of `wind`, a transient of
+/// The time-domain step of 11a and 11c: the `model` of `cfg_v` (the case at one mean
+/// speed, linearised or not) from its static equilibrium in the turbulent wind of `wind`, a transient of
 /// ten time constants of the slowest eigenvalue of its linearisation `lin` (every state:
 /// structural, RM and slow-angle), then a record of `record`; σ of each DOF and its
 /// standard error from the model's own spectrum `as_model`. `progress` gets the simulated
@@ -202,10 +217,17 @@ pub fn time_domain(
                 wall_time: started.elapsed().as_secs_f64(),
             }))
         }
-        // linearly stable but the nonlinear, turbulent run diverges (close to flutter)
+        // linearly stable but the (nonlinear) turbulent run diverges (close to flutter)
         Err(AnalysisError::Simulation(e)) => Ok(TdOutcome::Diverged(e)),
         Err(e) => Err(e),
     }
+}
+
+/// `cfg_v` with the section linearised about the mean wind (`aero.linearized`).
+fn linearized(cfg_v: &Config) -> Result<Config, AnalysisError> {
+    Ok(cfg_v
+        .clone()
+        .with_overrides(&["aero.linearized=true".into()])?)
 }
 
 /// One-sided PSDs [1/Hz] of (u/V, w/V) at `v` [m/s] (von Kármán, model-spec §7).
@@ -256,6 +278,11 @@ pub fn run(
                 .to_string(),
         );
     }
+    if wind.is_some() {
+        notes.push(
+            "time domain: the section linearised about the mean wind (aero.linearized), the model of the frequency domain; *_td_nonlinear (when asked) the nonlinear section in the same wind".to_string(),
+        );
+    }
     let f_max = turb.max_frequency.unwrap_or(0.5 / cfg.run.dt);
     let mut rows = Vec::new();
     let mut previous: Option<Vec<Mode>> = None;
@@ -279,6 +306,8 @@ pub fn run(
             td_standard_error_z: None,
             td_standard_error_theta: None,
             td_duration: None,
+            std_z_td_nonlinear: None,
+            std_theta_half_b_td_nonlinear: None,
         };
         previous = Some(p.modes.clone());
         if v >= fl.flutter_speed || p.max_real_part >= 0.0 {
@@ -290,7 +319,7 @@ pub fn run(
             continue;
         }
         let cfg_v = config_at(cfg, v)?;
-        let model = build_model(&cfg_v)?;
+        let model = build_model(&linearized(&cfg_v)?)?;
         let lin = linearize(&model);
         let half_b = 0.5 * model.aero.qstc.chord;
         let chord = model.aero.qstc.chord;
@@ -333,6 +362,19 @@ pub fn run(
                     td_failed = true;
                 }
             }
+            if settings.nonlinear && !td_failed {
+                let model = build_model(&cfg_v)?;
+                match time_domain(&cfg_v, model, &lin, &as_model, record, source, &|_| {})? {
+                    TdOutcome::Done(td) => {
+                        row.std_z_td_nonlinear = Some(td.sigma[1]);
+                        row.std_theta_half_b_td_nonlinear = Some(td.sigma[2] * half_b);
+                    }
+                    TdOutcome::Diverged(e) => notes.push(format!(
+                        "V = {v} m/s: the nonlinear time domain diverged: {e}"
+                    )),
+                    TdOutcome::NoWind(e) => notes.push(format!("time domain not run: {e}")),
+                }
+            }
         }
         rows.push(row);
     }
@@ -347,9 +389,10 @@ pub fn run(
 
 /// IABSE TG3.1 step 11c (model-spec §8). Frequency domain straight from the dataset's flutter
 /// derivatives at the mounting angle (p-k, no RM), quasi-steady buffeting from u and w times
-/// Davenport's amplitude admittance on every term. Time domain (when asked): the nonlinear
-/// section (QSTC + the dataset's RMs, the buffeting RMs realising Davenport's admittance)
-/// in u and w turbulence, next to the frequency domain of its linearisation (its reference).
+/// Davenport's amplitude admittance on every term. Time domain (when asked): the section
+/// (QSTC + the dataset's RMs, the buffeting RMs realising Davenport's admittance) linearised
+/// about the mean wind, in u and w turbulence, next to the frequency domain of that
+/// linearisation (its reference); the nonlinear section in the same wind on request.
 pub mod step_11c {
     use super::super::derivative_fd::Buffeting;
     use super::super::pk::FlutterSection;
@@ -386,7 +429,8 @@ pub mod step_11c {
 
     /// Standard deviations at one speed: σ_y [m], σ_z [m], σ_θ·B/2 [m]. `*_fd` from the
     /// flutter derivatives; `*_fd_model` of the RM section's linearisation as simulated
-    /// (the reference of the time domain); `*_td` the nonlinear time domain. The RM and time-domain
+    /// (the reference of the time domain); `*_td` the time domain of that linearised section,
+    /// `*_td_nonlinear` of the nonlinear section in the same wind. The RM and time-domain
     /// fields are absent when the time domain is not asked for or not run (`status` says why).
     #[derive(Debug, Clone, PartialEq, Serialize)]
     pub struct ResponseRow {
@@ -425,6 +469,14 @@ pub mod step_11c {
         /// Wall time of the time-domain run on this machine [s].
         #[serde(skip_serializing_if = "Option::is_none")]
         pub td_wall_time: Option<f64>,
+        /// σ_y, σ_z, σ_θ·B/2 [m] of the nonlinear section in the same wind and record (when
+        /// asked; their standard errors are those of `*_td`).
+        #[serde(skip_serializing_if = "Option::is_none")]
+        pub std_y_td_nonlinear: Option<f64>,
+        #[serde(skip_serializing_if = "Option::is_none")]
+        pub std_z_td_nonlinear: Option<f64>,
+        #[serde(skip_serializing_if = "Option::is_none")]
+        pub std_theta_half_b_td_nonlinear: Option<f64>,
     }
 
     #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -448,6 +500,8 @@ pub mod step_11c {
         pub record: Record,
         /// Called with the fraction [-] of the whole time domain (every speed) done.
         pub progress: &'a dyn Fn(f64),
+        /// Also run the nonlinear section (`*_td_nonlinear`).
+        pub nonlinear: bool,
     }
 
     /// The section, its motion transfer functions and its buffeting inputs.
@@ -560,6 +614,9 @@ pub mod step_11c {
                 td_duration: None,
                 td_transient: None,
                 td_wall_time: None,
+                std_y_td_nonlinear: None,
+                std_z_td_nonlinear: None,
+                std_theta_half_b_td_nonlinear: None,
             });
         }
         let mut rm_flutter_speed = None;
@@ -568,7 +625,7 @@ pub mod step_11c {
                 rm_flutter_speed =
                     Some(flutter::find(cfg, &flutter::default_speeds(cfg)?, 0.01)?.flutter_speed);
                 notes.push(
-                    "time domain: the nonlinear section (QSTC + the dataset's RMs, buffeting RMs realising Davenport's admittance by a minimum-phase fit) from its static equilibrium; *_fd_model is its linearisation as simulated, the reference of *_td".into(),
+                    "time domain: the section (QSTC + the dataset's RMs, buffeting RMs realising Davenport's admittance by a minimum-phase fit) linearised about the mean wind and its static equilibrium (aero.linearized); *_fd_model is its frequency domain, the reference of *_td; *_td_nonlinear (when asked) the nonlinear section in the same wind".into(),
                 );
                 let n = response.len();
                 for (k, row) in response.iter_mut().enumerate() {
@@ -589,8 +646,9 @@ pub mod step_11c {
         })
     }
 
-    /// The RM section's frequency domain and time domain at the row's speed; a note when the
-    /// wind cannot be generated.
+    /// The RM section's frequency domain and the time domain of its linearisation (and of
+    /// the nonlinear section when asked) at the row's speed; a note when the wind cannot be
+    /// generated or the nonlinear run diverges.
     fn rm_row(
         cfg: &Config,
         turb: &TurbulenceConfig,
@@ -601,7 +659,7 @@ pub mod step_11c {
     ) -> Result<Option<String>, AnalysisError> {
         let v = row.v;
         let cfg_v = config_at(cfg, v)?;
-        let model = build_model(&cfg_v)?;
+        let model = build_model(&super::linearized(&cfg_v)?)?;
         let lin = linearize(&model);
         let worst = super::super::eigen::eigenvalues(&lin.a)?
             .iter()
@@ -618,7 +676,9 @@ pub mod step_11c {
         row.std_y_fd_model = Some(as_model.sigma[0]);
         row.std_z_fd_model = Some(as_model.sigma[1]);
         row.std_theta_half_b_fd_model = Some(as_model.sigma[2] * half_b);
-        match time_domain(&cfg_v, model, &lin, &as_model, td.record, td.wind, progress)? {
+        let runs = if td.nonlinear { 2.0 } else { 1.0 };
+        let first = |f: f64| progress(f / runs);
+        match time_domain(&cfg_v, model, &lin, &as_model, td.record, td.wind, &first)? {
             TdOutcome::Done(r) => {
                 row.std_y_td = Some(r.sigma[0]);
                 row.std_z_td = Some(r.sigma[1]);
@@ -629,16 +689,32 @@ pub mod step_11c {
                 row.td_duration = Some(r.duration);
                 row.td_transient = Some(r.transient);
                 row.td_wall_time = Some(r.wall_time);
-                Ok(None)
             }
             TdOutcome::Diverged(e) => {
                 row.status = format!("time domain diverged: {e}");
-                Ok(None)
+                return Ok(None);
             }
             TdOutcome::NoWind(e) => {
                 row.status = "time domain not run: no wind".into();
-                Ok(Some(format!("V = {v} m/s: time domain not run: {e}")))
+                return Ok(Some(format!("V = {v} m/s: time domain not run: {e}")));
             }
+        }
+        if !td.nonlinear {
+            return Ok(None);
+        }
+        let second = |f: f64| progress(0.5 + 0.5 * f);
+        let model = build_model(&cfg_v)?;
+        match time_domain(&cfg_v, model, &lin, &as_model, td.record, td.wind, &second)? {
+            TdOutcome::Done(r) => {
+                row.std_y_td_nonlinear = Some(r.sigma[0]);
+                row.std_z_td_nonlinear = Some(r.sigma[1]);
+                row.std_theta_half_b_td_nonlinear = Some(r.sigma[2] * half_b);
+                Ok(None)
+            }
+            TdOutcome::Diverged(e) => Ok(Some(format!(
+                "V = {v} m/s: the nonlinear time domain diverged: {e}"
+            ))),
+            TdOutcome::NoWind(e) => Ok(Some(format!("V = {v} m/s: time domain not run: {e}"))),
         }
     }
 }

@@ -1,5 +1,5 @@
 //! `aerodeck benchmark (iabse-11a | iabse-11c) [--set …] [--json] [--no-time-domain]
-//! [--target-error E | --record S]`
+//! [--target-error E | --record S] [--nonlinear]`
 
 use super::progress::Progress;
 use super::{CaseArgs, CliError};
@@ -29,6 +29,10 @@ pub struct BenchmarkArgs {
     /// iabse-11c: time-domain record per speed after the transient [s] (default 60000).
     #[arg(long, value_name = "S")]
     pub record: Option<f64>,
+    /// Also run the nonlinear section in the same wind (the time domain of the benchmark is
+    /// the section linearised about the mean wind, as linear buffeting theory defines it).
+    #[arg(long, conflicts_with = "no_time_domain")]
+    pub nonlinear: bool,
 }
 
 /// Default target error of the 11a time domain [-].
@@ -92,6 +96,7 @@ fn run_11c(a: &BenchmarkArgs, quiet: bool) -> Result<(), CliError> {
             wind: &crate_wind,
             record: record_11c(a)?,
             progress: &progress,
+            nonlinear: a.nonlinear,
         })
     };
     let b = step_11c::run(&cfg, &RESPONSE_SPEEDS, td);
@@ -132,7 +137,7 @@ fn print_11c(b: &step_11c::Benchmark) {
             100.0 * r.damping_ratio
         );
     }
-    println!("σ [m]: TD ± one standard error (nonlinear RM section), FD model (its linearisation), FD derivatives");
+    println!("σ [m]: TD ± one standard error (RM section linearised about the mean wind), FD model (its frequency domain), FD derivatives");
     println!(
         "{:>7} {:>8} {:>17} {:>9} {:>9} {:>17} {:>9} {:>9} {:>17} {:>9} {:>9}  status",
         "V [m/s]",
@@ -168,8 +173,32 @@ fn print_11c(b: &step_11c::Benchmark) {
             r.status
         );
     }
+    if b.response.iter().any(|r| r.std_y_td_nonlinear.is_some()) {
+        println!("nonlinear section, same wind: σ [m] and its excess over the linearised TD [%]");
+        println!(
+            "{:>7} {:>18} {:>18} {:>18}",
+            "V [m/s]", "σy NL", "σz NL", "σθB/2 NL"
+        );
+        for r in &b.response {
+            println!(
+                "{:>7.1} {:>18} {:>18} {:>18}",
+                r.v,
+                excess(r.std_y_td_nonlinear, r.std_y_td),
+                excess(r.std_z_td_nonlinear, r.std_z_td),
+                excess(r.std_theta_half_b_td_nonlinear, r.std_theta_half_b_td)
+            );
+        }
+    }
     for n in &b.notes {
         println!("note: {n}");
+    }
+}
+
+/// `σ_nl (+x.x %)` over the linear σ, or `-`.
+fn excess(nonlinear: Option<f64>, linear: Option<f64>) -> String {
+    match (nonlinear, linear) {
+        (Some(n), Some(l)) => format!("{n:.4} ({:+.1} %)", 100.0 * (n / l - 1.0)),
+        _ => "-".into(),
     }
 }
 
@@ -199,6 +228,7 @@ pub fn run(a: &BenchmarkArgs, quiet: bool) -> Result<(), CliError> {
     .load()?;
     let settings = Settings {
         target_error,
+        nonlinear: a.nonlinear,
         ..Settings::default()
     };
     let source: WindSource = &crate_wind;
@@ -239,6 +269,9 @@ pub fn run(a: &BenchmarkArgs, quiet: bool) -> Result<(), CliError> {
         "ε_z TD [%]",
         "ε_θ TD [%]"
     );
+    println!(
+        "TD: the section linearised about the mean wind; FD: quasi-steady buffeting × Davenport"
+    );
     for r in &b.rows {
         println!(
             "{:>7.1} {:>10} {:>9} {:>10} {:>9} {:>11} {:>11} {:>11} {:>11} {:>11} {:>11}  {}",
@@ -255,6 +288,18 @@ pub fn run(a: &BenchmarkArgs, quiet: bool) -> Result<(), CliError> {
             cell(r.td_standard_error_theta, 100.0, 2),
             r.status
         );
+    }
+    if b.rows.iter().any(|r| r.std_z_td_nonlinear.is_some()) {
+        println!("nonlinear section, same wind: σ [m] and its excess over the linearised TD [%]");
+        println!("{:>7} {:>18} {:>18}", "V [m/s]", "σz NL", "σθB/2 NL");
+        for r in &b.rows {
+            println!(
+                "{:>7.1} {:>18} {:>18}",
+                r.v,
+                excess(r.std_z_td_nonlinear, r.std_z_td),
+                excess(r.std_theta_half_b_td_nonlinear, r.std_theta_half_b_td)
+            );
+        }
     }
     for n in &b.notes {
         println!("note: {n}");

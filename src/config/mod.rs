@@ -139,6 +139,12 @@ pub struct AeroConfig {
     pub static_coefficients: StaticConfig,
     #[serde(default)]
     pub rm: RmConfig,
+    /// The section linearised about the mean wind and its static equilibrium: the QSTC by
+    /// its tangent at the static angle (eq. 1-43..1-45; no V_r², flow-angle or coefficient
+    /// nonlinearity, dynamic pressure of the mean speed), the RMs and B1 frozen at the
+    /// static angle. The model of linear buffeting theory. Default false (nonlinear).
+    #[serde(default)]
+    pub linearized: bool,
 }
 
 /// Switches of the quasi-steady part.

@@ -1,5 +1,6 @@
 //! Build a [`SectionModel`] from a configuration: dataset → QSTC → RM bank → structure →
-//! static equilibrium (then optional linearisation of the coefficients at the static angle).
+//! static equilibrium (then the optional linearisations at the static angle: of the coefficients, or of the
+//! whole aerodynamic model).
 
 use super::{equilibrium, ModelError, SectionModel, StateLayout};
 use crate::aero::{B1Lengths, Qstc, StaticCoefficients};
@@ -51,13 +52,17 @@ pub fn build_with_dataset(cfg: &Config, ds: &Dataset) -> Result<SectionModel, Mo
     } else {
         RmBank::empty()
     };
-    let aero = AeroModel {
+    let mut aero = AeroModel {
         qstc,
         rm,
         slow_angle_vstar: cfg.aero.rm.slow_angle_vstar,
         schedule_on_slow_angle: cfg.aero.rm.schedule_on_slow_angle,
         static_angle: eq.angle,
+        linear: None,
     };
+    if cfg.aero.linearized {
+        aero.linear = Some(aero.qstc.tangent(eq.angle));
+    }
     let layout = StateLayout {
         aero: aero.n_states(),
     };
