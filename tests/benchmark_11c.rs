@@ -156,16 +156,13 @@ fn step_11a_derivative_route_matches_the_linearised_model() {
 }
 
 /// Step 11c time domain at two speeds (30 m/s, and 60 m/s = 0.83 of the flutter speed, the
-/// most resonant row), records sized for a 5 % standard error on the narrowest-band DOF (y),
-/// in the linear regime: the case's turbulence intensities divided by 5 (I_u 2 %, I_w 1 %).
-/// At the benchmark's own intensities the nonlinear QSTC is not its linearisation: F_y
-/// carries −C_L(θ+ψ) sin ψ ≈ −K_L ψ², 21 × the linear coefficient K_D − C_L, so at
-/// I_w = 5 % the quadratic drag force is 1.5 × the linear one and σ_y exceeds the linear FD
-/// (README, IABSE 11c); the quadratic share falls with the intensity, the linear σ ratios
-/// below do not.
-/// 1. The nonlinear RM section's σ_y, σ_z, σ_θ·B/2 agree with the frequency domain of its
-///    own linearisation within 3 standard errors (a false alarm once in ~370 independent
-///    seeds per number).
+/// most resonant row) at the benchmark's full turbulence intensities, records sized for a
+/// 5 % standard error on the narrowest-band DOF (y). The time domain is the section
+/// linearised about the mean wind (`aero.linearized`), as linear buffeting theory defines
+/// the benchmark; the nonlinear section departs from it at these intensities (the README's
+/// IABSE 11c table: F_y's −K_L ψ² is 1.5 × its linear part at I_w = 5 %).
+/// 1. The linearised RM section's σ_y, σ_z, σ_θ·B/2 agree with its frequency domain
+///    within 3 standard errors (a false alarm once in ~370 independent seeds per number).
 /// 2. That linearisation agrees with the frequency domain straight from the flutter
 ///    derivatives within the bound the RM fit error implies. The fit error enters σ through
 ///    the in-wind modes: the resonant σ² ≈ π f S_F(f)/(4ζ k_eff²) with k_eff ∝ f², so
@@ -183,12 +180,7 @@ fn step_11c_time_domain_agrees_with_its_frequency_domain() {
     use aerodeck::wind::{Wind, WindError, WindField};
     use std::f64::consts::TAU;
     let started = std::time::Instant::now();
-    let cfg = case("iabse-11c")
-        .with_overrides(&[
-            "wind.turbulence.intensity_u=0.02".to_string(),
-            "wind.turbulence.intensity_w=0.01".to_string(),
-        ])
-        .unwrap();
+    let cfg = case("iabse-11c");
     let wind = |c: &Config, duration: f64| -> Result<Box<dyn WindField>, WindError> {
         Ok(Box::new(Wind::from_config(&c.wind, duration, c.run.dt)?))
     };
@@ -200,6 +192,7 @@ fn step_11c_time_domain_agrees_with_its_frequency_domain() {
             max_duration: step_11c::RECORD,
         },
         progress: &|_| {},
+        nonlinear: false,
     };
     let b = step_11c::run(&cfg, &[30.0, 60.0], Some(td)).unwrap();
     println!("{b:#?}");
@@ -266,4 +259,105 @@ fn step_11c_time_domain_agrees_with_its_frequency_domain() {
         }
     }
     println!("cost {:.1} s", started.elapsed().as_secs_f64());
+}
+
+/// `aero.linearized` is the tangent of the nonlinear section: on three decks (Great Belt
+/// 3 DOF from published derivatives, bb3t scheduled on four angles at its 3° mounting, the
+/// flat plate with Davenport RMs) and speeds from 0.5 m/s to above flutter (bb3t: to 20 m/s,
+/// above its 15.7 m/s flutter speed), the central
+/// difference Jacobians (A, B) of the two models agree to 1e-6 of each row's largest entry
+/// (their truncation error is ~1e-10 of it, analysis::linearize, where the C¹ PCHIP curves
+/// are smooth: bb3t is mounted at 3.1°, off its table's 0.25° knots, where the central
+/// difference of the nonlinear model would be O(h) = 1e-5); and the linearised
+/// forces and RM rates are exactly linear in the motion and the gust: doubling a
+/// turbulence-sized excursion (u 0.2 V, w 0.1 V, velocities of that order) doubles the
+/// departure from equilibrium to round-off (1e-9), where the nonlinear section departs
+/// from linearity by > 1e-3 (the ψ², V_r² and flow-angle terms).
+#[test]
+fn linearized_section_is_the_exact_tangent_of_the_nonlinear_one() {
+    use aerodeck::aero::Motion;
+    use aerodeck::aero_state::AeroInputs;
+    use aerodeck::analysis::linearize;
+    use aerodeck::section::{build_model, StateLayout};
+    use aerodeck::wind::WindSample;
+    // bb3t up to 20 m/s: its static equilibrium diverges below 45 m/s
+    for (name, speeds) in [
+        ("iabse-11c", [0.5, 5.0, 20.0, 45.0, 80.0]),
+        ("bb3t-c1-decay", [0.5, 2.0, 5.0, 14.0, 20.0]),
+        ("iabse-11a", [0.5, 5.0, 20.0, 45.0, 80.0]),
+    ] {
+        for v in speeds {
+            let mut sets = vec![format!("wind.mean_speed={v:?}")];
+            if name.starts_with("bb3t") {
+                sets.push("structure.mounting_angle_deg=3.1".into());
+            }
+            let cfg = case(name).with_overrides(&sets).unwrap();
+            let nonlinear = build_model(&cfg).unwrap();
+            let linear = build_model(
+                &cfg.clone()
+                    .with_overrides(&["aero.linearized=true".to_string()])
+                    .unwrap(),
+            )
+            .unwrap();
+            let (ln, ll) = (linearize(&nonlinear), linearize(&linear));
+            assert_eq!(ln.states, ll.states, "{name} V {v}");
+            for (mn, ml, what) in [(&ln.a, &ll.a, "A"), (&ln.b, &ll.b, "B")] {
+                for r in 0..mn.nrows() {
+                    let scale = mn.row(r).amax().max(1e-300);
+                    let diff = (mn.row(r) - ml.row(r)).amax();
+                    assert!(
+                        diff <= 1e-6 * scale,
+                        "{name} V {v} m/s {what} row {r}: |Δ| {diff:e} of {scale:e}"
+                    );
+                }
+            }
+            // exact linearity of the linearised forces and RM rates (not the slow-angle
+            // filter's rate, which follows the kinematic angle and drives nothing here)
+            let x0 = ll.x0.clone();
+            let aux0: Vec<f64> = x0.as_slice()[StateLayout::AERO..].to_vec();
+            let excursion = |model: &aerodeck::section::SectionModel, s: f64| {
+                let mut disp = [x0[0], x0[1], x0[2]];
+                let mut vel = [0.0; 3];
+                for d in 0..3 {
+                    disp[d] += s * [0.3, -0.2, 0.01][d];
+                    vel[d] = s * [0.05 * v, -0.03 * v, 0.02 * v / 31.0][d];
+                }
+                let aux: Vec<f64> = aux0.iter().map(|a| a + 0.01 * s).collect();
+                let inp = AeroInputs {
+                    wind: WindSample {
+                        mean_speed: v,
+                        u: s * 0.2 * v,
+                        w: s * 0.1 * v,
+                    },
+                    motion: Motion { disp, vel },
+                };
+                let mut rates = vec![0.0; aux.len()];
+                let f = model.aero.evaluate(&inp, &aux, &mut rates);
+                let mut out = f.force.to_vec();
+                out.extend_from_slice(&rates[1..]);
+                out
+            };
+            let departure = |model: &aerodeck::section::SectionModel| {
+                let (f0, f1, f2) = (
+                    excursion(model, 0.0),
+                    excursion(model, 1.0),
+                    excursion(model, 2.0),
+                );
+                let gap = |r: std::ops::Range<usize>| {
+                    let scale = r.clone().map(|i| (f1[i] - f0[i]).abs()).fold(0.0, f64::max);
+                    r.map(|i| ((f2[i] - f0[i]) - 2.0 * (f1[i] - f0[i])).abs())
+                        .fold(0.0, f64::max)
+                        / scale.max(1e-300)
+                };
+                (gap(0..3), gap(3..f0.len()))
+            };
+            let ((fl, rl), (fn_, _)) = (departure(&linear), departure(&nonlinear));
+            println!("{name} V {v} m/s: departure from linearity: forces {fl:.1e}, RM rates {rl:.1e} linearised; forces {fn_:.1e} nonlinear");
+            assert!(
+                fl < 1e-9 && rl < 1e-9,
+                "{name} V {v} m/s: linearised section {fl:e} {rl:e}"
+            );
+            assert!(fn_ > 1e-3, "{name} V {v} m/s: nonlinear section {fn_:e}");
+        }
+    }
 }
