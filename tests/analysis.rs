@@ -417,6 +417,7 @@ fn iabse_benchmark_rows_time_domain_within_stated_error() {
         speeds: vec![15.0, 45.0],
         target_error: 0.02,
         max_duration: 12_000.0,
+        nonlinear: false,
     };
     let b = run(&cfg, &settings, Some(&source)).unwrap();
     // the benchmark's flutter speed is the state-space one, located to 0.01 m/s

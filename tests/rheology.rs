@@ -554,6 +554,17 @@ fn shipped_flat_plate_davenport_parameters_are_reproducible() {
     shipped_parameters_are_reproducible("flat-plate-davenport", 0.01, "iabse-11a", &[]);
 }
 
+/// The Great Belt section (IABSE 11c, 3 DOF, from its published flutter derivatives) at the
+/// default 2 % target, which its F_y terms miss (quality 1 in its report), and the default
+/// state budget (8, which passes the stability check: `max_states` in its report).
+/// Passes; costs 40 CPU-s (the bb3nt test beside it 36 CPU-s, same run), more than the
+/// suite's budget has room for: run it with `--ignored` after a change of the identification.
+#[test]
+#[ignore = "40 CPU-s, over the test budget: run with --ignored"]
+fn shipped_greatbelt_parameters_are_reproducible() {
+    shipped_parameters_are_reproducible("greatbelt", 0.02, "iabse-11c", &[]);
+}
+
 /// Re-identify dataset `name` for `case` with `sets` and compare with its shipped file.
 fn shipped_parameters_are_reproducible(name: &str, error_target: f64, case: &str, sets: &[String]) {
     use aerodeck::analysis::{flutter::default_speeds, rm_check};
