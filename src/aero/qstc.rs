@@ -3,7 +3,7 @@
 
 use super::{B1Lengths, Coefficients, StaticCoefficients};
 use crate::wind::WindSample;
-use nalgebra::{Matrix3, Matrix3x2};
+use nalgebra::{Matrix3, Matrix3x2, Vector2, Vector3};
 
 /// Motion of the section: displacements [m, m, rad] and velocities [m/s, m/s, rad/s].
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -134,20 +134,18 @@ impl Qstc {
         let c = &t.coefficients;
         let q = 0.5 * self.air_density * self.chord * self.length * v * v;
         let mat = t.matrices(self, v);
-        let rotation = m.disp[2] - t.angle;
-        let b = [wind.u / v, wind.w / v];
-        let mut out = QstcForces::default();
-        let f0 = [q * c.drag, q * c.lift, q * self.chord * c.moment];
-        for i in 0..3 {
-            out.force[i] = f0[i] - mat.stiffness[(i, 2)] * rotation
-                + mat.admittance[(i, 0)] * b[0]
-                + mat.admittance[(i, 1)] * b[1]
-                - (0..3).map(|j| mat.damping[(i, j)] * m.vel[j]).sum::<f64>();
-            out.alpha[i] = m.disp[2]
-                + flow_angle(
-                    wind.w - m.vel[1] - t.b1[i] * m.vel[2],
-                    v + wind.u - m.vel[0],
-                );
+        let rotation = Vector3::new(0.0, 0.0, m.disp[2] - t.angle);
+        let b = Vector2::new(wind.u / v, wind.w / v);
+        let f0 = Vector3::new(q * c.drag, q * c.lift, q * self.chord * c.moment);
+        let force =
+            f0 - mat.stiffness * rotation - mat.damping * Vector3::from(m.vel) + mat.admittance * b;
+        let mut out = QstcForces {
+            force: force.into(),
+            ..QstcForces::default()
+        };
+        for (alpha, b1) in out.alpha.iter_mut().zip(t.b1) {
+            *alpha =
+                m.disp[2] + flow_angle(wind.w - m.vel[1] - b1 * m.vel[2], v + wind.u - m.vel[0]);
         }
         let (lo, hi) = self.coefficients.range();
         out.outside = out.alpha.iter().any(|&a| a < lo || a > hi);
