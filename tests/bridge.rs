@@ -214,6 +214,63 @@ fn buffeting_orders_with_coherence_and_admittance() {
     assert!(Buffeting::new(&ae, 0.0, BuffetingOptions::default()).is_err());
 }
 
+/// The generalised buffeting force spectrum of the IABSE 2a deck is the double sum over node
+/// pairs Σ_ij P_mi P_nj S_c Coh_c(i, j) (χ ½ρVB)², summed here pair by pair with the wind
+/// field's own coherence function, over speeds and frequencies where the coherence of
+/// separations of several hundred metres is not negligible (C_w Δx f/V ≈ 1 at 400 m,
+/// 0.02 Hz, 60 m/s). Agreement to round-off (1e-9 of the diagonal), so a coherence lost for
+/// far node pairs (the separation once recovered as −ln exp(−d), +∞ for d > 745) fails.
+#[test]
+fn modal_force_spectrum_is_the_double_sum_over_node_pairs() {
+    use aerodeck::aero::admittance::davenport;
+    use aerodeck::aero::derivatives::qstc_admittance;
+    use aerodeck::wind::field::coherence;
+    use aerodeck::wind::turbulence::{von_karman_u, von_karman_w};
+    let b = BridgeModel::iabse_2a().unwrap();
+    let fd = bb3_derivatives().unwrap();
+    let t = |vs: f64| motion_transfer(&fd.at(vs, 0.0), vs);
+    let ae = Aeroelastic::new(&b, &t);
+    let (sec, tu) = (b.section, b.turbulence);
+    let g = qstc_admittance(&sec.coefficients).map(|x| x.re);
+    let s = [1.0, 1.0, sec.chord];
+    let p = |m: usize, j: usize, c: usize| -> f64 {
+        (0..3)
+            .map(|r| b.strip[j] * b.modes[m].shape[j][r] * s[r] * g[2 * r + c])
+            .sum()
+    };
+    for v in [15.0, 60.0] {
+        let buf = Buffeting::new(&ae, v, BuffetingOptions::default()).unwrap();
+        for f in [0.005, 0.02, 0.1, 0.3] {
+            let sq = buf.modal_force_psd(f);
+            let q2 = (0.5 * sec.air_density * v * sec.chord * davenport(f, sec.chord, v)).powi(2);
+            let spectra = [
+                von_karman_u(f, tu.intensity[0] * v, tu.length_scale[0], v),
+                von_karman_w(f, tu.intensity[1] * v, tu.length_scale[1], v),
+            ];
+            for (m, n) in [(1, 1), (2, 2), (8, 8), (0, 0), (2, 4), (2, 8)] {
+                let mut direct = 0.0;
+                for (c, sc) in spectra.iter().enumerate() {
+                    for (i, a) in b.nodes.iter().enumerate() {
+                        for (j, bn) in b.nodes.iter().enumerate() {
+                            let coh = coherence(tu.decay[c], [a.x, a.z], [bn.x, bn.z], f, v);
+                            direct += q2 * sc * p(m, i, c) * p(n, j, c) * coh;
+                        }
+                    }
+                }
+                let scale = (sq[(m, m)].re * sq[(n, n)].re).sqrt();
+                assert!(
+                    (sq[(m, n)].re - direct).abs() <= 1e-9 * scale
+                        && sq[(m, n)].im.abs() <= 1e-9 * scale,
+                    "V {v} m/s, f {f} Hz, S_Q[{}][{}] = {} against the double sum {direct}",
+                    m + 1,
+                    n + 1,
+                    sq[(m, n)]
+                );
+            }
+        }
+    }
+}
+
 /// The section model of the co-simulation's force FMUs (examples/python/iabse_2a_section.toml).
 fn fmu_section() -> aerodeck::aero_state::AeroModel {
     let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))

@@ -19,7 +19,7 @@ use super::aeroelastic::Aeroelastic;
 use super::BridgeError;
 use crate::aero::admittance::davenport;
 use crate::aero::derivatives::qstc_admittance;
-use crate::wind::field::coherence;
+use crate::wind::field::scaled_separation;
 use crate::wind::turbulence::{von_karman_u, von_karman_w};
 use nalgebra::{Complex, DMatrix};
 use std::f64::consts::TAU;
@@ -108,8 +108,7 @@ impl<'a> Buffeting<'a> {
             let d = model.turbulence.decay[c];
             DMatrix::from_fn(nodes, nodes, |i, j| {
                 let (a, b) = (model.nodes[i], model.nodes[j]);
-                // coherence at f = V gives exp(−distance): the scaled separation
-                -coherence(d, [a.x, a.z], [b.x, b.z], 1.0, 1.0).ln()
+                scaled_separation(d, [a.x, a.z], [b.x, b.z])
             })
         });
         Ok(Self {
@@ -131,8 +130,9 @@ impl<'a> Buffeting<'a> {
         self
     }
 
-    /// Modal response cross-spectrum S_q(f) [unit²/Hz] at `f` [Hz] (> 0).
-    pub fn modal_psd(&self, f: f64) -> DMatrix<Complex<f64>> {
+    /// Cross-spectrum S_Q(f) [N²/Hz for shapes in m] of the generalised buffeting forces
+    /// Q_m = Σ_j φ^m_j·F_j at `f` [Hz] (> 0).
+    pub fn modal_force_psd(&self, f: f64) -> DMatrix<Complex<f64>> {
         let (model, v) = (self.ae.model, self.v);
         let t = &model.turbulence;
         let sec = &model.section;
@@ -166,6 +166,13 @@ impl<'a> Buffeting<'a> {
             let w = q * q * spectrum;
             sq += real.zip_map(&imag, |x, y| Complex::new(w * x, w * y));
         }
+        sq
+    }
+
+    /// Modal response cross-spectrum S_q(f) [unit²/Hz] at `f` [Hz] (> 0).
+    pub fn modal_psd(&self, f: f64) -> DMatrix<Complex<f64>> {
+        let (n, v) = (self.ae.dim(), self.v);
+        let sq = self.modal_force_psd(f);
         let omega = TAU * f;
         let [m, c, k] = self.ae.structure();
         let mut z = -self.ae.modal_aero(omega, v);

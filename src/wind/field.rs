@@ -61,11 +61,17 @@ pub struct CoherentField {
     pub grid: SpectralGrid,
 }
 
+/// The scaled separation √((C_x Δx)² + (C_z Δz)²) [m] of points `a`, `b` ((x, z) [m]):
+/// Davenport's coherence is exp(−f·separation/V).
+pub fn scaled_separation(decay: Decay, a: [f64; 2], b: [f64; 2]) -> f64 {
+    let (dx, dz) = (decay.span * (a[0] - b[0]), decay.vertical * (a[1] - b[1]));
+    dx.hypot(dz)
+}
+
 /// Davenport's coherence exp(−f √((C_x Δx)² + (C_z Δz)²)/V) [-] between points `a`, `b`
 /// ((x, z) [m]) at frequency `f` [Hz] and mean speed `v` [m/s].
 pub fn coherence(decay: Decay, a: [f64; 2], b: [f64; 2], f: f64, v: f64) -> f64 {
-    let (dx, dz) = (decay.span * (a[0] - b[0]), decay.vertical * (a[1] - b[1]));
-    (-f * dx.hypot(dz) / v).exp()
+    (-f * scaled_separation(decay, a, b) / v).exp()
 }
 
 /// The coherence matrix at `f` [Hz] and its Cholesky factor. At low frequency the matrix
