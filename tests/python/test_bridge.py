@@ -179,11 +179,12 @@ def test_buffeting_cosimulation_is_the_frequency_domain_within_its_standard_erro
     at midspan (60 s after 20 s at 45 m/s, seed 11, H = 12.5 ms) against the multimode
     frequency-domain σ of the same section model linearised (``--section``). The record's
     relative standard error is 1/(2√(B_e T)) with the FD statistical bandwidth B_e (Bendat &
-    Piersol §8.2): 19 % for z (B_e ≈ 0.11-0.12 Hz), 40 % for θ (0.039 Hz); 3 SE per
+    Piersol §8.2): 18-20 % for z (B_e ≈ 0.11-0.12 Hz), 29 % for θ (0.051 Hz); 3 SE per
     quantity, three quantities: P(false failure) < 1 %. The transient 20 s is 2.4 decay
     times 1/(ζω) = 1/B_e ≈ 8.5 s of the z modes; θ's build-up (variance as 1 − e^(−2t/25 s)) biases
-    its σ low by ≈ 2 %. At 60 m/s the co-simulated σ_z at midspan is 2.3-3.1 SE above
-    this FD on three seeds (README, IABSE 2a: open)."""
+    its σ low by ≈ 2 %. The FD's coherence of node pairs farther apart than 745/C (75 m for
+    u, 115 m for w) was once lost, 4-19 % of σ_z mid at 15-60 m/s: ``tests/bridge.rs``
+    checks the modal force spectrum pair by pair (README, IABSE 2a)."""
     v, duration, transient = 45.0, 60.0, 20.0
     fd = bridge_example.fd_buffeting([v], [], section=bridge_example.SECTION_FILE)["rows"][0]
     br = bridge_example.Bridge()
