@@ -32,7 +32,7 @@ coordinate by an envelope fit, ζ = −σ/|p|. Flutter by co-simulation: the zer
 regula falsi from the 68 m/s decay and one above the p-k flutter speed.
 
 Default run: buffeting records sized to a 30 % standard error of σ_z and σ_θ·B/2 at
-midspan (``--se``), ≈ 9 min on this 2-core VM when loaded, ≈ 5 min estimated when not (README).
+midspan (``--se``), 9–15 min on this 2-core VM when loaded, ≈ 4–9 min estimated when not (README).
 """
 
 import argparse
@@ -534,7 +534,7 @@ def main(argv=None):
     p.add_argument("--speeds", default="15,30,45,60", help="buffeting speeds [m/s]")
     p.add_argument("--se", type=float, default=0.3,
                    help="relative standard error of σ_z and σ_θ·B/2 at midspan that sizes each buffeting record "
-                        "(T = 1/(4 B_e se²) with the frequency-domain bandwidth B_e; 0.3 → 77–107 s, 0.1 → 700–960 s)")
+                        "(T = 1/(4 B_e se²) with the frequency-domain bandwidth B_e; 0.3 → 55–90 s, 0.1 → 500–810 s)")
     p.add_argument("--duration", type=float, help="fixed buffeting record per speed [s] instead of --se")
     p.add_argument("--transient", type=float, default=30.0, help="discarded start [s]")
     p.add_argument("--step", type=float, default=0.0125,
