@@ -210,6 +210,16 @@ impl<'a> Buffeting<'a> {
         nodes: &[usize],
         narrowest: f64,
     ) -> Result<Vec<NodeStats>, BridgeError> {
+        Ok(self.stats(nodes, narrowest)?.0)
+    }
+
+    /// As [`Self::node_stats`], and the σ of every modal coordinate [unit of the shapes'
+    /// normalisation] on the same grid.
+    pub fn stats(
+        &self,
+        nodes: &[usize],
+        narrowest: f64,
+    ) -> Result<(Vec<NodeStats>, Vec<f64>), BridgeError> {
         let idx: Vec<usize> = nodes
             .iter()
             .map(|&id| self.ae.model.node_index(id))
@@ -224,10 +234,14 @@ impl<'a> Buffeting<'a> {
         }
         let h = (hi - lo) / n as f64;
         let mut acc = vec![[[0.0; 3]; 2]; idx.len()];
+        let mut modal = vec![0.0; self.ae.dim()];
         for i in 0..=n {
             let f = (lo + i as f64 * h).max(1e-9);
             let wgt = if i == 0 || i == n { 0.5 * h } else { h };
             let sq = self.modal_psd(f);
+            for (m, x) in modal.iter_mut().enumerate() {
+                *x += wgt * sq[(m, m)].re;
+            }
             for (a, &j) in acc.iter_mut().zip(&idx) {
                 let s = self.node_psd(&sq, j);
                 for r in 0..3 {
@@ -236,7 +250,7 @@ impl<'a> Buffeting<'a> {
                 }
             }
         }
-        Ok(nodes
+        let node_stats = nodes
             .iter()
             .zip(acc)
             .map(|(&node, a)| NodeStats {
@@ -250,6 +264,10 @@ impl<'a> Buffeting<'a> {
                     }
                 }),
             })
-            .collect())
+            .collect();
+        Ok((
+            node_stats,
+            modal.into_iter().map(|x| x.max(0.0).sqrt()).collect(),
+        ))
     }
 }

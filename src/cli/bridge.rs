@@ -252,7 +252,7 @@ fn buffeting(a: &BuffetingArgs) -> Result<(), CliError> {
         if let Some(g) = &gust {
             b = b.with_gust_transfer(|vs| g.gust_transfer(vs));
         }
-        let stats = b.node_stats(&a.nodes, narrowest)?;
+        let (stats, modal_std) = b.stats(&a.nodes, narrowest)?;
         let (mid, quarter) = (stats[0], stats[1]);
         rows.push(serde_json::json!({
             "V": v,
@@ -260,6 +260,7 @@ fn buffeting(a: &BuffetingArgs) -> Result<(), CliError> {
             "std_y_quarter": quarter.sigma[0], "std_z_quarter": quarter.sigma[1],
             "std_theta_half_b_quarter": quarter.sigma[2],
             "bandwidth_mid": mid.bandwidth, "bandwidth_quarter": quarter.bandwidth,
+            "modal_std": modal_std,
         }));
     }
     print(serde_json::json!({
@@ -267,7 +268,7 @@ fn buffeting(a: &BuffetingArgs) -> Result<(), CliError> {
         "admittance": options.admittance, "coherence": options.coherence,
         "band_hz": [options.band.0, options.band.1],
         "rows": rows,
-        "units": {"V": "m/s", "std_*": "m", "bandwidth_*": "Hz (y, z, theta)"},
+        "units": {"V": "m/s", "std_*": "m", "bandwidth_*": "Hz (y, z, theta)", "modal_std": "per mode, as the shapes' normalisation (m or rad)"},
     }));
     Ok(())
 }
