@@ -79,12 +79,23 @@ pub fn minimise(
     residuals: &dyn Residuals,
     options: &Options,
 ) -> Result<Solution, SolveError> {
-    let n = p0.len();
-    let mut p = DVector::from_column_slice(p0);
     let mut r = DVector::zeros(m);
-    if !residuals.eval(p.as_slice(), &mut r) {
+    if !residuals.eval(p0, &mut r) {
         return Err(SolveError::InadmissibleStart);
     }
+    minimise_from(p0, r, residuals, options)
+}
+
+/// [`minimise`] from `p0` whose residuals `r0` are already known (their length is m).
+pub fn minimise_from(
+    p0: &[f64],
+    r0: DVector<f64>,
+    residuals: &dyn Residuals,
+    options: &Options,
+) -> Result<Solution, SolveError> {
+    let (n, m) = (p0.len(), r0.len());
+    let mut p = DVector::from_column_slice(p0);
+    let mut r = r0;
     let mut cost = r.norm_squared();
     let mut mu = options.initial_damping;
     let mut trial_r = DVector::zeros(m);

@@ -5,7 +5,7 @@
 use super::spectral::band_pass;
 use crate::config::Config;
 use crate::run::CHANNELS;
-use crate::section::build_model;
+use crate::section::{build_model, ModelError};
 use crate::signal::nrmse_fit_percent;
 use serde::Serialize;
 use std::ops::Range;
@@ -50,10 +50,10 @@ pub const LOW_BAND_FRACTION: f64 = 0.25;
 
 /// In-wind frequencies [Hz] of the unrestrained DOFs (diagonal of the structural plus
 /// QSTC stiffness at the static equilibrium in mean wind `v` [m/s]) and the bands.
-pub fn bands(cfg: &Config, v: f64) -> Result<Vec<Band>, String> {
+pub fn bands(cfg: &Config, v: f64) -> Result<Vec<Band>, ModelError> {
     let mut c = cfg.clone();
     c.wind.mean_speed = v;
-    let model = build_model(&c).map_err(|e| e.to_string())?;
+    let model = build_model(&c)?;
     let lin = model.aero.qstc.linearization(model.equilibrium.angle, v);
     let s = &model.structure;
     let mut modes = Vec::new();

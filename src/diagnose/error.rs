@@ -1,6 +1,9 @@
 //! The one error type of the discrepancy workflow. Input problems name the file, the line
 //! and the column; the CLI maps every input variant to exit code 2.
 
+use crate::run::RunError;
+use crate::section::ModelError;
+use crate::simulation::SimError;
 use crate::textfile::Location;
 use thiserror::Error;
 
@@ -44,6 +47,17 @@ pub enum DiagnoseError {
     Model(String),
     #[error("cannot write {path}: {message}")]
     Output { path: String, message: String },
+}
+
+/// Why a model gives no response to a record.
+#[derive(Debug, Error, Clone, PartialEq)]
+pub enum SimulationFailure {
+    #[error(transparent)]
+    Run(#[from] RunError),
+    #[error(transparent)]
+    Build(#[from] ModelError),
+    #[error(transparent)]
+    Diverged(SimError),
 }
 
 impl DiagnoseError {

@@ -3,8 +3,10 @@
 //! positive: damping ratios, frequencies), with forward-difference Jacobians whose
 //! simulations run in parallel threads.
 
+use super::error::SimulationFailure;
 use super::{blocks::Blocks, DiagnoseError, MeasuredRecord};
 use crate::config::Config;
+use crate::least_squares;
 use crate::run::run_with_wind;
 use nalgebra::{DMatrix, DVector};
 
@@ -31,13 +33,17 @@ pub fn record_config(cfg: &Config, rec: &MeasuredRecord, samples: usize) -> Conf
     c
 }
 
-/// Simulate the first `samples` samples of `rec` with `cfg`. Err(message) when the model
-/// cannot be built or the response diverges.
-pub fn simulate(cfg: &Config, rec: &MeasuredRecord, samples: usize) -> Result<Simulated, String> {
+/// Simulate the first `samples` samples of `rec` with `cfg`; why not when the model cannot
+/// be built or the response diverges.
+pub fn simulate(
+    cfg: &Config,
+    rec: &MeasuredRecord,
+    samples: usize,
+) -> Result<Simulated, SimulationFailure> {
     let c = record_config(cfg, rec, samples);
-    let out = run_with_wind(&c, &rec.wind, None).map_err(|e| e.to_string())?;
+    let out = run_with_wind(&c, &rec.wind, None)?;
     if let Some(e) = out.diverged {
-        return Err(e.to_string());
+        return Err(SimulationFailure::Diverged(e));
     }
     let s = &out.series;
     let get = |n: &str| {
@@ -58,7 +64,7 @@ pub fn simulate_all(
     cfg: &Config,
     recs: &[MeasuredRecord],
     upto: &dyn Fn(&MeasuredRecord) -> usize,
-) -> Result<Vec<Simulated>, String> {
+) -> Result<Vec<Simulated>, SimulationFailure> {
     let lengths: Vec<usize> = recs.iter().map(upto).collect();
     std::thread::scope(|s| {
         let handles: Vec<_> = recs
@@ -129,6 +135,21 @@ pub fn fit(
     // iterations: LM stops earlier when the cost changes by < 1e-5; 8 left a lightly damped
     // frequency short of its optimum after a 3 % shift
     const MAX_ITER: usize = 16;
+    let options = least_squares::Options {
+        max_iterations: MAX_ITER,
+        differences: least_squares::Differences::Forward { step: STEP },
+        // each residual is a simulation of every training block: one thread per parameter
+        parallel_jacobian: true,
+        initial_damping: 1e-2,
+        damping_growth: 10.0,
+        damping_decrease: 1.0 / 0.3,
+        min_damping: 1e-6,
+        max_damping: f64::INFINITY,
+        max_trials: 6,
+        // ln-parameters: at most a factor e^1.5 ≈ 4.5 per step
+        max_step: 1.5,
+        min_relative_decrease: 1e-5,
+    };
     let p = values0.len();
     let eval = |theta: &[f64]| -> Option<Vec<f64>> {
         let values: Vec<f64> = theta.iter().map(|t| t.exp()).collect();
@@ -136,86 +157,39 @@ pub fn fit(
         let sims = simulate_all(&cfg, recs, &|r| blocks_of(recs, blocks, r).train.end).ok()?;
         Some(training_residual(recs, blocks, &sims))
     };
-    let mut theta: Vec<f64> = values0.iter().map(|v| v.max(1e-6).ln()).collect();
-    let mut r = eval(&theta).ok_or_else(|| {
+    let theta0: Vec<f64> = values0.iter().map(|v| v.max(1e-6).ln()).collect();
+    let r0 = DVector::from_vec(eval(&theta0).ok_or_else(|| {
         DiagnoseError::Model("the starting model diverges on the training block".into())
-    })?;
-    let mut cost: f64 = r.iter().map(|v| v * v).sum();
-    let mut lambda = 1e-2;
-    let mut jac = DMatrix::zeros(r.len(), p);
-    for iteration in 0..MAX_ITER {
-        let columns: Vec<Option<Vec<f64>>> = std::thread::scope(|s| {
-            let hs: Vec<_> = (0..p)
-                .map(|j| {
-                    let mut th = theta.clone();
-                    th[j] += STEP;
-                    let eval = &eval;
-                    s.spawn(move || eval(&th))
-                })
-                .collect();
-            hs.into_iter()
-                .map(|h| h.join().expect("fit thread"))
-                .collect()
-        });
-        if columns.iter().any(Option::is_none) {
-            // a step from the current values diverges: keep them (and the last Jacobian)
-            if iteration == 0 {
-                return Err(DiagnoseError::Model(
-                    "a trial parameter set diverges".into(),
-                ));
-            }
-            break;
+    })?);
+    let m = r0.len();
+    let residuals = |theta: &[f64], out: &mut DVector<f64>| match eval(theta) {
+        Some(r) if r.len() == m => {
+            out.copy_from_slice(&r);
+            true
         }
-        for (j, c) in columns.iter().flatten().enumerate() {
-            for i in 0..r.len() {
-                jac[(i, j)] = (c[i] - r[i]) / STEP;
-            }
-        }
-        let jt = jac.transpose();
-        let jtj = &jt * &jac;
-        let g = &jt * DVector::from_vec(r.clone());
-        let mut improved = false;
-        for _ in 0..6 {
-            let mut a = jtj.clone();
-            for j in 0..p {
-                a[(j, j)] += lambda * jtj[(j, j)].max(1e-12);
-            }
-            let Some(delta) = a.lu().solve(&(-&g)) else {
-                break;
-            };
-            let trial: Vec<f64> = theta
-                .iter()
-                .zip(delta.iter())
-                .map(|(t, d)| t + d.clamp(-1.5, 1.5))
-                .collect();
-            if let Some(rt) = eval(&trial) {
-                let ct: f64 = rt.iter().map(|v| v * v).sum();
-                if ct < cost {
-                    let rel = (cost - ct) / cost;
-                    theta = trial;
-                    r = rt;
-                    cost = ct;
-                    lambda = (lambda * 0.3).max(1e-6);
-                    improved = rel > 1e-5;
-                    break;
-                }
-            }
-            lambda *= 10.0;
-        }
-        if !improved {
-            break;
-        }
-    }
-    let jtj = jac.transpose() * &jac;
+        _ => false,
+    };
+    let solution =
+        least_squares::minimise_from(&theta0, r0, &residuals, &options).map_err(|_| {
+            DiagnoseError::Model(
+                "a trial parameter set diverges (a finite-difference step from the start)".into(),
+            )
+        })?;
+    let jac = &solution.jacobian;
+    let jtj = jac.transpose() * jac;
     let cov = jtj
         .try_inverse()
         .unwrap_or_else(|| DMatrix::from_element(p, p, f64::NAN))
-        * (cost / n_eff.max(1.0));
-    let values: Vec<f64> = theta.iter().map(|t| t.exp()).collect();
+        * (solution.cost / n_eff.max(1.0));
+    let values: Vec<f64> = solution.params.iter().map(|t| t.exp()).collect();
     let std = (0..p)
         .map(|j| values[j] * cov[(j, j)].max(0.0).sqrt())
         .collect();
-    Ok(FitResult { values, std, cost })
+    Ok(FitResult {
+        values,
+        std,
+        cost: solution.cost,
+    })
 }
 
 fn blocks_of<'a>(recs: &[MeasuredRecord], blocks: &'a [Blocks], r: &MeasuredRecord) -> &'a Blocks {

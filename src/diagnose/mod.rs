@@ -34,7 +34,7 @@ mod workflow;
 
 pub use blocks::{BandGap, ChannelGap, Gap};
 pub use effects::{Effect, EFFECTS};
-pub use error::DiagnoseError;
+pub use error::{DiagnoseError, SimulationFailure};
 pub use floor::{ChannelFloor, NoiseFloor, NoiseModel};
 pub use measured::{response_channels, MeasuredRecord, MIN_DURATION, MIN_SAMPLES};
 pub use output::write_outputs;

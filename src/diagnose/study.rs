@@ -3,6 +3,7 @@
 //! evidence is computed from.
 
 use super::blocks::{channel_gap, overall, Band, Blocks, Gap};
+use super::error::SimulationFailure;
 use super::fit::{simulate_all, Simulated};
 use super::signature::{line_bins, ChannelData, RecordSignals};
 use super::spectral::Spectrum;
@@ -74,7 +75,7 @@ impl<'a> Study<'a> {
             .map_err(|e| DiagnoseError::Model(format!("the given model: {e}")))
     }
 
-    pub fn assess(&self, cfg: &Config) -> Result<Assessed, String> {
+    pub fn assess(&self, cfg: &Config) -> Result<Assessed, SimulationFailure> {
         let sims = simulate_all(cfg, &self.recs, &|r| r.len())?;
         let mut channels = Vec::new();
         let (mut nh, mut nt) = (0.0, 0.0);

@@ -77,7 +77,7 @@ pub fn validate(
                 message: format!("no usable response channel ({})", left.join("; ")),
             });
         }
-        let b = bands(base, rec.mean_speed()).map_err(DiagnoseError::Model)?;
+        let b = bands(base, rec.mean_speed()).map_err(|e| DiagnoseError::Model(e.to_string()))?;
         let f_min = b
             .iter()
             .filter_map(|b| b.mode_frequency_hz)
