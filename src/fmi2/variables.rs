@@ -796,6 +796,12 @@ const FORCES: &[Variable] = &[
     CONFIG_FILE,
 ];
 
+/// Index of input `which` of variable `v` in an instance's inputs: [`In::COUNT`] values per
+/// section, section after section (a variable of the whole instance is section 0's).
+pub fn input_slot(v: &Variable, which: In) -> usize {
+    v.section.unwrap_or(0) as usize * In::COUNT + which as usize
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -830,10 +836,4 @@ mod tests {
             }
         }
     }
-}
-
-/// Index of input `which` of variable `v` in an instance's inputs: [`In::COUNT`] values per
-/// section, section after section (a variable of the whole instance is section 0's).
-pub fn input_slot(v: &Variable, which: In) -> usize {
-    v.section.unwrap_or(0) as usize * In::COUNT + which as usize
 }
