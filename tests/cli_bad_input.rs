@@ -319,7 +319,9 @@ fn bad_rm_parameter_file_is_named_once_without_its_contents() {
     let dir = tempfile::tempdir().unwrap();
     let secret = write(&dir, "secret.txt", "password: hunter2-Very-Secret\n");
     let missing = dir.path().join("missing.toml").display().to_string();
-    for (path, reason) in [(&secret, "line 1"), (&missing, "No such file")] {
+    // the file and line as `file:line:`, as every error that points into a file
+    let secret_at = format!("{secret}:1:");
+    for (path, reason) in [(&secret, secret_at.as_str()), (&missing, "No such file")] {
         let set = format!("aero.rm.parameters={path:?}");
         let (code, stderr) = aerodeck(&["equilibrium", "--set", &set]);
         assert_eq!(code, 2, "{stderr}");

@@ -490,11 +490,11 @@ fn errors_name_the_file_and_line_never_its_contents() {
         inst.exit_initialization_mode().map_err(|e| e.to_string())
     });
     let err = result.expect_err("an RM parameter file that is not one");
+    // file:line, as every error that points into a file
     assert!(
-        err.contains(secret.to_str().unwrap()),
-        "names the file: {err}"
+        err.contains(&format!("{}:1:", secret.display())),
+        "names the file and the line: {err}"
     );
-    assert!(err.contains("line 1"), "names the line: {err}");
     for word in ["s3cr3t", "token", "second line"] {
         assert!(!err.contains(word), "quotes the file ({word}): {err}");
     }
