@@ -101,6 +101,67 @@ pub fn training_residual(
     out
 }
 
+/// Training cost Σr² of the parameter set `values` built by `make` (None: refused or
+/// diverging).
+pub fn training_cost(
+    make: &(dyn Fn(&[f64]) -> Option<Config> + Sync),
+    values: &[f64],
+    recs: &[MeasuredRecord],
+    blocks: &[Blocks],
+) -> Option<f64> {
+    let cfg = make(values)?;
+    let sims = simulate_all(&cfg, recs, &|r| blocks_of(recs, blocks, r).train.end).ok()?;
+    Some(
+        training_residual(recs, blocks, &sims)
+            .iter()
+            .map(|v| v * v)
+            .sum(),
+    )
+}
+
+/// Coordinate scan of the training cost from `start` (of cost `start_cost`): each
+/// parameter with a non-empty grid in turn, the others at the best point so far, every
+/// grid value evaluated (in parallel threads, as many as the machine has cores) and the
+/// lowest cost kept. Returns the best point and its cost (`start` when no admissible grid
+/// value is cheaper).
+pub fn coordinate_scan(
+    make: &(dyn Fn(&[f64]) -> Option<Config> + Sync),
+    (start, start_cost): (&[f64], f64),
+    grids: &[Vec<f64>],
+    recs: &[MeasuredRecord],
+    blocks: &[Blocks],
+) -> (Vec<f64>, f64) {
+    let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let mut best = (start.to_vec(), start_cost);
+    for (j, grid) in grids.iter().enumerate() {
+        let points: Vec<Vec<f64>> = grid
+            .iter()
+            .map(|v| {
+                let mut p = best.0.clone();
+                p[j] = *v;
+                p
+            })
+            .collect();
+        for chunk in points.chunks(threads) {
+            let costs: Vec<Option<f64>> = std::thread::scope(|s| {
+                let hs: Vec<_> = chunk
+                    .iter()
+                    .map(|p| s.spawn(move || training_cost(make, p, recs, blocks)))
+                    .collect();
+                hs.into_iter()
+                    .map(|h| h.join().expect("scan thread"))
+                    .collect()
+            });
+            for (p, c) in chunk.iter().zip(costs) {
+                if let Some(c) = c.filter(|c| *c < best.1) {
+                    best = (p.clone(), c);
+                }
+            }
+        }
+    }
+    best
+}
+
 /// A fitted parameter set.
 #[derive(Debug, Clone)]
 pub struct FitResult {

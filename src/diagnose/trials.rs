@@ -1,15 +1,16 @@
 //! The trials step: every candidate the model lacks fitted on the training blocks and
-//! scored on the held-out blocks; a structural-frequency fit is also started from the
-//! measured mode peaks.
+//! scored on the held-out blocks; a fit of structural frequencies is started from the best
+//! of the given values, the measured mode peaks and a coarse scan of each frequency.
 
-use super::fit::{fit, simulate_all, Simulated};
+use super::blocks::{Blocks, MODE_BAND_HALF_WIDTH};
+use super::fit::{coordinate_scan, fit, simulate_all, training_cost, Simulated};
 use super::peaks::{mode_peak, shifted_frequency};
 use super::report::{AddedEffect, Parameter, Trial};
 use super::signature::{line_bins, Evidence};
 use super::spectral::Spectrum;
 use super::study::{Assessed, Study};
 use super::workflow::best_p;
-use super::{DiagnoseError, Effect, EFFECTS};
+use super::{DiagnoseError, Effect, MeasuredRecord, EFFECTS};
 use crate::config::Config;
 
 /// A candidate fitted and scored.
@@ -91,27 +92,48 @@ pub(super) fn trials(
                     current.n_eff_train,
                 )
             };
-            let mut f = fit_from(&start_values)?;
-            // a fit of structural frequencies is also started where the measured mode
-            // peaks say (against the candidate's own simulation); the lower training
-            // cost wins
-            if params.iter().any(|p| is_frequency_key(&p.0)) {
+            let f = if params.iter().any(|p| is_frequency_key(&p.0)) {
                 let sims = if eff == Effect::StructuralFrequency && refit.is_empty() {
                     Some(current.sims.clone())
                 } else {
                     make(&start_values)
                         .and_then(|c| simulate_all(&c, &study.recs, &|r| r.len()).ok())
                 };
-                if let Some(g) = sims
-                    .and_then(|s| peak_start(study, &s, &params))
-                    .filter(|s| *s != start_values)
-                    .and_then(|s| fit_from(&s).ok())
-                {
-                    if g.cost < f.cost {
-                        f = g;
+                let peaks = sims.and_then(|s| peak_start(study, &s, &params));
+                let grids: Vec<Vec<f64>> = params
+                    .iter()
+                    .enumerate()
+                    .map(|(j, (key, v, _))| {
+                        if j < n_own {
+                            frequency_grid(cfg, key, *v)
+                        } else {
+                            Vec::new()
+                        }
+                    })
+                    .collect();
+                let starts = frequency_starts(
+                    &make,
+                    &start_values,
+                    peaks,
+                    &grids,
+                    &study.recs,
+                    &study.blocks,
+                );
+                let mut best: Option<super::fit::FitResult> = None;
+                for s in &starts {
+                    if let Ok(g) = fit_from(s) {
+                        if best.as_ref().is_none_or(|b| g.cost < b.cost) {
+                            best = Some(g);
+                        }
                     }
                 }
-            }
+                match best {
+                    Some(b) => b,
+                    None => fit_from(&start_values)?,
+                }
+            } else {
+                fit_from(&start_values)?
+            };
             let ps = params
                 .iter()
                 .zip(f.values.iter().zip(&f.std))
@@ -168,6 +190,71 @@ pub(super) fn trials(
 
 fn is_frequency_key(key: &str) -> bool {
     key.starts_with("structure.frequency.")
+}
+
+/// Step of the frequency scan as a share of the mode's relative half-power bandwidth 2ζ
+/// [-]: the training cost of a lightly damped mode changes over about one bandwidth, so a
+/// grid at half of it cannot step over the basin of the truth.
+const SCAN_STEP_OF_BANDWIDTH: f64 = 0.5;
+/// Damping ratio below which the scan step stops shrinking [-] (bounds the grid to ~100
+/// points per frequency; the local fit resolves the rest).
+const SCAN_MIN_DAMPING: f64 = 0.002;
+
+/// Grid of the coarse scan of a frequency-like parameter `key` (`structure.frequency.<dof>`)
+/// at `value` [Hz]; empty for any other key. Range: ±[`MODE_BAND_HALF_WIDTH`] around
+/// `value`, the band in which the evidence calls a resonance this mode's (a record whose
+/// mode lies further off shows it in no mode band; the in-wind frequency moves with the
+/// structural one, by less). Steps in ln f of [`SCAN_STEP_OF_BANDWIDTH`] × 2ζ, ζ the DOF's
+/// structural damping ratio (the aerodynamic damping only widens the peak, so this is the
+/// finest the cost needs).
+fn frequency_grid(cfg: &Config, key: &str, value: f64) -> Vec<f64> {
+    let Some(dof) = key.strip_prefix("structure.frequency.") else {
+        return Vec::new();
+    };
+    let Some(d) = ["y", "z", "theta"].iter().position(|x| *x == dof) else {
+        return Vec::new();
+    };
+    let zeta = cfg.structure.damping_ratio.as_array()[d].max(SCAN_MIN_DAMPING);
+    let step = SCAN_STEP_OF_BANDWIDTH * 2.0 * zeta;
+    let (lo, hi) = (
+        (1.0 - MODE_BAND_HALF_WIDTH).ln(),
+        (1.0 + MODE_BAND_HALF_WIDTH).ln(),
+    );
+    let (k_lo, k_hi) = ((lo / step).ceil() as i64, (hi / step).floor() as i64);
+    (k_lo..=k_hi)
+        .filter(|k| *k != 0)
+        .map(|k| value * (k as f64 * step).exp())
+        .collect()
+}
+
+/// Starts of a fit with structural frequencies: the two lowest in training cost of the
+/// given values, the measured mode peaks' values ([`peak_start`]) and the best point of
+/// the coarse scan of the `grids` from the given values ([`coordinate_scan`]); the given
+/// values alone when none can be evaluated.
+fn frequency_starts(
+    make: &(dyn Fn(&[f64]) -> Option<Config> + Sync),
+    given: &[f64],
+    peaks: Option<Vec<f64>>,
+    grids: &[Vec<f64>],
+    recs: &[MeasuredRecord],
+    blocks: &[Blocks],
+) -> Vec<Vec<f64>> {
+    let Some(given_cost) = training_cost(make, given, recs, blocks) else {
+        return vec![given.to_vec()];
+    };
+    let scan = coordinate_scan(make, (given, given_cost), grids, recs, blocks);
+    let mut scored = Vec::new();
+    if scan.0 != given {
+        scored.push((given.to_vec(), given_cost));
+    }
+    scored.push(scan);
+    if let Some(p) = peaks.filter(|p| scored.iter().all(|s| s.0 != *p)) {
+        if let Some(c) = training_cost(make, &p, recs, blocks) {
+            scored.push((p, c));
+        }
+    }
+    scored.sort_by(|a, b| a.1.total_cmp(&b.1));
+    scored.into_iter().take(2).map(|s| s.0).collect()
 }
 
 /// Start values of `params`: the structural frequencies (keys `structure.frequency.<dof>`)
