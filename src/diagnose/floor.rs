@@ -136,10 +136,11 @@ fn median(v: &mut [f64]) -> f64 {
     }
 }
 
-/// Fit the noise model to the residual `r` given the simulated response `s` (same block).
-/// Returns the model and the share of response-free bins, or None when fewer than three
-/// frequency groups are free of model response.
-pub fn noise_model(r: &[f64], s: &[f64], dt: f64) -> Option<(NoiseModel, f64)> {
+/// Fit the noise model to the residual `r` given the simulated response `s` and the
+/// measured `inputs` (the wind u, w; same block). Returns the model and the share of
+/// response-free bins, or None when fewer than three frequency groups are free of model
+/// response.
+pub fn noise_model(r: &[f64], s: &[f64], inputs: &[&[f64]], dt: f64) -> Option<(NoiseModel, f64)> {
     let n = r.len();
     // Hann window: the leakage of the strong response lines and of the low-frequency
     // response falls as 1/Δk⁶ instead of 1/Δk², so it does not mask the noise far from them
@@ -162,6 +163,10 @@ pub fn noise_model(r: &[f64], s: &[f64], dt: f64) -> Option<(NoiseModel, f64)> {
     if half < 4 * GROUP_MIN {
         return None;
     }
+    let xs: Vec<Spectrum> = inputs
+        .iter()
+        .map(|x| Spectrum::of(&windowed(x), dt))
+        .collect();
     let p: Vec<f64> = (0..half).map(|k| rs.bins[k].norm_sqr()).collect();
     let q: Vec<f64> = (0..half).map(|k| ss.bins[k].norm_sqr()).collect();
     // running median of p on every 4th bin, held in between (speed)
@@ -196,7 +201,7 @@ pub fn noise_model(r: &[f64], s: &[f64], dt: f64) -> Option<(NoiseModel, f64)> {
     let free: Vec<bool> = (0..half).map(|k| k > 0 && ratio[k] <= threshold).collect();
     let df = 1.0 / (n as f64 * dt);
     // (frequency, density, bins) of log-spaced groups of the bins `use_bin` accepts
-    let grouped = |use_bin: &dyn Fn(usize) -> bool| {
+    let grouped = |use_bin: &dyn Fn(usize) -> bool, bound: &dyn Fn(usize, usize) -> Option<f64>| {
         let mut groups: Vec<(f64, f64, f64)> = Vec::new();
         let mut lo = 1usize;
         while lo < half {
@@ -209,6 +214,7 @@ pub fn noise_model(r: &[f64], s: &[f64], dt: f64) -> Option<(NoiseModel, f64)> {
                 let f = median(&mut ks) * df;
                 let mean_power = median(&mut vals) / std::f64::consts::LN_2;
                 let density = 2.0 * dt * mean_power / w2;
+                let density = bound(lo, hi).map_or(density, |b| b.min(density));
                 if density > 0.0 {
                     groups.push((f, density, vals.len() as f64));
                 }
@@ -217,11 +223,15 @@ pub fn noise_model(r: &[f64], s: &[f64], dt: f64) -> Option<(NoiseModel, f64)> {
         }
         groups
     };
-    let groups = grouped(&|k| free[k]);
+    let groups = grouped(&|k| free[k], &|_, _| None);
     // every bin: the residual is the noise plus independent other parts, so its density
     // bounds the noise density from above at every frequency (this is what ties the level
-    // below the response-free band when those bins lie above the noise corner only)
-    let bound = grouped(&|_| true);
+    // below the response-free band when those bins lie above the noise corner only); so
+    // does its part incoherent with the measured inputs, which a model error driven by
+    // the wind (a mode off, a missing effect) does not inflate
+    let bound = grouped(&|_| true, &|lo, hi| {
+        incoherent_density(&rs, &xs, lo..hi, 2.0 * dt / w2)
+    });
     if groups.len() < 3 {
         return None;
     }
@@ -300,6 +310,45 @@ pub fn noise_model(r: &[f64], s: &[f64], dt: f64) -> Option<(NoiseModel, f64)> {
     Some((model, free_fraction))
 }
 
+/// Mean power over the bins `range` of the residual spectrum `rs` left after a
+/// least-squares fit of the input spectra `xs` (one complex gain each over the range: the
+/// linear response to the inputs), × m/(m − J) for the J gains fitted to m bins (unbiased
+/// for a noise independent of the inputs), as a density (× `scale` = 2Δt/Σw²). None
+/// without inputs or input power there.
+fn incoherent_density(
+    rs: &Spectrum,
+    xs: &[Spectrum],
+    range: std::ops::Range<usize>,
+    scale: f64,
+) -> Option<f64> {
+    use rustfft::num_complex::Complex;
+    let m = range.len();
+    let mut r: Vec<Complex<f64>> = rs.bins[range.clone()].to_vec();
+    // modified Gram–Schmidt: each input orthogonalised against the ones before
+    let mut basis: Vec<Vec<Complex<f64>>> = Vec::new();
+    for x in xs {
+        let mut v: Vec<Complex<f64>> = x.bins[range.clone()].to_vec();
+        for b in &basis {
+            let c: Complex<f64> = b.iter().zip(&v).map(|(b, v)| b.conj() * v).sum();
+            v.iter_mut().zip(b).for_each(|(v, b)| *v -= c * b);
+        }
+        let norm = v.iter().map(|z| z.norm_sqr()).sum::<f64>().sqrt();
+        if norm > 0.0 {
+            v.iter_mut().for_each(|z| *z /= norm);
+            basis.push(v);
+        }
+    }
+    let j = basis.len();
+    if j == 0 || m <= j + 1 {
+        return None;
+    }
+    for b in &basis {
+        let c: Complex<f64> = b.iter().zip(&r).map(|(b, r)| b.conj() * r).sum();
+        r.iter_mut().zip(b).for_each(|(r, b)| *r -= c * b);
+    }
+    Some(scale * r.iter().map(|z| z.norm_sqr()).sum::<f64>() / (m - j) as f64)
+}
+
 /// One pole's fit: (loss, model, groups kept, loss of the groups kept).
 type Profiled = (f64, NoiseModel, usize, f64);
 
@@ -336,13 +385,13 @@ pub fn inter_sample_shift(x: &[f64]) -> Vec<f64> {
 }
 
 /// Floor of one channel: measured `y`, simulated `s` and `s_shift` (the model driven by the
-/// inter-sample-shifted wind, [`inter_sample_shift`]) over the held-out block.
+/// inter-sample-shifted wind, [`inter_sample_shift`]) and the measured `inputs` (wind u, w)
+/// over the held-out block.
 pub fn channel_floor(
     record: &str,
     channel: &str,
-    y: &[f64],
-    s: &[f64],
-    s_shift: &[f64],
+    (y, s, s_shift): (&[f64], &[f64], &[f64]),
+    inputs: &[&[f64]],
     dt: f64,
 ) -> ChannelFloor {
     let r: Vec<f64> = y.iter().zip(s).map(|(a, b)| a - b).collect();
@@ -350,7 +399,7 @@ pub fn channel_floor(
     let pct = |x: f64| if sy > 0.0 { 100.0 * x / sy } else { 0.0 };
     let d: Vec<f64> = s_shift.iter().zip(s).map(|(a, b)| a - b).collect();
     let input = pct((d.iter().map(|v| v * v).sum::<f64>() / d.len().max(1) as f64).sqrt());
-    let (noise, free, sn) = match noise_model(&r, s, dt) {
+    let (noise, free, sn) = match noise_model(&r, s, inputs, dt) {
         Some((m, free)) => (Some(m), free, m.variance.sqrt()),
         None => (None, 0.0, 0.0),
     };
@@ -460,7 +509,7 @@ mod tests {
         let s: Vec<f64> = (0..n)
             .map(|k| 10.0 * (std::f64::consts::TAU * 2.2 * k as f64 * dt).sin())
             .collect();
-        let (m, free) = noise_model(&noise, &s, dt).unwrap();
+        let (m, free) = noise_model(&noise, &s, &[], dt).unwrap();
         let sn = m.variance.sqrt();
         let true_sn = crate::signal::stats(&noise).std;
         assert!((sn / true_sn - 1.0).abs() < 0.1, "{sn} vs {true_sn}");

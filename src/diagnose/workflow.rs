@@ -97,13 +97,14 @@ fn gap_and_floor(
         .zip(&start.sims)
         .zip(&sims_shift)
     {
+        let h = b.held.clone();
+        let wind = [&rec.wind.u[h.clone()], &rec.wind.w[h.clone()]];
         for (((name, y), s), s2) in rec.channels.iter().zip(&sim.channels).zip(&sh.channels) {
             channels.push(channel_floor(
                 &rec.origin,
                 name,
-                &y[b.held.clone()],
-                &s[b.held.clone()],
-                &s2[b.held.clone()],
+                (&y[h.clone()], &s[h.clone()], &s2[h.clone()]),
+                &wind,
                 rec.dt,
             ));
         }
@@ -155,9 +156,10 @@ fn evidence(
                 .collect()
         };
         let centres = line_centres(&sig.lines, &wind);
+        let inputs = [&rec.wind.u[b.train.clone()], &rec.wind.w[b.train.clone()]];
         for ((_, y), s) in rec.channels.iter().zip(&sim.channels) {
             let (yt, st) = (&y[b.train.clone()], &s[b.train.clone()]);
-            if let Some((noise, _)) = noise_model(&diff(yt, st), st, rec.dt) {
+            if let Some((noise, _)) = noise_model(&diff(yt, st), st, &inputs, rec.dt) {
                 all.extend(line_tests(&data[c], &noise, &centres, sig.bands[0].f_hi_hz));
             }
             c += 1;
