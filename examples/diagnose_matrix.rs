@@ -13,7 +13,8 @@
 //! `cargo run --release --example diagnose_matrix -- [--seeds N] [--duration S] [--dt S]
 //! [--cases 1-3,2-2] [--noise 0.03] [--excitation harmonic|turbulent|both]`: the lists
 //! filter the matrix (cases by the end of their name, noise fractions) so that a reduced
-//! matrix runs in minutes.
+//! matrix runs in minutes; `--records 3,17` runs only those records of the filtered list
+//! (same seeds); `--workers N` diagnoses N records at a time.
 
 use aerodeck::cases;
 use aerodeck::config::Config;
@@ -111,8 +112,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         None => vec![false, true],
         Some(other) => panic!("--excitation: harmonic, turbulent or both, not {other:?}"),
     };
-    // (case, hidden effects, turbulent, noise, seed)
-    let mut jobs: Vec<(String, Vec<Effect>, bool, f64, u64)> = Vec::new();
+    let mut jobs: Vec<Job> = Vec::new();
     for c in &gust_cases {
         for &turb in &excitations {
             for &noise in &noises {
@@ -142,79 +142,130 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         ProgressStyle::with_template("{bar:40} {pos}/{len} records, {elapsed} elapsed, eta {eta}")
             .expect("template"),
     );
-    let mut rows = Vec::new();
-    let mut failed = 0;
-    for (k, (case, hidden, turb, noise, seed)) in jobs.iter().enumerate() {
-        let base = cases::get(case)?;
-        let (mut ts, mut ms) = (Vec::new(), Vec::new());
-        for e in hidden {
-            let (t, m) = hide(*e, &base);
-            ts.extend(t);
-            ms.extend(m);
-        }
-        let truth = base.clone().with_overrides(&ts)?;
-        let model = base.clone().with_overrides(&ms)?;
-        let mut spec = TruthSpec::new(truth, duration, dt, 1000 * seed + k as u64);
-        spec.noise_fraction = *noise;
-        if !turb {
-            spec.intensity_u = 0.0;
-            spec.intensity_w = 0.0;
-        }
-        let t0 = std::time::Instant::now();
-        let r: Result<Report, _> = synthesize(&spec).and_then(|rec| {
-            diagnose(
-                &model,
-                &[rec],
-                &Options {
-                    seed: *seed,
-                    ..Options::default()
-                },
-            )
-        });
-        let label = format!(
-            "{case} turbulent={turb} noise={noise} seed={seed} hidden=[{}]",
-            hidden
-                .iter()
-                .map(|e| e.name())
-                .collect::<Vec<_>>()
-                .join(" + ")
-        );
-        // one line per record on stderr (bar.println is silent when stderr is no terminal)
-        match r {
-            Ok(r) => {
-                let row = Row {
-                    hidden: hidden.iter().map(|e| e.name()).collect(),
-                    named: r.missing_effects.iter().map(|e| e.name).collect(),
-                    verdict: r.verdict.as_str(),
-                    gap_before: r.gap_before.overall_gap_percent,
-                    gap_after: r.gap_after.overall_gap_percent,
-                    floor: r.noise_floor_percent,
-                    seconds: t0.elapsed().as_secs_f64(),
-                };
-                bar.suspend(|| {
-                    eprintln!(
-                        "{label}: {} [{}] gap {:.2} % → {:.2} %, floor {:.2} %, {:.1} s",
-                        row.verdict,
-                        row.named.join(" + "),
-                        row.gap_before,
-                        row.gap_after,
-                        row.floor,
-                        row.seconds
-                    )
-                });
-                rows.push(row);
-            }
-            Err(e) => {
-                failed += 1;
-                bar.suspend(|| eprintln!("{label}: failed to run: {e}"));
-            }
-        }
-        bar.inc(1);
-    }
+    // --records 3,17: only those job indices, with the seeds the full list gives them
+    let only: Option<Vec<usize>> = list("--records").map(|l| {
+        l.iter()
+            .map(|v| v.parse().expect("--records: job indices"))
+            .collect()
+    });
+    let todo: Vec<usize> = (0..jobs.len())
+        .filter(|k| only.as_ref().is_none_or(|o| o.contains(k)))
+        .collect();
+    bar.set_length(todo.len() as u64);
+    // --workers N: records diagnosed N at a time (each record's figures do not depend on it)
+    let workers = (arg("--workers", 1.0) as usize).max(1);
+    let next = std::sync::atomic::AtomicUsize::new(0);
+    let mut results: Vec<(usize, Result<Row, String>)> = std::thread::scope(|s| {
+        let hs: Vec<_> = (0..workers)
+            .map(|_| {
+                s.spawn(|| {
+                    let mut out = Vec::new();
+                    loop {
+                        let i = next.fetch_add(1, std::sync::atomic::Ordering::SeqCst);
+                        let Some(&k) = todo.get(i) else { break };
+                        let r = run_job(k, &jobs[k], (duration, dt), &bar);
+                        bar.inc(1);
+                        out.push((k, r));
+                    }
+                    out
+                })
+            })
+            .collect();
+        hs.into_iter()
+            .flat_map(|h| h.join().expect("worker"))
+            .collect()
+    });
+    results.sort_by_key(|r| r.0);
+    let failed = results.iter().filter(|r| r.1.is_err()).count();
+    let rows: Vec<Row> = results.into_iter().filter_map(|r| r.1.ok()).collect();
     bar.finish();
     print_summary(&rows, failed, seeds, duration, dt);
     Ok(())
 }
+
+/// One record of the matrix: job `k` (case, hidden effects, turbulent, noise, seed) of
+/// `duration` s at `dt` s, synthesised and diagnosed; its line on stderr.
+fn run_job(
+    k: usize,
+    job: &Job,
+    (duration, dt): (f64, f64),
+    bar: &ProgressBar,
+) -> Result<Row, String> {
+    let (case, hidden, turb, noise, seed) = job;
+    let base = cases::get(case).map_err(|e| e.to_string())?;
+    let (mut ts, mut ms) = (Vec::new(), Vec::new());
+    for e in hidden {
+        let (t, m) = hide(*e, &base);
+        ts.extend(t);
+        ms.extend(m);
+    }
+    let truth = base
+        .clone()
+        .with_overrides(&ts)
+        .map_err(|e| e.to_string())?;
+    let model = base
+        .clone()
+        .with_overrides(&ms)
+        .map_err(|e| e.to_string())?;
+    let mut spec = TruthSpec::new(truth, duration, dt, 1000 * seed + k as u64);
+    spec.noise_fraction = *noise;
+    if !turb {
+        spec.intensity_u = 0.0;
+        spec.intensity_w = 0.0;
+    }
+    let t0 = std::time::Instant::now();
+    let r: Result<Report, _> = synthesize(&spec).and_then(|rec| {
+        diagnose(
+            &model,
+            &[rec],
+            &Options {
+                seed: *seed,
+                ..Options::default()
+            },
+        )
+    });
+    let label = format!(
+        "{case} turbulent={turb} noise={noise} seed={seed} hidden=[{}]",
+        hidden
+            .iter()
+            .map(|e| e.name())
+            .collect::<Vec<_>>()
+            .join(" + ")
+    );
+    // one line per record on stderr (bar.println is silent when stderr is no terminal)
+    match r {
+        Ok(r) => {
+            let row = Row {
+                hidden: hidden.iter().map(|e| e.name()).collect(),
+                named: r.missing_effects.iter().map(|e| e.name).collect(),
+                verdict: r.verdict.as_str(),
+                gap_before: r.gap_before.overall_gap_percent,
+                gap_after: r.gap_after.overall_gap_percent,
+                floor: r.noise_floor_percent,
+                seconds: t0.elapsed().as_secs_f64(),
+            };
+            bar.suspend(|| {
+                eprintln!(
+                    "{label}: {} [{}] gap {:.2} % → {:.2} %, floor {:.2} %, {:.1} s",
+                    row.verdict,
+                    row.named.join(" + "),
+                    row.gap_before,
+                    row.gap_after,
+                    row.floor,
+                    row.seconds
+                )
+            });
+            Ok(row)
+        }
+        Err(e) => {
+            bar.suspend(|| eprintln!("{label}: failed to run: {e}"));
+            Err(e.to_string())
+        }
+    }
+}
+
+/// (case, hidden effects, turbulent, noise, seed)
+type Job = (String, Vec<Effect>, bool, f64, u64);
 
 fn print_summary(rows: &[Row], failed: usize, seeds: u64, duration: f64, dt: f64) {
     println!(
