@@ -10,8 +10,10 @@
 //! with its aliases, [`NoiseModel`]) is fitted to the groups in log power over a grid of
 //! poles; a group more than 3 standard deviations above the fit holds another source's
 //! power and is capped, and the fitted density may nowhere exceed the residual's own
-//! density (the residual is the noise plus independent parts), which ties the level below
-//! the response-free band when turbulence fills the band below the noise corner. The floor
+//! density (the residual is the noise plus independent parts), nor its part incoherent
+//! with the measured wind (which a wind-driven model error does not inflate); this ties
+//! the level below the response-free band when turbulence fills the band below the noise
+//! corner. The floor
 //! is 100·σ_n/σ_y [%] (σ_y the measured deviation over the block), the gap a noise-only
 //! residual gives. The wind between samples is not measured either: its part is the change
 //! of the simulated response when the wind samples are shifted by the linear-interpolation
@@ -105,7 +107,7 @@ pub struct NoiseFloor {
     pub channels: Vec<ChannelFloor>,
 }
 
-pub const METHOD: &str = "sensor noise: sampled first-order (AR(1)) density with its aliases fitted to the Hann-windowed held-out residual spectrum in the bins where the given model has no response (simulated power < 0.1 x local median residual power, +-3 bins; else the quietest tenth), group medians / ln 2 in log-spaced groups, groups > 3 sd above the fit capped, the fit bounded by the residual density at every frequency, 100 sigma_noise / sigma_measured; in quadrature with the inter-sample input part: the model's response change when the wind samples are shifted by the linear-interpolation error -(x+ - 2x + x-)/8";
+pub const METHOD: &str = "sensor noise: sampled first-order (AR(1)) density with its aliases fitted to the Hann-windowed held-out residual spectrum in the bins where the given model has no response (simulated power < 0.1 x local median residual power, +-3 bins; else the quietest tenth), group medians / ln 2 in log-spaced groups, groups > 3 sd above the fit capped, the fit bounded by the residual density at every frequency and by its part incoherent with the measured wind u, w (least-squares gains per group, x m/(m-2)), 100 sigma_noise / sigma_measured; in quadrature with the inter-sample input part: the model's response change when the wind samples are shifted by the linear-interpolation error -(x+ - 2x + x-)/8";
 
 /// Power threshold of a response-free bin relative to the local mean residual power.
 const FREE_FRACTION: f64 = 0.1;
