@@ -117,7 +117,7 @@ pub(super) fn trials(
                     peaks,
                     &grids,
                     &study.recs,
-                    &study.blocks,
+                    &scan_blocks(cfg, &params, &grids, &study.recs, &study.blocks),
                 );
                 let mut best: Option<super::fit::FitResult> = None;
                 for s in &starts {
@@ -227,7 +227,46 @@ fn frequency_grid(cfg: &Config, key: &str, value: f64) -> Vec<f64> {
         .collect()
 }
 
-/// Starts of a fit with structural frequencies: the two lowest in training cost of the
+/// Time constants 1/(2πζf) of the slowest scanned mode a scan's training block holds [-]:
+/// the response to a frequency error builds up over about one, so five leave the start
+/// (e⁻⁵ < 1 %) out of the comparison of the grid points.
+const SCAN_TIME_CONSTANTS: f64 = 5.0;
+
+/// The training blocks of the scan: the first [`SCAN_TIME_CONSTANTS`] time constants of
+/// the slowest mode whose frequency has a grid (ζ as in [`frequency_grid`]), or the whole
+/// block when it is shorter.
+fn scan_blocks(
+    cfg: &Config,
+    params: &[(String, f64, &'static str)],
+    grids: &[Vec<f64>],
+    recs: &[MeasuredRecord],
+    blocks: &[Blocks],
+) -> Vec<Blocks> {
+    let tau = params
+        .iter()
+        .zip(grids)
+        .filter(|(_, g)| !g.is_empty())
+        .filter_map(|((key, f, _), _)| {
+            let dof = key.strip_prefix("structure.frequency.")?;
+            let d = ["y", "z", "theta"].iter().position(|x| *x == dof)?;
+            let zeta = cfg.structure.damping_ratio.as_array()[d].max(SCAN_MIN_DAMPING);
+            Some(1.0 / (std::f64::consts::TAU * zeta * f))
+        })
+        .fold(0.0f64, f64::max);
+    recs.iter()
+        .zip(blocks)
+        .map(|(r, b)| {
+            let n = (SCAN_TIME_CONSTANTS * tau / r.dt).ceil() as usize;
+            Blocks {
+                train: b.train.start..b.train.end.min(b.train.start + n.max(1)),
+                held: b.held.clone(),
+            }
+        })
+        .collect()
+}
+
+/// Starts of a fit with structural frequencies: the two lowest in training cost (on the
+/// `blocks` given, [`scan_blocks`]) of the
 /// given values, the measured mode peaks' values ([`peak_start`]) and the best point of
 /// the coarse scan of the `grids` from the given values ([`coordinate_scan`]); the given
 /// values alone when none can be evaluated.
