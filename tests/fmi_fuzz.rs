@@ -316,6 +316,9 @@ impl Fuzzer<'_> {
                     self.judge("exit", m.st == St::Init, s);
                     if s == OK {
                         m.st = St::StepComplete;
+                    } else if m.st == St::Init {
+                        // a model that cannot be built ends the instance (FMI 2.0 §2.1.3)
+                        m.st = St::Terminated;
                     }
                 }
                 3..=6 => {
