@@ -17,6 +17,7 @@
 //! Coupling: the explicit predictor–corrector of the fmpy master, step for step.
 
 use aerodeck::bridge::BridgeModel;
+use aerodeck::wind::field::FieldRecord;
 use clap::Parser;
 use fmi::fmi2::import::Fmi2Import;
 use fmi::fmi2::instance::{CoSimulation, Common, InstanceCS};
@@ -57,28 +58,16 @@ struct Args {
 /// Samples (rows) by nodes (columns) [m/s].
 type Series = Vec<Vec<f64>>;
 
-/// Wind u, w [m/s] per sample and node, read from the CSV.
-fn read_wind(path: &std::path::Path, nodes: usize) -> Result<(Series, Series), String> {
+/// Wind u, w [m/s] per sample and node, read with the library's field reader.
+fn read_wind(path: &std::path::Path, nodes: usize) -> Result<(Series, Series), Box<dyn Error>> {
     let text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
-    let (mut u, mut w) = (Vec::new(), Vec::new());
-    for (i, line) in text.lines().enumerate().skip(1) {
-        let cells = line
-            .split(',')
-            .map(|c| c.trim().parse::<f64>().ok().filter(|v| v.is_finite()))
-            .collect::<Option<Vec<f64>>>()
-            .ok_or_else(|| format!("{}:{}: not a finite number", path.display(), i + 1))?;
-        if cells.len() != 1 + 2 * nodes {
-            return Err(format!(
-                "{}:{}: {} columns, expected time and u, w of {nodes} nodes",
-                path.display(),
-                i + 1,
-                cells.len()
-            ));
-        }
-        u.push(cells[1..].iter().step_by(2).copied().collect());
-        w.push(cells[2..].iter().step_by(2).copied().collect());
-    }
-    Ok((u, w))
+    let field = FieldRecord::parse(&text, &path.display().to_string(), nodes)?;
+    let by_sample = |series: &[Vec<f64>]| -> Series {
+        (0..field.time.len())
+            .map(|j| series.iter().map(|node| node[j]).collect())
+            .collect()
+    };
+    Ok((by_sample(&field.u), by_sample(&field.w)))
 }
 
 /// Exact discretisation of q̈ + 2ζωq̇ + ω²q = Q/m over h for Q linear from Q0 to Q1:

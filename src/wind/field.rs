@@ -19,6 +19,7 @@
 use super::turbulence::{von_karman_u, von_karman_w, SpectralGrid};
 use super::TurbulenceConfig;
 use super::WindError;
+use crate::table::{Location, Table};
 use nalgebra::{Cholesky, DMatrix};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -247,5 +248,76 @@ impl CoherentField {
             out.push('\n');
         }
         out
+    }
+}
+
+/// A coherent field read back from the CSV of [`CoherentField::to_csv`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct FieldRecord {
+    /// Sample times [s], strictly increasing.
+    pub time: Vec<f64>,
+    /// u[point][sample] [m/s].
+    pub u: Vec<Vec<f64>>,
+    /// w[point][sample] [m/s].
+    pub w: Vec<Vec<f64>>,
+}
+
+impl FieldRecord {
+    /// Parse `time,u_1,w_1,…,u_N,w_N` text (`file` names it in errors) with `points` column
+    /// pairs; errors name the file, line and column.
+    pub fn parse(text: &str, file: &str, points: usize) -> Result<Self, WindError> {
+        let table = Table::parse(text, file).map_err(WindError::Table)?;
+        let column = |name: String| table.require(&name).map_err(WindError::Table);
+        let time = table
+            .numbers(column("time".into())?)
+            .map_err(WindError::Table)?;
+        if let Some(pair) = time.windows(2).position(|p| p[1] <= p[0]) {
+            let row = &table.rows[pair + 1];
+            return Err(WindError::NonMonotonicTime {
+                at: Location::cell(file, row.line, "time"),
+                time: time[pair + 1],
+            });
+        }
+        let series = |c: &str| -> Result<Vec<Vec<f64>>, WindError> {
+            (1..=points)
+                .map(|p| {
+                    let index = column(format!("{c}_{p}"))?;
+                    table.numbers(index).map_err(WindError::Table)
+                })
+                .collect()
+        };
+        Ok(Self {
+            u: series("u")?,
+            w: series("w")?,
+            time,
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn field_csv_reads_back_what_to_csv_wrote() {
+        let field = CoherentField {
+            time: vec![0.0, 0.5, 1.0],
+            u: vec![vec![1.0, -2.5e-3, 3.0], vec![0.25, 0.0, -1e10]],
+            w: vec![vec![-1.0, 2.0, 1e-300], vec![4.0, 5.0, 6.0]],
+            grid: SpectralGrid::new(&TurbulenceConfig::default(), 1.0, 0.5).unwrap(),
+        };
+        let read = FieldRecord::parse(&field.to_csv(), "f.csv", 2).unwrap();
+        assert_eq!((read.time, read.u, read.w), (field.time, field.u, field.w));
+    }
+
+    #[test]
+    fn field_csv_errors_name_the_column_and_line() {
+        let missing = FieldRecord::parse("time,u_1,w_1\n0,1,2\n", "f.csv", 2).unwrap_err();
+        assert!(missing.to_string().contains("`u_2`"), "{missing}");
+        let bad = FieldRecord::parse("time,u_1,w_1\n0,1,2\n1,x,2\n", "f.csv", 1).unwrap_err();
+        assert!(bad.to_string().starts_with("f.csv:3"), "{bad}");
+        assert!(bad.to_string().contains("u_1"), "{bad}");
+        let back = FieldRecord::parse("time,u_1,w_1\n0,1,2\n0,1,2\n", "f.csv", 1).unwrap_err();
+        assert!(back.to_string().starts_with("f.csv:3"), "{back}");
     }
 }
