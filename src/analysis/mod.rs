@@ -59,31 +59,3 @@ pub fn config_at(cfg: &Config, v: f64) -> Result<Config, AnalysisError> {
 pub fn model_at(cfg: &Config, v: f64) -> Result<SectionModel, AnalysisError> {
     Ok(build_model(&config_at(cfg, v)?)?)
 }
-
-/// Parse a speed range `A:STEP:B` [m/s] into the speeds A, A+STEP, …, ≤ B.
-pub fn parse_speeds(spec: &str) -> Result<Vec<f64>, AnalysisError> {
-    let bad = |why: &str| {
-        AnalysisError::BadInput(format!(
-            "speed range `{spec}`: {why} (expected A:STEP:B in m/s, e.g. 0:0.5:20)"
-        ))
-    };
-    let parts: Vec<f64> = spec
-        .split(':')
-        .map(|p| {
-            p.trim()
-                .parse::<f64>()
-                .map_err(|_| bad(&format!("`{p}` is not a number")))
-        })
-        .collect::<Result<_, _>>()?;
-    let [a, step, b] = parts[..] else {
-        return Err(bad("three fields needed"));
-    };
-    if !(a.is_finite() && b.is_finite() && step.is_finite()) || a < 0.0 || step <= 0.0 || b < a {
-        return Err(bad("need 0 <= A <= B and STEP > 0"));
-    }
-    let n = ((b - a) / step + 1e-9).floor() as usize;
-    if n > 100_000 {
-        return Err(bad("more than 100000 speeds"));
-    }
-    Ok((0..=n).map(|k| a + k as f64 * step).collect())
-}

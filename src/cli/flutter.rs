@@ -1,8 +1,9 @@
 //! `aerodeck flutter [--case|--config] [--set …] [--speeds A:STEP:B] [--tolerance M/S]`
 
 use super::progress::Progress;
+use super::speeds::SpeedRange;
 use super::{CaseArgs, CliError};
-use crate::analysis::{flutter, parse_speeds};
+use crate::analysis::flutter;
 use clap::Args;
 
 #[derive(Args, Debug)]
@@ -12,7 +13,7 @@ pub struct FlutterArgs {
     /// Scanned mean wind speeds A:STEP:B [m/s] (default: 0.1 m/s up to V* = 40 on the
     /// highest still-air frequency, in 400 steps). Every eigenvalue is watched.
     #[arg(long, value_name = "A:STEP:B", allow_hyphen_values = true)]
-    pub speeds: Option<String>,
+    pub speeds: Option<SpeedRange>,
     /// Bisection tolerance on the flutter speed [m/s].
     #[arg(long, value_name = "M/S", default_value_t = 0.01)]
     pub tolerance: f64,
@@ -29,7 +30,7 @@ pub fn run(a: &FlutterArgs, quiet: bool) -> Result<(), CliError> {
         ));
     }
     let speeds = match &a.speeds {
-        Some(s) => parse_speeds(s)?,
+        Some(s) => s.0.clone(),
         None => flutter::default_speeds(&cfg)?,
     };
     let bar = Progress::new(

@@ -12,6 +12,7 @@ mod identify;
 mod modal;
 mod progress;
 mod simulate;
+mod speeds;
 
 use crate::config::{Config, ConfigError};
 use clap::{Args, Parser, Subcommand};

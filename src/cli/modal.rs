@@ -3,9 +3,10 @@
 //! Also maps the analysis errors to the command layer, for every analysis sub-command.
 
 use super::progress::Progress;
+use super::speeds::SpeedRange;
 use super::{io_error, CaseArgs, CliError};
 use crate::analysis::modal::{sweep_reporting, Dof};
-use crate::analysis::{parse_speeds, AnalysisError};
+use crate::analysis::AnalysisError;
 use crate::report::plot;
 use clap::Args;
 use std::fmt::Write as _;
@@ -17,7 +18,7 @@ pub struct ModalArgs {
     pub case: CaseArgs,
     /// Mean wind speeds A:STEP:B [m/s].
     #[arg(long, value_name = "A:STEP:B", allow_hyphen_values = true)]
-    pub speeds: String,
+    pub speeds: SpeedRange,
     /// Output folder (default: out/<case>).
     #[arg(long, value_name = "DIR")]
     pub out: Option<PathBuf>,
@@ -36,7 +37,7 @@ impl From<AnalysisError> for CliError {
 }
 
 pub fn run(a: &ModalArgs, quiet: bool) -> Result<(), CliError> {
-    let speeds = parse_speeds(&a.speeds)?;
+    let speeds = &a.speeds.0;
     let cfg = a.case.load()?;
     let out_dir = a
         .out
@@ -49,7 +50,7 @@ pub fn run(a: &ModalArgs, quiet: bool) -> Result<(), CliError> {
         "{msg} [{bar:40}] {pos}/{len} speeds, eta {eta}",
         format!("modal sweep of {}", cfg.name),
     );
-    let swept = sweep_reporting(&cfg, &speeds, &mut |k, n| bar.update(k as u64, n as u64));
+    let swept = sweep_reporting(&cfg, speeds, &mut |k, n| bar.update(k as u64, n as u64));
     bar.finish();
     let s = swept?;
     let dofs: Vec<Dof> = s
