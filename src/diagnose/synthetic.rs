@@ -14,6 +14,7 @@
 use super::{DiagnoseError, MeasuredRecord};
 use crate::config::{Config, Interpolation};
 use crate::run::run_with_wind;
+use crate::wind::turbulence::{von_karman_u, von_karman_w};
 use crate::wind::{HarmonicGust, WindRecord};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -72,17 +73,6 @@ impl TruthSpec {
     }
 }
 
-/// von Kármán one-sided spectra [ (m/s)²/Hz ] of u and w (model-spec §7).
-fn von_karman(f: f64, sigma2: f64, length: f64, v: f64, vertical: bool) -> f64 {
-    let fh = f * length / v;
-    let shape = if vertical {
-        4.0 * fh * (1.0 + 755.2 * fh * fh) / (1.0 + 283.2 * fh * fh).powf(11.0 / 6.0)
-    } else {
-        4.0 * fh / (1.0 + 70.8 * fh * fh).powf(5.0 / 6.0)
-    };
-    sigma2 * shape / f
-}
-
 /// A stationary Gaussian series of n samples at interval dt with one-sided spectrum `s(f)`
 /// up to `f_max`, by the spectral representation method with random phases (periodic).
 fn spectral_series(
@@ -128,24 +118,21 @@ pub fn synthesize(spec: &TruthSpec) -> Result<MeasuredRecord, DiagnoseError> {
     let fine_dt = spec.dt / spec.oversample as f64;
     let n_rec = (spec.duration / spec.dt).round() as usize + 1;
     let n_fine = (n_rec - 1) * spec.oversample + 1;
-    let (su2, sw2) = (
-        (spec.intensity_u * v).powi(2),
-        (spec.intensity_w * v).powi(2),
-    );
+    let (sigma_u, sigma_w) = (spec.intensity_u * v, spec.intensity_w * v);
     let l = spec.length_scale;
     let f_max = spec.turbulence_max_frequency;
     let u = spectral_series(
         n_fine,
         fine_dt,
         f_max,
-        |f| von_karman(f, su2, l, v, false),
+        |f| von_karman_u(f, sigma_u, l, v),
         &mut rng,
     );
     let turb_w = spectral_series(
         n_fine,
         fine_dt,
         f_max,
-        |f| von_karman(f, sw2, l, v, true),
+        |f| von_karman_w(f, sigma_w, l, v),
         &mut rng,
     );
     let gust = HarmonicGust::from_config(&spec.truth.wind.harmonics);
