@@ -119,9 +119,10 @@ impl AeroModel {
             None => self.qstc.forces(&inp.motion, &inp.wind, sched),
         };
         let mut force = q.force;
-        {
-            let cutoff = std::f64::consts::TAU * v / (self.qstc.chord * self.slow_angle_vstar);
-            rates[Self::SLOW_ANGLE] = cutoff * (alpha - slow_angle);
+        let cutoff = std::f64::consts::TAU * v / (self.qstc.chord * self.slow_angle_vstar);
+        rates[Self::SLOW_ANGLE] = cutoff * (alpha - slow_angle);
+        // QSTC only: no RM inputs to form (four divisions) and no zero forces to add
+        if !self.rm.is_empty() {
             let rm = self
                 .rm
                 .forces(v, sched, &self.rm_inputs(inp), &aux[1..], &mut rates[1..]);

@@ -123,8 +123,15 @@ impl SectionModel {
         self.evaluate_slices(x.as_slice(), wind, dx.as_mut_slice())
     }
 
-    /// [`Self::evaluate`] on slices of the state layout (the batched engine's storage).
+    /// The state derivative alone, the integrators' right-hand side: [`Self::evaluate_slices`]
+    /// inlined, so that the outputs it does not need are never assembled.
     #[inline]
+    pub fn rhs_slices(&self, x: &[f64], wind: &WindSample, dx: &mut [f64]) {
+        self.evaluate_slices(x, wind, dx);
+    }
+
+    /// [`Self::evaluate`] on slices of the state layout (the batched engine's storage).
+    #[inline(always)]
     pub fn evaluate_slices(&self, x: &[f64], wind: &WindSample, dx: &mut [f64]) -> SectionOutputs {
         let motion = Motion {
             disp: [x[0], x[1], x[2]],
@@ -188,6 +195,7 @@ impl<W: WindField + ?Sized> OdeSystem for Driven<'_, W> {
     }
     #[inline]
     fn rhs(&self, t: f64, x: &DVector<f64>, dx: &mut DVector<f64>) {
-        self.model.evaluate(x, &self.wind.at(t), dx);
+        self.model
+            .rhs_slices(x.as_slice(), &self.wind.at(t), dx.as_mut_slice());
     }
 }

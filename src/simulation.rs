@@ -78,7 +78,9 @@ pub fn rk4_step(model: &SectionModel, max_step: f64, v: f64) -> f64 {
 /// Why section state `state` counts as diverged: a non-finite component or |θ| above
 /// `divergence_angle` [rad]; `None` if it does not.
 pub fn divergence_reason(state: &[f64], divergence_angle: f64) -> Option<String> {
-    if let Some(i) = state.iter().position(|v| !v.is_finite()) {
+    // one pass without an exit per component (it vectorises), the search only on failure
+    if !state.iter().fold(true, |finite, v| finite & v.is_finite()) {
+        let i = state.iter().position(|v| !v.is_finite()).unwrap_or(0);
         return Some(format!("state component {i} is not finite"));
     }
     let theta = state[2];

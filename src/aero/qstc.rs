@@ -73,40 +73,30 @@ impl Qstc {
         }
     }
 
-    /// Nonlinear QSTC forces (no small-angle shortcuts).
+    /// Nonlinear QSTC forces (no small-angle shortcuts). The three components are written
+    /// out (no loop over a component index): this is the hot path of every RK4 stage.
     #[inline]
     pub fn forces(&self, m: &Motion, wind: &WindSample, slow_angle: f64) -> QstcForces {
         let b1 = self.b1_at(slow_angle);
         let horizontal = wind.mean_speed + wind.u - m.vel[0];
         let q = 0.5 * self.air_density * self.chord * self.length;
-        let mut out = QstcForces::default();
-        for (i, b1_i) in b1.iter().enumerate() {
-            let vertical = wind.w - m.vel[1] - b1_i * m.vel[2];
-            let vr2 = horizontal * horizontal + vertical * vertical;
-            let alpha = m.disp[2] + flow_angle(vertical, horizontal);
-            out.alpha[i] = alpha;
-            let (force, outside) = if i < 2 {
-                let (drag, lift, outside) = self.coefficients.drag_lift(alpha);
-                // V_r²(C_D cos ψ − C_L sin ψ) with cos ψ, sin ψ = (horizontal, vertical)/V_r:
-                // exact, no trigonometric call and no division at zero relative wind
-                let speed = vr2.sqrt();
-                (
-                    q * speed
-                        * if i == 0 {
-                            drag * horizontal - lift * vertical
-                        } else {
-                            drag * vertical + lift * horizontal
-                        },
-                    outside,
-                )
-            } else {
-                let (moment, outside) = self.coefficients.moment(alpha);
-                (q * self.chord * vr2 * moment, outside)
-            };
-            out.force[i] = force;
-            out.outside |= outside;
+        let vertical = b1.map(|b1_i| wind.w - m.vel[1] - b1_i * m.vel[2]);
+        let alpha = vertical.map(|v| m.disp[2] + flow_angle(v, horizontal));
+        let vr2 = vertical.map(|v| horizontal * horizontal + v * v);
+        let (drag_y, lift_y, outside_y) = self.coefficients.drag_lift(alpha[0]);
+        let (drag_z, lift_z, outside_z) = self.coefficients.drag_lift(alpha[1]);
+        let (moment, outside_theta) = self.coefficients.moment(alpha[2]);
+        // V_r²(C_D cos ψ − C_L sin ψ) with cos ψ, sin ψ = (horizontal, vertical)/V_r: exact,
+        // no trigonometric call and no division at zero relative wind
+        QstcForces {
+            force: [
+                q * vr2[0].sqrt() * (drag_y * horizontal - lift_y * vertical[0]),
+                q * vr2[1].sqrt() * (drag_z * vertical[1] + lift_z * horizontal),
+                q * self.chord * vr2[2] * moment,
+            ],
+            alpha,
+            outside: outside_y | outside_z | outside_theta,
         }
-        out
     }
 
     /// Closed-form linearisation at rest at angle `theta0` [rad] in mean wind `v` [m/s],

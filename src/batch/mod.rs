@@ -170,18 +170,19 @@ impl Engine {
                 .zip(self.steps.chunks_mut(per))
                 .zip(inputs.chunks(per))
                 .enumerate();
+            // the calling thread advances the first chunk: one thread fewer to start
+            let mut chunks = chunks.map(|(c, ((blocks, steps), inputs))| {
+                move || advance_sections(sys, t, span, inputs, blocks, steps, c * per)
+            });
+            let first = chunks.next();
             std::thread::scope(|scope| {
-                let handles: Vec<_> = chunks
-                    .map(|(c, ((blocks, steps), inputs))| {
-                        scope.spawn(move || {
-                            advance_sections(sys, t, span, inputs, blocks, steps, c * per)
-                        })
-                    })
-                    .collect();
-                handles
+                let handles: Vec<_> = chunks.map(|chunk| scope.spawn(chunk)).collect();
+                let here = first.and_then(|mut chunk| chunk());
+                let there = handles
                     .into_iter()
-                    .filter_map(|h| h.join().unwrap_or_else(|e| std::panic::resume_unwind(e)))
-                    .next()
+                    .map(|h| h.join().unwrap_or_else(|e| std::panic::resume_unwind(e)));
+                // the first diverging section in index order, as on one thread
+                std::iter::once(here).chain(there).flatten().next()
             })
         };
         if let Some((section, reason)) = found {

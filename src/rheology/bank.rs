@@ -464,6 +464,11 @@ impl RmBank {
         self.kernel.n_states()
     }
 
+    /// No terms (QSTC only): no states and zero forces.
+    pub fn is_empty(&self) -> bool {
+        self.tables.is_empty()
+    }
+
     /// Upper bound of the pole magnitudes [-] (reduced time) over every element: a0 for a
     /// first-order pole, max(a1, √a0) for s² + a1 s + a0 (the knots' poles are the bank's
     /// at every angle). Explicit integrators need |h λ| = h·bound·V/B inside their
