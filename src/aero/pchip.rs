@@ -101,8 +101,9 @@ impl<const N: usize> PchipSet<N> {
         } else if x >= last {
             n
         } else if let Some((x0, inv_h)) = self.uniform {
-            // round-off may put x one interval off near a knot: the cubic is C¹ there
-            (((x - x0) * inv_h) as usize).min(n - 2) + 1
+            // round-off may put x one interval off near a knot: the cubic is C¹ there; the
+            // quotient is in [0, n − 1] here, so the plain (signed) conversion is exact
+            (((x - x0) * inv_h) as i64 as usize).min(n - 2) + 1
         } else {
             self.knots.partition_point(|&k| k <= x)
         };
