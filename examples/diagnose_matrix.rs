@@ -246,12 +246,13 @@ fn run_job(
             };
             bar.suspend(|| {
                 eprintln!(
-                    "{label}: {} [{}] gap {:.2} % → {:.2} %, floor {:.2} %, {:.1} s",
+                    "{label}: {} [{}] gap {:.2} % → {:.2} %, floor {:.2} % (against {}), {:.1} s",
                     row.verdict,
                     row.named.join(" + "),
                     row.gap_before,
                     row.gap_after,
                     row.floor,
+                    r.noise_floor.estimated_against,
                     row.seconds
                 )
             });

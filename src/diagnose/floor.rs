@@ -102,8 +102,11 @@ pub struct NoiseFloor {
     /// relative sd √(2/N_eff)) plus the floor's own fit error, 1 + 3√(4/N_eff + e²) with e
     /// [`NoiseFloor::relative_error_of_square`], at the given model's N_eff [-].
     pub tolerance_factor: f64,
-    /// Effective independent held-out samples of the given model [-].
+    /// Effective independent held-out samples of the model it was estimated against [-].
     pub n_eff: f64,
+    /// The model whose held-out residual it was estimated from: the given model, or the
+    /// best one of a round (a model error inflates the residual the floor is bounded by).
+    pub estimated_against: String,
     pub channels: Vec<ChannelFloor>,
 }
 
@@ -446,13 +449,26 @@ impl NoiseFloor {
         }
     }
 
+    /// Whether this floor, estimated against a better model, replaces `old`: it is
+    /// determined and lower, and `old` is undetermined or lies more than three of its own
+    /// standard errors of F² above it (not a fluctuation of the fit).
+    pub fn replaces(&self, old: &NoiseFloor) -> bool {
+        let (old2, new2) = (
+            (old.overall_percent / 100.0).powi(2),
+            (self.overall_percent / 100.0).powi(2),
+        );
+        new2 < old2
+            && self.is_determined()
+            && (!old.is_determined() || old2 - new2 > 3.0 * old.relative_error_of_square * old2)
+    }
+
     fn factor(&self, n_eff: f64) -> f64 {
         1.0 + 3.0 * (4.0 / n_eff.max(1.0) + self.relative_error_of_square.powi(2)).sqrt()
     }
 }
 
 /// The floor of every channel and its overall RMS, `n_eff` independent held-out samples
-/// of the given model.
+/// of the model (labelled as the given one).
 pub fn noise_floor(channels: Vec<ChannelFloor>, n_eff: f64) -> NoiseFloor {
     let c = channels.len().max(1) as f64;
     let m = channels
@@ -481,6 +497,7 @@ pub fn noise_floor(channels: Vec<ChannelFloor>, n_eff: f64) -> NoiseFloor {
         method: METHOD,
         tolerance_factor: 0.0,
         n_eff,
+        estimated_against: "the given model".into(),
         channels,
     };
     floor.tolerance_factor = floor.factor(n_eff);
@@ -516,5 +533,25 @@ mod tests {
         let true_sn = crate::signal::stats(&noise).std;
         assert!((sn / true_sn - 1.0).abs() < 0.1, "{sn} vs {true_sn}");
         assert!(free > 0.9, "{free}");
+    }
+
+    /// A re-estimated floor replaces an undetermined one when it is determined, and a
+    /// determined one only when more than three of its standard errors lower.
+    #[test]
+    fn a_lower_floor_replaces_only_beyond_three_standard_errors() {
+        let floor = |percent: f64, e: f64| {
+            let mut f = noise_floor(Vec::new(), 1e4);
+            (f.overall_percent, f.relative_error_of_square) = (percent, e);
+            f
+        };
+        let determined = floor(10.0, 0.05);
+        assert!(determined.is_determined());
+        assert!(floor(9.0, 0.05).replaces(&determined)); // F² 19 % lower, 3e = 15 %
+        assert!(!floor(9.5, 0.05).replaces(&determined)); // 9.75 % lower
+        assert!(!floor(11.0, 0.05).replaces(&determined));
+        let undetermined = floor(30.0, 2.0);
+        assert!(!undetermined.is_determined());
+        assert!(floor(29.0, 0.05).replaces(&undetermined));
+        assert!(!floor(5.0, 2.0).replaces(&undetermined));
     }
 }

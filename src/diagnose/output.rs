@@ -95,7 +95,7 @@ fn markdown(r: &Report, model: &Path) -> String {
     );
     let _ = writeln!(
         s,
-        "Noise floor (the gap sensor noise alone gives): {:.2} % (standard error of F² from the fit: {:.0} %, {}); a gap is within it when G² ≤ F² × {:.3}. Method: {}.\n\n| record | channel | floor [%] | sensor noise [%] | inter-sample input [%] | noise σ | noise corner [Hz] | response-free bins [%] |\n|---|---|---|---|---|---|---|---|",
+        "Noise floor (the gap sensor noise alone gives): {:.2} % (standard error of F² from the fit: {:.0} %, {}; estimated against {}); a gap is within it when G² ≤ F² × {:.3}. Method: {}.\n\n| record | channel | floor [%] | sensor noise [%] | inter-sample input [%] | noise σ | noise corner [Hz] | response-free bins [%] |\n|---|---|---|---|---|---|---|---|",
         r.noise_floor.overall_percent,
         100.0 * r.noise_floor.relative_error_of_square,
         if r.noise_floor.is_determined() {
@@ -103,6 +103,7 @@ fn markdown(r: &Report, model: &Path) -> String {
         } else {
             "undetermined: it cannot call a gap noise"
         },
+        r.noise_floor.estimated_against,
         r.noise_floor.tolerance_factor,
         r.noise_floor.method
     );
@@ -173,6 +174,12 @@ fn markdown(r: &Report, model: &Path) -> String {
         if let Some(sw) = &e.switch {
             let _ = writeln!(s, "Switch: `{sw}`.");
         }
+        if let Some(w) = e.added_with {
+            let _ = writeln!(
+                s,
+                "Added as a pair with `{w}` (no single candidate closed half the excess; the figures below are the pair's)."
+            );
+        }
         for p in &e.parameters {
             let _ = writeln!(
                 s,
@@ -208,7 +215,8 @@ fn markdown(r: &Report, model: &Path) -> String {
                 s,
                 "| {} | {} | {} | {:.1e} | {:.2} | {:.1} | {:.0} | {} |",
                 t.round,
-                t.name,
+                t.with
+                    .map_or(t.name.to_string(), |w| format!("{w} + {}", t.name)),
                 t.significance_rank,
                 t.best_p_value,
                 t.held_out_gap_percent,

@@ -62,6 +62,10 @@ pub struct AddedEffect {
     pub delta_criterion: f64,
     /// Share of the excess of G² over the floor's F² that the effect closed [-].
     pub excess_closed: f64,
+    /// The other effect of the pair it was added with (fitted together; the gaps, Δcriterion
+    /// and share closed are the pair's), when no single candidate closed enough.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub added_with: Option<&'static str>,
     #[serde(skip)]
     pub effect: Effect,
 }
@@ -81,6 +85,10 @@ pub struct Trial {
     pub delta_criterion: f64,
     /// Share of the excess of G² over the floor's F² that the candidate closes [-].
     pub excess_closed: f64,
+    /// For a pair: the other effect, applied with its own fitted values (its structural
+    /// parameters refitted with this candidate's and listed after them).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub with: Option<&'static str>,
 }
 
 /// Everything the workflow found.

@@ -5,7 +5,7 @@
 use super::blocks::{Blocks, MODE_BAND_HALF_WIDTH};
 use super::fit::{coordinate_scan, fit, simulate_all, training_cost, Simulated};
 use super::peaks::{mode_peak, shifted_frequency};
-use super::report::{AddedEffect, Parameter, Trial};
+use super::report::{Parameter, Trial};
 use super::signature::{line_bins, Evidence};
 use super::spectral::Spectrum;
 use super::study::{Assessed, Study};
@@ -24,6 +24,9 @@ pub(super) struct Candidate {
     pub refitted: Vec<Parameter>,
     pub delta: f64,
     pub excess_closed: f64,
+    /// The other effect of a pair ([`super::pairs`]) and its parameters, fitted together
+    /// with this one; None for a single candidate.
+    pub with: Option<(Effect, Vec<Parameter>)>,
 }
 
 pub(super) fn param_count(e: Effect, cfg: &Config) -> usize {
@@ -32,7 +35,7 @@ pub(super) fn param_count(e: Effect, cfg: &Config) -> usize {
 
 /// Step: fit every candidate (in the order of its significance) on the training blocks and
 /// score it on the held-out blocks against `current`. The structural parameters of the
-/// effects already `added` are refitted with each candidate: fitted without the candidate,
+/// effects in `refit_with` (those already added) are refitted with each candidate: fitted without the candidate,
 /// they absorbed part of its signature (a frequency moved to mimic a missing slow-angle
 /// schedule), and frozen there they keep the candidate from closing the rest.
 #[allow(clippy::too_many_arguments)]
@@ -44,7 +47,7 @@ pub(super) fn trials(
     round: usize,
     ev: &[Evidence],
     skip: &[Effect],
-    added: &[AddedEffect],
+    refit_with: &[Effect],
     log: &mut Vec<Trial>,
     notes: &mut Vec<String>,
 ) -> Result<Vec<Candidate>, DiagnoseError> {
@@ -55,10 +58,10 @@ pub(super) fn trials(
         .map(|e| (e, best_p(e, ev)))
         .collect();
     order.sort_by(|a, b| a.1.total_cmp(&b.1));
-    let refit: Vec<(String, f64, &'static str)> = added
+    let refit: Vec<(String, f64, &'static str)> = refit_with
         .iter()
-        .filter(|a| !a.effect.is_aerodynamic())
-        .flat_map(|a| a.effect.parameters(cfg))
+        .filter(|e| !e.is_aerodynamic())
+        .flat_map(|e| e.parameters(cfg))
         .collect();
     let n = current.n_eff_held;
     let base_crit = study.criterion(current, n, 0);
@@ -173,6 +176,7 @@ pub(super) fn trials(
             held_out_gap_percent: a.gap.overall_gap_percent,
             delta_criterion: delta,
             excess_closed,
+            with: None,
         });
         let refitted = fitted.split_off(n_own.min(fitted.len()));
         out.push(Candidate {
@@ -183,6 +187,7 @@ pub(super) fn trials(
             refitted,
             delta,
             excess_closed,
+            with: None,
         });
     }
     Ok(out)

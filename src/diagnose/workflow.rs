@@ -22,7 +22,8 @@ use super::blocks::Gap;
 use super::fit::{simulate_all, Simulated};
 use super::floor::{channel_floor, inter_sample_shift, noise_floor, noise_model, NoiseFloor};
 use super::lines::{line_centres, line_tests};
-use super::report::{AddedEffect, OptionsInfo, RecordInfo, Report, Trial, Verdict};
+use super::pairs::pair_trials;
+use super::report::{AddedEffect, OptionsInfo, Parameter, RecordInfo, Report, Trial, Verdict};
 use super::signature::{build_tests, significance, Evidence};
 use super::spectral::Spectrum;
 use super::study::{diff, Assessed, Study};
@@ -61,7 +62,7 @@ impl Default for Options {
 /// Share of the excess G² − F² a candidate must close to be added.
 const MIN_EXCESS_CLOSED: f64 = 0.5;
 
-/// Step: the gap of the given model and the noise floor of every channel.
+/// Step: the noise floor of every channel against model `base` (assessed as `start`).
 fn gap_and_floor(
     study: &Study,
     base: &Config,
@@ -195,33 +196,38 @@ pub(super) fn best_p(eff: Effect, ev: &[Evidence]) -> f64 {
         .fold(1.0, f64::min)
 }
 
-fn added_effect(c: Candidate, before: &Gap, ev: &[Evidence]) -> (AddedEffect, Config, Assessed) {
-    let eff = c.effect;
+/// The effect `eff` with `parameters` as added by candidate `c` (a single one, or a
+/// member of the pair `c`, `with` naming the other member).
+fn added_effect(
+    eff: Effect,
+    parameters: Vec<Parameter>,
+    with: Option<Effect>,
+    c: &Candidate,
+    before: &Gap,
+    ev: &[Evidence],
+) -> AddedEffect {
     let evidence = ev
         .iter()
         .filter(|t| t.significant && pointed(t).contains(&eff))
         .cloned()
         .collect();
-    (
-        AddedEffect {
-            name: eff.name(),
-            kind: if eff.is_aerodynamic() {
-                "aerodynamic"
-            } else {
-                "structural"
-            },
-            switch: eff.switch().map(|(k, v)| format!("{k}={v}")),
-            evidence,
-            parameters: c.parameters,
-            gap_before: before.clone(),
-            gap_after: c.assessed.gap.clone(),
-            delta_criterion: c.delta,
-            excess_closed: c.excess_closed,
-            effect: eff,
+    AddedEffect {
+        name: eff.name(),
+        kind: if eff.is_aerodynamic() {
+            "aerodynamic"
+        } else {
+            "structural"
         },
-        c.cfg,
-        c.assessed,
-    )
+        switch: eff.switch().map(|(k, v)| format!("{k}={v}")),
+        evidence,
+        parameters,
+        gap_before: before.clone(),
+        gap_after: c.assessed.gap.clone(),
+        delta_criterion: c.delta,
+        excess_closed: c.excess_closed,
+        added_with: with.map(|w| w.name()),
+        effect: eff,
+    }
 }
 
 /// The state of the search: the model so far, its assessment, the effects added, every
@@ -241,42 +247,128 @@ struct Search {
 }
 
 impl Search {
-    /// Add candidate `best`: the earlier effects' parameters it refitted take its values.
-    fn add(&mut self, best: Candidate) {
-        for p in &best.refitted {
-            for q in self.added.iter_mut().flat_map(|a| a.parameters.iter_mut()) {
-                if q.key == p.key {
+    /// Add candidate `best` (both members of a pair): the parameters it refitted (of the
+    /// earlier effects and of its pair's other member) take its values.
+    fn add(&mut self, mut best: Candidate) {
+        let refit = |ps: &mut [Parameter]| {
+            for q in ps {
+                if let Some(p) = best.refitted.iter().find(|p| p.key == q.key) {
                     (q.value, q.std) = (p.value, p.std);
                 }
             }
+        };
+        for a in &mut self.added {
+            refit(&mut a.parameters);
         }
-        let (a, c, s) = added_effect(best, &self.current.gap, &self.last_evidence);
+        let ev = &self.last_evidence;
+        if let Some((other, mut ps)) = best.with.take() {
+            refit(&mut ps);
+            let a = added_effect(other, ps, Some(best.effect), &best, &self.current.gap, ev);
+            self.added.push(a);
+        }
+        let with = self
+            .added
+            .last()
+            .filter(|a| a.added_with.is_some())
+            .map(|a| a.effect);
+        let ps = std::mem::take(&mut best.parameters);
+        let a = added_effect(best.effect, ps, with, &best, &self.current.gap, ev);
         self.added.push(a);
-        self.cfg = c;
-        self.current = s;
+        self.cfg = best.cfg;
+        self.current = best.assessed;
         self.round += 1;
     }
 }
 
-/// The candidate to add: the lowest criterion among those that lower it and close at least
+/// Whether candidate `c` earns its place: it lowers the criterion and closes at least
 /// [`MIN_EXCESS_CLOSED`] of the excess.
+fn qualifies(c: &Candidate) -> bool {
+    c.delta < 0.0 && c.excess_closed >= MIN_EXCESS_CLOSED
+}
+
+/// The candidate to add: the lowest criterion among those that qualify.
 fn best_candidate(cands: Vec<Candidate>) -> Option<Candidate> {
     cands
         .into_iter()
-        .filter(|c| c.delta < 0.0 && c.excess_closed >= MIN_EXCESS_CLOSED)
+        .filter(qualifies)
         .min_by(|a, b| a.delta.total_cmp(&b.delta))
 }
 
-/// Step: rounds of evidence → trials → add the best, from model `base`, until the gap is
-/// within a determined floor or no candidate earns its place.
+/// Step (no candidate qualifies against `floor`): the floor re-estimated against the best
+/// model of the round (the lowest held-out criterion among `cands`, when it lowers the
+/// criterion), and taken when it is lower: a model error the given model leaves inflates
+/// the residual the floor is bounded by (under turbulence the noise corner can lie below
+/// the response-free bins, where the level is only bounded), while the noise on the
+/// held-out block is the same for every model ([`NoiseFloor::replaces`]). The candidates' and this round's trials' shares of
+/// the excess closed are rescored against it.
+#[allow(clippy::too_many_arguments)]
+fn refloor(
+    study: &Study,
+    floor: &mut NoiseFloor,
+    current: &Assessed,
+    cands: &mut [Candidate],
+    log: &mut [Trial],
+    round: usize,
+    model_so_far: &str,
+    notes: &mut Vec<String>,
+) -> Result<bool, DiagnoseError> {
+    let Some(best) = cands
+        .iter()
+        .filter(|c| c.delta < 0.0)
+        .min_by(|a, b| a.delta.total_cmp(&b.delta))
+    else {
+        return Ok(false);
+    };
+    let mut new = gap_and_floor(study, &best.cfg, &best.assessed, &mut Vec::new())?;
+    if !new.replaces(floor) {
+        return Ok(false);
+    }
+    let name = match &best.with {
+        Some((w, _)) => format!("{} + {}", w.name(), best.effect.name()),
+        None => best.effect.name().to_string(),
+    };
+    new.estimated_against = format!("{model_so_far} + {name} (round {round}'s best trial)");
+    notes.push(format!(
+        "round {round}: the noise floor re-estimated against {}: {:.2} % ({}) → {:.2} %",
+        new.estimated_against,
+        floor.overall_percent,
+        if floor.is_determined() {
+            "determined"
+        } else {
+            "undetermined"
+        },
+        new.overall_percent
+    ));
+    *floor = new;
+    let excess = current.g2 - floor.square_for_excess();
+    let share = |g2: f64| {
+        if excess > 0.0 {
+            (current.g2 - g2) / excess
+        } else {
+            0.0
+        }
+    };
+    for c in cands.iter_mut() {
+        c.excess_closed = share(c.assessed.g2);
+    }
+    for t in log.iter_mut().filter(|t| t.round == round) {
+        let g2 = (t.held_out_gap_percent / 100.0).powi(2);
+        t.excess_closed = share(g2);
+    }
+    Ok(true)
+}
+
+/// Step: rounds of evidence → trials (pairs when no single candidate qualifies, then the
+/// floor re-estimated against the round's best model) → add the best, from model `base`,
+/// until the gap is within a determined floor or no candidate earns its place. Returns
+/// the search and the floor in use at its end.
 fn search(
     study: &Study,
     base: &Config,
-    floor: &NoiseFloor,
+    mut floor: NoiseFloor,
     start: Assessed,
     notes: &mut Vec<String>,
-) -> Result<Search, DiagnoseError> {
-    let f2 = floor.square_for_excess();
+) -> Result<(Search, NoiseFloor), DiagnoseError> {
     let (first, mut skip) = evidence(study, base, &start.sims, 0, notes);
     let mut s = Search {
         cfg: base.clone(),
@@ -288,15 +380,17 @@ fn search(
         round: 0,
         dropped: Vec::new(),
     };
-    let settled = |a: &Assessed| floor.is_determined() && floor.within(a.g2, a.n_eff_held);
-    while !settled(&s.current) && s.round < EFFECTS.len() {
+    let settled = |a: &Assessed, f: &NoiseFloor| f.is_determined() && f.within(a.g2, a.n_eff_held);
+    while !settled(&s.current, &floor) && s.round < EFFECTS.len() {
         if s.round > 0 {
             (s.last_evidence, skip) = evidence(study, &s.cfg, &s.current.sims, s.round, notes);
         }
         // an effect already added is no candidate again (its structural parameters are
         // refitted with each candidate)
         skip.extend(s.added.iter().map(|a| a.effect));
-        let cands = trials(
+        let added: Vec<Effect> = s.added.iter().map(|a| a.effect).collect();
+        let f2 = floor.square_for_excess();
+        let mut cands = trials(
             study,
             &s.cfg,
             &s.current,
@@ -304,16 +398,47 @@ fn search(
             s.round,
             &s.last_evidence,
             &skip,
-            &s.added,
+            &added,
             &mut s.trials,
             notes,
         )?;
+        if !cands.iter().any(qualifies) {
+            let pairs = pair_trials(
+                study,
+                &s.current,
+                f2,
+                s.round,
+                &s.last_evidence,
+                &cands,
+                &added,
+                &mut s.trials,
+                notes,
+            )?;
+            cands.extend(pairs);
+        }
+        if !cands.iter().any(qualifies) {
+            let so_far = std::iter::once("the given model")
+                .chain(s.added.iter().map(|a| a.name))
+                .collect::<Vec<_>>()
+                .join(" + ");
+            let round = s.round;
+            refloor(
+                study,
+                &mut floor,
+                &s.current,
+                &mut cands,
+                &mut s.trials,
+                round,
+                &so_far,
+                notes,
+            )?;
+        }
         let Some(best) = best_candidate(cands) else {
             break;
         };
         s.add(best);
     }
-    Ok(s)
+    Ok((s, floor))
 }
 
 /// Step: drop any effect whose removal does not worsen the held-out criterion.
@@ -395,7 +520,7 @@ pub fn diagnose(
     let start = study.assess_given(base)?;
     let floor = gap_and_floor(&study, base, &start, &mut notes)?;
     let before = (start.gap.clone(), start.sims.clone());
-    let mut s = search(&study, base, &floor, start, &mut notes)?;
+    let (mut s, floor) = search(&study, base, floor, start, &mut notes)?;
     prune(&study, base, &mut s);
     let explained = floor.within(s.current.g2, s.current.n_eff_held);
     let verdict = verdict(explained, s.added.is_empty(), floor.is_determined());

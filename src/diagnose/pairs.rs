@@ -1,0 +1,89 @@
+//! Pairs of candidates, tried when no single one closes enough of the excess over the
+//! floor: two missing effects can each mimic part of the other (with the slow-angle
+//! schedule missing, the training cost is lowest at wrong structural frequencies), so that
+//! neither alone earns its place. The held-out criterion decides as for a single one.
+
+use super::report::Trial;
+use super::signature::Evidence;
+use super::study::{Assessed, Study};
+use super::trials::{param_count, trials, Candidate};
+use super::{DiagnoseError, Effect, EFFECTS};
+
+/// Singles the pairs are formed from [-]: the best by held-out criterion among those that
+/// close part of the excess. Three give at most three pairs, each one more trial (a pair
+/// with the frequencies repeats their scan), which bounds the cost of a round.
+pub(super) const PAIRS_FROM_BEST: usize = 3;
+
+/// Step: fit the pairs of the best singles of the round. In a pair one member is applied
+/// as its single trial fitted it (the one without parameters when there is one, else the
+/// better) and the other is fitted with the first's structural parameters refitted (and
+/// those of `refit_with`, the effects already added). Its Δcriterion counts both members'
+/// parameters. Returned (every pair is logged): the pairs whose criterion is below both
+/// members' own, so that each member earns its place.
+#[allow(clippy::too_many_arguments)]
+pub(super) fn pair_trials(
+    study: &Study,
+    current: &Assessed,
+    f2: f64,
+    round: usize,
+    ev: &[Evidence],
+    singles: &[Candidate],
+    refit_with: &[Effect],
+    log: &mut Vec<Trial>,
+    notes: &mut Vec<String>,
+) -> Result<Vec<Candidate>, DiagnoseError> {
+    let mut best: Vec<&Candidate> = singles.iter().filter(|c| c.excess_closed > 0.0).collect();
+    best.sort_by(|a, b| a.delta.total_cmp(&b.delta));
+    best.truncate(PAIRS_FROM_BEST);
+    let ln_n = current.n_eff_held.ln();
+    let mut out = Vec::new();
+    for i in 0..best.len() {
+        for j in i + 1..best.len() {
+            let (fixed, free) = if best[j].parameters.is_empty() && !best[i].parameters.is_empty() {
+                (best[j], best[i])
+            } else {
+                (best[i], best[j])
+            };
+            let mut refit = refit_with.to_vec();
+            refit.push(fixed.effect);
+            let skip: Vec<Effect> = EFFECTS
+                .iter()
+                .copied()
+                .filter(|e| *e != free.effect)
+                .collect();
+            let mut pair_log = Vec::new();
+            let found = trials(
+                study,
+                &fixed.cfg,
+                current,
+                f2,
+                round,
+                ev,
+                &skip,
+                &refit,
+                &mut pair_log,
+                notes,
+            )?;
+            let k_fixed = param_count(fixed.effect, &fixed.cfg) as f64 * ln_n;
+            let rank = log
+                .iter()
+                .rev()
+                .find(|t| t.round == round && t.name == free.effect.name() && t.with.is_none())
+                .map(|t| t.significance_rank);
+            for mut t in pair_log {
+                t.delta_criterion += k_fixed;
+                t.with = Some(fixed.effect.name());
+                t.significance_rank = rank.unwrap_or(t.significance_rank);
+                log.push(t);
+            }
+            for mut c in found {
+                c.delta += k_fixed;
+                c.with = Some((fixed.effect, fixed.parameters.clone()));
+                if c.delta < fixed.delta.min(free.delta) {
+                    out.push(c);
+                }
+            }
+        }
+    }
+    Ok(out)
+}
