@@ -14,7 +14,8 @@
 //! [--cases 1-3,2-2] [--noise 0.03] [--excitation harmonic|turbulent|both]`: the lists
 //! filter the matrix (cases by the end of their name, noise fractions) so that a reduced
 //! matrix runs in minutes; `--records 3,17` runs only those records of the filtered list
-//! (same seeds); `--workers N` diagnoses N records at a time.
+//! (same seeds); `--workers N` diagnoses N records at a time; `--trials` also prints every
+//! candidate fitted and the notes of each record.
 
 use aerodeck::cases;
 use aerodeck::config::Config;
@@ -244,6 +245,9 @@ fn run_job(
                 floor: r.noise_floor_percent,
                 seconds: t0.elapsed().as_secs_f64(),
             };
+            if std::env::args().any(|a| a == "--trials") {
+                bar.suspend(|| print_trials(&label, &r));
+            }
             bar.suspend(|| {
                 eprintln!(
                     "{label}: {} [{}] gap {:.2} % → {:.2} %, floor {:.2} % (against {}), {:.1} s",
@@ -262,6 +266,36 @@ fn run_job(
             bar.suspend(|| eprintln!("{label}: failed to run: {e}"));
             Err(e.to_string())
         }
+    }
+}
+
+/// `--trials`: every candidate fitted for record `label`, and the notes, on stderr.
+fn print_trials(label: &str, r: &Report) {
+    for t in &r.trials {
+        let ps: Vec<String> = t
+            .parameters
+            .iter()
+            .map(|p| {
+                format!(
+                    "{}={:.4}",
+                    p.key.rsplit('.').next().unwrap_or(&p.key),
+                    p.value
+                )
+            })
+            .collect();
+        eprintln!(
+            "  {label} round {}: {}{} gap {:.2} %, Δcriterion {:.1}, excess closed {:.2} [{}]",
+            t.round,
+            t.with.map_or(String::new(), |w| format!("{w} + ")),
+            t.name,
+            t.held_out_gap_percent,
+            t.delta_criterion,
+            t.excess_closed,
+            ps.join(", ")
+        );
+    }
+    for n in &r.notes {
+        eprintln!("  {label} note: {n}");
     }
 }
 

@@ -9,12 +9,15 @@ use super::study::{Assessed, Study};
 use super::trials::{param_count, trials, Candidate};
 use super::{DiagnoseError, Effect, EFFECTS};
 
-/// Singles the pairs are formed from [-]: the best by held-out criterion among those that
-/// close part of the excess. Three give at most three pairs, each one more trial (a pair
-/// with the frequencies repeats their scan), which bounds the cost of a round.
+/// Singles the pairs are formed from [-]: the best three by held-out criterion (an effect
+/// that stands in for a missing one closes part of its gap alone), and the most
+/// significant one (the missing one, whose signature is strong, can alone make the gap
+/// worse while the other is off). At most four members and six pairs, each one more trial
+/// (a pair with the frequencies repeats their scan): a bounded cost. The bb3t cases have
+/// three candidates (the other switches are on), so every pair of them.
 pub(super) const PAIRS_FROM_BEST: usize = 3;
 
-/// Step: fit the pairs of the best singles of the round. In a pair one member is applied
+/// Step: fit the pairs of the best singles of the round ([`PAIRS_FROM_BEST`]). In a pair one member is applied
 /// as its single trial fitted it (the one without parameters when there is one, else the
 /// better) and the other is fitted with the first's structural parameters refitted (and
 /// those of `refit_with`, the effects already added). Its Δcriterion counts both members'
@@ -32,9 +35,16 @@ pub(super) fn pair_trials(
     log: &mut Vec<Trial>,
     notes: &mut Vec<String>,
 ) -> Result<Vec<Candidate>, DiagnoseError> {
-    let mut best: Vec<&Candidate> = singles.iter().filter(|c| c.excess_closed > 0.0).collect();
-    best.sort_by(|a, b| a.delta.total_cmp(&b.delta));
-    best.truncate(PAIRS_FROM_BEST);
+    let mut by_criterion: Vec<&Candidate> = singles.iter().collect();
+    by_criterion.sort_by(|a, b| a.delta.total_cmp(&b.delta));
+    let mut by_significance = by_criterion.clone();
+    by_significance.sort_by_key(|c| c.significance_rank);
+    let mut best: Vec<&Candidate> = by_criterion[..PAIRS_FROM_BEST.min(singles.len())].to_vec();
+    for c in by_significance.into_iter().take(1) {
+        if !best.iter().any(|b| b.effect == c.effect) {
+            best.push(c);
+        }
+    }
     let ln_n = current.n_eff_held.ln();
     let mut out = Vec::new();
     for i in 0..best.len() {
@@ -65,19 +75,15 @@ pub(super) fn pair_trials(
                 notes,
             )?;
             let k_fixed = param_count(fixed.effect, &fixed.cfg) as f64 * ln_n;
-            let rank = log
-                .iter()
-                .rev()
-                .find(|t| t.round == round && t.name == free.effect.name() && t.with.is_none())
-                .map(|t| t.significance_rank);
             for mut t in pair_log {
                 t.delta_criterion += k_fixed;
                 t.with = Some(fixed.effect.name());
-                t.significance_rank = rank.unwrap_or(t.significance_rank);
+                t.significance_rank = free.significance_rank;
                 log.push(t);
             }
             for mut c in found {
                 c.delta += k_fixed;
+                c.significance_rank = free.significance_rank;
                 c.with = Some((fixed.effect, fixed.parameters.clone()));
                 if c.delta < fixed.delta.min(free.delta) {
                     out.push(c);

@@ -24,6 +24,8 @@ pub(super) struct Candidate {
     pub refitted: Vec<Parameter>,
     pub delta: f64,
     pub excess_closed: f64,
+    /// Rank by the significance of its signature in the round (1 = most significant).
+    pub significance_rank: usize,
     /// The other effect of a pair ([`super::pairs`]) and its parameters, fitted together
     /// with this one; None for a single candidate.
     pub with: Option<(Effect, Vec<Parameter>)>,
@@ -187,6 +189,7 @@ pub(super) fn trials(
             refitted,
             delta,
             excess_closed,
+            significance_rank: rank + 1,
             with: None,
         });
     }

@@ -295,8 +295,8 @@ fn best_candidate(cands: Vec<Candidate>) -> Option<Candidate> {
 }
 
 /// Step (no candidate qualifies against `floor`): the floor re-estimated against the best
-/// model of the round (the lowest held-out criterion among `cands`, when it lowers the
-/// criterion), and taken when it is lower: a model error the given model leaves inflates
+/// model so far (the lowest held-out criterion among `cands` when one lowers it, else the
+/// `current` model, `so_far` its name and config), and taken when it is lower: a model error the given model leaves inflates
 /// the residual the floor is bounded by (under turbulence the noise corner can lie below
 /// the response-free bins, where the level is only bounded), while the noise on the
 /// held-out block is the same for every model ([`NoiseFloor::replaces`]). The candidates' and this round's trials' shares of
@@ -309,25 +309,35 @@ fn refloor(
     cands: &mut [Candidate],
     log: &mut [Trial],
     round: usize,
-    model_so_far: &str,
+    so_far: (&str, &Config),
     notes: &mut Vec<String>,
 ) -> Result<bool, DiagnoseError> {
-    let Some(best) = cands
+    let (cfg, assessed, against) = match cands
         .iter()
         .filter(|c| c.delta < 0.0)
         .min_by(|a, b| a.delta.total_cmp(&b.delta))
-    else {
-        return Ok(false);
+    {
+        Some(best) => {
+            let name = match &best.with {
+                Some((w, _)) => format!("{} + {}", w.name(), best.effect.name()),
+                None => best.effect.name().to_string(),
+            };
+            (
+                &best.cfg,
+                &best.assessed,
+                format!("{} + {name} (round {round}'s best trial)", so_far.0),
+            )
+        }
+        None => (so_far.1, current, so_far.0.to_string()),
     };
-    let mut new = gap_and_floor(study, &best.cfg, &best.assessed, &mut Vec::new())?;
+    if against == floor.estimated_against {
+        return Ok(false);
+    }
+    let mut new = gap_and_floor(study, cfg, assessed, &mut Vec::new())?;
     if !new.replaces(floor) {
         return Ok(false);
     }
-    let name = match &best.with {
-        Some((w, _)) => format!("{} + {}", w.name(), best.effect.name()),
-        None => best.effect.name().to_string(),
-    };
-    new.estimated_against = format!("{model_so_far} + {name} (round {round}'s best trial)");
+    new.estimated_against = against;
     notes.push(format!(
         "round {round}: the noise floor re-estimated against {}: {:.2} % ({}) → {:.2} %",
         new.estimated_against,
@@ -429,7 +439,7 @@ fn search(
                 &mut cands,
                 &mut s.trials,
                 round,
-                &so_far,
+                (&so_far, &s.cfg),
                 notes,
             )?;
         }
