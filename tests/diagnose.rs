@@ -737,7 +737,7 @@ fn own_simulation_fed_back_is_no_missing_effect() {
 /// floor's own standard error (≥ 45 % of ln F² on such records, seeds 1–3 at 1 and 5 %
 /// noise) puts its lower three-standard-error bound below what the block resolves
 /// (6/√N_eff ≈ 30 %): the floor is undetermined. Every candidate is still fitted, none
-/// closes half the gap, and the verdict says the record cannot tell, and why.
+/// (and no pair) closes half the gap, and the verdict says the record cannot tell, and why.
 #[test]
 fn short_turbulent_record_is_inconclusive() {
     let cfg = cases::get("bb3t-c1-test1-3").unwrap();
@@ -753,7 +753,13 @@ fn short_turbulent_record_is_inconclusive() {
         .filter(|e| e.is_candidate(&cfg))
         .map(|e| e.name())
         .collect();
-    let fitted: Vec<&str> = r.trials.iter().map(|t| t.name).collect();
+    // each single once (pairs of them follow when none qualifies, `with` set)
+    let fitted: Vec<&str> = r
+        .trials
+        .iter()
+        .filter(|t| t.with.is_none())
+        .map(|t| t.name)
+        .collect();
     assert_eq!(fitted.len(), candidates.len(), "{fitted:?}");
     assert!(candidates.iter().all(|c| fitted.contains(c)), "{fitted:?}");
     let note = r
