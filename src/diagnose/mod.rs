@@ -9,7 +9,8 @@
 //! [`signature`] the statistics; [`effects`] the library; [`fit`] parameter fitting;
 //! [`validate`] the channels used; [`floor`] the noise floor; [`lines`] evidence on line
 //! spectra; [`peaks`] mode peaks (start of the frequency fit); [`study`] the records and a model's
-//! state against them; [`trials`] every candidate fitted and scored; [`pairs`] pairs of them; [`workflow`] the loop,
+//! state against them; [`trials`] every candidate fitted and scored; [`pairs`] pairs of
+//! them; [`workflow`] the loop,
 //! one function per step; [`report`] what it returns;
 //! [`output`] report.json, report.md, model.toml and plots;
 //! [`synthetic`] truth-model records for validation.

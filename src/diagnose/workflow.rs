@@ -13,8 +13,10 @@
 //! counts as one). A candidate is added when it lowers the criterion and closes at least
 //! half of the excess G² − F² over the noise floor F² (less is a side effect of fitting
 //! something else, e.g. a damping that absorbs part of a sensor lag); from the second round
-//! on, the structural parameters already added are refitted with each candidate. The
-//! search stops when the gap is within the floor. Several records (one per wind speed) share one model, so
+//! on, the structural parameters already added are refitted with each candidate. When none
+//! qualifies, pairs of candidates are fitted ([`super::pairs`]) and the floor is
+//! re-estimated against the best model so far. The search stops when the gap is within
+//! the floor. Several records (one per wind speed) share one model, so
 //! an aerodynamic effect (which grows with V) and a structural one (which does not) are
 //! told apart by which explains all records on their held-out blocks.
 
