@@ -263,16 +263,12 @@ impl Search {
             refit(&mut a.parameters);
         }
         let ev = &self.last_evidence;
+        let with = best.with.as_ref().map(|(other, _)| *other);
         if let Some((other, mut ps)) = best.with.take() {
             refit(&mut ps);
             let a = added_effect(other, ps, Some(best.effect), &best, &self.current.gap, ev);
             self.added.push(a);
         }
-        let with = self
-            .added
-            .last()
-            .filter(|a| a.added_with.is_some())
-            .map(|a| a.effect);
         let ps = std::mem::take(&mut best.parameters);
         let a = added_effect(best.effect, ps, with, &best, &self.current.gap, ev);
         self.added.push(a);
