@@ -15,7 +15,8 @@
 //! filter the matrix (cases by the end of their name, noise fractions) so that a reduced
 //! matrix runs in minutes; `--records 3,17` runs only those records of the filtered list
 //! (same seeds); `--workers N` diagnoses N records at a time; `--trials` also prints every
-//! candidate fitted and the notes of each record.
+//! candidate fitted and the notes of each record; `--controls-only` runs only the negative
+//! controls (the false-effect rate needs many: 0 false in n bounds it below 3/n at 95 %).
 
 use aerodeck::cases;
 use aerodeck::config::Config;
@@ -113,18 +114,22 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         None => vec![false, true],
         Some(other) => panic!("--excitation: harmonic, turbulent or both, not {other:?}"),
     };
+    // --controls-only: only the negative controls (truth = model), for the false-effect rate
+    let controls_only = std::env::args().any(|a| a == "--controls-only");
     let mut jobs: Vec<Job> = Vec::new();
     for c in &gust_cases {
         for &turb in &excitations {
             for &noise in &noises {
                 for seed in 1..=seeds {
-                    for e in EFFECTS {
-                        jobs.push((c.clone(), vec![e], turb, noise, seed));
+                    if !controls_only {
+                        for e in EFFECTS {
+                            jobs.push((c.clone(), vec![e], turb, noise, seed));
+                        }
                     }
                     jobs.push((c.clone(), vec![], turb, noise, seed));
                 }
             }
-            for seed in 1..=seeds {
+            for seed in (1..=seeds).filter(|_| !controls_only) {
                 jobs.push((
                     c.clone(),
                     vec![
