@@ -430,7 +430,7 @@ fn search(
                 .collect::<Vec<_>>()
                 .join(" + ");
             let round = s.round;
-            refloor(
+            let lowered = refloor(
                 study,
                 &mut floor,
                 &s.current,
@@ -440,6 +440,13 @@ fn search(
                 (&so_far, &s.cfg),
                 notes,
             )?;
+            // the current model within the lower floor: what a trial closes beyond it is noise
+            if lowered && settled(&s.current, &floor) {
+                notes.push(format!(
+                    "round {round}: {so_far} is within the re-estimated floor; the search stops"
+                ));
+                break;
+            }
         }
         let Some(best) = best_candidate(cands) else {
             break;
