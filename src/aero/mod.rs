@@ -2,6 +2,7 @@
 //! Theodorsen reference. The state model that adds the RM states is [`crate::aero_state`].
 
 pub mod admittance;
+pub mod atan;
 mod b1;
 pub mod derivatives;
 pub mod pchip;

@@ -35,13 +35,13 @@ pub struct QstcMatrices {
 }
 
 /// Angle [rad] of the relative wind (horizontal, vertical) components [m/s]: atan2, taken
-/// as atan(vertical/horizontal) for the forward flow of every non-diverged run (atan is the
-/// cheaper of the two in the RK4 hot path); the two differ by the rounding of one
-/// division, ~1e-16 rad.
+/// for the forward flow of every non-diverged run as the branch-free
+/// [`super::atan::atan_ratio`] (within 2 ulp of atan2; the batched engine runs it across
+/// sections in vector lanes, so one section runs the same arithmetic as a lane).
 #[inline]
 pub fn flow_angle(vertical: f64, horizontal: f64) -> f64 {
     if horizontal > 0.0 {
-        (vertical / horizontal).atan()
+        super::atan::atan_ratio(vertical, horizontal)
     } else {
         vertical.atan2(horizontal)
     }
