@@ -6,9 +6,11 @@
 
 mod build;
 mod equilibrium;
+mod lanes;
 
 pub use build::{build_model, build_with_dataset};
 pub use equilibrium::{Equilibrium, EquilibriumError};
+pub use lanes::{Lane, WindLanes, LANES, QSTC_DIM};
 
 use crate::aero::Motion;
 use crate::aero_state::{AeroInputs, AeroModel, AeroOutputs};

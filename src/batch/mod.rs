@@ -16,7 +16,8 @@ mod section;
 pub use element::ElementBatch;
 pub use section::SectionBatch;
 
-use crate::integrate::{step_slices, substeps};
+use crate::integrate::{step_lanes, step_slices, substeps, Lanes};
+use crate::section::{WindLanes, LANES, QSTC_DIM};
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
@@ -70,7 +71,17 @@ pub(crate) trait BatchSystem: Sync {
     }
     /// Why state `x` after an advance counts as diverged, if it does.
     fn diverged(&self, x: &[f64]) -> Option<String>;
+    /// The winds of [`LANES`] sections in lane form when [`Self::rhs_lanes`] gives their
+    /// [`Self::rhs`] (the QSTC-only section); None: they advance one by one.
+    fn lanes(&self, _inputs: &[Self::Input]) -> Option<WindLanes> {
+        None
+    }
+    /// The right-hand side of [`LANES`] sections in the winds [`Self::lanes`] gave.
+    fn rhs_lanes(&self, _winds: &WindLanes, _x: &LaneState, _dx: &mut LaneState) {}
 }
+
+/// The states of [`LANES`] QSTC-only sections, component-major.
+pub(crate) type LaneState = Lanes<QSTC_DIM, LANES>;
 
 /// Slices per section block: state, backup, k1, k2, k3, k4, stage.
 const BUFFERS: usize = 7;
@@ -240,7 +251,9 @@ impl Engine {
 }
 
 /// The RK4 advance of consecutive sections (`first` is the index of the first): each takes
-/// ⌈span / max_step⌉ equal steps, as a single run does. Returns the first divergence.
+/// ⌈span / max_step⌉ equal steps, as a single run does; groups of [`LANES`] sections that
+/// [`BatchSystem::lanes`] accepts and that take the same steps advance together in lanes.
+/// Returns the first divergence.
 fn advance_sections<S: BatchSystem>(
     sys: &S,
     t: f64,
@@ -250,39 +263,116 @@ fn advance_sections<S: BatchSystem>(
     steps: &mut [u64],
     first: usize,
 ) -> Option<(usize, String)> {
-    let dim = sys.dim();
+    let block = BUFFERS * sys.dim();
     let mut found = None;
-    let sections = blocks
-        .chunks_exact_mut(BUFFERS * dim)
-        .zip(inputs)
-        .zip(steps);
-    for (i, ((block, input), steps)) in sections.enumerate() {
-        let (x, rest) = block.split_at_mut(dim);
-        let (backup, rest) = rest.split_at_mut(dim);
-        backup.copy_from_slice(x);
-        let reason = sys.refused(input).or_else(|| {
-            let (k1, rest) = rest.split_at_mut(dim);
-            let (k2, rest) = rest.split_at_mut(dim);
-            let (k3, rest) = rest.split_at_mut(dim);
-            let (k4, tmp) = rest.split_at_mut(dim);
-            let n = substeps(span, sys.max_step(input));
-            let h = span / n as f64;
-            for k in 0..n {
-                let rhs = |t, x: &[f64], dx: &mut [f64]| sys.rhs(input, t, x, dx);
-                step_slices(
-                    rhs,
-                    t + k as f64 * h,
-                    x,
-                    h,
-                    [&mut *k1, &mut *k2, &mut *k3, &mut *k4, &mut *tmp],
-                );
+    let groups = blocks
+        .chunks_mut(LANES * block)
+        .zip(inputs.chunks(LANES))
+        .zip(steps.chunks_mut(LANES));
+    for (g, ((blocks, inputs), steps)) in groups.enumerate() {
+        match lane_plan(sys, span, inputs) {
+            Some((winds, n)) => advance_lanes(sys, &winds, span, n, blocks, steps),
+            None => {
+                let sections = blocks.chunks_exact_mut(block).zip(inputs).zip(&mut *steps);
+                for ((block, input), steps) in sections {
+                    advance_one(sys, t, span, input, block, steps);
+                }
             }
-            *steps += n as u64;
-            sys.diverged(x)
-        });
-        if found.is_none() {
-            found = reason.map(|r| (first + i, r));
+        }
+        for (i, block) in blocks.chunks_exact(block).enumerate() {
+            if found.is_some() {
+                break;
+            }
+            let (input, x) = (&inputs[i], &block[..sys.dim()]);
+            found = sys
+                .refused(input)
+                .or_else(|| sys.diverged(x))
+                .map(|r| (first + g * LANES + i, r));
         }
     }
     found
+}
+
+/// The lane winds and the common number of RK4 steps of a group of sections, if they can
+/// advance in lanes.
+fn lane_plan<S: BatchSystem>(
+    sys: &S,
+    span: f64,
+    inputs: &[S::Input],
+) -> Option<(WindLanes, usize)> {
+    let winds = sys.lanes(inputs)?;
+    let n = substeps(span, sys.max_step(&inputs[0]));
+    let same = inputs
+        .iter()
+        .all(|i| sys.refused(i).is_none() && substeps(span, sys.max_step(i)) == n);
+    same.then_some((winds, n))
+}
+
+/// `n` RK4 steps of [`LANES`] sections together (their blocks in `blocks`).
+fn advance_lanes<S: BatchSystem>(
+    sys: &S,
+    winds: &WindLanes,
+    span: f64,
+    n: usize,
+    blocks: &mut [f64],
+    steps: &mut [u64],
+) {
+    let dim = sys.dim();
+    let mut x: LaneState = [[0.0; LANES]; QSTC_DIM];
+    for (l, block) in blocks.chunks_exact_mut(BUFFERS * dim).enumerate() {
+        let (state, backup) = block.split_at_mut(dim);
+        backup[..dim].copy_from_slice(state);
+        for (j, v) in state.iter().enumerate() {
+            x[j][l] = *v;
+        }
+    }
+    let h = span / n as f64;
+    for _ in 0..n {
+        step_lanes(|x, dx| sys.rhs_lanes(winds, x, dx), &mut x, h);
+    }
+    for (l, (block, steps)) in blocks
+        .chunks_exact_mut(BUFFERS * dim)
+        .zip(steps)
+        .enumerate()
+    {
+        for (j, v) in block[..dim].iter_mut().enumerate() {
+            *v = x[j][l];
+        }
+        *steps += n as u64;
+    }
+}
+
+/// One section's RK4 advance, its state backed up first; a refused section stays.
+fn advance_one<S: BatchSystem>(
+    sys: &S,
+    t: f64,
+    span: f64,
+    input: &S::Input,
+    block: &mut [f64],
+    steps: &mut u64,
+) {
+    let dim = sys.dim();
+    let (x, rest) = block.split_at_mut(dim);
+    let (backup, rest) = rest.split_at_mut(dim);
+    backup.copy_from_slice(x);
+    if sys.refused(input).is_some() {
+        return;
+    }
+    let (k1, rest) = rest.split_at_mut(dim);
+    let (k2, rest) = rest.split_at_mut(dim);
+    let (k3, rest) = rest.split_at_mut(dim);
+    let (k4, tmp) = rest.split_at_mut(dim);
+    let n = substeps(span, sys.max_step(input));
+    let h = span / n as f64;
+    for k in 0..n {
+        let rhs = |t, x: &[f64], dx: &mut [f64]| sys.rhs(input, t, x, dx);
+        step_slices(
+            rhs,
+            t + k as f64 * h,
+            x,
+            h,
+            [&mut *k1, &mut *k2, &mut *k3, &mut *k4, &mut *tmp],
+        );
+    }
+    *steps += n as u64;
 }

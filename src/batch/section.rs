@@ -1,8 +1,8 @@
 //! N deck sections with their structure, each in its own wind.
 
-use super::{BatchError, BatchSnapshot, BatchSystem, Engine};
+use super::{BatchError, BatchSnapshot, BatchSystem, Engine, LaneState};
 use crate::config::IntegratorKind;
-use crate::section::{SectionModel, SectionOutputs};
+use crate::section::{SectionModel, SectionOutputs, WindLanes};
 use crate::simulation::{divergence_reason, rk4_step, StepSettings};
 use crate::wind::WindSample;
 
@@ -35,6 +35,13 @@ impl BatchSystem for Sections<'_> {
     }
     fn diverged(&self, x: &[f64]) -> Option<String> {
         divergence_reason(x, self.settings.divergence_angle)
+    }
+    fn lanes(&self, winds: &[WindSample]) -> Option<WindLanes> {
+        self.model.wind_lanes(winds)
+    }
+    #[inline]
+    fn rhs_lanes(&self, winds: &WindLanes, x: &LaneState, dx: &mut LaneState) {
+        self.model.rhs_lanes(winds, x, dx);
     }
 }
 

@@ -2,9 +2,11 @@
 //! the steppers own their stage buffers.
 
 mod dopri;
+mod lanes;
 mod rk4;
 
 pub use dopri::{AdaptiveStats, Dopri5};
+pub use lanes::{step_lanes, Lanes};
 pub use rk4::{step_slices, substeps, Rk4};
 
 use nalgebra::DVector;

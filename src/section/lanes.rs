@@ -1,0 +1,134 @@
+//! The QSTC-only right-hand side of [`LANES`] sections at once, in structure-of-arrays
+//! lanes (lane l = one section), for the batched engine: the arithmetic of
+//! [`SectionModel::rhs_slices`] operation for operation, so a lane's derivative equals the
+//! single section's bit for bit. The lane loops are branch-free (the flow angle is
+//! [`crate::aero::atan::atan_ratio`]) and vectorise; the table look-ups (B1 lengths, C_D,
+//! C_L, C_M) are the single section's, one per lane.
+
+use super::{SectionModel, StateLayout};
+use crate::aero::atan::atan_ratio;
+use crate::aero::qstc::flow_angle;
+use crate::aero_state::STILL_AIR_SPEED;
+use crate::integrate::Lanes;
+use crate::wind::WindSample;
+
+/// Sections per lane group: 4 (two SSE2 vectors of the x86-64 baseline, one AVX2 vector).
+pub const LANES: usize = 4;
+
+/// State dimension of a QSTC-only section: the motion and the slow angle.
+pub const QSTC_DIM: usize = StateLayout::AERO + 1;
+
+/// One value per lane.
+pub type Lane = [f64; LANES];
+
+/// The winds of [`LANES`] sections, held over an advance.
+#[derive(Debug, Clone, Copy)]
+pub struct WindLanes {
+    mean_speed: Lane,
+    u: Lane,
+    w: Lane,
+}
+
+impl SectionModel {
+    /// The lane form of `winds` if [`Self::rhs_lanes`] gives these sections'
+    /// [`Self::rhs_slices`]: a QSTC-only model (no RM state, not linearised) in moving air.
+    pub fn wind_lanes(&self, winds: &[WindSample]) -> Option<WindLanes> {
+        let qstc_only =
+            self.aero.rm.is_empty() && self.aero.linear.is_none() && self.layout.dim() == QSTC_DIM;
+        let moving = winds.iter().all(|w| !(w.mean_speed <= STILL_AIR_SPEED));
+        (qstc_only && moving && winds.len() == LANES).then(|| WindLanes {
+            mean_speed: std::array::from_fn(|l| winds[l].mean_speed),
+            u: std::array::from_fn(|l| winds[l].u),
+            w: std::array::from_fn(|l| winds[l].w),
+        })
+    }
+
+    /// State derivatives `dx` of [`LANES`] sections at states `x` in winds `winds` (from
+    /// [`Self::wind_lanes`]).
+    #[inline]
+    pub fn rhs_lanes(
+        &self,
+        winds: &WindLanes,
+        x: &Lanes<QSTC_DIM, LANES>,
+        dx: &mut Lanes<QSTC_DIM, LANES>,
+    ) {
+        let aero = &self.aero;
+        let qstc = &aero.qstc;
+        let WindLanes { mean_speed, u, w } = winds;
+        let [_, _, theta, ydot, zdot, thetadot, slow_angle] = x;
+        let sched = if aero.schedule_on_slow_angle {
+            *slow_angle
+        } else {
+            [aero.static_angle; LANES]
+        };
+        let b1 = sched.map(|s| qstc.b1_at(s));
+        let horizontal = lanes(|l| mean_speed[l] + u[l] - ydot[l]);
+        let kinematic = lanes(|l| w[l] - zdot[l]);
+        let vertical = [0, 1, 2].map(|i| lanes(|l| kinematic[l] - b1[l][i] * thetadot[l]));
+        let alpha = flow_angles(&kinematic, &horizontal, theta);
+        let attack = vertical.map(|v| flow_angles(&v, &horizontal, theta));
+        let vr2 = vertical.map(|v| lanes(|l| horizontal[l] * horizontal[l] + v[l] * v[l]));
+        let coefficients = &qstc.coefficients;
+        let drag_lift_y = attack[0].map(|a| coefficients.drag_lift(a));
+        let drag_lift_z = attack[1].map(|a| coefficients.drag_lift(a));
+        let moment = attack[2].map(|a| coefficients.moment(a).0);
+        let q = 0.5 * qstc.air_density * qstc.chord * qstc.length;
+        let force = [
+            lanes(|l| {
+                let (drag, lift, _) = drag_lift_y[l];
+                q * vr2[0][l].sqrt() * (drag * horizontal[l] - lift * vertical[0][l])
+            }),
+            lanes(|l| {
+                let (drag, lift, _) = drag_lift_z[l];
+                q * vr2[1][l].sqrt() * (drag * vertical[1][l] + lift * horizontal[l])
+            }),
+            lanes(|l| q * qstc.chord * vr2[2][l] * moment[l]),
+        ];
+        let filter = qstc.chord * aero.slow_angle_vstar;
+        dx[StateLayout::SLOW_ANGLE] =
+            lanes(|l| std::f64::consts::TAU * mean_speed[l] / filter * (alpha[l] - slow_angle[l]));
+        self.structure_lanes(x, &force, dx);
+    }
+
+    /// The structure's rows of `dx` under the aerodynamic forces `force`.
+    #[inline]
+    fn structure_lanes(
+        &self,
+        x: &Lanes<QSTC_DIM, LANES>,
+        force: &[Lane; 3],
+        dx: &mut Lanes<QSTC_DIM, LANES>,
+    ) {
+        let s = &self.structure;
+        for i in 0..3 {
+            let (disp, vel) = (&x[StateLayout::DISP + i], &x[StateLayout::VEL + i]);
+            let held = s.restrained[i];
+            dx[StateLayout::DISP + i] = lanes(|l| if held { 0.0 } else { vel[l] });
+            dx[StateLayout::VEL + i] = lanes(|l| {
+                let restoring = s.stiffness[i] * (disp[l] - s.rest[i]) + s.damping[i] * vel[l];
+                if held {
+                    0.0
+                } else {
+                    (force[i][l] - restoring) / s.mass[i]
+                }
+            });
+        }
+    }
+}
+
+/// θ + the flow angle of (vertical, horizontal) per lane: [`flow_angle`], branch-free while
+/// every lane's horizontal flow is forward (every non-diverged run).
+#[inline]
+fn flow_angles(vertical: &Lane, horizontal: &Lane, theta: &Lane) -> Lane {
+    let forward = horizontal.iter().all(|&h| h > 0.0);
+    let psi = if forward {
+        lanes(|l| atan_ratio(vertical[l], horizontal[l]))
+    } else {
+        lanes(|l| flow_angle(vertical[l], horizontal[l]))
+    };
+    lanes(|l| theta[l] + psi[l])
+}
+
+#[inline(always)]
+fn lanes(f: impl FnMut(usize) -> f64) -> Lane {
+    std::array::from_fn(f)
+}
