@@ -27,4 +27,13 @@ impl B1Lengths {
         let at = self.ratio.locate(angle.clamp(k[0], k[k.len() - 1]));
         [0, 1, 2].map(|i| self.ratio.value_at(&at, i) * self.chord)
     }
+
+    /// [`Self::at`] at `L` mean angles [rad], the look-ups in lanes: `[component][lane]`.
+    #[inline]
+    pub fn at_lanes<const L: usize>(&self, angle: &[f64; L]) -> [[f64; L]; 3] {
+        let k = self.ratio.knots();
+        let (lo, hi) = (k[0], k[k.len() - 1]);
+        let at = self.ratio.locate_lanes(&angle.map(|a| a.clamp(lo, hi)));
+        [0, 1, 2].map(|i| self.ratio.values_lanes(&at, i).map(|r| r * self.chord))
+    }
 }

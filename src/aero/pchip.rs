@@ -114,6 +114,46 @@ impl<const N: usize> PchipSet<N> {
         }
     }
 
+    /// The rows and offsets of `L` abscissae, those of [`Self::locate`]: branch-free per
+    /// lane for uniform knots (the selects of `locate`'s branches), so the lanes vectorise.
+    #[inline]
+    pub fn locate_lanes<const L: usize>(&self, x: &[f64; L]) -> ([usize; L], [f64; L]) {
+        let n = self.knots.len();
+        let (first, last) = (self.knots[0], self.knots[n - 1]);
+        let rows: [usize; L] = match self.uniform {
+            Some((x0, inv_h)) => std::array::from_fn(|l| {
+                let x = x[l];
+                // the conversion saturates (NaN to 0) for lanes the selects replace
+                let inside = (((x - x0) * inv_h) as i64 as usize).min(n - 2) + 1;
+                let row = if x >= last { n } else { inside };
+                if x.is_nan() || x < first {
+                    0
+                } else {
+                    row
+                }
+            }),
+            None => std::array::from_fn(|l| self.locate(x[l]).row),
+        };
+        let anchors: [f64; L] = std::array::from_fn(|l| self.anchors[rows[l].min(n)]);
+        (rows, std::array::from_fn(|l| x[l] - anchors[l]))
+    }
+
+    /// Values of curve `curve` at `L` located abscissae ([`Self::locate_lanes`]): the
+    /// coefficients gathered, then [`Self::value_at`]'s Horner form per lane.
+    #[inline]
+    pub fn values_lanes<const L: usize>(
+        &self,
+        (rows, offsets): &([usize; L], [f64; L]),
+        curve: usize,
+    ) -> [f64; L] {
+        let last = self.rows.len() - 1;
+        let c: [[f64; 4]; L] = std::array::from_fn(|l| self.rows[rows[l].min(last)][curve]);
+        std::array::from_fn(|l| {
+            let ([c0, c1, c2, c3], d) = (c[l], offsets[l]);
+            c0 + d * (c1 + d * (c2 + d * c3))
+        })
+    }
+
     /// Value of curve `curve` at a located abscissa.
     #[inline]
     pub fn value_at(&self, at: &Location, curve: usize) -> f64 {

@@ -73,6 +73,16 @@ impl Qstc {
         }
     }
 
+    /// [`Self::b1_at`] at `L` slow angles [rad]: `[component][lane]`.
+    #[inline]
+    pub fn b1_lanes<const L: usize>(&self, slow_angle: &[f64; L]) -> [[f64; L]; 3] {
+        if self.b1_correction {
+            self.b1.at_lanes(slow_angle)
+        } else {
+            [[0.0; L]; 3]
+        }
+    }
+
     /// Nonlinear QSTC forces (no small-angle shortcuts). The three components are written
     /// out (no loop over a component index): this is the hot path of every RK4 stage.
     #[inline]

@@ -85,6 +85,27 @@ impl StaticCoefficients {
         (self.curves.value_at(&at, MOMENT), at.outside)
     }
 
+    /// [`Self::drag_lift`]'s (C_D, C_L) at `L` angles [rad], the look-ups in lanes.
+    #[inline]
+    pub fn drag_lift_lanes<const L: usize>(&self, alpha: &[f64; L]) -> [[f64; L]; 2] {
+        if self.linear_about.is_some() {
+            let c = alpha.map(|a| self.drag_lift(a));
+            return [c.map(|c| c.0), c.map(|c| c.1)];
+        }
+        let at = self.curves.locate_lanes(alpha);
+        [DRAG, LIFT].map(|k| self.curves.values_lanes(&at, k))
+    }
+
+    /// [`Self::moment`]'s C_M at `L` angles [rad], the look-up in lanes.
+    #[inline]
+    pub fn moment_lanes<const L: usize>(&self, alpha: &[f64; L]) -> [f64; L] {
+        if self.linear_about.is_some() {
+            return alpha.map(|a| self.moment(a).0);
+        }
+        self.curves
+            .values_lanes(&self.curves.locate_lanes(alpha), MOMENT)
+    }
+
     /// The tangents' coefficients at `alpha` [rad] when the curves are linearised.
     #[inline]
     fn tangent(&self, alpha: f64) -> Option<Coefficients> {

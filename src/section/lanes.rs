@@ -2,8 +2,8 @@
 //! lanes (lane l = one section), for the batched engine: the arithmetic of
 //! [`SectionModel::rhs_slices`] operation for operation, so a lane's derivative equals the
 //! single section's bit for bit. The lane loops are branch-free (the flow angle is
-//! [`crate::aero::atan::atan_ratio`]) and vectorise; the table look-ups (B1 lengths, C_D,
-//! C_L, C_M) are the single section's, one per lane.
+//! [`crate::aero::atan::atan_ratio`], the table look-ups located per lane by
+//! [`crate::aero::pchip::PchipSet::locate_lanes`]) and vectorise.
 
 use super::{SectionModel, StateLayout};
 use crate::aero::atan::atan_ratio;
@@ -35,7 +35,7 @@ impl SectionModel {
     pub fn wind_lanes(&self, winds: &[WindSample]) -> Option<WindLanes> {
         let qstc_only =
             self.aero.rm.is_empty() && self.aero.linear.is_none() && self.layout.dim() == QSTC_DIM;
-        let moving = winds.iter().all(|w| !(w.mean_speed <= STILL_AIR_SPEED));
+        let moving = winds.iter().all(|w| w.mean_speed > STILL_AIR_SPEED);
         (qstc_only && moving && winds.len() == LANES).then(|| WindLanes {
             mean_speed: std::array::from_fn(|l| winds[l].mean_speed),
             u: std::array::from_fn(|l| winds[l].u),
@@ -61,26 +61,24 @@ impl SectionModel {
         } else {
             [aero.static_angle; LANES]
         };
-        let b1 = sched.map(|s| qstc.b1_at(s));
+        let b1 = qstc.b1_lanes(&sched);
         let horizontal = lanes(|l| mean_speed[l] + u[l] - ydot[l]);
         let kinematic = lanes(|l| w[l] - zdot[l]);
-        let vertical = [0, 1, 2].map(|i| lanes(|l| kinematic[l] - b1[l][i] * thetadot[l]));
+        let vertical = [0, 1, 2].map(|i| lanes(|l| kinematic[l] - b1[i][l] * thetadot[l]));
         let alpha = flow_angles(&kinematic, &horizontal, theta);
         let attack = vertical.map(|v| flow_angles(&v, &horizontal, theta));
         let vr2 = vertical.map(|v| lanes(|l| horizontal[l] * horizontal[l] + v[l] * v[l]));
         let coefficients = &qstc.coefficients;
-        let drag_lift_y = attack[0].map(|a| coefficients.drag_lift(a));
-        let drag_lift_z = attack[1].map(|a| coefficients.drag_lift(a));
-        let moment = attack[2].map(|a| coefficients.moment(a).0);
+        let [drag_y, lift_y] = coefficients.drag_lift_lanes(&attack[0]);
+        let [drag_z, lift_z] = coefficients.drag_lift_lanes(&attack[1]);
+        let moment = coefficients.moment_lanes(&attack[2]);
         let q = 0.5 * qstc.air_density * qstc.chord * qstc.length;
         let force = [
             lanes(|l| {
-                let (drag, lift, _) = drag_lift_y[l];
-                q * vr2[0][l].sqrt() * (drag * horizontal[l] - lift * vertical[0][l])
+                q * vr2[0][l].sqrt() * (drag_y[l] * horizontal[l] - lift_y[l] * vertical[0][l])
             }),
             lanes(|l| {
-                let (drag, lift, _) = drag_lift_z[l];
-                q * vr2[1][l].sqrt() * (drag * vertical[1][l] + lift * horizontal[l])
+                q * vr2[1][l].sqrt() * (drag_z[l] * vertical[1][l] + lift_z[l] * horizontal[l])
             }),
             lanes(|l| q * qstc.chord * vr2[2][l] * moment[l]),
         ];
