@@ -15,6 +15,9 @@ const TAN_3PI_8: f64 = 2.414_213_562_373_095;
 const NO_REDUCTION: f64 = 0.66;
 /// The bits of π/2 that the f64 `FRAC_PI_2` drops.
 const PI_2_LOW: f64 = 6.123_233_995_736_766e-17;
+/// PI_2_LOW / FRAC_PI_2, rounded so that FRAC_PI_2 and FRAC_PI_4 times it give PI_2_LOW
+/// and PI_2_LOW / 2 exactly (unit-tested): the low part of an offset without a select.
+const LOW_PER_OFFSET: f64 = 3.898_171_832_519_375_5e-17;
 const P: [f64; 5] = [
     -0.875_060_860_003_190_4,
     -16.157_537_187_333_652,
@@ -42,7 +45,7 @@ pub fn atan_ratio(num: f64, den: f64) -> f64 {
     let n = select(big, -den, select(mid, a - den, a));
     let d = select(big, a, select(mid, a + den, den));
     let offset = select(big, FRAC_PI_2, select(mid, FRAC_PI_4, 0.0));
-    let low = select(big, PI_2_LOW, select(mid, 0.5 * PI_2_LOW, 0.0));
+    let low = offset * LOW_PER_OFFSET;
     let x = n / d;
     let z = x * x;
     let p = (((P[0] * z + P[1]) * z + P[2]) * z + P[3]) * z + P[4];
@@ -110,6 +113,8 @@ mod tests {
         assert_eq!(atan(f64::INFINITY), FRAC_PI_2);
         assert_eq!(atan(f64::NEG_INFINITY), -FRAC_PI_2);
         assert!(atan(f64::NAN).is_nan());
+        assert_eq!(FRAC_PI_2 * LOW_PER_OFFSET, PI_2_LOW);
+        assert_eq!(FRAC_PI_4 * LOW_PER_OFFSET, 0.5 * PI_2_LOW);
     }
 
     /// The ratio form against atan2 for den > 0 over a grid of magnitudes of both.

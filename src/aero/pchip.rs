@@ -120,11 +120,14 @@ impl<const N: usize> PchipSet<N> {
     pub fn locate_lanes<const L: usize>(&self, x: &[f64; L]) -> ([usize; L], [f64; L]) {
         let n = self.knots.len();
         let (first, last) = (self.knots[0], self.knots[n - 1]);
+        let top = (n - 2) as f64;
         let rows: [usize; L] = match self.uniform {
             Some((x0, inv_h)) => std::array::from_fn(|l| {
                 let x = x[l];
-                // the conversion saturates (NaN to 0) for lanes the selects replace
-                let inside = (((x - x0) * inv_h) as i64 as usize).min(n - 2) + 1;
+                // locate's interval, clamped before the conversion (in range, so it is the
+                // packed one) for the lanes the selects below replace
+                let q = ((x - x0) * inv_h).max(0.0).min(top);
+                let inside = q as i32 as usize + 1;
                 let row = if x >= last { n } else { inside };
                 if x.is_nan() || x < first {
                     0

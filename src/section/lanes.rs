@@ -65,8 +65,9 @@ impl SectionModel {
         let horizontal = lanes(|l| mean_speed[l] + u[l] - ydot[l]);
         let kinematic = lanes(|l| w[l] - zdot[l]);
         let vertical = [0, 1, 2].map(|i| lanes(|l| kinematic[l] - b1[i][l] * thetadot[l]));
-        let alpha = flow_angles(&kinematic, &horizontal, theta);
-        let attack = vertical.map(|v| flow_angles(&v, &horizontal, theta));
+        let forward = horizontal.iter().all(|&h| h > 0.0);
+        let alpha = flow_angles(forward, &kinematic, &horizontal, theta);
+        let attack = vertical.map(|v| flow_angles(forward, &v, &horizontal, theta));
         let vr2 = vertical.map(|v| lanes(|l| horizontal[l] * horizontal[l] + v[l] * v[l]));
         let coefficients = &qstc.coefficients;
         let [drag_y, lift_y] = coefficients.drag_lift_lanes(&attack[0]);
@@ -113,11 +114,10 @@ impl SectionModel {
     }
 }
 
-/// θ + the flow angle of (vertical, horizontal) per lane: [`flow_angle`], branch-free while
-/// every lane's horizontal flow is forward (every non-diverged run).
+/// θ + the flow angle of (vertical, horizontal) per lane: [`flow_angle`], branch-free when
+/// every lane's horizontal flow is `forward` (every non-diverged run).
 #[inline]
-fn flow_angles(vertical: &Lane, horizontal: &Lane, theta: &Lane) -> Lane {
-    let forward = horizontal.iter().all(|&h| h > 0.0);
+fn flow_angles(forward: bool, vertical: &Lane, horizontal: &Lane, theta: &Lane) -> Lane {
     let psi = if forward {
         lanes(|l| atan_ratio(vertical[l], horizontal[l]))
     } else {
