@@ -13,10 +13,9 @@ use std::f64::consts::{FRAC_PI_2, FRAC_PI_4};
 const TAN_3PI_8: f64 = 2.414_213_562_373_095;
 /// Below it (times the denominator) no reduction.
 const NO_REDUCTION: f64 = 0.66;
-/// The bits of π/2 that the f64 `FRAC_PI_2` drops.
-const PI_2_LOW: f64 = 6.123_233_995_736_766e-17;
-/// PI_2_LOW / FRAC_PI_2, rounded so that FRAC_PI_2 and FRAC_PI_4 times it give PI_2_LOW
-/// and PI_2_LOW / 2 exactly (unit-tested): the low part of an offset without a select.
+/// Cephes' low part of π/2 (the bits the f64 `FRAC_PI_2` drops, 6.123 233 995 736 766e-17)
+/// per unit of `FRAC_PI_2`, rounded so that `FRAC_PI_2` and `FRAC_PI_4` times it give that
+/// low part and its half exactly (unit-tested): the low part of an offset without a select.
 const LOW_PER_OFFSET: f64 = 3.898_171_832_519_375_5e-17;
 const P: [f64; 5] = [
     -0.875_060_860_003_190_4,
@@ -73,6 +72,9 @@ fn select(c: bool, a: f64, b: f64) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The bits of π/2 that the f64 `FRAC_PI_2` drops (Cephes' MOREBITS).
+    const PI_2_LOW: f64 = 6.123_233_995_736_766e-17;
 
     /// Distance in units in the last place (of the reference) between two finite values.
     fn ulps(got: f64, want: f64) -> f64 {
