@@ -159,10 +159,16 @@ fn element_batch_equals_single_elements() {
 
 /// Above flutter one section grows to the divergence angle: the batch names it, keeps every
 /// section at the time before the step (as a single run keeps its state), refuses further
-/// steps, and a snapshot from before the divergence brings it back.
+/// steps, and a snapshot from before the divergence brings it back. Full model (sections one
+/// by one) and QSTC-only (a group of 4 structure-of-arrays lanes).
 #[test]
 fn diverging_section_stops_the_batch_at_its_time() {
-    let cfg = config("bb3t-c2-decay", &[]);
+    diverging_section_stops_at_its_time(&[]);
+    diverging_section_stops_at_its_time(&["aero.rm.self_excited=false", "aero.rm.buffeting=false"]);
+}
+
+fn diverging_section_stops_at_its_time(sets: &[&str]) {
+    let cfg = config("bb3t-c2-decay", sets);
     let model = build_model(&cfg).unwrap();
     let settings = StepSettings::from_run(&cfg.run);
     // section 2 well above configuration 2's flutter speed (14.64 m/s), the others below
