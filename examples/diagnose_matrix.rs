@@ -55,6 +55,8 @@ struct Row {
     hidden: Vec<&'static str>,
     named: Vec<&'static str>,
     verdict: &'static str,
+    /// The starting model diverges on the record (its gap before is undefined).
+    diverges: bool,
     gap_before: f64,
     gap_after: f64,
     floor: f64,
@@ -240,6 +242,7 @@ fn run_job(
                 hidden: hidden.iter().map(|e| e.name()).collect(),
                 named: r.missing_effects.iter().map(|e| e.name).collect(),
                 verdict: r.verdict.as_str(),
+                diverges: !r.given_model_diverges.is_empty(),
                 gap_before: r.gap_before.overall_gap_percent,
                 gap_after: r.gap_after.overall_gap_percent,
                 floor: r.noise_floor_percent,
@@ -249,11 +252,14 @@ fn run_job(
                 bar.suspend(|| print_trials(&label, &r));
             }
             bar.suspend(|| {
+                let before = match r.given_model_diverges.first() {
+                    Some(d) => format!("diverges at {:.2} s", d.time_s),
+                    None => format!("{:.2} %", row.gap_before),
+                };
                 eprintln!(
-                    "{label}: {} [{}] gap {:.2} % → {:.2} %, floor {:.2} % (against {}), {:.1} s",
+                    "{label}: {} [{}] gap {before} → {:.2} %, floor {:.2} % (against {}), {:.1} s",
                     row.verdict,
                     row.named.join(" + "),
-                    row.gap_before,
                     row.gap_after,
                     row.floor,
                     r.noise_floor.estimated_against,
@@ -338,9 +344,10 @@ fn print_summary(rows: &[Row], failed: usize, seeds: u64, duration: f64, dt: f64
     };
     let hidden: Vec<&Row> = rows.iter().filter(|r| !r.hidden.is_empty()).collect();
     let controls: Vec<&Row> = rows.iter().filter(|r| r.hidden.is_empty()).collect();
+    // a diverging starting model's gap is undefined (unbounded): above 3× any floor
     let big: Vec<&&Row> = hidden
         .iter()
-        .filter(|r| r.gap_before > 3.0 * r.floor)
+        .filter(|r| r.diverges || r.gap_before > 3.0 * r.floor)
         .collect();
     let pct = |a: usize, b: usize| 100.0 * a as f64 / b.max(1) as f64;
     println!("\n| figure | value |\n|---|---|");
@@ -376,9 +383,21 @@ fn print_summary(rows: &[Row], failed: usize, seeds: u64, duration: f64, dt: f64
         )
     );
     println!(
-        "| median held-out gap before → after (hidden) | {:.2} % → {:.2} % |",
-        median(hidden.iter().map(|r| r.gap_before).collect()),
-        median(hidden.iter().map(|r| r.gap_after).collect())
+        "| median held-out gap before → after (hidden, starting model bounded) | {:.2} % → {:.2} % |",
+        median(hidden.iter().filter(|r| !r.diverges).map(|r| r.gap_before).collect()),
+        median(hidden.iter().filter(|r| !r.diverges).map(|r| r.gap_after).collect())
+    );
+    let diverging: Vec<&&Row> = hidden.iter().filter(|r| r.diverges).collect();
+    let after = median(diverging.iter().map(|r| r.gap_after).collect());
+    println!(
+        "| starting model diverges (hidden): named exactly, median gap after | {}/{}, {} |",
+        diverging.iter().filter(|r| exact(r)).count(),
+        diverging.len(),
+        if after.is_finite() {
+            format!("{after:.2} %")
+        } else {
+            "none".into()
+        }
     );
     println!(
         "| median noise floor (hidden) | {:.2} % |",

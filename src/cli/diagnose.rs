@@ -49,10 +49,14 @@ pub fn run(a: &DiagnoseArgs) -> Result<(), CliError> {
         },
     )?;
     let files = write_outputs(&report, &records, &a.measured, &a.out)?;
+    let before = if report.given_model_diverges.is_empty() {
+        format!("{:.2} %", report.gap_before.overall_gap_percent)
+    } else {
+        "diverges".to_string()
+    };
     println!(
-        "verdict: {}; held-out gap {:.2} % → {:.2} % (noise floor {:.2} %); effects: [{}]",
+        "verdict: {}; held-out gap {before} → {:.2} % (noise floor {:.2} %); effects: [{}]",
         report.verdict.as_str(),
-        report.gap_before.overall_gap_percent,
         report.gap_after.overall_gap_percent,
         report.noise_floor_percent,
         report

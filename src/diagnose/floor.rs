@@ -429,14 +429,28 @@ impl NoiseFloor {
         g2 <= (self.overall_percent / 100.0).powi(2) * self.factor(n_eff)
     }
 
-    /// Whether the floor is told from zero. It is not when its own fit error puts its
+    /// Whether the floor is told from zero. It is not when it was not estimated, or when its own fit error puts its
     /// lower three-standard-error bound at zero: linearised (3e ≥ 1) and also in log
     /// scale (the error is one of ln σ²), where the bound F²·e^(−3e) is below what the
     /// held-out block resolves, three standard deviations 6F²/√N_eff of a mean square of
     /// N_eff samples. An undetermined floor cannot call a gap noise.
     pub fn is_determined(&self) -> bool {
         let e = self.relative_error_of_square;
-        3.0 * e < 1.0 || (-3.0 * e).exp() > 6.0 / self.n_eff.max(1.0).sqrt()
+        !self.channels.is_empty()
+            && (3.0 * e < 1.0 || (-3.0 * e).exp() > 6.0 / self.n_eff.max(1.0).sqrt())
+    }
+
+    /// The floor before any is estimated (no channel: undetermined, 0 % for the excess),
+    /// when the given model diverges and there is no model response to estimate it against.
+    pub fn not_estimated(n_eff: f64) -> Self {
+        let mut f = noise_floor(Vec::new(), n_eff);
+        f.estimated_against = "none (the given model diverges)".into();
+        f
+    }
+
+    /// Whether it was estimated against some model (it has channels).
+    pub fn is_estimated(&self) -> bool {
+        !self.channels.is_empty()
     }
 
     /// The floor's square a candidate's closed excess is measured against [-]: F², or 0

@@ -40,6 +40,6 @@ pub use error::{DiagnoseError, SimulationFailure};
 pub use floor::{ChannelFloor, NoiseFloor, NoiseModel};
 pub use measured::{response_channels, MeasuredRecord, MIN_DURATION, MIN_SAMPLES};
 pub use output::write_outputs;
-pub use report::{AddedEffect, Parameter, RecordInfo, Report, Trial, Verdict};
+pub use report::{AddedEffect, Divergence, Parameter, RecordInfo, Report, Trial, Verdict};
 pub use signature::Evidence;
 pub use workflow::{diagnose, noise_floor_of, Options};

@@ -88,11 +88,26 @@ fn markdown(r: &Report, model: &Path) -> String {
         "# Discrepancy diagnosis\n\n**Verdict: `{}`**\n",
         r.verdict.as_str()
     );
-    let _ = writeln!(
-        s,
-        "Held-out gap (RMS over channels of ‖y − ŷ‖/‖y − ȳ‖): {:.2} % before, {:.2} % after.\n",
-        r.gap_before.overall_gap_percent, r.gap_after.overall_gap_percent
-    );
+    if r.given_model_diverges.is_empty() {
+        let _ = writeln!(
+            s,
+            "Held-out gap (RMS over channels of ‖y − ŷ‖/‖y − ȳ‖): {:.2} % before, {:.2} % after.\n",
+            r.gap_before.overall_gap_percent, r.gap_after.overall_gap_percent
+        );
+    } else {
+        for d in &r.given_model_diverges {
+            let _ = writeln!(
+                s,
+                "**The given model diverges** on {} at t = {:.2} s ({}); the measured response is bounded.",
+                d.record, d.time_s, d.reason
+            );
+        }
+        let _ = writeln!(
+            s,
+            "\nHeld-out gap (RMS over channels of ‖y − ŷ‖/‖y − ȳ‖): before undefined (diverges; the first round is scored against the record's own variance, ŷ = the block means, 100 %), {:.2} % after.\n",
+            r.gap_after.overall_gap_percent
+        );
+    }
     let _ = writeln!(
         s,
         "Noise floor (the gap sensor noise alone gives): {:.2} % (standard error of F² from the fit: {:.0} %, {}; estimated against {}); a gap is within it when G² ≤ F² × {:.3}. Method: {}.\n\n| record | channel | floor [%] | sensor noise [%] | inter-sample input [%] | noise σ | noise corner [Hz] | response-free bins [%] |\n|---|---|---|---|---|---|---|---|",

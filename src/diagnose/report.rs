@@ -91,11 +91,26 @@ pub struct Trial {
     pub with: Option<&'static str>,
 }
 
+/// Where the given model diverges on a record whose measured response is bounded.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Divergence {
+    pub record: String,
+    /// Time of the divergence [s] from the record's start.
+    pub time_s: f64,
+    /// What diverged (the state component or the angle θ against `run.divergence_angle`).
+    pub reason: String,
+}
+
 /// Everything the workflow found.
 #[derive(Debug, Clone, Serialize)]
 pub struct Report {
     pub verdict: Verdict,
     pub records: Vec<RecordInfo>,
+    /// The records on which the given model diverges (empty when it runs through all):
+    /// `gap_before` is then the record's own variance (ŷ = the block mean, 100 %), the
+    /// baseline the first round's candidates are scored against.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub given_model_diverges: Vec<Divergence>,
     pub gap_before: Gap,
     pub gap_after: Gap,
     /// The part of the held-out gap that sensor noise explains, and how it was found.

@@ -4,13 +4,15 @@
 
 use super::blocks::{channel_gap, overall, Band, Blocks, Gap};
 use super::error::SimulationFailure;
-use super::fit::{simulate_all, Simulated};
+use super::fit::{simulate, simulate_all, Simulated};
+use super::report::Divergence;
 use super::signature::{line_bins, ChannelData, RecordSignals};
 use super::spectral::Spectrum;
 use super::validate::validate;
 use super::workflow::Options;
 use super::{DiagnoseError, Effect, MeasuredRecord, EFFECTS};
 use crate::config::Config;
+use crate::simulation::SimError;
 
 /// State of one model against the records.
 pub(super) struct Assessed {
@@ -76,7 +78,58 @@ impl<'a> Study<'a> {
     }
 
     pub fn assess(&self, cfg: &Config) -> Result<Assessed, SimulationFailure> {
-        let sims = simulate_all(cfg, &self.recs, &|r| r.len())?;
+        Ok(self.assess_sims(simulate_all(cfg, &self.recs, &|r| r.len())?))
+    }
+
+    /// The baseline when the given model diverges: ŷ = the measured mean of each block
+    /// (training mean up to the held-out block, held-out mean on it), so that G² = 1, the
+    /// record's own variance, and a candidate's closed excess and Δcriterion are defined.
+    /// Angles are zero (no evidence is computed against it).
+    pub fn baseline(&self) -> Assessed {
+        let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len().max(1) as f64;
+        let sims = self
+            .recs
+            .iter()
+            .zip(&self.blocks)
+            .map(|(rec, b)| Simulated {
+                channels: rec
+                    .channels
+                    .iter()
+                    .map(|(_, y)| {
+                        let (t, h) = (mean(&y[b.train.clone()]), mean(&y[b.held.clone()]));
+                        (0..y.len())
+                            .map(|k| if k < b.held.start { t } else { h })
+                            .collect()
+                    })
+                    .collect(),
+                alpha: vec![0.0; rec.len()],
+                slow_angle: vec![0.0; rec.len()],
+                static_angle: 0.0,
+            })
+            .collect();
+        self.assess_sims(sims)
+    }
+
+    /// Where `cfg` diverges, record by record (empty when it runs through every record).
+    pub fn divergences(&self, cfg: &Config) -> Result<Vec<Divergence>, SimulationFailure> {
+        let mut out = Vec::new();
+        for rec in &self.recs {
+            match simulate(cfg, rec, rec.len()) {
+                Ok(_) => {}
+                Err(SimulationFailure::Diverged(SimError::Diverged { time, reason })) => {
+                    out.push(Divergence {
+                        record: rec.origin.clone(),
+                        time_s: time,
+                        reason,
+                    })
+                }
+                Err(e) => return Err(e),
+            }
+        }
+        Ok(out)
+    }
+
+    fn assess_sims(&self, sims: Vec<Simulated>) -> Assessed {
         let mut channels = Vec::new();
         let (mut nh, mut nt) = (0.0, 0.0);
         for (((rec, b), sim), bands) in self
@@ -105,13 +158,13 @@ impl<'a> Study<'a> {
             overall_gap_percent: overall(&channels),
             channels,
         };
-        Ok(Assessed {
+        Assessed {
             sims,
             gap,
             g2,
             n_eff_held: nh,
             n_eff_train: nt,
-        })
+        }
     }
 
     pub fn criterion(&self, a: &Assessed, n: f64, k: usize) -> f64 {

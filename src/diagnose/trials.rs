@@ -133,11 +133,47 @@ pub(super) fn trials(
                     }
                 }
                 match best {
-                    Some(b) => b,
-                    None => fit_from(&start_values)?,
+                    Some(b) => Ok(b),
+                    None => fit_from(&start_values),
                 }
             } else {
-                fit_from(&start_values)?
+                fit_from(&start_values).or_else(|e| {
+                    // the start diverges (the given model does): from the cheapest bounded
+                    // point of a scan, else the start's error
+                    let grids: Vec<Vec<f64>> = params
+                        .iter()
+                        .enumerate()
+                        .map(|(j, (key, v, _))| {
+                            if j < n_own {
+                                damping_grid(key, *v)
+                            } else {
+                                Vec::new()
+                            }
+                        })
+                        .collect();
+                    let (at, cost) = coordinate_scan(
+                        &make,
+                        (&start_values, f64::INFINITY),
+                        &grids,
+                        &study.recs,
+                        &study.blocks,
+                    );
+                    if cost.is_finite() {
+                        fit_from(&at)
+                    } else {
+                        Err(e)
+                    }
+                })
+            };
+            let f = match f {
+                Ok(f) => f,
+                Err(e) => {
+                    notes.push(format!(
+                        "round {round}: `{}` cannot be fitted ({e}); skipped",
+                        eff.name()
+                    ));
+                    continue;
+                }
             };
             let ps = params
                 .iter()
@@ -235,6 +271,27 @@ fn frequency_grid(cfg: &Config, key: &str, value: f64) -> Vec<f64> {
         .collect()
 }
 
+/// Factor between the points of the damping scan [-] and the largest factor scanned
+/// [-]: a structural damping that stabilises a diverging model must outweigh the negative
+/// aerodynamic damping, which can be several times the structural one near flutter; √2
+/// steps leave no gap the local fit cannot bridge (its first step may change ln ζ by 1.5).
+const DAMPING_SCAN_STEP: f64 = std::f64::consts::SQRT_2;
+const DAMPING_SCAN_MAX_FACTOR: f64 = 16.0;
+
+/// Grid of the scan of a damping ratio `key` (`structure.damping_ratio.<dof>`) at `value`
+/// [-] upwards, used only when the start diverges: ×√2 … ×16, below critical damping;
+/// empty for any other key.
+fn damping_grid(key: &str, value: f64) -> Vec<f64> {
+    if !key.starts_with("structure.damping_ratio.") {
+        return Vec::new();
+    }
+    std::iter::successors(Some(value * DAMPING_SCAN_STEP), |z| {
+        Some(z * DAMPING_SCAN_STEP)
+    })
+    .take_while(|z| *z <= value * DAMPING_SCAN_MAX_FACTOR * 1.0001 && *z < 1.0)
+    .collect()
+}
+
 /// Time constants 1/(2πζf) of the slowest scanned mode a scan's training block holds [-]:
 /// the response to a frequency error builds up over about one, so five leave the start
 /// (e⁻⁵ < 1 %) out of the comparison of the grid points.
@@ -276,8 +333,8 @@ fn scan_blocks(
 /// Starts of a fit with structural frequencies: the two lowest in training cost (on the
 /// `blocks` given, [`scan_blocks`]) of the
 /// given values, the measured mode peaks' values ([`peak_start`]) and the best point of
-/// the coarse scan of the `grids` from the given values ([`coordinate_scan`]); the given
-/// values alone when none can be evaluated.
+/// the coarse scan of the `grids` from the given values ([`coordinate_scan`]); none when
+/// none can be evaluated (every point diverges).
 fn frequency_starts(
     make: &(dyn Fn(&[f64]) -> Option<Config> + Sync),
     given: &[f64],
@@ -286,15 +343,22 @@ fn frequency_starts(
     recs: &[MeasuredRecord],
     blocks: &[Blocks],
 ) -> Vec<Vec<f64>> {
-    let Some(given_cost) = training_cost(make, given, recs, blocks) else {
-        return vec![given.to_vec()];
-    };
-    let scan = coordinate_scan(make, (given, given_cost), grids, recs, blocks);
+    // a diverging start (the given model diverges) is scanned from, never started from
+    let given_cost = training_cost(make, given, recs, blocks);
+    let scan = coordinate_scan(
+        make,
+        (given, given_cost.unwrap_or(f64::INFINITY)),
+        grids,
+        recs,
+        blocks,
+    );
     let mut scored = Vec::new();
-    if scan.0 != given {
-        scored.push((given.to_vec(), given_cost));
+    if let Some(c) = given_cost.filter(|_| scan.0 != given) {
+        scored.push((given.to_vec(), c));
     }
-    scored.push(scan);
+    if scan.1.is_finite() {
+        scored.push(scan);
+    }
     if let Some(p) = peaks.filter(|p| scored.iter().all(|s| s.0 != *p)) {
         if let Some(c) = training_cost(make, &p, recs, blocks) {
             scored.push((p, c));

@@ -25,12 +25,14 @@ use super::fit::{simulate_all, Simulated};
 use super::floor::{channel_floor, inter_sample_shift, noise_floor, noise_model, NoiseFloor};
 use super::lines::{line_centres, line_tests};
 use super::pairs::pair_trials;
-use super::report::{AddedEffect, OptionsInfo, Parameter, RecordInfo, Report, Trial, Verdict};
+use super::report::{
+    AddedEffect, Divergence, OptionsInfo, Parameter, RecordInfo, Report, Trial, Verdict,
+};
 use super::signature::{build_tests, significance, Evidence};
 use super::spectral::Spectrum;
 use super::study::{diff, Assessed, Study};
 use super::trials::{param_count, trials, Candidate};
-use super::{DiagnoseError, Effect, MeasuredRecord, EFFECTS};
+use super::{DiagnoseError, Effect, MeasuredRecord, SimulationFailure, EFFECTS};
 use crate::config::{Config, Interpolation};
 use crate::wind::WindRecord;
 
@@ -326,26 +328,28 @@ fn refloor(
                 format!("{} + {name} (round {round}'s best trial)", so_far.0),
             )
         }
+        // a floor not estimated yet: the given model diverges and no trial is better
+        None if !floor.is_estimated() => return Ok(false),
         None => (so_far.1, current, so_far.0.to_string()),
     };
     if against == floor.estimated_against {
         return Ok(false);
     }
     let mut new = gap_and_floor(study, cfg, assessed, &mut Vec::new())?;
-    if !new.replaces(floor) {
+    if floor.is_estimated() && !new.replaces(floor) {
         return Ok(false);
     }
     new.estimated_against = against;
+    let old = if !floor.is_estimated() {
+        "not estimated (the given model diverges)".to_string()
+    } else if floor.is_determined() {
+        format!("{:.2} % (determined)", floor.overall_percent)
+    } else {
+        format!("{:.2} % (undetermined)", floor.overall_percent)
+    };
     notes.push(format!(
-        "round {round}: the noise floor re-estimated against {}: {:.2} % ({}) → {:.2} %",
-        new.estimated_against,
-        floor.overall_percent,
-        if floor.is_determined() {
-            "determined"
-        } else {
-            "undetermined"
-        },
-        new.overall_percent
+        "round {round}: the noise floor re-estimated against {}: {old} → {:.2} %",
+        new.estimated_against, new.overall_percent
     ));
     *floor = new;
     let excess = current.g2 - floor.square_for_excess();
@@ -377,7 +381,12 @@ fn search(
     start: Assessed,
     notes: &mut Vec<String>,
 ) -> Result<(Search, NoiseFloor), DiagnoseError> {
-    let (first, mut skip) = evidence(study, base, &start.sims, 0, notes);
+    // a diverging given model has no response to test a signature against
+    let (first, mut skip) = if floor.is_estimated() {
+        evidence(study, base, &start.sims, 0, notes)
+    } else {
+        (Vec::new(), Vec::new())
+    };
     let mut s = Search {
         cfg: base.clone(),
         current: start,
@@ -410,6 +419,19 @@ fn search(
             &mut s.trials,
             notes,
         )?;
+        if !floor.is_estimated() {
+            // the given model diverges: the floor against the round's best bounded model
+            refloor(
+                study,
+                &mut floor,
+                &s.current,
+                &mut cands,
+                &mut s.trials,
+                s.round,
+                ("the given model", &s.cfg),
+                notes,
+            )?;
+        }
         if !cands.iter().any(qualifies) {
             let pairs = pair_trials(
                 study,
@@ -485,24 +507,62 @@ fn verdict(explained: bool, none_added: bool, floor_determined: bool) -> Verdict
 }
 
 /// Step (gap above the floor at the end): the significant statistics of the final model,
-/// and a note saying the library closes no more.
+/// and a note saying the library closes no more; when the given model `diverges` and no
+/// candidate stabilises it, the divergence itself.
 fn unexplained_evidence(
     study: &Study,
     floor: &NoiseFloor,
     s: &mut Search,
+    diverges: &[Divergence],
     notes: &mut Vec<String>,
 ) -> Vec<Evidence> {
     if s.round > 0 || !s.dropped.is_empty() {
         s.last_evidence = evidence(study, &s.cfg, &s.current.sims, s.round + 1, notes).0;
     }
-    notes.push(format!(
-        "held-out gap {:.2} % stays above the noise floor {:.2} % (tolerance ×{:.3} on G²): no candidate of the library closes the rest",
-        s.current.gap.overall_gap_percent, floor.overall_percent, floor.tolerance_factor
-    ));
-    std::mem::take(&mut s.last_evidence)
+    let mut out: Vec<Evidence> = std::mem::take(&mut s.last_evidence)
         .into_iter()
         .filter(|t| t.significant)
-        .collect()
+        .collect();
+    if s.added.is_empty() && !diverges.is_empty() {
+        notes.push("the given model diverges and no candidate of the library stabilises it (every fitted candidate diverges over the record, or none lowers the held-out criterion against the record's own variance)".into());
+        out.extend(diverges.iter().map(|d| divergence_evidence(d, study)));
+    } else {
+        notes.push(format!(
+            "held-out gap {:.2} % stays above the noise floor {:.2} % (tolerance ×{:.3} on G²): no candidate of the library closes the rest",
+            s.current.gap.overall_gap_percent, floor.overall_percent, floor.tolerance_factor
+        ));
+    }
+    out
+}
+
+/// The evidence that the given model diverges on a bounded record (deterministic: p = 0,
+/// no surrogates): the time of the divergence and what diverged.
+fn divergence_evidence(d: &Divergence, study: &Study) -> Evidence {
+    let end = study
+        .recs
+        .iter()
+        .find(|r| r.origin == d.record)
+        .map_or(d.time_s, |r| r.duration());
+    Evidence {
+        effect: None,
+        statistic: "no candidate stabilises the model",
+        meaning: "the given model diverges on a record whose measured response is bounded, and no candidate of the library fitted on the training blocks stays bounded over the whole record while lowering the held-out criterion",
+        record: d.record.clone(),
+        channel: d.reason.clone(),
+        band: "whole record".into(),
+        f_lo_hz: 0.0,
+        f_hi_hz: 0.0,
+        value: d.time_s,
+        value_unit: "s (time of divergence)",
+        z: 0.0,
+        p_value: 0.0,
+        surrogates: 0,
+        surrogates_as_extreme: 0,
+        alpha_per_test: 0.0,
+        significant: true,
+        gap_window_s: [d.time_s, end],
+        gap_energy_fraction_in_window: 0.0,
+    }
 }
 
 /// The noise floor of `records` against model `base` alone (the workflow's second step),
@@ -525,8 +585,12 @@ pub fn diagnose(
 ) -> Result<Report, DiagnoseError> {
     let mut notes = Vec::new();
     let (study, left_out) = Study::new(base, records, opts, &mut notes)?;
-    let start = study.assess_given(base)?;
-    let floor = gap_and_floor(&study, base, &start, &mut notes)?;
+    let (start, diverges) = given_start(&study, base, &mut notes)?;
+    let floor = if diverges.is_empty() {
+        gap_and_floor(&study, base, &start, &mut notes)?
+    } else {
+        NoiseFloor::not_estimated(start.n_eff_held)
+    };
     let before = (start.gap.clone(), start.sims.clone());
     let (mut s, floor) = search(&study, base, floor, start, &mut notes)?;
     prune(&study, base, &mut s);
@@ -538,11 +602,11 @@ pub fn diagnose(
     let unexplained = if explained {
         Vec::new()
     } else {
-        unexplained_evidence(&study, &floor, &mut s, &mut notes)
+        unexplained_evidence(&study, &floor, &mut s, &diverges, &mut notes)
     };
     Ok(report(
         &study,
-        left_out,
+        (left_out, diverges),
         verdict,
         base,
         floor,
@@ -551,6 +615,35 @@ pub fn diagnose(
         unexplained,
         notes,
     ))
+}
+
+/// Step: the given model's state, and where it diverges. A model that diverges on a
+/// record (a measured record is finite, so its response is bounded) is itself evidence of
+/// a missing effect that stabilises it (e.g. aerodynamic damping): the search starts from
+/// the baseline ŷ = the block means ([`Study::baseline`], G² = 1, the record's own
+/// variance), so that the first round's Δcriterion and closed excess are defined, and
+/// keeps only candidates whose fitted model stays bounded. A model that cannot be built
+/// is an error.
+fn given_start(
+    study: &Study,
+    base: &Config,
+    notes: &mut Vec<String>,
+) -> Result<(Assessed, Vec<Divergence>), DiagnoseError> {
+    let given = |e: SimulationFailure| DiagnoseError::Model(format!("the given model: {e}"));
+    match study.assess(base) {
+        Ok(a) => Ok((a, Vec::new())),
+        Err(SimulationFailure::Diverged(_)) => {
+            let d = study.divergences(base).map_err(given)?;
+            for x in &d {
+                notes.push(format!(
+                    "the given model diverges on {} at t = {:.2} s ({}) while the measured response is bounded: every candidate is fitted from it, kept only if its fitted model stays bounded over the whole record, and scored against the record's own variance (gap before: 100 % by definition, ŷ = the block means)",
+                    x.record, x.time_s, x.reason
+                ));
+            }
+            Ok((study.baseline(), d))
+        }
+        Err(e) => Err(given(e)),
+    }
 }
 
 /// Why the floor is undetermined: the channels whose noise level the record cannot fix.
@@ -592,7 +685,7 @@ fn undetermined_floor_note(floor: &NoiseFloor) -> String {
 #[allow(clippy::too_many_arguments)]
 fn report(
     study: &Study,
-    left_out: Vec<Vec<String>>,
+    (left_out, given_model_diverges): (Vec<Vec<String>>, Vec<Divergence>),
     verdict: Verdict,
     base: &Config,
     floor: NoiseFloor,
@@ -621,6 +714,7 @@ fn report(
     Report {
         verdict,
         records,
+        given_model_diverges,
         gap_before,
         gap_after: s.current.gap.clone(),
         noise_floor_percent: floor.overall_percent,
