@@ -249,34 +249,49 @@ fn sensor_lag_decoy_is_unexplained() {
 }
 
 /// Must-show 4: angle-dependent aerodynamic damping vs a wrong structural damping, told
-/// apart by records at two wind speeds (5 and 9 m/s).
+/// apart by records at two wind speeds (5 and 9 m/s), on three realisations (turbulence
+/// and noise seeds): a finding that holds for one realisation only is no finding.
 #[test]
 fn aerodynamic_vs_structural_damping_at_two_speeds() {
     let speeds = [5.0, 9.0];
-    let recs = |truth_sets: &[&str]| {
-        speeds
-            .iter()
-            .enumerate()
-            .map(|(i, v)| record(&config(*v, truth_sets), 30 + i as u64, 0.0))
-            .collect::<Vec<_>>()
-    };
     let model = config(7.0, &["aero.rm.schedule_on_slow_angle=false"]);
-    let aero = diagnose(&model, &recs(&[]), &Options::default()).unwrap();
-    show("aero truth", &aero);
-    let structural = diagnose(
-        &model,
-        &recs(&[
-            "aero.rm.schedule_on_slow_angle=false",
-            "structure.damping_ratio.z=0.02",
-            "structure.damping_ratio.theta=0.015",
-        ]),
-        &Options::default(),
-    )
-    .unwrap();
-    show("structural truth", &structural);
     let names = |r: &Report| r.missing_effects.iter().map(|e| e.name).collect::<Vec<_>>();
-    assert_eq!(names(&aero), vec!["aoa-dependent-unsteady-forces"]);
-    assert_eq!(names(&structural), vec!["structural-damping"]);
+    let mut wrong = Vec::new();
+    for seed in [30, 50, 70] {
+        let recs = |truth_sets: &[&str]| {
+            speeds
+                .iter()
+                .enumerate()
+                .map(|(i, v)| record(&config(*v, truth_sets), seed + i as u64, 0.0))
+                .collect::<Vec<_>>()
+        };
+        let aero = diagnose(&model, &recs(&[]), &Options::default()).unwrap();
+        show(&format!("aero truth, seed {seed}"), &aero);
+        let structural = diagnose(
+            &model,
+            &recs(&[
+                "aero.rm.schedule_on_slow_angle=false",
+                "structure.damping_ratio.z=0.02",
+                "structure.damping_ratio.theta=0.015",
+            ]),
+            &Options::default(),
+        )
+        .unwrap();
+        show(&format!("structural truth, seed {seed}"), &structural);
+        if names(&aero) != vec!["aoa-dependent-unsteady-forces"] {
+            wrong.push(format!(
+                "seed {seed}, aerodynamic truth: {:?}",
+                names(&aero)
+            ));
+        }
+        if names(&structural) != vec!["structural-damping"] {
+            wrong.push(format!(
+                "seed {seed}, structural truth: {:?}",
+                names(&structural)
+            ));
+        }
+    }
+    assert!(wrong.is_empty(), "{wrong:#?}");
 }
 
 // ---- must-show 6: bad input → exit 2 and a message naming the file, line and column ----
@@ -667,6 +682,77 @@ fn harmonic_test2_2_frequency_shift_is_named() {
     );
     assert_eq!(names(&r), vec!["structural-frequency"]);
     assert!(r.gap_after.overall_gap_percent <= r.noise_floor_percent + 1.0);
+}
+
+/// Test 1-3 (13.3 m/s) without the B1 rate correction flutters within 3.3 s, while the
+/// record (the shared harmonic 1-3 control record: truth = the case) is bounded. The
+/// workflow reports the divergence, scores the candidates against the record's own
+/// variance, keeps those that stay bounded and names the B1 correction, with the gap after
+/// within the floor + 1 point (the floor's statistical error, as above).
+#[test]
+fn b1_rate_correction_stabilising_a_diverging_model_is_named() {
+    let r = case_diagnosis(
+        "bb3t-c1-test1-3",
+        &[],
+        &["aero.qstc.b1_correction=false".into()],
+        false,
+        HARMONIC_SEED,
+    );
+    assert_eq!(
+        r.given_model_diverges.len(),
+        1,
+        "{:?}",
+        r.given_model_diverges
+    );
+    let d = &r.given_model_diverges[0];
+    assert!(d.time_s.is_finite() && d.time_s > 0.0, "{d:?}");
+    assert_eq!(r.verdict, Verdict::EffectsFound);
+    assert_eq!(names(&r), vec!["b1-rate-correction"]);
+    assert!(r.noise_floor.is_determined());
+    assert!(r.gap_after.overall_gap_percent <= r.noise_floor_percent + 1.0);
+}
+
+/// A given model no candidate can stabilise (its divergence angle below the measured
+/// response's static angle, so every model diverges at once): `unexplained`, with the
+/// divergence as the evidence, and nothing non-finite in the report.
+#[test]
+fn a_diverging_model_no_candidate_stabilises_is_unexplained() {
+    let rec = case_record("bb3t-c1-test1-3", &[], false, HARMONIC_SEED);
+    let model = cases::get("bb3t-c1-test1-3")
+        .unwrap()
+        .with_overrides(&["run.divergence_angle=0.0001"])
+        .unwrap();
+    let r = diagnose(&model, std::slice::from_ref(&*rec), &Options::default()).unwrap();
+    show("no candidate stabilises", &r);
+    assert_eq!(r.verdict, Verdict::Unexplained);
+    assert!(r.missing_effects.is_empty(), "{:?}", names(&r));
+    assert!(!r.given_model_diverges.is_empty());
+    assert!(
+        r.unexplained_evidence
+            .iter()
+            .any(|e| e.statistic == "no candidate stabilises the model"),
+        "{:?}",
+        r.unexplained_evidence
+    );
+    // serde_json writes a non-finite number as null: every number of the report is finite
+    fn finite(v: &serde_json::Value) -> bool {
+        match v {
+            serde_json::Value::Number(n) => n.as_f64().is_some_and(f64::is_finite),
+            serde_json::Value::Array(a) => a.iter().all(finite),
+            serde_json::Value::Object(o) => o.iter().all(|(k, x)| {
+                // the optional fields (None is null)
+                ["effect", "noise", "switch", "mode_frequency_hz"].contains(&k.as_str())
+                    || finite(x)
+            }),
+            serde_json::Value::Null => false,
+            _ => true,
+        }
+    }
+    assert!(
+        finite(&serde_json::to_value(&r).unwrap()),
+        "{}",
+        serde_json::to_string(&r).unwrap()
+    );
 }
 
 /// Controls (truth = model): within the floor, turbulent and harmonic-only.

@@ -1,25 +1,17 @@
 //! "Measured" records made by a truth model, for validating the workflow (tests,
 //! benchmark, example): the truth configuration is integrated at a finer time step than
-//! the workflow uses, driven by its harmonic gusts plus von Kármán turbulence, sampled at
-//! the record rate, optionally delayed (a sensor lag: a decoy outside the effect library),
-//! and given coloured sensor noise.
-//!
-//! The turbulence here is a private spectral-representation generator (model-spec §7),
-//! statistically the same as `crate::wind::turbulence::generate`. Swapping it in was tried:
-//! it changes the realisations (FFT length, phase streams), and with them the
-//! `aerodynamic_vs_structural_damping_at_two_speeds` test no longer finds
-//! `aoa-dependent-unsteady-forces` (its Δcriterion becomes +131.8); kept until that test
-//! is made robust to the realisation.
+//! the workflow uses, driven by its harmonic gusts plus von Kármán turbulence (the crate's
+//! generator, [`crate::wind::turbulence::generate`]), sampled at the record rate,
+//! optionally delayed (a sensor lag: a decoy outside the effect library), and given
+//! coloured sensor noise.
 
 use super::{DiagnoseError, MeasuredRecord};
 use crate::config::{Config, Interpolation};
 use crate::run::run_with_wind;
-use crate::wind::turbulence::{von_karman_u, von_karman_w};
-use crate::wind::{HarmonicGust, WindRecord};
+use crate::wind::turbulence::generate;
+use crate::wind::{HarmonicGust, TurbulenceConfig, WindRecord};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use rustfft::{num_complex::Complex, FftPlanner};
-use std::f64::consts::TAU;
 
 /// How to make a synthetic record.
 #[derive(Debug, Clone)]
@@ -73,29 +65,6 @@ impl TruthSpec {
     }
 }
 
-/// A stationary Gaussian series of n samples at interval dt with one-sided spectrum `s(f)`
-/// up to `f_max`, by the spectral representation method with random phases (periodic).
-fn spectral_series(
-    n: usize,
-    dt: f64,
-    f_max: f64,
-    s: impl Fn(f64) -> f64,
-    rng: &mut impl Rng,
-) -> Vec<f64> {
-    let df = 1.0 / (n as f64 * dt);
-    let mut buf = vec![Complex::new(0.0, 0.0); n];
-    for (k, b) in buf.iter_mut().enumerate().take(n.div_ceil(2)).skip(1) {
-        let f = k as f64 * df;
-        if f > f_max {
-            break;
-        }
-        let a = (2.0 * s(f) * df).sqrt();
-        *b = Complex::from_polar(a, rng.gen::<f64>() * TAU);
-    }
-    FftPlanner::new().plan_fft_inverse(n).process(&mut buf);
-    buf.iter().map(|c| c.re).collect()
-}
-
 /// AR(1) noise of unit variance with correlation time `tau` [s] at interval `dt` [s].
 fn ar1(n: usize, dt: f64, tau: f64, rng: &mut impl Rng) -> Vec<f64> {
     let a = (-dt / tau).exp();
@@ -111,6 +80,35 @@ fn ar1(n: usize, dt: f64, tau: f64, rng: &mut impl Rng) -> Vec<f64> {
         .collect()
 }
 
+/// The u and w turbulence of `spec` at mean speed `v` [m/s], `n` samples at `dt` [s].
+fn turbulence(
+    spec: &TruthSpec,
+    v: f64,
+    dt: f64,
+    n: usize,
+) -> Result<(Vec<f64>, Vec<f64>), DiagnoseError> {
+    let t = generate(
+        &TurbulenceConfig {
+            intensity_u: spec.intensity_u,
+            intensity_w: spec.intensity_w,
+            length_scale_u: spec.length_scale,
+            length_scale_w: spec.length_scale,
+            seed: spec.seed,
+            max_frequency: Some(spec.turbulence_max_frequency),
+            // the FFT length then follows from the duration alone (lines every 1/T)
+            frequency_lines: 1,
+        },
+        v,
+        dt * (n - 1) as f64,
+        dt,
+    )
+    .map_err(|e| DiagnoseError::Invalid {
+        path: "<synthetic>".into(),
+        message: e.to_string(),
+    })?;
+    Ok((t.u, t.w))
+}
+
 /// Make the record described by `spec`.
 pub fn synthesize(spec: &TruthSpec) -> Result<MeasuredRecord, DiagnoseError> {
     let mut rng = ChaCha8Rng::seed_from_u64(spec.seed);
@@ -118,23 +116,13 @@ pub fn synthesize(spec: &TruthSpec) -> Result<MeasuredRecord, DiagnoseError> {
     let fine_dt = spec.dt / spec.oversample as f64;
     let n_rec = (spec.duration / spec.dt).round() as usize + 1;
     let n_fine = (n_rec - 1) * spec.oversample + 1;
-    let (sigma_u, sigma_w) = (spec.intensity_u * v, spec.intensity_w * v);
-    let l = spec.length_scale;
-    let f_max = spec.turbulence_max_frequency;
-    let u = spectral_series(
-        n_fine,
-        fine_dt,
-        f_max,
-        |f| von_karman_u(f, sigma_u, l, v),
-        &mut rng,
-    );
-    let turb_w = spectral_series(
-        n_fine,
-        fine_dt,
-        f_max,
-        |f| von_karman_w(f, sigma_w, l, v),
-        &mut rng,
-    );
+    // the turbulence phases on their own ChaCha streams of the seed (1 and 2), the sensor
+    // noise on stream 0: independent; none generated for harmonic gusts only
+    let (u, turb_w) = if spec.intensity_u == 0.0 && spec.intensity_w == 0.0 {
+        (vec![0.0; n_fine], vec![0.0; n_fine])
+    } else {
+        turbulence(spec, v, fine_dt, n_fine)?
+    };
     let gust = HarmonicGust::from_config(&spec.truth.wind.harmonics);
     let time: Vec<f64> = (0..n_fine).map(|k| k as f64 * fine_dt).collect();
     let w: Vec<f64> = time
