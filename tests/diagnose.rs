@@ -720,7 +720,7 @@ fn a_diverging_model_no_candidate_stabilises_is_unexplained() {
     let rec = case_record("bb3t-c1-test1-3", &[], false, HARMONIC_SEED);
     let model = cases::get("bb3t-c1-test1-3")
         .unwrap()
-        .with_overrides(&["run.divergence_angle=0.0001"])
+        .with_overrides(&["run.divergence_angle=0.0001".to_string()])
         .unwrap();
     let r = diagnose(&model, std::slice::from_ref(&*rec), &Options::default()).unwrap();
     show("no candidate stabilises", &r);

@@ -4,9 +4,7 @@
 //! neither alone earns its place. The held-out criterion decides as for a single one.
 
 use super::report::Trial;
-use super::signature::Evidence;
-use super::study::{Assessed, Study};
-use super::trials::{param_count, trials, Candidate};
+use super::trials::{param_count, trials, Candidate, Round};
 use super::{DiagnoseError, Effect, EFFECTS};
 
 /// Singles the pairs are formed from [-]: the best three by held-out criterion (an effect
@@ -20,18 +18,12 @@ pub(super) const PAIRS_FROM_BEST: usize = 3;
 /// Step: fit the pairs of the best singles of the round ([`PAIRS_FROM_BEST`]). In a pair one member is applied
 /// as its single trial fitted it (the one without parameters when there is one, else the
 /// better) and the other is fitted with the first's structural parameters refitted (and
-/// those of `refit_with`, the effects already added). Its Δcriterion counts both members'
+/// those of `r.refit_with`, the effects already added). Its Δcriterion counts both members'
 /// parameters. Returned (every pair is logged): the pairs whose criterion is below both
 /// members' own, so that each member earns its place.
-#[allow(clippy::too_many_arguments)]
 pub(super) fn pair_trials(
-    study: &Study,
-    current: &Assessed,
-    f2: f64,
-    round: usize,
-    ev: &[Evidence],
+    r: &Round,
     singles: &[Candidate],
-    refit_with: &[Effect],
     log: &mut Vec<Trial>,
     notes: &mut Vec<String>,
 ) -> Result<Vec<Candidate>, DiagnoseError> {
@@ -45,7 +37,7 @@ pub(super) fn pair_trials(
             best.push(c);
         }
     }
-    let ln_n = current.n_eff_held.ln();
+    let ln_n = r.current.n_eff_held.ln();
     let mut out = Vec::new();
     for i in 0..best.len() {
         for j in i + 1..best.len() {
@@ -54,7 +46,7 @@ pub(super) fn pair_trials(
             } else {
                 (best[i], best[j])
             };
-            let mut refit = refit_with.to_vec();
+            let mut refit = r.refit_with.to_vec();
             refit.push(fixed.effect);
             let skip: Vec<Effect> = EFFECTS
                 .iter()
@@ -62,18 +54,11 @@ pub(super) fn pair_trials(
                 .filter(|e| *e != free.effect)
                 .collect();
             let mut pair_log = Vec::new();
-            let found = trials(
-                study,
-                &fixed.cfg,
-                current,
-                f2,
-                round,
-                ev,
-                &skip,
-                &refit,
-                &mut pair_log,
-                notes,
-            )?;
+            let with_fixed = Round {
+                refit_with: &refit,
+                ..*r
+            };
+            let found = trials(&with_fixed, &fixed.cfg, &skip, &mut pair_log, notes)?;
             let k_fixed = param_count(fixed.effect, &fixed.cfg) as f64 * ln_n;
             for mut t in pair_log {
                 t.delta_criterion += k_fixed;

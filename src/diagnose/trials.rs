@@ -35,24 +35,33 @@ pub(super) fn param_count(e: Effect, cfg: &Config) -> usize {
     e.parameters(cfg).len().max(1)
 }
 
-/// Step: fit every candidate (in the order of its significance) on the training blocks and
-/// score it on the held-out blocks against `current`. The structural parameters of the
-/// effects in `refit_with` (those already added) are refitted with each candidate: fitted without the candidate,
-/// they absorbed part of its signature (a frequency moved to mimic a missing slow-angle
-/// schedule), and frozen there they keep the candidate from closing the rest.
-#[allow(clippy::too_many_arguments)]
+/// The inputs a round's trials share: the records, the current model's state, the floor's
+/// square F² the closed excess is measured against, the round's index and evidence, and
+/// the effects whose structural parameters are refitted with each candidate.
+pub(super) struct Round<'a> {
+    pub study: &'a Study<'a>,
+    pub current: &'a Assessed,
+    pub f2: f64,
+    pub index: usize,
+    pub evidence: &'a [Evidence],
+    pub refit_with: &'a [Effect],
+}
+
+/// Step: fit every candidate of model `cfg` but those in `skip` (in the order of its
+/// significance) on the training blocks and score it on the held-out blocks against
+/// `r.current`. The structural parameters of the effects in `r.refit_with` (those already
+/// added) are refitted with each candidate: fitted without the candidate, they absorbed
+/// part of its signature (a frequency moved to mimic a missing slow-angle schedule), and
+/// frozen there they keep the candidate from closing the rest.
 pub(super) fn trials(
-    study: &Study,
+    r: &Round,
     cfg: &Config,
-    current: &Assessed,
-    f2: f64,
-    round: usize,
-    ev: &[Evidence],
     skip: &[Effect],
-    refit_with: &[Effect],
     log: &mut Vec<Trial>,
     notes: &mut Vec<String>,
 ) -> Result<Vec<Candidate>, DiagnoseError> {
+    let (study, current, f2, round, ev, refit_with) =
+        (r.study, r.current, r.f2, r.index, r.evidence, r.refit_with);
     let mut order: Vec<(Effect, f64)> = EFFECTS
         .iter()
         .copied()

@@ -31,7 +31,7 @@ use super::report::{
 use super::signature::{build_tests, significance, Evidence};
 use super::spectral::Spectrum;
 use super::study::{diff, Assessed, Study};
-use super::trials::{param_count, trials, Candidate};
+use super::trials::{param_count, trials, Candidate, Round};
 use super::{DiagnoseError, Effect, MeasuredRecord, SimulationFailure, EFFECTS};
 use crate::config::{Config, Interpolation};
 use crate::wind::WindRecord;
@@ -296,22 +296,20 @@ fn best_candidate(cands: Vec<Candidate>) -> Option<Candidate> {
 
 /// Step (no candidate qualifies against `floor`): the floor re-estimated against the best
 /// model so far (the lowest held-out criterion among `cands` when one lowers it, else the
-/// `current` model, `so_far` its name and config), and taken when it is lower: a model error the given model leaves inflates
+/// round's current model, `so_far` its name and config), and taken when it is lower: a model error the given model leaves inflates
 /// the residual the floor is bounded by (under turbulence the noise corner can lie below
 /// the response-free bins, where the level is only bounded), while the noise on the
 /// held-out block is the same for every model ([`NoiseFloor::replaces`]). The candidates' and this round's trials' shares of
 /// the excess closed are rescored against it.
-#[allow(clippy::too_many_arguments)]
 fn refloor(
-    study: &Study,
+    r: &Round,
     floor: &mut NoiseFloor,
-    current: &Assessed,
     cands: &mut [Candidate],
     log: &mut [Trial],
-    round: usize,
     so_far: (&str, &Config),
     notes: &mut Vec<String>,
 ) -> Result<bool, DiagnoseError> {
+    let (study, current, round) = (r.study, r.current, r.index);
     let (cfg, assessed, against) = match cands
         .iter()
         .filter(|c| c.delta < 0.0)
@@ -406,44 +404,22 @@ fn search(
         // refitted with each candidate)
         skip.extend(s.added.iter().map(|a| a.effect));
         let added: Vec<Effect> = s.added.iter().map(|a| a.effect).collect();
-        let f2 = floor.square_for_excess();
-        let mut cands = trials(
+        let r = Round {
             study,
-            &s.cfg,
-            &s.current,
-            f2,
-            s.round,
-            &s.last_evidence,
-            &skip,
-            &added,
-            &mut s.trials,
-            notes,
-        )?;
+            current: &s.current,
+            f2: floor.square_for_excess(),
+            index: s.round,
+            evidence: &s.last_evidence,
+            refit_with: &added,
+        };
+        let mut cands = trials(&r, &s.cfg, &skip, &mut s.trials, notes)?;
         if !floor.is_estimated() {
             // the given model diverges: the floor against the round's best bounded model
-            refloor(
-                study,
-                &mut floor,
-                &s.current,
-                &mut cands,
-                &mut s.trials,
-                s.round,
-                ("the given model", &s.cfg),
-                notes,
-            )?;
+            let so_far = ("the given model", &s.cfg);
+            refloor(&r, &mut floor, &mut cands, &mut s.trials, so_far, notes)?;
         }
         if !cands.iter().any(qualifies) {
-            let pairs = pair_trials(
-                study,
-                &s.current,
-                f2,
-                s.round,
-                &s.last_evidence,
-                &cands,
-                &added,
-                &mut s.trials,
-                notes,
-            )?;
+            let pairs = pair_trials(&r, &cands, &mut s.trials, notes)?;
             cands.extend(pairs);
         }
         if !cands.iter().any(qualifies) {
@@ -451,14 +427,11 @@ fn search(
                 .chain(s.added.iter().map(|a| a.name))
                 .collect::<Vec<_>>()
                 .join(" + ");
-            let round = s.round;
             refloor(
-                study,
+                &r,
                 &mut floor,
-                &s.current,
                 &mut cands,
                 &mut s.trials,
-                round,
                 (&so_far, &s.cfg),
                 notes,
             )?;
