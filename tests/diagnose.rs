@@ -3,8 +3,11 @@
 //! "Measured" records come from a truth model integrated 4× finer (200 Hz) than the
 //! workflow (50 Hz), driven by harmonic gusts (0.05 Hz + 2.2 Hz, bb3t test 1-1) plus von
 //! Kármán turbulence (I_u 4 %, I_w 3 %), with 3 % AR(1) sensor noise (0.05 s correlation
-//! time). Records are 300 s: the training block (30–180 s) then holds 7 periods of the
-//! slow gust and ~300 of the modes, enough for the surrogate tests at family level 1 %.
+//! time). Records are 200 s: the training block (20–120 s) then holds 5 periods of the
+//! slow gust and ~200 of the modes (the bb3t records below hold 2.5 periods of their
+//! 0.025 Hz gust and ~200 of the modes in the same block), enough for the surrogate tests
+//! at family level 1 %; the held-out block (120–200 s) holds 4 slow periods. Records are
+//! synthesised once per process and shared by the tests that use the same truth and seed.
 //! 50 Hz samples the ~2 Hz modes and the 2.2 Hz gust 20+ times a period and keeps the
 //! 10 Hz turbulence cut-off below Nyquist (25 Hz), as the bb3t case records below; the
 //! statistics count periods (the duration), which 100 Hz would not add to.
@@ -18,7 +21,7 @@ use aerodeck::diagnose::{diagnose, noise_floor_of, MeasuredRecord, Options, Repo
 use std::collections::HashMap;
 use std::sync::{Arc, Mutex, OnceLock};
 
-const DURATION: f64 = 300.0;
+const DURATION: f64 = 200.0;
 const DT: f64 = 0.02;
 
 fn dataset_path() -> String {
@@ -46,10 +49,29 @@ fn config(v: f64, sets: &[&str]) -> Config {
         .unwrap()
 }
 
+/// The record made by `make`, once per process for each `key` (the truth model, the
+/// record's settings and the seed): tests that use the same record share it.
+fn shared(key: String, make: impl FnOnce() -> MeasuredRecord) -> Arc<MeasuredRecord> {
+    type Cell = Arc<OnceLock<Arc<MeasuredRecord>>>;
+    static MEMO: OnceLock<Mutex<HashMap<String, Cell>>> = OnceLock::new();
+    let cell = MEMO
+        .get_or_init(Default::default)
+        .lock()
+        .unwrap()
+        .entry(key)
+        .or_default()
+        .clone();
+    cell.get_or_init(|| Arc::new(make())).clone()
+}
+
 fn record(truth: &Config, seed: u64, lag: f64) -> MeasuredRecord {
-    let mut spec = TruthSpec::new(truth.clone(), DURATION, DT, seed);
-    spec.sensor_lag = lag;
-    synthesize(&spec).unwrap_or_else(|e| panic!("{e}"))
+    let key = format!("{}|{DURATION}|{DT}|{seed}|{lag}", truth.to_toml());
+    let rec = shared(key, || {
+        let mut spec = TruthSpec::new(truth.clone(), DURATION, DT, seed);
+        spec.sensor_lag = lag;
+        synthesize(&spec).unwrap_or_else(|e| panic!("{e}"))
+    });
+    (*rec).clone()
 }
 
 fn show(label: &str, r: &Report) {
@@ -219,7 +241,8 @@ fn negative_control() {
     for seed in 1..=10 {
         let r = diagnose(
             &cfg,
-            &[record(&cfg, 100 + seed, 0.0)],
+            // record seed 11 is the truth record of the slow-angle and static tests
+            &[record(&cfg, 10 + seed, 0.0)],
             &Options {
                 seed,
                 ..Options::default()
@@ -455,18 +478,8 @@ fn case_record(
     turbulent: bool,
     seed: u64,
 ) -> Arc<MeasuredRecord> {
-    type Key = (String, Vec<String>, bool, u64);
-    type Cell = Arc<OnceLock<Arc<MeasuredRecord>>>;
-    static MEMO: OnceLock<Mutex<HashMap<Key, Cell>>> = OnceLock::new();
-    let key = (case.to_string(), truth_sets.to_vec(), turbulent, seed);
-    let cell = MEMO
-        .get_or_init(Default::default)
-        .lock()
-        .unwrap()
-        .entry(key)
-        .or_default()
-        .clone();
-    cell.get_or_init(|| {
+    let key = format!("case {case}|{truth_sets:?}|{turbulent}|{seed}");
+    shared(key, || {
         let truth = cases::get(case)
             .unwrap()
             .with_overrides(truth_sets)
@@ -476,9 +489,8 @@ fn case_record(
             spec.intensity_u = 0.0;
             spec.intensity_w = 0.0;
         }
-        Arc::new(synthesize(&spec).unwrap_or_else(|e| panic!("{e}")))
+        synthesize(&spec).unwrap_or_else(|e| panic!("{e}"))
     })
-    .clone()
 }
 
 /// Seed of the control record of test 2-2 (turbulent), whose diagnosis is shared.
@@ -522,7 +534,7 @@ fn names(r: &Report) -> Vec<&'static str> {
 
 /// The fitted sensor noise against the noise injected (the same record made without noise,
 /// subtracted): harmonic-only and turbulent records of both configurations and of the
-/// validation setup (300 s), sensor noise 1, 3 and 5 %.
+/// validation setup (200 s), sensor noise 1, 3 and 5 %.
 #[test]
 fn noise_floor_matches_the_injected_noise() {
     let mut rows = Vec::new();
