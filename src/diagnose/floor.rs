@@ -110,6 +110,9 @@ pub struct NoiseFloor {
     pub channels: Vec<ChannelFloor>,
 }
 
+/// `estimated_against` of a floor not estimated (the given model diverges).
+const NOT_ESTIMATED: &str = "none (the given model diverges)";
+
 pub const METHOD: &str = "sensor noise: sampled first-order (AR(1)) density with its aliases fitted to the Hann-windowed held-out residual spectrum in the bins where the given model has no response (simulated power < 0.1 x local median residual power, +-3 bins; else the quietest tenth), group medians / ln 2 in log-spaced groups, groups > 3 sd above the fit capped, the fit bounded by the residual density at every frequency and by its part incoherent with the measured wind u, w (least-squares gains per group, x m/(m-2)), 100 sigma_noise / sigma_measured; in quadrature with the inter-sample input part: the model's response change when the wind samples are shifted by the linear-interpolation error -(x+ - 2x + x-)/8";
 
 /// Power threshold of a response-free bin relative to the local mean residual power.
@@ -436,7 +439,7 @@ impl NoiseFloor {
     /// N_eff samples. An undetermined floor cannot call a gap noise.
     pub fn is_determined(&self) -> bool {
         let e = self.relative_error_of_square;
-        !self.channels.is_empty()
+        self.is_estimated()
             && (3.0 * e < 1.0 || (-3.0 * e).exp() > 6.0 / self.n_eff.max(1.0).sqrt())
     }
 
@@ -444,13 +447,13 @@ impl NoiseFloor {
     /// when the given model diverges and there is no model response to estimate it against.
     pub fn not_estimated(n_eff: f64) -> Self {
         let mut f = noise_floor(Vec::new(), n_eff);
-        f.estimated_against = "none (the given model diverges)".into();
+        f.estimated_against = NOT_ESTIMATED.into();
         f
     }
 
-    /// Whether it was estimated against some model (it has channels).
+    /// Whether it was estimated against some model (not [`NoiseFloor::not_estimated`]).
     pub fn is_estimated(&self) -> bool {
-        !self.channels.is_empty()
+        self.estimated_against != NOT_ESTIMATED
     }
 
     /// The floor's square a candidate's closed excess is measured against [-]: F², or 0
