@@ -3,8 +3,11 @@
 //! "Measured" records come from a truth model integrated 4× finer (200 Hz) than the
 //! workflow (50 Hz), driven by harmonic gusts (0.05 Hz + 2.2 Hz, bb3t test 1-1) plus von
 //! Kármán turbulence (I_u 4 %, I_w 3 %), with 3 % AR(1) sensor noise (0.05 s correlation
-//! time). Records are 300 s: the training block (30–180 s) then holds 7 periods of the
-//! slow gust and ~300 of the modes, enough for the surrogate tests at family level 1 %.
+//! time). Records are 200 s: the training block (20–120 s) then holds 5 periods of the
+//! slow gust and ~200 of the modes (the bb3t records below hold 2.5 periods of their
+//! 0.025 Hz gust and ~200 of the modes in the same block), enough for the surrogate tests
+//! at family level 1 %; the held-out block (120–200 s) holds 4 slow periods. Records are
+//! synthesised once per process and shared by the tests that use the same truth and seed.
 //! 50 Hz samples the ~2 Hz modes and the 2.2 Hz gust 20+ times a period and keeps the
 //! 10 Hz turbulence cut-off below Nyquist (25 Hz), as the bb3t case records below; the
 //! statistics count periods (the duration), which 100 Hz would not add to.
@@ -18,7 +21,7 @@ use aerodeck::diagnose::{diagnose, noise_floor_of, MeasuredRecord, Options, Repo
 use std::collections::HashMap;
 use std::sync::{Arc, Mutex, OnceLock};
 
-const DURATION: f64 = 300.0;
+const DURATION: f64 = 200.0;
 const DT: f64 = 0.02;
 
 fn dataset_path() -> String {
@@ -46,10 +49,29 @@ fn config(v: f64, sets: &[&str]) -> Config {
         .unwrap()
 }
 
+/// The record made by `make`, once per process for each `key` (the truth model, the
+/// record's settings and the seed): tests that use the same record share it.
+fn shared(key: String, make: impl FnOnce() -> MeasuredRecord) -> Arc<MeasuredRecord> {
+    type Cell = Arc<OnceLock<Arc<MeasuredRecord>>>;
+    static MEMO: OnceLock<Mutex<HashMap<String, Cell>>> = OnceLock::new();
+    let cell = MEMO
+        .get_or_init(Default::default)
+        .lock()
+        .unwrap()
+        .entry(key)
+        .or_default()
+        .clone();
+    cell.get_or_init(|| Arc::new(make())).clone()
+}
+
 fn record(truth: &Config, seed: u64, lag: f64) -> MeasuredRecord {
-    let mut spec = TruthSpec::new(truth.clone(), DURATION, DT, seed);
-    spec.sensor_lag = lag;
-    synthesize(&spec).unwrap_or_else(|e| panic!("{e}"))
+    let key = format!("{}|{DURATION}|{DT}|{seed}|{lag}", truth.to_toml());
+    let rec = shared(key, || {
+        let mut spec = TruthSpec::new(truth.clone(), DURATION, DT, seed);
+        spec.sensor_lag = lag;
+        synthesize(&spec).unwrap_or_else(|e| panic!("{e}"))
+    });
+    (*rec).clone()
 }
 
 fn show(label: &str, r: &Report) {
@@ -219,7 +241,8 @@ fn negative_control() {
     for seed in 1..=10 {
         let r = diagnose(
             &cfg,
-            &[record(&cfg, 100 + seed, 0.0)],
+            // record seed 11 is the truth record of the slow-angle and static tests
+            &[record(&cfg, 10 + seed, 0.0)],
             &Options {
                 seed,
                 ..Options::default()
@@ -249,34 +272,49 @@ fn sensor_lag_decoy_is_unexplained() {
 }
 
 /// Must-show 4: angle-dependent aerodynamic damping vs a wrong structural damping, told
-/// apart by records at two wind speeds (5 and 9 m/s).
+/// apart by records at two wind speeds (5 and 9 m/s), on three realisations (turbulence
+/// and noise seeds): a finding that holds for one realisation only is no finding.
 #[test]
 fn aerodynamic_vs_structural_damping_at_two_speeds() {
     let speeds = [5.0, 9.0];
-    let recs = |truth_sets: &[&str]| {
-        speeds
-            .iter()
-            .enumerate()
-            .map(|(i, v)| record(&config(*v, truth_sets), 30 + i as u64, 0.0))
-            .collect::<Vec<_>>()
-    };
     let model = config(7.0, &["aero.rm.schedule_on_slow_angle=false"]);
-    let aero = diagnose(&model, &recs(&[]), &Options::default()).unwrap();
-    show("aero truth", &aero);
-    let structural = diagnose(
-        &model,
-        &recs(&[
-            "aero.rm.schedule_on_slow_angle=false",
-            "structure.damping_ratio.z=0.02",
-            "structure.damping_ratio.theta=0.015",
-        ]),
-        &Options::default(),
-    )
-    .unwrap();
-    show("structural truth", &structural);
     let names = |r: &Report| r.missing_effects.iter().map(|e| e.name).collect::<Vec<_>>();
-    assert_eq!(names(&aero), vec!["aoa-dependent-unsteady-forces"]);
-    assert_eq!(names(&structural), vec!["structural-damping"]);
+    let mut wrong = Vec::new();
+    for seed in [30, 50, 70] {
+        let recs = |truth_sets: &[&str]| {
+            speeds
+                .iter()
+                .enumerate()
+                .map(|(i, v)| record(&config(*v, truth_sets), seed + i as u64, 0.0))
+                .collect::<Vec<_>>()
+        };
+        let aero = diagnose(&model, &recs(&[]), &Options::default()).unwrap();
+        show(&format!("aero truth, seed {seed}"), &aero);
+        let structural = diagnose(
+            &model,
+            &recs(&[
+                "aero.rm.schedule_on_slow_angle=false",
+                "structure.damping_ratio.z=0.02",
+                "structure.damping_ratio.theta=0.015",
+            ]),
+            &Options::default(),
+        )
+        .unwrap();
+        show(&format!("structural truth, seed {seed}"), &structural);
+        if names(&aero) != vec!["aoa-dependent-unsteady-forces"] {
+            wrong.push(format!(
+                "seed {seed}, aerodynamic truth: {:?}",
+                names(&aero)
+            ));
+        }
+        if names(&structural) != vec!["structural-damping"] {
+            wrong.push(format!(
+                "seed {seed}, structural truth: {:?}",
+                names(&structural)
+            ));
+        }
+    }
+    assert!(wrong.is_empty(), "{wrong:#?}");
 }
 
 // ---- must-show 6: bad input → exit 2 and a message naming the file, line and column ----
@@ -440,18 +478,8 @@ fn case_record(
     turbulent: bool,
     seed: u64,
 ) -> Arc<MeasuredRecord> {
-    type Key = (String, Vec<String>, bool, u64);
-    type Cell = Arc<OnceLock<Arc<MeasuredRecord>>>;
-    static MEMO: OnceLock<Mutex<HashMap<Key, Cell>>> = OnceLock::new();
-    let key = (case.to_string(), truth_sets.to_vec(), turbulent, seed);
-    let cell = MEMO
-        .get_or_init(Default::default)
-        .lock()
-        .unwrap()
-        .entry(key)
-        .or_default()
-        .clone();
-    cell.get_or_init(|| {
+    let key = format!("case {case}|{truth_sets:?}|{turbulent}|{seed}");
+    shared(key, || {
         let truth = cases::get(case)
             .unwrap()
             .with_overrides(truth_sets)
@@ -461,9 +489,8 @@ fn case_record(
             spec.intensity_u = 0.0;
             spec.intensity_w = 0.0;
         }
-        Arc::new(synthesize(&spec).unwrap_or_else(|e| panic!("{e}")))
+        synthesize(&spec).unwrap_or_else(|e| panic!("{e}"))
     })
-    .clone()
 }
 
 /// Seed of the control record of test 2-2 (turbulent), whose diagnosis is shared.
@@ -507,7 +534,7 @@ fn names(r: &Report) -> Vec<&'static str> {
 
 /// The fitted sensor noise against the noise injected (the same record made without noise,
 /// subtracted): harmonic-only and turbulent records of both configurations and of the
-/// validation setup (300 s), sensor noise 1, 3 and 5 %.
+/// validation setup (200 s), sensor noise 1, 3 and 5 %.
 #[test]
 fn noise_floor_matches_the_injected_noise() {
     let mut rows = Vec::new();
@@ -667,6 +694,77 @@ fn harmonic_test2_2_frequency_shift_is_named() {
     );
     assert_eq!(names(&r), vec!["structural-frequency"]);
     assert!(r.gap_after.overall_gap_percent <= r.noise_floor_percent + 1.0);
+}
+
+/// Test 1-3 (13.3 m/s) without the B1 rate correction flutters within 3.3 s, while the
+/// record (the shared harmonic 1-3 control record: truth = the case) is bounded. The
+/// workflow reports the divergence, scores the candidates against the record's own
+/// variance, keeps those that stay bounded and names the B1 correction, with the gap after
+/// within the floor + 1 point (the floor's statistical error, as above).
+#[test]
+fn b1_rate_correction_stabilising_a_diverging_model_is_named() {
+    let r = case_diagnosis(
+        "bb3t-c1-test1-3",
+        &[],
+        &["aero.qstc.b1_correction=false".into()],
+        false,
+        HARMONIC_SEED,
+    );
+    assert_eq!(
+        r.given_model_diverges.len(),
+        1,
+        "{:?}",
+        r.given_model_diverges
+    );
+    let d = &r.given_model_diverges[0];
+    assert!(d.time_s.is_finite() && d.time_s > 0.0, "{d:?}");
+    assert_eq!(r.verdict, Verdict::EffectsFound);
+    assert_eq!(names(&r), vec!["b1-rate-correction"]);
+    assert!(r.noise_floor.is_determined());
+    assert!(r.gap_after.overall_gap_percent <= r.noise_floor_percent + 1.0);
+}
+
+/// A given model no candidate can stabilise (its divergence angle below the measured
+/// response's static angle, so every model diverges at once): `unexplained`, with the
+/// divergence as the evidence, and nothing non-finite in the report.
+#[test]
+fn a_diverging_model_no_candidate_stabilises_is_unexplained() {
+    let rec = case_record("bb3t-c1-test1-3", &[], false, HARMONIC_SEED);
+    let model = cases::get("bb3t-c1-test1-3")
+        .unwrap()
+        .with_overrides(&["run.divergence_angle=0.0001".to_string()])
+        .unwrap();
+    let r = diagnose(&model, std::slice::from_ref(&*rec), &Options::default()).unwrap();
+    show("no candidate stabilises", &r);
+    assert_eq!(r.verdict, Verdict::Unexplained);
+    assert!(r.missing_effects.is_empty(), "{:?}", names(&r));
+    assert!(!r.given_model_diverges.is_empty());
+    assert!(
+        r.unexplained_evidence
+            .iter()
+            .any(|e| e.statistic == "no candidate stabilises the model"),
+        "{:?}",
+        r.unexplained_evidence
+    );
+    // serde_json writes a non-finite number as null: every number of the report is finite
+    fn finite(v: &serde_json::Value) -> bool {
+        match v {
+            serde_json::Value::Number(n) => n.as_f64().is_some_and(f64::is_finite),
+            serde_json::Value::Array(a) => a.iter().all(finite),
+            serde_json::Value::Object(o) => o.iter().all(|(k, x)| {
+                // the optional fields (None is null)
+                ["effect", "noise", "switch", "mode_frequency_hz"].contains(&k.as_str())
+                    || finite(x)
+            }),
+            serde_json::Value::Null => false,
+            _ => true,
+        }
+    }
+    assert!(
+        finite(&serde_json::to_value(&r).unwrap()),
+        "{}",
+        serde_json::to_string(&r).unwrap()
+    );
 }
 
 /// Controls (truth = model): within the floor, turbulent and harmonic-only.
