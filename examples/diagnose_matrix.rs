@@ -16,7 +16,10 @@
 //! matrix runs in minutes; `--records 3,17` runs only those records of the filtered list
 //! (same seeds); `--workers N` diagnoses N records at a time; `--trials` also prints every
 //! candidate fitted and the notes of each record; `--controls-only` runs only the negative
-//! controls (the false-effect rate needs many: 0 false in n bounds it below 3/n at 95 %).
+//! controls (the false-effect rate needs many: 0 false in n bounds it below 3/n at 95 %);
+//! `--speed V` runs every case at mean speed V [m/s] instead of its own, with the gust
+//! amplitudes scaled by V / V_case (the gust generator's vanes keep their angle, so the gust
+//! angle w/V is the case's).
 
 use aerodeck::cases;
 use aerodeck::config::Config;
@@ -50,6 +53,19 @@ fn hide(e: Effect, cfg: &Config) -> (Vec<String>, Vec<String>) {
             ),
         },
     }
+}
+
+/// `cfg` at `--speed V` [m/s] if given: mean speed V and gust amplitudes × V / V_case.
+fn at_speed(mut cfg: Config) -> Config {
+    let v = arg("--speed", cfg.wind.mean_speed);
+    if cfg.wind.mean_speed > 0.0 {
+        let scale = v / cfg.wind.mean_speed;
+        for h in &mut cfg.wind.harmonics {
+            h.amplitude *= scale;
+        }
+    }
+    cfg.wind.mean_speed = v;
+    cfg
 }
 
 struct Row {
@@ -200,7 +216,7 @@ fn run_job(
     bar: &ProgressBar,
 ) -> Result<Row, String> {
     let (case, hidden, turb, noise, seed) = job;
-    let base = cases::get(case).map_err(|e| e.to_string())?;
+    let base = at_speed(cases::get(case).map_err(|e| e.to_string())?);
     let (mut ts, mut ms) = (Vec::new(), Vec::new());
     for e in hidden {
         let (t, m) = hide(*e, &base);
@@ -233,7 +249,8 @@ fn run_job(
         )
     });
     let label = format!(
-        "{case} turbulent={turb} noise={noise} seed={seed} hidden=[{}]",
+        "{case} V={} m/s turbulent={turb} noise={noise} seed={seed} hidden=[{}]",
+        base.wind.mean_speed,
         hidden
             .iter()
             .map(|e| e.name())

@@ -871,3 +871,41 @@ fn short_turbulent_record_is_inconclusive() {
     );
     assert!(note.contains("longer record"), "{note}");
 }
+
+/// Records whose noise carries most of the measured variance cannot validate the model:
+/// a control in still air (V = 0.1 m/s: no aerodynamic force, only the equilibrium's
+/// numerical transient of ~1e-8 m, gone before the held-out block) and a control at the
+/// case's speed with sensor noise 1.5 times the response (F² = 1.5²/(1 + 1.5²) = 0.69):
+/// both gaps are within their floors, and both are `inconclusive` with the reason, not
+/// `no-missing-effect`.
+#[test]
+fn records_dominated_by_noise_are_inconclusive() {
+    let case = "bb3t-c1-test1-4";
+    let still = vec!["wind.mean_speed=0.1".to_string()];
+    for (label, sets, noise, reason) in [
+        ("still air", still, 0.03, "still air"),
+        (
+            "noise 1.5 × response",
+            vec![],
+            1.5,
+            "larger than the model's response",
+        ),
+    ] {
+        let truth = cases::get(case).unwrap().with_overrides(&sets).unwrap();
+        let mut spec = TruthSpec::new(truth.clone(), 160.0, 0.02, 31);
+        (spec.intensity_u, spec.intensity_w) = (0.0, 0.0);
+        spec.noise_fraction = noise;
+        let rec = synthesize(&spec).unwrap();
+        let r = diagnose(&truth, &[rec], &Options::default()).unwrap();
+        show(label, &r);
+        let f2 = (r.noise_floor_percent / 100.0).powi(2);
+        assert!(f2 > 0.5, "{label}: floor {:.2} %", r.noise_floor_percent);
+        assert_eq!(r.verdict, Verdict::Inconclusive, "{label}");
+        assert!(r.missing_effects.is_empty(), "{label}");
+        assert!(
+            r.notes.iter().any(|n| n.contains(reason)),
+            "{label}: {:?}",
+            r.notes
+        );
+    }
+}

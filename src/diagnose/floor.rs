@@ -111,6 +111,11 @@ pub struct NoiseFloor {
 }
 
 /// `estimated_against` of a floor not estimated (the given model diverges).
+/// Largest share of the measured variance the floor may carry for a within-floor gap to be
+/// called no missing effect [-]: 1/2, where the noise's power equals the response's
+/// (F = 70.7 %).
+pub const MAX_NOISE_SHARE: f64 = 0.5;
+
 const NOT_ESTIMATED: &str = "none (the given model diverges)";
 
 pub const METHOD: &str = "sensor noise: sampled first-order (AR(1)) density with its aliases fitted to the Hann-windowed held-out residual spectrum in the bins where the given model has no response (simulated power < 0.1 x local median residual power, +-3 bins; else the quietest tenth), group medians / ln 2 in log-spaced groups, groups > 3 sd above the fit capped, the fit bounded by the residual density at every frequency and by its part incoherent with the measured wind u, w (least-squares gains per group, x m/(m-2)), 100 sigma_noise / sigma_measured; in quadrature with the inter-sample input part: the model's response change when the wind samples are shifted by the linear-interpolation error -(x+ - 2x + x-)/8";
@@ -441,6 +446,14 @@ impl NoiseFloor {
         let e = self.relative_error_of_square;
         self.is_estimated()
             && (3.0 * e < 1.0 || (-3.0 * e).exp() > 6.0 / self.n_eff.max(1.0).sqrt())
+    }
+
+    /// Whether the record can tell the model's response from the noise: the floor's share of
+    /// the measured variance F² is below [`MAX_NOISE_SHARE`] (signal-to-noise power ratio
+    /// (1 − F²)/F² above 1). Still air (no wind-driven response) or sensor noise larger than
+    /// the response fails it: a gap within such a floor does not validate the model.
+    pub fn resolves_the_response(&self) -> bool {
+        (self.overall_percent / 100.0).powi(2) < MAX_NOISE_SHARE
     }
 
     /// The floor before any is estimated (no channel: undetermined, 0 % for the excess),

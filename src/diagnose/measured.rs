@@ -59,6 +59,16 @@ impl MeasuredRecord {
         self.wind.mean_speed.iter().sum::<f64>() / self.len() as f64
     }
 
+    /// Whether the model sees still air over the whole record: every mean-speed sample at
+    /// or below [`STILL_AIR_SPEED`](crate::aero_state::STILL_AIR_SPEED), where the
+    /// aerodynamic forces are zero.
+    pub fn is_still_air(&self) -> bool {
+        self.wind
+            .mean_speed
+            .iter()
+            .all(|v| *v <= crate::aero_state::STILL_AIR_SPEED)
+    }
+
     pub fn channel(&self, name: &str) -> Option<&[f64]> {
         self.channels
             .iter()

@@ -477,9 +477,10 @@ fn prune(study: &Study, base: &Config, s: &mut Search) {
 }
 
 /// Step: the verdict from whether the final gap is `explained` by the floor, whether effects
-/// were added, and whether the floor is determined.
-fn verdict(explained: bool, none_added: bool, floor_determined: bool) -> Verdict {
-    match (explained, none_added, floor_determined) {
+/// were added, and whether the floor is `telling`: determined, and resolving the response
+/// from the noise ([`NoiseFloor::resolves_the_response`]).
+fn verdict(explained: bool, none_added: bool, telling: bool) -> Verdict {
+    match (explained, none_added, telling) {
         (true, true, true) => Verdict::NoMissingEffect,
         (true, true, false) => Verdict::Inconclusive,
         (true, false, _) => Verdict::EffectsFound,
@@ -576,9 +577,12 @@ pub fn diagnose(
     let (mut s, floor) = search(&study, base, floor, start, &mut notes)?;
     prune(&study, base, &mut s);
     let explained = floor.within(s.current.g2, s.current.n_eff_held);
-    let verdict = verdict(explained, s.added.is_empty(), floor.is_determined());
+    let telling = floor.is_determined() && floor.resolves_the_response();
+    let verdict = verdict(explained, s.added.is_empty(), telling);
     if !floor.is_determined() {
         notes.push(undetermined_floor_note(&floor));
+    } else if !floor.resolves_the_response() {
+        notes.push(noise_dominated_note(&floor, &study));
     }
     let unexplained = if explained {
         Vec::new()
@@ -625,6 +629,34 @@ fn given_start(
         }
         Err(e) => Err(given(e)),
     }
+}
+
+/// Why a floor that carries most of the measured variance tells nothing; still air named.
+fn noise_dominated_note(floor: &NoiseFloor, study: &Study) -> String {
+    let f2 = (floor.overall_percent / 100.0).powi(2);
+    let still: Vec<&str> = study
+        .recs
+        .iter()
+        .filter(|r| r.is_still_air())
+        .map(|r| r.origin.as_str())
+        .collect();
+    let why = if still.is_empty() {
+        "the sensor noise, or motion the model does not drive, is larger than the model's response"
+            .to_string()
+    } else {
+        format!(
+            "{} {} still air for the model (mean speed <= {} m/s): no wind-driven response",
+            still.join(", "),
+            if still.len() == 1 { "is" } else { "are" },
+            crate::aero_state::STILL_AIR_SPEED
+        )
+    };
+    format!(
+        "the noise floor {:.2} % carries {:.0} % of the measured variance (signal-to-noise power ratio {:.2} < 1): {why}; a gap within it does not validate the model, so it is not called no missing effect",
+        floor.overall_percent,
+        100.0 * f2,
+        (1.0 - f2).max(0.0) / f2
+    )
 }
 
 /// Why the floor is undetermined: the channels whose noise level the record cannot fix.
