@@ -1,5 +1,6 @@
 //! The batched section engine: one RK4 step of N bb3t sections (each in its own gusts),
-//! QSTC-only and full model, N = 1, 64, 1024, on 1 thread and on 2 at N = 1024. Each
+//! QSTC-only and full model, N = 1, 64, 1024, 4096, on 1 thread and on 2 (the calling thread
+//! and one worker of the batch's pool) at N = 1024 and 4096. Each
 //! benchmark advances by exactly one RK4 step per section, so time / N is the cost of a
 //! section-step; `scripts/bench-deck` prints it with the NumPy peer's. A batch that
 //! diverges (QSTC-only flutters at 13.3 m/s) restarts from its initial snapshot.
@@ -25,7 +26,7 @@ fn batch_step(c: &mut Criterion) {
         let settings = StepSettings::from_run(&cfg.run);
         let v = cfg.wind.mean_speed;
         let span = rk4_step(&model, settings.max_step, v);
-        for (n, threads) in [(1, 1), (64, 1), (1024, 1), (1024, 2)] {
+        for (n, threads) in [(1, 1), (64, 1), (1024, 1), (1024, 2), (4096, 1), (4096, 2)] {
             let winds: Vec<WindSample> = (0..n)
                 .map(|i| WindSample {
                     mean_speed: v,

@@ -260,3 +260,169 @@ fn bad_batch_input_is_refused() {
         "{e}"
     );
 }
+
+/// Many advances of a batch large enough to split, on 1, 2 and 3 threads (QSTC-only and full
+/// model, per-section gusts, sub-step counts that differ between sections): the same states,
+/// step counts and outputs bit for bit at every step; a clone of the 2-thread batch taken
+/// half way (it starts workers of its own) goes on in step with it.
+#[test]
+fn thread_counts_give_the_same_bits_over_many_advances() {
+    let qstc_only = ["aero.rm.self_excited=false", "aero.rm.buffeting=false"];
+    for sets in [&[][..], &qstc_only[..]] {
+        let cfg = config(cases::DEFAULT_CASE, sets);
+        let model = build_model(&cfg).unwrap();
+        let settings = StepSettings::from_run(&cfg.run);
+        let sections = 3 * MIN_SECTIONS_PER_THREAD + 5;
+        let speeds = [0.1, 6.0, 9.0, 11.0, 12.5];
+        let winds =
+            |k: usize| -> Vec<WindSample> { (0..sections).map(|i| wind(&speeds, i, k)).collect() };
+        let offsets: Vec<[f64; 3]> = (0..sections)
+            .map(|i| [0.0, 1e-3 * (i % 7) as f64, 1e-3 * (i % 3) as f64])
+            .collect();
+        let mut batches: Vec<SectionBatch> = [1, 2, 3]
+            .iter()
+            .map(|&threads| {
+                let mut b =
+                    SectionBatch::new(model.clone(), settings, 0.0, &winds(0), true, &offsets)
+                        .unwrap();
+                b.set_threads(threads);
+                assert_eq!(b.threads(), threads);
+                b
+            })
+            .collect();
+        let mut out = vec![vec![SectionOutputs::default(); sections]; 4];
+        let steps = 40;
+        for k in 0..steps {
+            if k == steps / 2 {
+                let clone = batches[1].clone();
+                assert_eq!(clone.threads(), 2);
+                batches.push(clone);
+            }
+            let w = winds(k);
+            for (b, out) in batches.iter_mut().zip(&mut out) {
+                b.advance_held(1e-3, &w).unwrap();
+                b.outputs(&w, out).unwrap();
+            }
+            for (b, o) in batches[1..].iter().zip(&out[1..]) {
+                for i in 0..sections {
+                    assert_eq!(b.state(i), batches[0].state(i), "section {i} step {k}");
+                    assert_eq!(b.steps(i), batches[0].steps(i), "section {i} step {k}");
+                    assert_eq!(o[i], out[0][i], "section {i} step {k}");
+                }
+                assert_eq!(b.time(), batches[0].time());
+            }
+        }
+    }
+}
+
+/// The force-element batch on 1, 2 and 3 threads: the same auxiliary states bit for bit.
+#[test]
+fn threaded_element_batch_equals_one_thread() {
+    let cfg = config(cases::DEFAULT_CASE, &[]);
+    let model = build_model(&cfg).unwrap().aero;
+    let n = 3 * MIN_SECTIONS_PER_THREAD + 1;
+    let inputs = |k: usize| -> Vec<ElementInputs> {
+        (0..n)
+            .map(|i| {
+                let phase = 0.05 * k as f64 + i as f64;
+                ElementInputs {
+                    aero: AeroInputs {
+                        wind: wind(&[0.1, 4.0, 13.3, 18.0], i, k),
+                        motion: Motion {
+                            disp: [0.0, 0.01 * phase.sin(), 0.05 + 0.01 * phase.cos()],
+                            vel: [0.0, 0.12 * phase.cos(), -0.15 * phase.sin()],
+                        },
+                    },
+                    acc: [0.0, -1.4 * phase.sin(), -2.2 * phase.cos()],
+                }
+            })
+            .collect()
+    };
+    let mut batches: Vec<ElementBatch> = [1, 2, 3]
+        .iter()
+        .map(|&threads| {
+            let mut b = ElementBatch::new(model.clone(), 2.5e-4, 0.5, 0.0, &inputs(0));
+            b.set_threads(threads);
+            assert_eq!(b.threads(), threads);
+            b
+        })
+        .collect();
+    for k in 0..20 {
+        let inp = inputs(k);
+        for b in &mut batches {
+            b.advance_extrapolated(1e-3, &inp).unwrap();
+        }
+        for b in &batches[1..] {
+            for i in 0..n {
+                assert_eq!(b.aux(i), batches[0].aux(i), "element {i} step {k}");
+            }
+        }
+    }
+}
+
+/// Sections above flutter only in the later chunks (on 2 threads all in the second, on 3 in
+/// the second and the third), diverging at the same step: every thread count names the
+/// first of them in index order at the same time, keeps every section at its state before
+/// that step, and ends with the same bits.
+#[test]
+fn a_section_diverging_in_a_later_chunk_stops_the_batch() {
+    let qstc_only = ["aero.rm.self_excited=false", "aero.rm.buffeting=false"];
+    for sets in [&[][..], &qstc_only[..]] {
+        let cfg = config("bb3t-c2-decay", sets);
+        let model = build_model(&cfg).unwrap();
+        let settings = StepSettings::from_run(&cfg.run);
+        let sections = 3 * MIN_SECTIONS_PER_THREAD + 5;
+        // chunks of 388 sections on 2 threads, 260 on 3 (whole groups of 4 lanes)
+        let above = [450, 451, 700];
+        let winds: Vec<WindSample> = (0..sections)
+            .map(|i| WindSample {
+                mean_speed: if above.contains(&i) {
+                    25.0
+                } else {
+                    [8.0, 10.0, 12.0][i % 3]
+                },
+                u: 0.0,
+                w: 0.0,
+            })
+            .collect();
+        let offsets = vec![[0.0, 0.01, 0.01]; sections];
+        let mut ends = Vec::new();
+        for threads in [1, 2, 3] {
+            let mut batch =
+                SectionBatch::new(model.clone(), settings, 0.0, &winds, true, &offsets).unwrap();
+            batch.set_threads(threads);
+            // 0.04 rad of growth beyond the largest initial rotation counts as diverged
+            let theta0 = (0..sections)
+                .map(|i| batch.state(i)[2].abs())
+                .fold(0.0, f64::max);
+            batch.settings.divergence_angle = theta0 + 0.04;
+            let mut diverged = None;
+            for _ in 0..60_000 {
+                let before = batch.snapshot();
+                match batch.advance_held(1e-3, &winds) {
+                    Ok(()) => {}
+                    Err(BatchError::Diverged { time, section, .. }) => {
+                        assert_eq!(time, before.time);
+                        let after = batch.snapshot();
+                        assert_eq!(after.time, before.time);
+                        assert!(after.states == before.states, "{threads} threads: all kept");
+                        diverged = Some((section, time));
+                        break;
+                    }
+                    Err(e) => panic!("{e}"),
+                }
+            }
+            let (section, time) = diverged.expect("the sections above flutter diverge");
+            assert_eq!(
+                section, above[0],
+                "{threads} threads: the first in index order"
+            );
+            ends.push((time, batch.snapshot()));
+        }
+        assert!(
+            ends.iter().all(|e| e == &ends[0]),
+            "{}: same ends",
+            cfg.name
+        );
+    }
+}

@@ -84,7 +84,12 @@ impl ElementBatch {
 
     /// Threads an advance may use (see [`super::SectionBatch::set_threads`]).
     pub fn set_threads(&mut self, threads: usize) {
-        self.engine.threads = threads.max(1);
+        self.engine.set_threads(threads);
+    }
+
+    /// Threads an advance uses (the calling one and the workers).
+    pub fn threads(&self) -> usize {
+        self.engine.threads()
     }
 
     pub fn time(&self) -> f64 {

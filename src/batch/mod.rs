@@ -8,9 +8,12 @@
 //! [`crate::aero_state::AeroModel`]: the RM bank's structure-of-arrays kernels), the RK4 stages
 //! [`crate::integrate::step_slices`]. Each section's arithmetic is therefore the single run's,
 //! operation for operation: a batch of N gives the N single runs' results bit for bit.
-//! Large batches split over scoped threads ([`Engine::threads`]).
+//! Large batches split into one chunk of sections per thread on a persistent worker pool
+//! ([`pool`]): the calling thread advances the first chunk, each worker always the same
+//! other chunk; the results are the one thread's bit for bit.
 
 mod element;
+mod pool;
 mod section;
 
 pub use element::ElementBatch;
@@ -18,6 +21,7 @@ pub use section::SectionBatch;
 
 use crate::integrate::{step_lanes, step_slices, substeps, Lanes};
 use crate::section::{WindLanes, LANES, QSTC_DIM};
+use pool::Pool;
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
@@ -86,8 +90,11 @@ pub(crate) type LaneState = Lanes<QSTC_DIM, LANES>;
 /// Slices per section block: state, backup, k1, k2, k3, k4, stage.
 const BUFFERS: usize = 7;
 
-/// Sections per thread below which a batch does not split: a scoped thread costs ~10–50 µs
-/// to start (this 2-core host), one full-model section-step ~0.6 µs.
+/// Sections per thread below which a batch does not split: handing chunks to the pool's
+/// workers and waiting for them costs a few µs per advance (this 2-core host, quiet),
+/// one section-step 0.15 µs (QSTC-only) to 0.65 µs (full model); 256 sections per thread
+/// keep that below 1/10 of the work even QSTC-only. Smaller batches stay on the calling
+/// thread and start no worker.
 pub const MIN_SECTIONS_PER_THREAD: usize = 256;
 
 /// The storage and RK4 loop shared by both batches.
@@ -100,7 +107,20 @@ pub(crate) struct Engine {
     steps: Vec<u64>,
     diverged: Option<f64>,
     /// Threads an advance may use (1: the calling thread only).
-    pub threads: usize,
+    threads: usize,
+    workers: Workers,
+}
+
+/// The engine's worker pool, if it has one. A clone has none: it starts its own at its
+/// first advance on several threads, so two batches never share workers (and a clone kept
+/// as a snapshot holds no threads).
+#[derive(Debug, Default)]
+struct Workers(Option<Pool>);
+
+impl Clone for Workers {
+    fn clone(&self) -> Self {
+        Self(None)
+    }
 }
 
 impl Engine {
@@ -119,6 +139,34 @@ impl Engine {
             steps: vec![0; sections],
             diverged: None,
             threads: 1,
+            workers: Workers(None),
+        }
+    }
+
+    /// Let an advance use up to `threads` threads (at least 1), starting the workers now.
+    fn set_threads(&mut self, threads: usize) {
+        self.threads = threads.max(1);
+        self.start_workers();
+    }
+
+    /// Threads an advance uses: as set, fewer with under [`MIN_SECTIONS_PER_THREAD`]
+    /// sections per thread.
+    fn threads(&self) -> usize {
+        self.threads
+            .min(self.sections / MIN_SECTIONS_PER_THREAD)
+            .max(1)
+    }
+
+    /// Have a pool of [`Self::threads`] − 1 workers, or none for 1 thread. If the threads
+    /// cannot be started the batch advances on the calling thread (the same results).
+    fn start_workers(&mut self) {
+        let workers = self.threads() - 1;
+        if self.workers.0.as_ref().map_or(0, Pool::workers) != workers {
+            // the old pool's threads are joined before new ones start
+            self.workers.0 = None;
+            if workers > 0 {
+                self.workers.0 = Pool::new(workers).ok();
+            }
         }
     }
 
@@ -167,34 +215,27 @@ impl Engine {
             return Err(BatchError::AlreadyDiverged { time });
         }
         let (t, dim) = (self.time, self.dim);
-        let threads = self
-            .threads
-            .min(self.sections / MIN_SECTIONS_PER_THREAD)
-            .max(1);
-        let found = if threads == 1 {
-            advance_sections(sys, t, span, inputs, &mut self.blocks, &mut self.steps, 0)
-        } else {
-            let per = self.sections.div_ceil(threads);
-            let chunks = self
-                .blocks
-                .chunks_mut(per * BUFFERS * dim)
-                .zip(self.steps.chunks_mut(per))
-                .zip(inputs.chunks(per))
-                .enumerate();
-            // the calling thread advances the first chunk: one thread fewer to start
-            let mut chunks = chunks.map(|(c, ((blocks, steps), inputs))| {
-                move || advance_sections(sys, t, span, inputs, blocks, steps, c * per)
-            });
-            let first = chunks.next();
-            std::thread::scope(|scope| {
-                let handles: Vec<_> = chunks.map(|chunk| scope.spawn(chunk)).collect();
-                let here = first.and_then(|mut chunk| chunk());
-                let there = handles
-                    .into_iter()
-                    .map(|h| h.join().unwrap_or_else(|e| std::panic::resume_unwind(e)));
+        if self.threads() > 1 && self.workers.0.is_none() {
+            self.start_workers();
+        }
+        let found = match &self.workers.0 {
+            None => advance_sections(sys, t, span, inputs, &mut self.blocks, &mut self.steps, 0),
+            Some(pool) => {
+                // equal chunks of whole lane groups, one per thread
+                let threads = pool.workers() + 1;
+                let per = self.sections.div_ceil(threads).next_multiple_of(LANES);
+                let chunks: Vec<_> = self
+                    .blocks
+                    .chunks_mut(per * BUFFERS * dim)
+                    .zip(self.steps.chunks_mut(per))
+                    .zip(inputs.chunks(per))
+                    .collect();
+                let found = pool.run(chunks, |c, ((blocks, steps), inputs)| {
+                    advance_sections(sys, t, span, inputs, blocks, steps, c * per)
+                });
                 // the first diverging section in index order, as on one thread
-                std::iter::once(here).chain(there).flatten().next()
-            })
+                found.into_iter().flatten().next()
+            }
         };
         if let Some((section, reason)) = found {
             for block in self.blocks.chunks_exact_mut(BUFFERS * dim) {

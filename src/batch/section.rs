@@ -89,9 +89,17 @@ impl SectionBatch {
     }
 
     /// Threads an advance may use; batches under
-    /// [`super::MIN_SECTIONS_PER_THREAD`] sections per thread use fewer.
+    /// [`super::MIN_SECTIONS_PER_THREAD`] sections per thread use fewer. The worker threads
+    /// (all but the calling one) start now and live until the batch is dropped or set to
+    /// other threads, which joins them; a clone starts its own at its first advance. The
+    /// results do not depend on the threads, bit for bit.
     pub fn set_threads(&mut self, threads: usize) {
-        self.engine.threads = threads.max(1);
+        self.engine.set_threads(threads);
+    }
+
+    /// Threads an advance uses (the calling one and the workers).
+    pub fn threads(&self) -> usize {
+        self.engine.threads()
     }
 
     pub fn time(&self) -> f64 {
