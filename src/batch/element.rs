@@ -89,7 +89,7 @@ impl ElementBatch {
 
     /// Threads an advance uses (the calling one and the workers).
     pub fn threads(&self) -> usize {
-        self.engine.threads()
+        self.engine.threads_in_use()
     }
 
     pub fn time(&self) -> f64 {

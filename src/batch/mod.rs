@@ -112,14 +112,19 @@ pub(crate) struct Engine {
 }
 
 /// The engine's worker pool, if it has one. A clone has none: it starts its own at its
-/// first advance on several threads, so two batches never share workers (and a clone kept
-/// as a snapshot holds no threads).
+/// first advance, so two batches never share workers (and a clone kept as a snapshot holds
+/// no threads).
 #[derive(Debug, Default)]
-struct Workers(Option<Pool>);
+struct Workers {
+    pool: Option<Pool>,
+    /// Whether this engine has started its pool (or tried to: a failed start is not
+    /// repeated at every advance).
+    started: bool,
+}
 
 impl Clone for Workers {
     fn clone(&self) -> Self {
-        Self(None)
+        Self::default()
     }
 }
 
@@ -139,7 +144,7 @@ impl Engine {
             steps: vec![0; sections],
             diverged: None,
             threads: 1,
-            workers: Workers(None),
+            workers: Workers::default(),
         }
     }
 
@@ -157,15 +162,25 @@ impl Engine {
             .max(1)
     }
 
+    /// Threads an advance uses: [`Self::threads`], or 1 if the workers could not be started.
+    fn threads_in_use(&self) -> usize {
+        match &self.workers.pool {
+            Some(pool) => pool.workers() + 1,
+            None if self.workers.started => 1,
+            None => self.threads(),
+        }
+    }
+
     /// Have a pool of [`Self::threads`] − 1 workers, or none for 1 thread. If the threads
     /// cannot be started the batch advances on the calling thread (the same results).
     fn start_workers(&mut self) {
         let workers = self.threads() - 1;
-        if self.workers.0.as_ref().map_or(0, Pool::workers) != workers {
+        self.workers.started = true;
+        if self.workers.pool.as_ref().map_or(0, Pool::workers) != workers {
             // the old pool's threads are joined before new ones start
-            self.workers.0 = None;
+            self.workers.pool = None;
             if workers > 0 {
-                self.workers.0 = Pool::new(workers).ok();
+                self.workers.pool = Pool::new(workers).ok();
             }
         }
     }
@@ -215,10 +230,10 @@ impl Engine {
             return Err(BatchError::AlreadyDiverged { time });
         }
         let (t, dim) = (self.time, self.dim);
-        if self.threads() > 1 && self.workers.0.is_none() {
+        if !self.workers.started {
             self.start_workers();
         }
-        let found = match &self.workers.0 {
+        let found = match &self.workers.pool {
             None => advance_sections(sys, t, span, inputs, &mut self.blocks, &mut self.steps, 0),
             Some(pool) => {
                 // equal chunks of whole lane groups, one per thread
