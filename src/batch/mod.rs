@@ -3,14 +3,15 @@
 //! [`ElementBatch`]). Plain physics: the strip FMU is one user.
 //!
 //! Storage is one flat buffer, per section a block of 7 state-length slices (state, backup,
-//! k1..k4, stage), so an advance allocates nothing and a section's work stays in one run of
+//! k1..k4, stage), so an advance allocates nothing (on several threads only the hand-off's
+//! few chunk slots) and a section's work stays in one run of
 //! cache lines; the right-hand side is the single section's ([`crate::section::SectionModel`],
 //! [`crate::aero_state::AeroModel`]: the RM bank's structure-of-arrays kernels), the RK4 stages
 //! [`crate::integrate::step_slices`]. Each section's arithmetic is therefore the single run's,
 //! operation for operation: a batch of N gives the N single runs' results bit for bit.
 //! Large batches split into one chunk of sections per thread on a persistent worker pool
-//! ([`pool`]): the calling thread advances the first chunk, each worker always the same
-//! other chunk; the results are the one thread's bit for bit.
+//! (`src/batch/pool.rs`): the calling thread advances the first chunk, each worker always
+//! the same other chunk; the results are the one thread's bit for bit.
 
 mod element;
 mod pool;
@@ -90,11 +91,13 @@ pub(crate) type LaneState = Lanes<QSTC_DIM, LANES>;
 /// Slices per section block: state, backup, k1, k2, k3, k4, stage.
 const BUFFERS: usize = 7;
 
-/// Sections per thread below which a batch does not split: handing chunks to the pool's
-/// workers and waiting for them costs a few µs per advance (this 2-core host, quiet),
-/// one section-step 0.15 µs (QSTC-only) to 0.65 µs (full model); 256 sections per thread
-/// keep that below 1/10 of the work even QSTC-only. Smaller batches stay on the calling
-/// thread and start no worker.
+/// Sections per thread below which a batch does not split. Handing a chunk to the pool's
+/// worker and waiting for it costs 0.6 µs per advance with empty chunks (a scoped thread
+/// spawned and joined per advance 25–27 µs; `cargo run --release --example bench_handoff`,
+/// this 2-core AMD EPYC host, quiet, 2026-12-24); one section-step costs 0.16 µs
+/// (QSTC-only) to 0.65 µs (full model), so 256 sections per thread (≥ 41 µs of work) keep
+/// the hand-off under 2 % of a chunk. Smaller batches stay on the calling thread and start
+/// no worker.
 pub const MIN_SECTIONS_PER_THREAD: usize = 256;
 
 /// The storage and RK4 loop shared by both batches.

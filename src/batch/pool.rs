@@ -24,8 +24,9 @@
 //! Hand-off: the calling thread, its own chunk done, yields its core until the workers are
 //! done (the chunks hold equal work) for at most [`SPIN`], then waits in rayon's blocking
 //! wait; a worker idles in rayon's loop (about 32 yields) before it sleeps on a condition
-//! variable. Measured cost of one hand-off and join on this 2-core host: see
-//! [`super::MIN_SECTIONS_PER_THREAD`].
+//! variable. One hand-off and wait costs 0.6 µs with empty chunks, against 25–27 µs for a
+//! scoped thread spawned and joined per advance (`cargo run --release --example
+//! bench_handoff`, this 2-core host, quiet); see [`super::MIN_SECTIONS_PER_THREAD`].
 
 use rayon_core::{ThreadPool, ThreadPoolBuildError, ThreadPoolBuilder};
 use std::sync::atomic::{AtomicUsize, Ordering};
