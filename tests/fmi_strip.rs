@@ -1,15 +1,20 @@
 //! The strip FMU (`AeroDeckStrip`, N sections in one instance) through the `fmi` crate's
 //! FMI 2.0 importer, against N `AeroDeckSection` instances given the same inputs: equal
 //! outputs bit for bit, whole channels set and got in one call, divergence of one section,
-//! state serialisation.
+//! state serialisation, the `threads` parameter.
 
 mod common;
 
+use aerodeck::fmi2::error::Status;
+use aerodeck::fmi2::instance::Instance;
+use aerodeck::fmi2::resources::resource_path;
+use aerodeck::fmi2::variables::{Type, Value};
 use aerodeck::fmi2::Fmu;
 use common::*;
 use fmi::fmi2::instance::{CoSimulation, Common, InstanceCS};
 use fmi::fmi2::Fmi2Error;
 use fmi::traits::FmiStatus;
+use std::sync::{Arc, Mutex};
 
 /// The real outputs of a section, in the table's order.
 const CHANNELS: [&str; 11] = [
@@ -385,5 +390,148 @@ fn forces_strip_equals_single_elements_bit_for_bit() {
             assert!(forces.iter().all(|(lo, hi)| hi > lo), "{forces:?}");
             Common::terminate(&mut s).unwrap();
         }
+    }
+}
+
+/// A strip instance through the `fmi` importer with `threads` set, initialised.
+fn strip_with_threads(import: &fmi::fmi2::import::Fmi2Import, f: Fmu, threads: i32) -> InstanceCS {
+    let mut s = import
+        .instantiate_cs(&format!("threads{threads}"), false, false)
+        .unwrap();
+    s.set_integer(&[vr(f, "threads")], &[threads]).unwrap();
+    initialize(&mut s);
+    s
+}
+
+/// An instance of `f` in safe Rust (unpacked by `import`) whose log is kept in the vector
+/// returned with it.
+fn logged_instance(
+    f: Fmu,
+    import: &fmi::fmi2::import::Fmi2Import,
+) -> (Instance, Arc<Mutex<Vec<(Status, String)>>>) {
+    use fmi::traits::FmiImport;
+    let res = resource_path(&import.canonical_resource_path_string()).unwrap();
+    let log = Arc::new(Mutex::new(Vec::new()));
+    let sink = log.clone();
+    let inst = Instance::new(
+        f,
+        res,
+        Box::new(move |status, _, message| sink.lock().unwrap().push((status, message.into()))),
+    )
+    .unwrap_or_else(|e| panic!("{e}"));
+    (inst, log)
+}
+
+/// Threads the model of a strip of `f` with `threads` set advances on, after
+/// fmi2ExitInitializationMode.
+fn threads_in_use(f: Fmu, import: &fmi::fmi2::import::Fmi2Import, threads: i32) -> usize {
+    let (mut inst, _) = logged_instance(f, import);
+    inst.set(
+        &[vr(f, "threads")],
+        vec![Value::Integer(threads)],
+        Type::Integer,
+    )
+    .unwrap();
+    inst.setup_experiment(None, 0.0, None).unwrap();
+    inst.enter_initialization_mode().unwrap();
+    inst.exit_initialization_mode().unwrap();
+    inst.threads().expect("the model is built")
+}
+
+/// `threads` splits a large strip over threads and leaves the results as on one thread, bit
+/// for bit, every output after every step (section strip, full model, per-section gusts);
+/// a strip under MIN_SECTIONS_PER_THREAD sections per thread stays on the calling thread.
+#[test]
+fn strip_threads_give_the_one_thread_results_bit_for_bit() {
+    for (n, expected_threads) in [(1024, 2), (256, 1)] {
+        let strip = Fmu::strip(n).unwrap();
+        let import = import(strip);
+        assert_eq!(threads_in_use(strip, &import, 1), 1);
+        assert_eq!(
+            threads_in_use(strip, &import, 2),
+            expected_threads,
+            "N = {n}"
+        );
+        let mut one = strip_with_threads(&import, strip, 1);
+        let mut two = strip_with_threads(&import, strip, 2);
+        let vrs = blocks(strip, &["u", "w"]);
+        let bits = |r: &[Vec<f64>]| {
+            r.iter()
+                .flat_map(|row| row.iter().map(|x| x.to_bits()))
+                .collect::<Vec<_>>()
+        };
+        let mut swing = (f64::INFINITY, f64::NEG_INFINITY);
+        for k in 0..60 {
+            let t = k as f64 * 0.01;
+            // the sections' gusts of the 4-section test, shifted in time per section
+            let (us, ws): (Vec<f64>, Vec<f64>) =
+                (0..n).map(|s| gusts(s % 4, t + 1e-3 * s as f64)).unzip();
+            let values = [us, ws].concat();
+            for inst in [&mut one, &mut two] {
+                inst.set_real(&vrs, &values).unwrap();
+                inst.do_step(t, 0.01, true).unwrap();
+            }
+            let (a, b) = (
+                strip_outputs(&mut one, strip),
+                strip_outputs(&mut two, strip),
+            );
+            assert_eq!(bits(&a), bits(&b), "N = {n}, step {k}");
+            swing = (swing.0.min(a[n - 1][2]), swing.1.max(a[n - 1][2]));
+        }
+        assert!(swing.1 > swing.0, "the sections respond: {swing:?}");
+        Common::terminate(&mut one).unwrap();
+        Common::terminate(&mut two).unwrap();
+    }
+    // the force-element strip splits too
+    let forces = Fmu::forces_strip(512).unwrap();
+    assert_eq!(threads_in_use(forces, &import(forces), 2), 2);
+}
+
+/// `threads` out of 1..=64 is refused with fmi2Error and a logged message naming it, as the
+/// other parameters are; a fixed parameter, it cannot be set after initialisation. The
+/// single-section FMUs have no `threads`.
+#[test]
+fn strip_threads_out_of_range_or_after_initialisation_is_an_error() {
+    for strip in [Fmu::strip(16).unwrap(), Fmu::forces_strip(16).unwrap()] {
+        let import = import(strip);
+        let threads = vr(strip, "threads");
+        let mut s = import.instantiate_cs("range", false, false).unwrap();
+        for good in [64, 1, 2] {
+            s.set_integer(&[threads], &[good]).unwrap();
+        }
+        for bad in [0, -1, 65, i32::MIN, i32::MAX] {
+            assert!(
+                matches!(s.set_integer(&[threads], &[bad]), Err(Fmi2Error::Error)),
+                "{strip:?}: threads = {bad} accepted"
+            );
+        }
+        initialize(&mut s);
+        assert!(
+            matches!(s.set_integer(&[threads], &[1]), Err(Fmi2Error::Error)),
+            "{strip:?}: threads set after initialisation"
+        );
+        let mut back = [0];
+        s.get_integer(&[threads], &mut back).unwrap();
+        assert_eq!(back, [2], "the refused sets applied nothing");
+        s.do_step(0.0, 0.01, true).unwrap();
+
+        // the log message: what the ffi layer logs of the error (Instance::on_error)
+        let (mut inst, log) = logged_instance(strip, &import);
+        for bad in [0, 65] {
+            let e = inst
+                .set(&[threads], vec![Value::Integer(bad)], Type::Integer)
+                .unwrap_err();
+            assert_eq!(e.status(), Status::Error);
+            inst.on_error(&e);
+            let (status, message) = log.lock().unwrap().last().cloned().unwrap();
+            assert_eq!(status, Status::Error);
+            assert!(
+                message.contains("`threads`") && message.contains("[1, 64]"),
+                "{message}"
+            );
+        }
+    }
+    for f in Fmu::ALL {
+        assert!(f.variables().iter().all(|v| v.name != "threads"), "{f:?}");
     }
 }

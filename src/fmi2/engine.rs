@@ -55,6 +55,10 @@ pub(super) trait FmuModel: std::fmt::Debug {
     /// Restore `s`; a snapshot of another kind of model is refused.
     fn restore_from(&mut self, s: &EngineSnapshot) -> Result<(), FmuError>;
     fn boxed_clone(&self) -> Box<dyn FmuModel>;
+    /// Threads an advance uses (1 but for a strip split over threads).
+    fn threads(&self) -> usize {
+        1
+    }
 }
 
 /// An instance's model and what it was built from.
@@ -74,12 +78,14 @@ impl Clone for Engine {
 }
 
 impl Engine {
-    /// The model of `fmu` for configuration `cfg` (from `key`), internal step `max_step` [s].
+    /// The model of `fmu` for configuration `cfg` (from `key`), internal step `max_step` [s];
+    /// a strip's batch may advance on up to `threads` threads (its `threads` parameter).
     pub(super) fn build(
         fmu: Fmu,
         key: BuildKey,
         cfg: &Config,
         max_step: f64,
+        threads: usize,
     ) -> Result<Self, FmuError> {
         let model = crate::section::build_model(cfg)?;
         let settings = StepSettings {
@@ -99,29 +105,31 @@ impl Engine {
             )),
             Fmu::Strip(_) => {
                 let winds = winds_of(&key.inputs, fmu.sections());
-                Box::new(
-                    SectionBatch::new(
-                        model,
-                        settings,
-                        key.start_time,
-                        &winds,
-                        cfg.run.start_at_equilibrium,
-                        &vec![offset; winds.len()],
-                    )
-                    .map_err(FmuError::Batch)?,
+                let mut batch = SectionBatch::new(
+                    model,
+                    settings,
+                    key.start_time,
+                    &winds,
+                    cfg.run.start_at_equilibrium,
+                    &vec![offset; winds.len()],
                 )
+                .map_err(FmuError::Batch)?;
+                batch.set_threads(threads);
+                Box::new(batch)
             }
             Fmu::ForcesStrip(n) => {
                 let inputs: Vec<ElementInputs> = (0..n as usize)
                     .map(|s| element_inputs_of(&key.inputs, s))
                     .collect();
-                Box::new(ElementBatch::new(
+                let mut batch = ElementBatch::new(
                     model.aero,
                     max_step,
                     cfg.run.divergence_angle,
                     key.start_time,
                     &inputs,
-                ))
+                );
+                batch.set_threads(threads);
+                Box::new(batch)
             }
             Fmu::Forces => {
                 let inputs = element_inputs_of(&key.inputs, 0).aero;
@@ -256,6 +264,9 @@ impl FmuModel for SectionBatch {
         strip_outputs(self, &inputs.winds, right_hand_side, cache)
     }
     snapshot_methods!(Strip);
+    fn threads(&self) -> usize {
+        Self::threads(self)
+    }
 }
 
 impl FmuModel for ElementBatch {
@@ -282,6 +293,9 @@ impl FmuModel for ElementBatch {
         forces_strip_outputs(self, &inputs.elements, right_hand_side, cache)
     }
     snapshot_methods!(Strip);
+    fn threads(&self) -> usize {
+        Self::threads(self)
+    }
 }
 
 /// Values of the outputs of one section at one instant.

@@ -286,7 +286,15 @@ impl Instance {
     fn build_from(&self, key: BuildKey) -> Result<Engine, FmuError> {
         let cfg = self.config_of(&key.params, &key.inputs)?;
         let max_step = real_param_in(self.vars, &key.params, Param::InternalStep);
-        Engine::build(self.fmu, key, &cfg, max_step)
+        let threads = threads_in(self.vars, &key.params);
+        Engine::build(self.fmu, key, &cfg, max_step, threads)
+    }
+
+    /// Threads the model advances on (a strip's `threads` as the batch applies it:
+    /// fewer with under [`crate::batch::MIN_SECTIONS_PER_THREAD`] sections per thread);
+    /// `None` before the model is built.
+    pub fn threads(&self) -> Option<usize> {
+        self.engine.as_ref().map(|e| e.model.threads())
     }
 
     fn ensure_engine(&mut self) -> Result<&mut Engine, FmuError> {
@@ -458,6 +466,20 @@ fn param_in<'a>(vars: &[Variable], params: &'a [Option<Value>], which: Param) ->
         .rposition(|v| v.role == Role::Param(which))
         .expect("parameter in the table");
     params[i].as_ref().expect("every parameter has a value")
+}
+
+/// The `threads` parameter of the table `vars` (a strip's), 1 for a table without it.
+fn threads_in(vars: &[Variable], params: &[Option<Value>]) -> usize {
+    let Some(i) = vars
+        .iter()
+        .rposition(|v| v.role == Role::Param(Param::Threads))
+    else {
+        return 1;
+    };
+    match params[i] {
+        Some(Value::Integer(n)) => n.max(1) as usize,
+        ref other => unreachable!("threads is an Integer, found {other:?}"),
+    }
 }
 
 fn real_param_in(vars: &[Variable], params: &[Option<Value>], which: Param) -> f64 {

@@ -137,6 +137,11 @@ fn scalar_variable(w: &mut W, vr: usize, v: &Variable, cfg: &Config) {
         attrs.extend(lo.map(|x| ("min", format!("{x:?}"))));
         attrs.extend(hi.map(|x| ("max", format!("{x:?}"))));
     }
+    if v.ty == Type::Integer && v.causality == Causality::Parameter {
+        let (lo, hi) = v.range.xml_bounds();
+        attrs.extend(lo.map(|x| ("min", (x as i64).to_string())));
+        attrs.extend(hi.map(|x| ("max", (x as i64).to_string())));
+    }
     if let Some(s) = v.start(cfg) {
         attrs.push(("start", start_text(&s)));
     }

@@ -153,7 +153,9 @@ impl SavedState {
             let ok = match (p, v.is_parameter()) {
                 (None, false) => true,
                 (Some(Value::Real(x)), true) => v.ty == Type::Real && v.range.check(*x).is_ok(),
-                (Some(Value::Integer(_)), true) => v.ty == Type::Integer,
+                (Some(Value::Integer(i)), true) => {
+                    v.ty == Type::Integer && v.range.check(*i as f64).is_ok()
+                }
                 (Some(Value::Boolean(_)), true) => v.ty == Type::Boolean,
                 (Some(Value::String(_)), true) => v.ty == Type::String,
                 _ => false,

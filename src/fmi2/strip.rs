@@ -3,12 +3,13 @@
 //! per-section input and output repeated N times as one contiguous block of value
 //! references (`z[1]`…`z[N]`, FMI 2.0 structured naming), so a master sets or gets a whole
 //! channel with one call. The mean wind speed `V` and the parameters belong to the deck
-//! (one model, its static equilibrium at the initial V) and appear once.
+//! (one model, its static equilibrium at the initial V) and appear once. A strip has one
+//! parameter of its own, [`THREADS`], after the base table's.
 //!
 //! N is fixed when the FMU is built: each size has its own table and GUID, made on first
 //! use and kept for the life of the process (a few hundred bytes per variable).
 
-use super::variables::{guid_of, Fmu, In, Role, Variable};
+use super::variables::{guid_of, Fmu, In, Role, Variable, THREADS};
 use std::sync::Mutex;
 
 /// Largest section count of a strip (61 440 per-section variables, a 20 MB model
@@ -46,6 +47,8 @@ fn build(fmu: Fmu) -> Table {
             vars.push(*v);
         }
     }
+    // the strip's own parameter, after the base table's
+    vars.push(THREADS);
     let vars: &'static [Variable] = Vec::leak(vars);
     let guid = Box::leak(guid_of(fmu.model_identifier(), vars).into_boxed_str());
     Table { fmu, vars, guid }

@@ -303,6 +303,8 @@ pub enum Param {
     InternalStep,
     /// The configuration TOML, relative to `resources/` or absolute (FMU only).
     ConfigFile,
+    /// Threads a strip's batch may advance on (strip FMUs only, [`THREADS`]).
+    Threads,
 }
 
 /// The accessor into the instance.
@@ -362,6 +364,7 @@ impl Variable {
             Role::Input(_) => Some(Value::Real(0.0)),
             Role::Param(Param::InternalStep) => Some(Value::Real(1e-3)),
             Role::Param(Param::ConfigFile) => Some(Value::String(DEFAULT_CONFIG_FILE.into())),
+            Role::Param(Param::Threads) => Some(Value::Integer(1)),
             Role::Param(Param::Config(key)) => config_value(cfg, key, self.ty),
         }
     }
@@ -607,6 +610,23 @@ const CONFIG_FILE: Variable = Variable {
     description: "Configuration TOML: a relative path is resolved inside the FMU resources folder and may not leave it; an absolute path is read as given on the importer's file system. Regular files up to 16 MiB only. Parameters not set explicitly take its values",
     range: Range::Finite,
     role: Role::Param(Param::ConfigFile),
+    section: None,
+};
+
+/// Most threads a strip's `threads` may ask for.
+pub const MAX_THREADS: i32 = 64;
+
+/// The strip FMUs' own parameter (appended to the base table by [`super::strip`], absent
+/// from the single-section FMUs): threads the batch of N sections advances on.
+pub const THREADS: Variable = Variable {
+    name: "threads",
+    ty: Type::Integer,
+    causality: C::Parameter,
+    variability: Vb::Fixed,
+    unit: None,
+    description: "Threads the N sections are advanced on: sections are split over threads only with at least MIN_SECTIONS_PER_THREAD (256) sections per thread (fewer threads otherwise); 1 = the calling thread only. The results do not depend on it, bit for bit",
+    range: Range::Within(1.0, MAX_THREADS as f64),
+    role: Role::Param(Param::Threads),
     section: None,
 };
 

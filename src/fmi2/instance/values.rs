@@ -278,6 +278,15 @@ impl Instance {
                 rule,
             })?;
         }
+        if let (Value::Integer(i), Causality::Parameter) = (value, v.causality) {
+            v.range
+                .check(*i as f64)
+                .map_err(|rule| FmuError::OutOfRange {
+                    name: v.name,
+                    value: i.to_string(),
+                    rule,
+                })?;
+        }
         match (v.causality, v.variability) {
             (Causality::Output, _) => Err(FmuError::NotSettable {
                 name: v.name,
