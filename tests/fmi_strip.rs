@@ -403,12 +403,12 @@ fn strip_with_threads(import: &fmi::fmi2::import::Fmi2Import, f: Fmu, threads: i
     s
 }
 
+/// The messages an instance logged: (status, message).
+type Log = Arc<Mutex<Vec<(Status, String)>>>;
+
 /// An instance of `f` in safe Rust (unpacked by `import`) whose log is kept in the vector
 /// returned with it.
-fn logged_instance(
-    f: Fmu,
-    import: &fmi::fmi2::import::Fmi2Import,
-) -> (Instance, Arc<Mutex<Vec<(Status, String)>>>) {
+fn logged_instance(f: Fmu, import: &fmi::fmi2::import::Fmi2Import) -> (Instance, Log) {
     use fmi::traits::FmiImport;
     let res = resource_path(&import.canonical_resource_path_string()).unwrap();
     let log = Arc::new(Mutex::new(Vec::new()));
