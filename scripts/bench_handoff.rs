@@ -2,36 +2,18 @@
 //! `std::thread::scope` spawning a thread per advance, 2 threads, the calling one doing the
 //! first of 2 equal chunks: `cargo run --release --example bench_handoff [WORK]`. WORK
 //! (default 0: empty chunks, the pure hand-off) is the repetitions of a 64-value loop per
-//! chunk (100 ≈ 47 µs on the 2-core host). The pool path is the pool's: rayon-core's
-//! `in_place_scope` and `spawn_broadcast`, the chunk in a mutex slot, a done counter, the
-//! caller spinning and yielding up to 100 µs. Prints the median per call [µs] of 10 runs of
+//! chunk (100 ≈ 47 µs on the 2-core host). The pool is the batch's own
+//! (`aerodeck::batch::pool::Pool::run`, one worker). Prints the median per call [µs] of 10 runs of
 //! 2000 calls.
 
-use std::sync::atomic::{AtomicUsize, Ordering};
-use std::sync::Mutex;
-use std::time::{Duration, Instant};
+use aerodeck::batch::pool::Pool;
+use std::time::Instant;
 
 fn work(n: usize, v: &mut [f64]) {
     for _ in 0..n {
         for x in v.iter_mut() {
             *x = (*x * 1.000_000_1).sin() + 0.1;
         }
-    }
-}
-
-fn wait_briefly(done: &AtomicUsize, n: usize) {
-    let start = Instant::now();
-    loop {
-        for _ in 0..32 {
-            if done.load(Ordering::Acquire) >= n {
-                return;
-            }
-            std::hint::spin_loop();
-        }
-        if start.elapsed() > Duration::from_micros(100) {
-            return;
-        }
-        std::thread::yield_now();
     }
 }
 
@@ -48,14 +30,6 @@ fn timed(mut f: impl FnMut()) -> f64 {
         .collect();
     per.sort_by(f64::total_cmp);
     per[per.len() / 2]
-}
-
-struct Done<'a>(&'a AtomicUsize);
-
-impl Drop for Done<'_> {
-    fn drop(&mut self) {
-        self.0.fetch_add(1, Ordering::Release);
-    }
 }
 
 fn main() {
@@ -75,23 +49,9 @@ fn main() {
             work(reps, &mut a);
         })
     });
-    let pool = rayon_core::ThreadPoolBuilder::new()
-        .num_threads(1)
-        .build()
-        .expect("one worker");
+    let pool = Pool::new(1).expect("one worker");
     let pooled = timed(|| {
-        let done = AtomicUsize::new(0);
-        let slot = Mutex::new(Some(&mut b));
-        pool.in_place_scope(|scope| {
-            scope.spawn_broadcast(|_, _| {
-                let _done = Done(&done);
-                if let Some(b) = slot.lock().expect("slot").take() {
-                    work(reps, b);
-                }
-            });
-            work(reps, &mut a);
-            wait_briefly(&done, 1);
-        });
+        pool.run(vec![&mut a, &mut b], |_, v| work(reps, v));
     });
     println!(
         "WORK {reps}: 1 thread {one:.2} µs, 2 threads by std::thread::scope {scoped:.2} µs, \

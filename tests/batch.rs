@@ -29,6 +29,27 @@ fn wind(speeds: &[f64], i: usize, k: usize) -> WindSample {
     }
 }
 
+/// The inputs of `n` force elements at communication step `k`: each its own wind
+/// ([`wind`]) and a prescribed harmonic motion of its own phase (z up to 0.01 m, θ 0.05 ±
+/// 0.01 rad) with its accelerations.
+fn element_inputs(n: usize, k: usize) -> Vec<ElementInputs> {
+    (0..n)
+        .map(|i| {
+            let phase = 0.05 * k as f64 + i as f64;
+            ElementInputs {
+                aero: AeroInputs {
+                    wind: wind(&[0.1, 4.0, 13.3, 18.0], i, k),
+                    motion: Motion {
+                        disp: [0.0, 0.01 * phase.sin(), 0.05 + 0.01 * phase.cos()],
+                        vel: [0.0, 0.12 * phase.cos(), -0.15 * phase.sin()],
+                    },
+                },
+                acc: [0.0, -1.4 * phase.sin(), -2.2 * phase.cos()],
+            }
+        })
+        .collect()
+}
+
 /// `sections` sections stepped `steps` times by `span` [s], batched (with `threads`) and
 /// one by one: equal states, outputs and step counts, bit for bit.
 fn compare(cfg: &Config, speeds: &[f64], sections: usize, steps: usize, span: f64, threads: usize) {
@@ -117,23 +138,7 @@ fn element_batch_equals_single_elements() {
         let cfg = config(cases::DEFAULT_CASE, sets);
         let model = build_model(&cfg).unwrap().aero;
         let n = 9;
-        let inputs = |k: usize| -> Vec<ElementInputs> {
-            (0..n)
-                .map(|i| {
-                    let phase = 0.05 * k as f64 + i as f64;
-                    ElementInputs {
-                        aero: AeroInputs {
-                            wind: wind(&[0.1, 4.0, 13.3, 18.0], i, k),
-                            motion: Motion {
-                                disp: [0.0, 0.01 * phase.sin(), 0.05 + 0.01 * phase.cos()],
-                                vel: [0.0, 0.12 * phase.cos(), -0.15 * phase.sin()],
-                            },
-                        },
-                        acc: [0.0, -1.4 * phase.sin(), -2.2 * phase.cos()],
-                    }
-                })
-                .collect()
-        };
+        let inputs = |k: usize| element_inputs(n, k);
         let (max_step, angle) = (2.5e-4, 0.5);
         let i0 = inputs(0);
         let mut batch = ElementBatch::new(model.clone(), max_step, angle, 0.0, &i0);
@@ -321,23 +326,7 @@ fn threaded_element_batch_equals_one_thread() {
     let cfg = config(cases::DEFAULT_CASE, &[]);
     let model = build_model(&cfg).unwrap().aero;
     let n = 3 * MIN_SECTIONS_PER_THREAD + 1;
-    let inputs = |k: usize| -> Vec<ElementInputs> {
-        (0..n)
-            .map(|i| {
-                let phase = 0.05 * k as f64 + i as f64;
-                ElementInputs {
-                    aero: AeroInputs {
-                        wind: wind(&[0.1, 4.0, 13.3, 18.0], i, k),
-                        motion: Motion {
-                            disp: [0.0, 0.01 * phase.sin(), 0.05 + 0.01 * phase.cos()],
-                            vel: [0.0, 0.12 * phase.cos(), -0.15 * phase.sin()],
-                        },
-                    },
-                    acc: [0.0, -1.4 * phase.sin(), -2.2 * phase.cos()],
-                }
-            })
-            .collect()
-    };
+    let inputs = |k: usize| element_inputs(n, k);
     let mut batches: Vec<ElementBatch> = [1, 2, 3]
         .iter()
         .map(|&threads| {

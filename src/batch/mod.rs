@@ -14,7 +14,7 @@
 //! the same other chunk; the results are the one thread's bit for bit.
 
 mod element;
-mod pool;
+pub mod pool;
 mod section;
 
 pub use element::ElementBatch;

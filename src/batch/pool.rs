@@ -41,7 +41,7 @@ pub(crate) const SPIN: Duration = Duration::from_micros(100);
 
 /// Worker threads besides the calling one.
 #[derive(Debug)]
-pub(crate) struct Pool {
+pub struct Pool {
     /// Always `Some` until the pool is dropped.
     pool: Option<ThreadPool>,
     handles: Vec<JoinHandle<()>>,
@@ -53,7 +53,7 @@ pub(crate) struct Pool {
 
 impl Pool {
     /// A pool of `workers` threads (≥ 1).
-    pub(crate) fn new(workers: usize) -> Result<Self, ThreadPoolBuildError> {
+    pub fn new(workers: usize) -> Result<Self, ThreadPoolBuildError> {
         let alive = Arc::new(());
         let mut handles = Vec::with_capacity(workers);
         let built = ThreadPoolBuilder::new()
@@ -89,7 +89,7 @@ impl Pool {
     }
 
     /// Number of worker threads.
-    pub(crate) fn workers(&self) -> usize {
+    pub fn workers(&self) -> usize {
         self.handles.len()
     }
 
@@ -102,7 +102,7 @@ impl Pool {
     /// `job(c, item)` for each item `c` of `items` (at most [`Self::workers`] + 1), item 0 on
     /// the calling thread and item `c` on worker `c - 1`, every time; the results in item
     /// order. A panic in any job resumes on the calling thread once all jobs have ended.
-    pub(crate) fn run<T: Send, R: Send>(
+    pub fn run<T: Send, R: Send>(
         &self,
         items: Vec<T>,
         job: impl Fn(usize, T) -> R + Sync,
