@@ -4,8 +4,12 @@
 //! benchmark advances by exactly one RK4 step per section, so time / N is the cost of a
 //! section-step; `scripts/bench-deck` prints it with the NumPy peer's. A batch that
 //! diverges (QSTC-only flutters at 13.3 m/s) restarts from its initial snapshot.
+//! `batch_qstc_only_avx2` is QSTC-only with the lane kernel of `aerodeck::fmi2::lane_kernel`
+//! (AVX2 when the CPU has it; not run otherwise), timed in the same run as the baseline
+//! kernel's `batch_qstc_only`. The full model advances one section at a time (no lanes): its
+//! kernel does not matter.
 
-use aerodeck::batch::SectionBatch;
+use aerodeck::batch::{LaneKernel, SectionBatch};
 use aerodeck::cases;
 use aerodeck::section::build_model;
 use aerodeck::simulation::{rk4_step, StepSettings};
@@ -17,7 +21,17 @@ fn batch_step(c: &mut Criterion) {
         "aero.rm.self_excited=false".to_string(),
         "aero.rm.buffeting=false".to_string(),
     ];
-    for (label, sets) in [("qstc_only", qstc_only), ("full_model", vec![])] {
+    let detected = aerodeck::fmi2::lane_kernel();
+    let mut runs = vec![
+        ("qstc_only", qstc_only.clone(), LaneKernel::Baseline),
+        ("full_model", vec![], LaneKernel::Baseline),
+    ];
+    if let LaneKernel::Avx2(_) = detected {
+        runs.insert(1, ("qstc_only_avx2", qstc_only, detected));
+    } else {
+        eprintln!("no AVX2 on this CPU: batch_qstc_only_avx2 not run");
+    }
+    for (label, sets, kernel) in runs {
         let cfg = cases::get(cases::DEFAULT_CASE)
             .unwrap()
             .with_overrides(&sets)
@@ -38,6 +52,7 @@ fn batch_step(c: &mut Criterion) {
             let mut batch =
                 SectionBatch::new(model.clone(), settings, 0.0, &winds, true, &offsets).unwrap();
             batch.set_threads(threads);
+            batch.set_lane_kernel(kernel);
             let start = batch.snapshot();
             let name = format!("batch_{label}/N={n}/threads={threads}");
             c.bench_function(&name, |b| {

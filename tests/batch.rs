@@ -4,7 +4,10 @@
 
 use aerodeck::aero::Motion;
 use aerodeck::aero_state::AeroInputs;
-use aerodeck::batch::{BatchError, ElementBatch, SectionBatch, MIN_SECTIONS_PER_THREAD};
+use aerodeck::batch::{
+    BatchError, ElementBatch, LaneKernel, LaneState, LaneSteps, SectionBatch,
+    MIN_SECTIONS_PER_THREAD,
+};
 use aerodeck::cases;
 use aerodeck::config::Config;
 use aerodeck::force_element::{ElementInputs, ForceElement};
@@ -29,9 +32,17 @@ fn wind(speeds: &[f64], i: usize, k: usize) -> WindSample {
     }
 }
 
-/// `sections` sections stepped `steps` times by `span` [s], batched (with `threads`) and
-/// one by one: equal states, outputs and step counts, bit for bit.
-fn compare(cfg: &Config, speeds: &[f64], sections: usize, steps: usize, span: f64, threads: usize) {
+/// `sections` sections stepped `steps` times by `span` [s], batched (with `threads` and the
+/// lane kernel `kernel`) and one by one: equal states, outputs and step counts, bit for bit.
+fn compare(
+    cfg: &Config,
+    speeds: &[f64],
+    sections: usize,
+    steps: usize,
+    span: f64,
+    threads: usize,
+    kernel: LaneKernel,
+) {
     let model = build_model(cfg).unwrap();
     let settings = StepSettings::from_run(&cfg.run);
     let winds =
@@ -42,6 +53,7 @@ fn compare(cfg: &Config, speeds: &[f64], sections: usize, steps: usize, span: f6
     let w0 = winds(0);
     let mut batch = SectionBatch::new(model.clone(), settings, 0.0, &w0, true, &offsets).unwrap();
     batch.set_threads(threads);
+    batch.set_lane_kernel(kernel);
     let mut singles: Vec<Simulation> = (0..sections)
         .map(|i| Simulation::new(model.clone(), settings, 0.0, &w0[i], true, offsets[i]))
         .collect();
@@ -89,9 +101,9 @@ fn batch_equals_single_runs_bit_for_bit() {
         ("iabse-11a", &[][..]),
     ] {
         let cfg = config(case, sets);
-        compare(&cfg, &speeds, 11, 60, 1e-3, 1);
+        compare(&cfg, &speeds, 11, 60, 1e-3, 1, LaneKernel::Baseline);
         // a communication step of several RK4 steps, not a multiple of the step
-        compare(&cfg, &speeds, 3, 10, 7.3e-3, 1);
+        compare(&cfg, &speeds, 3, 10, 7.3e-3, 1, LaneKernel::Baseline);
     }
 }
 
@@ -106,6 +118,7 @@ fn threaded_batch_equals_single_runs() {
         4,
         1e-3,
         2,
+        LaneKernel::Baseline,
     );
 }
 
@@ -163,11 +176,13 @@ fn element_batch_equals_single_elements() {
 /// by one) and QSTC-only (a group of 4 structure-of-arrays lanes).
 #[test]
 fn diverging_section_stops_the_batch_at_its_time() {
-    diverging_section_stops_at_its_time(&[]);
-    diverging_section_stops_at_its_time(&["aero.rm.self_excited=false", "aero.rm.buffeting=false"]);
+    diverging_section_stops_at_its_time(&[], LaneKernel::Baseline);
+    diverging_section_stops_at_its_time(&QSTC_ONLY, LaneKernel::Baseline);
 }
 
-fn diverging_section_stops_at_its_time(sets: &[&str]) {
+const QSTC_ONLY: [&str; 2] = ["aero.rm.self_excited=false", "aero.rm.buffeting=false"];
+
+fn diverging_section_stops_at_its_time(sets: &[&str], kernel: LaneKernel) {
     let cfg = config("bb3t-c2-decay", sets);
     let model = build_model(&cfg).unwrap();
     let settings = StepSettings::from_run(&cfg.run);
@@ -183,6 +198,7 @@ fn diverging_section_stops_at_its_time(sets: &[&str]) {
         .collect();
     let offsets = vec![[0.0, 0.01, 0.01]; 4];
     let mut batch = SectionBatch::new(model, settings, 0.0, &winds, true, &offsets).unwrap();
+    batch.set_lane_kernel(kernel);
     // 0.04 rad (2.3°) of growth beyond the largest initial rotation counts as diverged
     let theta0 = (0..4).map(|i| batch.state(i)[2].abs()).fold(0.0, f64::max);
     batch.settings.divergence_angle = theta0 + 0.04;
@@ -366,8 +382,13 @@ fn threaded_element_batch_equals_one_thread() {
 /// that step, and ends with the same bits.
 #[test]
 fn a_section_diverging_in_a_later_chunk_stops_the_batch() {
-    let qstc_only = ["aero.rm.self_excited=false", "aero.rm.buffeting=false"];
-    for sets in [&[][..], &qstc_only[..]] {
+    for sets in [&[][..], &QSTC_ONLY[..]] {
+        diverging_in_a_later_chunk(sets, LaneKernel::Baseline);
+    }
+}
+
+fn diverging_in_a_later_chunk(sets: &[&str], kernel: LaneKernel) {
+    {
         let cfg = config("bb3t-c2-decay", sets);
         let model = build_model(&cfg).unwrap();
         let settings = StepSettings::from_run(&cfg.run);
@@ -391,6 +412,7 @@ fn a_section_diverging_in_a_later_chunk_stops_the_batch() {
             let mut batch =
                 SectionBatch::new(model.clone(), settings, 0.0, &winds, true, &offsets).unwrap();
             batch.set_threads(threads);
+            batch.set_lane_kernel(kernel);
             // 0.04 rad of growth beyond the largest initial rotation counts as diverged
             let theta0 = (0..sections)
                 .map(|i| batch.state(i)[2].abs())
@@ -425,4 +447,80 @@ fn a_section_diverging_in_a_later_chunk_stops_the_batch() {
             cfg.name
         );
     }
+}
+
+/// The AVX2 lane kernel of `aerodeck::fmi2::lane_kernel`, if this CPU has AVX2 (else the
+/// AVX2 tests say so and pass without running it).
+fn avx2_kernel() -> Option<LaneSteps> {
+    match aerodeck::fmi2::lane_kernel() {
+        LaneKernel::Avx2(steps) => Some(steps),
+        LaneKernel::Baseline => {
+            eprintln!("no AVX2 on this CPU: the AVX2 lane kernel is not tested");
+            None
+        }
+    }
+}
+
+/// The lane kernel is AVX2 exactly when the CPU has AVX2.
+#[test]
+fn lane_kernel_is_avx2_when_the_cpu_has_it() {
+    let avx2 = matches!(aerodeck::fmi2::lane_kernel(), LaneKernel::Avx2(_));
+    #[cfg(target_arch = "x86_64")]
+    assert_eq!(avx2, std::arch::is_x86_feature_detected!("avx2"));
+    #[cfg(not(target_arch = "x86_64"))]
+    assert!(!avx2);
+}
+
+/// Lane groups the AVX2 kernel advanced (through [`counted_avx2`]).
+static AVX2_GROUPS: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
+static AVX2_STEPS: std::sync::OnceLock<LaneSteps> = std::sync::OnceLock::new();
+
+/// The AVX2 kernel, counting its calls.
+fn counted_avx2(
+    model: &aerodeck::section::SectionModel,
+    winds: &aerodeck::section::WindLanes,
+    h: f64,
+    n: usize,
+    x: &mut LaneState,
+) {
+    AVX2_GROUPS.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+    AVX2_STEPS.get().expect("set before use")(model, winds, h, n, x);
+}
+
+/// The AVX2 lane kernel against the single runs bit for bit, as the baseline kernel above:
+/// QSTC-only on both BB3T suspensions over still air to above flutter, 11 and 3 sections
+/// (a remainder of 3 advancing one by one; 3: no full group), several RK4 steps per
+/// advance, 67 sections in speeds that all advance in lanes, 2 threads; the kernel ran.
+#[test]
+fn avx2_kernel_equals_single_runs_bit_for_bit() {
+    let Some(avx2) = avx2_kernel() else { return };
+    AVX2_STEPS.set(avx2).ok();
+    let kernel = LaneKernel::Avx2(counted_avx2);
+    let speeds = [0.05, 0.1, 0.5, 3.0, 9.0, 13.3, 16.0, 20.0];
+    for case in [cases::DEFAULT_CASE, "bb3t-c2-decay"] {
+        let cfg = config(case, &QSTC_ONLY);
+        compare(&cfg, &speeds, 11, 60, 1e-3, 1, kernel);
+        compare(&cfg, &speeds, 3, 10, 7.3e-3, 1, kernel);
+        let before = AVX2_GROUPS.load(std::sync::atomic::Ordering::Relaxed);
+        compare(&cfg, &[6.0, 9.0, 11.0, 12.5], 67, 40, 1e-3, 1, kernel);
+        compare(&cfg, &[6.0, 9.0, 11.0, 12.5], 67, 5, 7.3e-3, 1, kernel);
+        let groups = AVX2_GROUPS.load(std::sync::atomic::Ordering::Relaxed) - before;
+        assert_eq!(
+            groups,
+            45 * 16,
+            "{case}: every full group in the AVX2 kernel"
+        );
+    }
+    let cfg = config(cases::DEFAULT_CASE, &QSTC_ONLY);
+    let sections = 2 * MIN_SECTIONS_PER_THREAD + 3;
+    compare(&cfg, &[13.3, 11.0, 16.0, 9.0], sections, 4, 1e-3, 2, kernel);
+}
+
+/// With the AVX2 lane kernel a section above flutter stops the batch at the same step and
+/// keeps every section, also in a later thread's chunk, as with the baseline kernel.
+#[test]
+fn avx2_kernel_divergence_stops_the_batch_at_its_time() {
+    let Some(avx2) = avx2_kernel() else { return };
+    diverging_section_stops_at_its_time(&QSTC_ONLY, LaneKernel::Avx2(avx2));
+    diverging_in_a_later_chunk(&QSTC_ONLY, LaneKernel::Avx2(avx2));
 }

@@ -29,11 +29,24 @@ impl B1Lengths {
     }
 
     /// [`Self::at`] at `L` mean angles [rad], the look-ups in lanes: `[component][lane]`.
-    #[inline]
+    #[inline(always)]
     pub fn at_lanes<const L: usize>(&self, angle: &[f64; L]) -> [[f64; L]; 3] {
         let k = self.ratio.knots();
         let (lo, hi) = (k[0], k[k.len() - 1]);
-        let at = self.ratio.locate_lanes(&angle.map(|a| a.clamp(lo, hi)));
-        [0, 1, 2].map(|i| self.ratio.values_lanes(&at, i).map(|r| r * self.chord))
+        let mut clamped = *angle;
+        for a in &mut clamped {
+            *a = a.clamp(lo, hi);
+        }
+        let at = self.ratio.locate_lanes(&clamped);
+        // written out, not mapped: inlined into an AVX2 caller
+        let mut lengths = [
+            self.ratio.values_lanes(&at, 0),
+            self.ratio.values_lanes(&at, 1),
+            self.ratio.values_lanes(&at, 2),
+        ];
+        for r in lengths.iter_mut().flatten() {
+            *r *= self.chord;
+        }
+        lengths
     }
 }

@@ -116,45 +116,55 @@ impl<const N: usize> PchipSet<N> {
 
     /// The rows and offsets of `L` abscissae, those of [`Self::locate`]: branch-free per
     /// lane for uniform knots (the selects of `locate`'s branches), so the lanes vectorise.
-    #[inline]
+    #[inline(always)]
     pub fn locate_lanes<const L: usize>(&self, x: &[f64; L]) -> ([usize; L], [f64; L]) {
         let n = self.knots.len();
         let (first, last) = (self.knots[0], self.knots[n - 1]);
         let top = (n - 2) as f64;
-        let rows: [usize; L] = match self.uniform {
-            Some((x0, inv_h)) => std::array::from_fn(|l| {
-                let x = x[l];
-                // locate's interval, clamped before the conversion (in range, so it is the
-                // packed one) for the lanes the selects below replace
-                let q = ((x - x0) * inv_h).max(0.0).min(top);
-                let inside = q as i32 as usize + 1;
-                let row = if x >= last { n } else { inside };
-                if x.is_nan() || x < first {
-                    0
-                } else {
-                    row
+        // plain loops, not `array::from_fn`: they inline into an AVX2 caller
+        let mut rows = [0; L];
+        match self.uniform {
+            Some((x0, inv_h)) => {
+                for (row, &x) in rows.iter_mut().zip(x) {
+                    // locate's interval, clamped before the conversion (in range, so it is
+                    // the packed one) for the lanes the selects below replace
+                    let q = ((x - x0) * inv_h).max(0.0).min(top);
+                    let inside = q as i32 as usize + 1;
+                    let r = if x >= last { n } else { inside };
+                    *row = if x.is_nan() || x < first { 0 } else { r };
                 }
-            }),
-            None => std::array::from_fn(|l| self.locate(x[l]).row),
-        };
-        let anchors: [f64; L] = std::array::from_fn(|l| self.anchors[rows[l].min(n)]);
-        (rows, std::array::from_fn(|l| x[l] - anchors[l]))
+            }
+            None => {
+                for (row, &x) in rows.iter_mut().zip(x) {
+                    *row = self.locate(x).row;
+                }
+            }
+        }
+        let mut offsets = [0.0; L];
+        for ((d, &x), &row) in offsets.iter_mut().zip(x).zip(&rows) {
+            *d = x - self.anchors[row.min(n)];
+        }
+        (rows, offsets)
     }
 
     /// Values of curve `curve` at `L` located abscissae ([`Self::locate_lanes`]): the
     /// coefficients gathered, then [`Self::value_at`]'s Horner form per lane.
-    #[inline]
+    #[inline(always)]
     pub fn values_lanes<const L: usize>(
         &self,
         (rows, offsets): &([usize; L], [f64; L]),
         curve: usize,
     ) -> [f64; L] {
         let last = self.rows.len() - 1;
-        let c: [[f64; 4]; L] = std::array::from_fn(|l| self.rows[rows[l].min(last)][curve]);
-        std::array::from_fn(|l| {
-            let ([c0, c1, c2, c3], d) = (c[l], offsets[l]);
-            c0 + d * (c1 + d * (c2 + d * c3))
-        })
+        let mut c = [[0.0; 4]; L];
+        for (c, &row) in c.iter_mut().zip(rows) {
+            *c = self.rows[row.min(last)][curve];
+        }
+        let mut values = [0.0; L];
+        for ((v, [c0, c1, c2, c3]), d) in values.iter_mut().zip(c).zip(offsets) {
+            *v = c0 + d * (c1 + d * (c2 + d * c3));
+        }
+        values
     }
 
     /// Value of curve `curve` at a located abscissa.

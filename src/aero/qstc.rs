@@ -74,7 +74,7 @@ impl Qstc {
     }
 
     /// [`Self::b1_at`] at `L` slow angles [rad]: `[component][lane]`.
-    #[inline]
+    #[inline(always)]
     pub fn b1_lanes<const L: usize>(&self, slow_angle: &[f64; L]) -> [[f64; L]; 3] {
         if self.b1_correction {
             self.b1.at_lanes(slow_angle)

@@ -86,18 +86,21 @@ impl StaticCoefficients {
     }
 
     /// [`Self::drag_lift`]'s (C_D, C_L) at `L` angles [rad], the look-ups in lanes.
-    #[inline]
+    #[inline(always)]
     pub fn drag_lift_lanes<const L: usize>(&self, alpha: &[f64; L]) -> [[f64; L]; 2] {
         if self.linear_about.is_some() {
             let c = alpha.map(|a| self.drag_lift(a));
             return [c.map(|c| c.0), c.map(|c| c.1)];
         }
         let at = self.curves.locate_lanes(alpha);
-        [DRAG, LIFT].map(|k| self.curves.values_lanes(&at, k))
+        [
+            self.curves.values_lanes(&at, DRAG),
+            self.curves.values_lanes(&at, LIFT),
+        ]
     }
 
     /// [`Self::moment`]'s C_M at `L` angles [rad], the look-up in lanes.
-    #[inline]
+    #[inline(always)]
     pub fn moment_lanes<const L: usize>(&self, alpha: &[f64; L]) -> [f64; L] {
         if self.linear_about.is_some() {
             return alpha.map(|a| self.moment(a).0);

@@ -14,13 +14,17 @@
 //! the same other chunk; the results are the one thread's bit for bit.
 
 mod element;
+mod kernel;
 mod pool;
 mod section;
 
 pub use element::ElementBatch;
+#[cfg(target_arch = "x86_64")]
+pub(crate) use kernel::steps_avx2;
+pub use kernel::{LaneKernel, LaneSteps};
 pub use section::SectionBatch;
 
-use crate::integrate::{step_lanes, step_slices, substeps, Lanes};
+use crate::integrate::{step_slices, substeps, Lanes};
 use crate::section::{WindLanes, LANES, QSTC_DIM};
 use pool::Pool;
 use serde::{Deserialize, Serialize};
@@ -76,17 +80,18 @@ pub(crate) trait BatchSystem: Sync {
     }
     /// Why state `x` after an advance counts as diverged, if it does.
     fn diverged(&self, x: &[f64]) -> Option<String>;
-    /// The winds of [`LANES`] sections in lane form when [`Self::rhs_lanes`] gives their
-    /// [`Self::rhs`] (the QSTC-only section); None: they advance one by one.
+    /// The winds of [`LANES`] sections in lane form when [`Self::steps_lanes`] gives their
+    /// RK4 steps of [`Self::rhs`] (the QSTC-only section); None: they advance one by one.
     fn lanes(&self, _inputs: &[Self::Input]) -> Option<WindLanes> {
         None
     }
-    /// The right-hand side of [`LANES`] sections in the winds [`Self::lanes`] gave.
-    fn rhs_lanes(&self, _winds: &WindLanes, _x: &LaneState, _dx: &mut LaneState) {}
+    /// `n` RK4 steps of `h` [s] of [`LANES`] sections in the winds [`Self::lanes`] gave.
+    fn steps_lanes(&self, _winds: &WindLanes, _h: f64, _n: usize, _x: &mut LaneState) {}
 }
 
-/// The states of [`LANES`] QSTC-only sections, component-major.
-pub(crate) type LaneState = Lanes<QSTC_DIM, LANES>;
+/// The states of [`LANES`] QSTC-only sections, component-major: `x[j][l]` is state
+/// component j of lane l.
+pub type LaneState = Lanes<QSTC_DIM, LANES>;
 
 /// Slices per section block: state, backup, k1, k2, k3, k4, stage.
 const BUFFERS: usize = 7;
@@ -385,10 +390,7 @@ fn advance_lanes<S: BatchSystem>(
             x[j][l] = *v;
         }
     }
-    let h = span / n as f64;
-    for _ in 0..n {
-        step_lanes(|x, dx| sys.rhs_lanes(winds, x, dx), &mut x, h);
-    }
+    sys.steps_lanes(winds, span / n as f64, n, &mut x);
     for (l, (block, steps)) in blocks
         .chunks_exact_mut(BUFFERS * dim)
         .zip(steps)

@@ -1,6 +1,6 @@
 //! N deck sections with their structure, each in its own wind.
 
-use super::{BatchError, BatchSnapshot, BatchSystem, Engine, LaneState};
+use super::{BatchError, BatchSnapshot, BatchSystem, Engine, LaneKernel, LaneState};
 use crate::config::IntegratorKind;
 use crate::section::{SectionModel, SectionOutputs, WindLanes};
 use crate::simulation::{divergence_reason, rk4_step, StepSettings};
@@ -14,11 +14,13 @@ pub struct SectionBatch {
     pub settings: StepSettings,
     engine: Engine,
     outside_table: Vec<u64>,
+    kernel: LaneKernel,
 }
 
 struct Sections<'a> {
     model: &'a SectionModel,
     settings: &'a StepSettings,
+    kernel: LaneKernel,
 }
 
 impl BatchSystem for Sections<'_> {
@@ -40,8 +42,8 @@ impl BatchSystem for Sections<'_> {
         self.model.wind_lanes(winds)
     }
     #[inline]
-    fn rhs_lanes(&self, winds: &WindLanes, x: &LaneState, dx: &mut LaneState) {
-        self.model.rhs_lanes(winds, x, dx);
+    fn steps_lanes(&self, winds: &WindLanes, h: f64, n: usize, x: &mut LaneState) {
+        self.kernel.steps(self.model, winds, h, n, x);
     }
 }
 
@@ -76,6 +78,7 @@ impl SectionBatch {
             settings,
             engine,
             outside_table: vec![0; winds.len()],
+            kernel: LaneKernel::Baseline,
         })
     }
 
@@ -102,6 +105,16 @@ impl SectionBatch {
         self.engine.threads_in_use()
     }
 
+    /// The code that advances the groups of QSTC-only sections in lanes
+    /// ([`LaneKernel::Baseline`] until set); the results do not depend on it, bit for bit.
+    pub fn set_lane_kernel(&mut self, kernel: LaneKernel) {
+        self.kernel = kernel;
+    }
+
+    pub fn lane_kernel(&self) -> LaneKernel {
+        self.kernel
+    }
+
     pub fn time(&self) -> f64 {
         self.engine.time
     }
@@ -126,6 +139,7 @@ impl SectionBatch {
         let sys = Sections {
             model: &self.model,
             settings: &self.settings,
+            kernel: self.kernel,
         };
         self.engine.advance(&sys, span, winds)
     }

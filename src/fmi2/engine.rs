@@ -7,7 +7,7 @@ use super::error::FmuError;
 use super::variables::{Fmu, In, Out, Value};
 use crate::aero::Motion;
 use crate::aero_state::{AeroInputs, AeroModel, AeroOutputs};
-use crate::batch::{BatchError, BatchSnapshot, ElementBatch, SectionBatch};
+use crate::batch::{BatchError, BatchSnapshot, ElementBatch, LaneKernel, SectionBatch};
 use crate::config::{Config, IntegratorKind};
 use crate::force_element::{ElementInputs, ElementSnapshot, ForceElement};
 use crate::section::{SectionModel, SectionOutputs, StateLayout};
@@ -79,13 +79,15 @@ impl Clone for Engine {
 
 impl Engine {
     /// The model of `fmu` for configuration `cfg` (from `key`), internal step `max_step` [s];
-    /// a strip's batch may advance on up to `threads` threads (its `threads` parameter).
+    /// a strip's batch may advance on up to `threads` threads (its `threads` parameter), its
+    /// QSTC-only lane groups with `kernel`.
     pub(super) fn build(
         fmu: Fmu,
         key: BuildKey,
         cfg: &Config,
         max_step: f64,
         threads: usize,
+        kernel: LaneKernel,
     ) -> Result<Self, FmuError> {
         let model = crate::section::build_model(cfg)?;
         let settings = StepSettings {
@@ -115,6 +117,7 @@ impl Engine {
                 )
                 .map_err(FmuError::Batch)?;
                 batch.set_threads(threads);
+                batch.set_lane_kernel(kernel);
                 Box::new(batch)
             }
             Fmu::ForcesStrip(n) => {

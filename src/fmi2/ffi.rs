@@ -13,6 +13,7 @@ use super::resources::resource_path;
 use super::saved_state::SavedState;
 use super::state_machine::Function;
 use super::variables::{Fmu, Type, Value};
+use crate::batch::LaneKernel;
 use std::cell::{Cell, RefCell};
 use std::ffi::{c_char, c_double, c_int, c_uint, c_void, CStr, CString};
 use std::panic::{catch_unwind, AssertUnwindSafe};
@@ -239,6 +240,34 @@ pub unsafe extern "C" fn fmi2SetDebugLogging(
 }
 
 // ---------------------------------------------------------------------------------------
+// The batch's lane kernel
+
+/// The fastest lane kernel this CPU runs ([`crate::batch::SectionBatch::set_lane_kernel`]):
+/// [`LaneKernel::Avx2`] when the CPU has AVX2, else [`LaneKernel::Baseline`]. The same
+/// results bit for bit either way.
+pub fn lane_kernel() -> LaneKernel {
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx2") {
+        return LaneKernel::Avx2(steps_avx2);
+    }
+    LaneKernel::Baseline
+}
+
+/// [`crate::batch::LaneSteps`] of the AVX2 build; handed out only by [`lane_kernel`].
+#[cfg(target_arch = "x86_64")]
+fn steps_avx2(
+    model: &crate::section::SectionModel,
+    winds: &crate::section::WindLanes,
+    h: f64,
+    n: usize,
+    x: &mut crate::batch::LaneState,
+) {
+    // SAFETY: the only requirement of the AVX2 build is a CPU with AVX2, which
+    // `lane_kernel` checked before handing out this function.
+    unsafe { crate::batch::steps_avx2(model, winds, h, n, x) }
+}
+
+// ---------------------------------------------------------------------------------------
 // Creation and destruction
 
 #[no_mangle]
@@ -287,6 +316,7 @@ pub unsafe extern "C" fn fmi2Instantiate(
                 ))
             })?;
         let mut instance = Instance::new(fmu, resources, c_logger(functions, &name))?;
+        instance.set_lane_kernel(lane_kernel());
         instance.set_debug_logging(logging_on != 0, &[])?;
         Ok(instance)
     });

@@ -8,6 +8,7 @@ use super::resources::load_config;
 use super::saved_state::{SavedState, STATE_FORMAT, STATE_VERSION};
 use super::state_machine::{check, Function, State};
 use super::variables::{input_slot as slot, Fmu, In, Param, Role, Value, Variable};
+use crate::batch::LaneKernel;
 use crate::config::Config;
 use values::Access;
 
@@ -48,6 +49,8 @@ pub struct Instance {
     terminated: bool,
     outputs: OutputCache,
     model_inputs: ModelInputs,
+    /// The lane kernel a strip's batch advances with.
+    lane_kernel: LaneKernel,
 }
 
 impl Instance {
@@ -93,6 +96,7 @@ impl Instance {
             terminated: false,
             outputs: OutputCache::new(fmu.sections()),
             model_inputs: ModelInputs::default(),
+            lane_kernel: LaneKernel::Baseline,
         })
     }
 
@@ -287,7 +291,15 @@ impl Instance {
         let cfg = self.config_of(&key.params, &key.inputs)?;
         let max_step = real_param_in(self.vars, &key.params, Param::InternalStep);
         let threads = threads_in(self.vars, &key.params);
-        Engine::build(self.fmu, key, &cfg, max_step, threads)
+        Engine::build(self.fmu, key, &cfg, max_step, threads, self.lane_kernel)
+    }
+
+    /// The lane kernel a strip's batch advances its QSTC-only sections with, from the next
+    /// time the model is built ([`LaneKernel::Baseline`] until set; the exported
+    /// fmi2Instantiate sets `aerodeck::fmi2::lane_kernel()`). The outputs do not depend on
+    /// it, bit for bit.
+    pub fn set_lane_kernel(&mut self, kernel: LaneKernel) {
+        self.lane_kernel = kernel;
     }
 
     /// Threads the model advances on (a strip's `threads` as the batch applies it:

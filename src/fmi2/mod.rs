@@ -13,7 +13,8 @@
 //! - [`saved_state`] fmi2GetFMUstate's state and its serialised bytes;
 //! - [`model_description`] `modelDescription.xml` generated from the table;
 //! - [`package`] the files of an FMU archive besides the binary;
-//! - `ffi` the exported `fmi2*` C functions (the only `unsafe` code of the crate).
+//! - `ffi` the exported `fmi2*` C functions and [`lane_kernel`], the CPU check that lets a
+//!   batch run its AVX2 build (the only `unsafe` code of the crate).
 //!
 //! The physics ([`crate::simulation`], [`crate::force_element`]) knows nothing of FMI.
 
@@ -31,5 +32,6 @@ pub mod strip;
 pub mod variables;
 
 pub use error::FmuError;
+pub use ffi::lane_kernel;
 pub use instance::Instance;
 pub use variables::Fmu;

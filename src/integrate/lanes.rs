@@ -7,22 +7,29 @@
 /// `D` state components of `L` systems.
 pub type Lanes<const D: usize, const L: usize> = [[f64; L]; D];
 
-/// One RK4 step of every lane of `x` by `h`: `rhs(x, dx)` writes f(x) of every lane.
-#[inline]
+/// The right-hand side f of lanes of systems.
+pub trait LaneRhs<const D: usize, const L: usize> {
+    /// `dx` = f(x) of every lane. Implement it `#[inline(always)]`: then a caller compiled
+    /// with more target features (an AVX2 build) compiles it with them too.
+    fn rhs(&self, x: &Lanes<D, L>, dx: &mut Lanes<D, L>);
+}
+
+/// One RK4 step of every lane of `x` by `h` [s].
+#[inline(always)]
 pub fn step_lanes<const D: usize, const L: usize>(
-    mut rhs: impl FnMut(&Lanes<D, L>, &mut Lanes<D, L>),
+    f: &impl LaneRhs<D, L>,
     x: &mut Lanes<D, L>,
     h: f64,
 ) {
     let zero = [[0.0; L]; D];
     let (mut k1, mut k2, mut k3, mut k4, mut tmp) = (zero, zero, zero, zero, zero);
-    rhs(x, &mut k1);
+    f.rhs(x, &mut k1);
     stage(&mut tmp, x, 0.5 * h, &k1);
-    rhs(&tmp, &mut k2);
+    f.rhs(&tmp, &mut k2);
     stage(&mut tmp, x, 0.5 * h, &k2);
-    rhs(&tmp, &mut k3);
+    f.rhs(&tmp, &mut k3);
     stage(&mut tmp, x, h, &k3);
-    rhs(&tmp, &mut k4);
+    f.rhs(&tmp, &mut k4);
     let (a, b) = (h / 6.0, h / 3.0);
     for j in 0..D {
         for l in 0..L {
@@ -32,7 +39,7 @@ pub fn step_lanes<const D: usize, const L: usize>(
 }
 
 /// `stage = x + c·k`.
-#[inline]
+#[inline(always)]
 fn stage<const D: usize, const L: usize>(
     stage: &mut Lanes<D, L>,
     x: &Lanes<D, L>,

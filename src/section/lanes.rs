@@ -45,7 +45,7 @@ impl SectionModel {
 
     /// State derivatives `dx` of [`LANES`] sections at states `x` in winds `winds` (from
     /// [`Self::wind_lanes`]).
-    #[inline]
+    #[inline(always)]
     pub fn rhs_lanes(
         &self,
         winds: &WindLanes,
@@ -64,11 +64,17 @@ impl SectionModel {
         let b1 = qstc.b1_lanes(&sched);
         let horizontal = lanes(|l| mean_speed[l] + u[l] - ydot[l]);
         let kinematic = lanes(|l| w[l] - zdot[l]);
-        let vertical = [0, 1, 2].map(|i| lanes(|l| kinematic[l] - b1[i][l] * thetadot[l]));
+        let vertical: [Lane; 3] = each(|i| lanes(|l| kinematic[l] - b1[i][l] * thetadot[l]));
         let forward = horizontal.iter().all(|&h| h > 0.0);
         let alpha = flow_angles(forward, &kinematic, &horizontal, theta);
-        let attack = vertical.map(|v| flow_angles(forward, &v, &horizontal, theta));
-        let vr2 = vertical.map(|v| lanes(|l| horizontal[l] * horizontal[l] + v[l] * v[l]));
+        // written out, not mapped: each flow angle inlined (a closure holding one may not be)
+        let attack = [
+            flow_angles(forward, &vertical[0], &horizontal, theta),
+            flow_angles(forward, &vertical[1], &horizontal, theta),
+            flow_angles(forward, &vertical[2], &horizontal, theta),
+        ];
+        let vr2: [Lane; 3] =
+            each(|i| lanes(|l| horizontal[l] * horizontal[l] + vertical[i][l] * vertical[i][l]));
         let coefficients = &qstc.coefficients;
         let [drag_y, lift_y] = coefficients.drag_lift_lanes(&attack[0]);
         let [drag_z, lift_z] = coefficients.drag_lift_lanes(&attack[1]);
@@ -90,7 +96,7 @@ impl SectionModel {
     }
 
     /// The structure's rows of `dx` under the aerodynamic forces `force`.
-    #[inline]
+    #[inline(always)]
     fn structure_lanes(
         &self,
         x: &Lanes<QSTC_DIM, LANES>,
@@ -116,17 +122,34 @@ impl SectionModel {
 
 /// θ + the flow angle of (vertical, horizontal) per lane: [`flow_angle`], branch-free when
 /// every lane's horizontal flow is `forward` (every non-diverged run).
-#[inline]
+#[allow(clippy::needless_range_loop)] // l indexes three lane arrays
+#[inline(always)]
 fn flow_angles(forward: bool, vertical: &Lane, horizontal: &Lane, theta: &Lane) -> Lane {
-    let psi = if forward {
-        lanes(|l| atan_ratio(vertical[l], horizontal[l]))
+    let mut psi = [0.0; LANES];
+    if forward {
+        for l in 0..LANES {
+            psi[l] = atan_ratio(vertical[l], horizontal[l]);
+        }
     } else {
-        lanes(|l| flow_angle(vertical[l], horizontal[l]))
-    };
+        for l in 0..LANES {
+            psi[l] = flow_angle(vertical[l], horizontal[l]);
+        }
+    }
     lanes(|l| theta[l] + psi[l])
 }
 
+/// `[f(0), …, f(LANES − 1)]`, a plain loop (`array::from_fn` may stay a call).
 #[inline(always)]
-fn lanes(f: impl FnMut(usize) -> f64) -> Lane {
-    std::array::from_fn(f)
+fn lanes(mut f: impl FnMut(usize) -> f64) -> Lane {
+    let mut out = [0.0; LANES];
+    for (l, o) in out.iter_mut().enumerate() {
+        *o = f(l);
+    }
+    out
+}
+
+/// `[f(0), f(1), f(2)]`, written out.
+#[inline(always)]
+fn each<T>(mut f: impl FnMut(usize) -> T) -> [T; 3] {
+    [f(0), f(1), f(2)]
 }
