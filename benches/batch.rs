@@ -26,8 +26,9 @@ fn batch_step(c: &mut Criterion) {
         ("qstc_only", qstc_only.clone(), LaneKernel::Baseline),
         ("full_model", vec![], LaneKernel::Baseline),
     ];
-    if let LaneKernel::Avx2(_) = detected {
+    if let LaneKernel::Avx2(..) = detected {
         runs.insert(1, ("qstc_only_avx2", qstc_only, detected));
+        runs.push(("full_model_avx2", vec![], detected));
     } else {
         eprintln!("no AVX2 on this CPU: batch_qstc_only_avx2 not run");
     }

@@ -98,7 +98,7 @@ impl AeroModel {
     }
 
     /// Forces and auxiliary-state rates.
-    #[inline]
+    #[inline(always)]
     pub fn evaluate(&self, inp: &AeroInputs, aux: &[f64], rates: &mut [f64]) -> AeroOutputs {
         let slow_angle = aux[Self::SLOW_ANGLE];
         let alpha = Self::kinematic_angle(inp);

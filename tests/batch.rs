@@ -5,15 +5,17 @@
 use aerodeck::aero::Motion;
 use aerodeck::aero_state::AeroInputs;
 use aerodeck::batch::{
-    BatchError, ElementBatch, LaneKernel, LaneState, LaneSteps, SectionBatch,
+    BatchError, ElementBatch, LaneKernel, LaneState, LaneSteps, SectionBatch, SectionRhs,
     MIN_SECTIONS_PER_THREAD,
 };
 use aerodeck::cases;
 use aerodeck::config::Config;
 use aerodeck::force_element::{ElementInputs, ForceElement};
-use aerodeck::section::{build_model, SectionOutputs};
+use aerodeck::section::{build_model, SectionModel, SectionOutputs, WindLanes};
 use aerodeck::simulation::{Simulation, StepSettings};
 use aerodeck::wind::WindSample;
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::OnceLock;
 
 fn config(case: &str, sets: &[&str]) -> Config {
     let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
@@ -449,78 +451,91 @@ fn diverging_in_a_later_chunk(sets: &[&str], kernel: LaneKernel) {
     }
 }
 
-/// The AVX2 lane kernel of `aerodeck::fmi2::lane_kernel`, if this CPU has AVX2 (else the
-/// AVX2 tests say so and pass without running it).
-fn avx2_kernel() -> Option<LaneSteps> {
+/// The AVX2 kernels of `aerodeck::fmi2::lane_kernel`, if this CPU has AVX2 (else the AVX2
+/// tests say so and pass without running them).
+fn avx2_kernel() -> Option<(LaneSteps, SectionRhs)> {
     match aerodeck::fmi2::lane_kernel() {
-        LaneKernel::Avx2(steps) => Some(steps),
+        LaneKernel::Avx2(steps, rhs) => Some((steps, rhs)),
         LaneKernel::Baseline => {
-            eprintln!("no AVX2 on this CPU: the AVX2 lane kernel is not tested");
+            eprintln!("no AVX2 on this CPU: the AVX2 kernels are not tested");
             None
         }
     }
 }
 
-/// The lane kernel is AVX2 exactly when the CPU has AVX2.
+/// The kernel is AVX2 exactly when the CPU has AVX2.
 #[test]
 fn lane_kernel_is_avx2_when_the_cpu_has_it() {
-    let avx2 = matches!(aerodeck::fmi2::lane_kernel(), LaneKernel::Avx2(_));
+    let avx2 = matches!(aerodeck::fmi2::lane_kernel(), LaneKernel::Avx2(..));
     #[cfg(target_arch = "x86_64")]
     assert_eq!(avx2, std::arch::is_x86_feature_detected!("avx2"));
     #[cfg(not(target_arch = "x86_64"))]
     assert!(!avx2);
 }
 
-/// Lane groups the AVX2 kernel advanced (through [`counted_avx2`]).
-static AVX2_GROUPS: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
-static AVX2_STEPS: std::sync::OnceLock<LaneSteps> = std::sync::OnceLock::new();
+/// Lane groups the AVX2 lane kernel advanced (through [`counted_avx2`]).
+static AVX2_GROUPS: AtomicUsize = AtomicUsize::new(0);
+static AVX2_STEPS: OnceLock<LaneSteps> = OnceLock::new();
 
-/// The AVX2 kernel, counting its calls.
-fn counted_avx2(
-    model: &aerodeck::section::SectionModel,
-    winds: &aerodeck::section::WindLanes,
-    h: f64,
-    n: usize,
-    x: &mut LaneState,
-) {
-    AVX2_GROUPS.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+/// The AVX2 lane kernel, counting its calls.
+fn counted_avx2(model: &SectionModel, winds: &WindLanes, h: f64, n: usize, x: &mut LaneState) {
+    AVX2_GROUPS.fetch_add(1, Ordering::Relaxed);
     AVX2_STEPS.get().expect("set before use")(model, winds, h, n, x);
 }
 
-/// The AVX2 lane kernel against the single runs bit for bit, as the baseline kernel above:
-/// QSTC-only on both BB3T suspensions over still air to above flutter, 11 and 3 sections
-/// (a remainder of 3 advancing one by one; 3: no full group), several RK4 steps per
-/// advance, 67 sections in speeds that all advance in lanes, 2 threads; the kernel ran.
+/// The AVX2 kernels against the single runs bit for bit, as the baseline kernel above: the
+/// full model and QSTC-only on both BB3T suspensions and the IABSE plate over still air to
+/// above flutter, 11 and 3 sections (a remainder of 3 advancing one by one; 3: no full
+/// group), several RK4 steps per advance; QSTC-only in 67 sections whose every full group
+/// advances in lanes (counted), and on 2 threads.
 #[test]
 fn avx2_kernel_equals_single_runs_bit_for_bit() {
-    let Some(avx2) = avx2_kernel() else { return };
-    AVX2_STEPS.set(avx2).ok();
-    let kernel = LaneKernel::Avx2(counted_avx2);
+    let Some((steps, rhs)) = avx2_kernel() else {
+        return;
+    };
+    AVX2_STEPS.set(steps).ok();
+    let kernel = LaneKernel::Avx2(counted_avx2, rhs);
     let speeds = [0.05, 0.1, 0.5, 3.0, 9.0, 13.3, 16.0, 20.0];
-    for case in [cases::DEFAULT_CASE, "bb3t-c2-decay"] {
-        let cfg = config(case, &QSTC_ONLY);
+    for (case, sets) in [
+        (cases::DEFAULT_CASE, &[][..]),
+        (cases::DEFAULT_CASE, &QSTC_ONLY[..]),
+        ("bb3t-c2-decay", &["wind.mean_speed=12.0"][..]),
+        ("bb3t-c2-decay", &QSTC_ONLY[..]),
+        ("iabse-11a", &[][..]),
+    ] {
+        let cfg = config(case, sets);
         compare(&cfg, &speeds, 11, 60, 1e-3, 1, kernel);
         compare(&cfg, &speeds, 3, 10, 7.3e-3, 1, kernel);
-        let before = AVX2_GROUPS.load(std::sync::atomic::Ordering::Relaxed);
+    }
+    for case in [cases::DEFAULT_CASE, "bb3t-c2-decay"] {
+        let cfg = config(case, &QSTC_ONLY);
+        let before = AVX2_GROUPS.load(Ordering::Relaxed);
         compare(&cfg, &[6.0, 9.0, 11.0, 12.5], 67, 40, 1e-3, 1, kernel);
         compare(&cfg, &[6.0, 9.0, 11.0, 12.5], 67, 5, 7.3e-3, 1, kernel);
-        let groups = AVX2_GROUPS.load(std::sync::atomic::Ordering::Relaxed) - before;
+        let groups = AVX2_GROUPS.load(Ordering::Relaxed) - before;
         assert_eq!(
             groups,
             45 * 16,
             "{case}: every full group in the AVX2 kernel"
         );
     }
-    let cfg = config(cases::DEFAULT_CASE, &QSTC_ONLY);
     let sections = 2 * MIN_SECTIONS_PER_THREAD + 3;
-    compare(&cfg, &[13.3, 11.0, 16.0, 9.0], sections, 4, 1e-3, 2, kernel);
+    for sets in [&[][..], &QSTC_ONLY[..]] {
+        let cfg = config(cases::DEFAULT_CASE, sets);
+        compare(&cfg, &[13.3, 11.0, 16.0, 9.0], sections, 4, 1e-3, 2, kernel);
+    }
 }
 
-/// With the AVX2 lane kernel a section above flutter stops the batch at the same step and
-/// keeps every section, also in a later thread's chunk, as with the baseline kernel.
+/// With the AVX2 kernels a section above flutter stops the batch at the same step and keeps
+/// every section, also in a later thread's chunk, as with the baseline kernel.
 #[test]
 fn avx2_kernel_divergence_stops_the_batch_at_its_time() {
-    let Some(avx2) = avx2_kernel() else { return };
-    diverging_section_stops_at_its_time(&QSTC_ONLY, LaneKernel::Avx2(avx2));
-    diverging_in_a_later_chunk(&QSTC_ONLY, LaneKernel::Avx2(avx2));
+    let Some((steps, rhs)) = avx2_kernel() else {
+        return;
+    };
+    let kernel = LaneKernel::Avx2(steps, rhs);
+    for sets in [&[][..], &QSTC_ONLY[..]] {
+        diverging_section_stops_at_its_time(sets, kernel);
+        diverging_in_a_later_chunk(sets, kernel);
+    }
 }

@@ -535,3 +535,51 @@ fn strip_threads_out_of_range_or_after_initialisation_is_an_error() {
         assert!(f.variables().iter().all(|v| v.name != "threads"), "{f:?}");
     }
 }
+
+/// A strip instance advances its sections with the lane kernel of
+/// `aerodeck::fmi2::lane_kernel` (AVX2 when the CPU has it, as fmi2Instantiate sets it) and
+/// gives the baseline kernel's outputs bit for bit: 7 sections (a lane group and a remainder
+/// of 3) and 64, QSTC-only and the full model, per-section gusts, every output after every
+/// step.
+#[test]
+fn strip_lane_kernels_give_the_same_bits() {
+    let detected = aerodeck::fmi2::lane_kernel();
+    if let aerodeck::batch::LaneKernel::Baseline = detected {
+        eprintln!("no AVX2 on this CPU: only the baseline kernel runs, nothing to compare");
+        return;
+    }
+    for n in [7, 64] {
+        let strip = Fmu::strip(n).unwrap();
+        let import = import(strip);
+        for rm in [false, true] {
+            let mut instances: Vec<Instance> = [aerodeck::batch::LaneKernel::Baseline, detected]
+                .into_iter()
+                .map(|kernel| {
+                    let (mut inst, _) = logged_instance(strip, &import);
+                    inst.set_lane_kernel(kernel);
+                    let switches = [vr(strip, "rm_self_excited"), vr(strip, "rm_buffeting")];
+                    let on = vec![Value::Boolean(rm); 2];
+                    inst.set(&switches, on, Type::Boolean).unwrap();
+                    inst.setup_experiment(None, 0.0, None).unwrap();
+                    inst.enter_initialization_mode().unwrap();
+                    inst.exit_initialization_mode().unwrap();
+                    inst
+                })
+                .collect();
+            let (inputs, outputs) = (blocks(strip, &["u", "w"]), blocks(strip, &CHANNELS));
+            let mut got = vec![vec![0.0; outputs.len()]; 2];
+            for k in 0..80 {
+                let t = k as f64 * 0.01;
+                let (us, ws): (Vec<f64>, Vec<f64>) = (0..n).map(|s| gusts(s, t)).unzip();
+                for (inst, got) in instances.iter_mut().zip(&mut got) {
+                    inst.set_real(&inputs, &[us.clone(), ws.clone()].concat())
+                        .unwrap();
+                    inst.do_step(t, 0.01).unwrap();
+                    inst.get_real(&outputs, got).unwrap();
+                }
+                let bits = |r: &[f64]| r.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+                assert_eq!(bits(&got[0]), bits(&got[1]), "N = {n}, RMs {rm}, step {k}");
+            }
+        }
+    }
+}

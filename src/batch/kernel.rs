@@ -1,33 +1,42 @@
-//! The lane kernel: the RK4 steps of one group of [`crate::section::LANES`] QSTC-only sections, compiled
-//! either for the x86-64 baseline (SSE2, 2 doubles per instruction) or, in [`steps_avx2`],
-//! with AVX2 enabled (4 doubles per instruction). Both run the same source: the lane loops
-//! of [`SectionModel::rhs_lanes`] and [`step_lanes`], inlined into each. AVX2 only, no FMA:
-//! Rust never contracts a multiply and an add, and every vector operation used (add,
-//! multiply, divide, square root, compare, select, min/max, conversion of an in-range value)
-//! rounds as its scalar and SSE2 forms, so both kernels give the same bits.
+//! The kernels of a [`super::SectionBatch`]: the RK4 steps of one group of
+//! [`crate::section::LANES`] QSTC-only sections ([`LaneSteps`]) and the right-hand side of
+//! one section that advances alone ([`SectionRhs`]: the full model, the N mod 4 remainder),
+//! compiled either for the x86-64 baseline (SSE2, 2 doubles per instruction) or, in
+//! [`steps_avx2`] and [`rhs_avx2`], with AVX2 enabled (4 doubles per instruction). Both
+//! builds run the same source, its hot callees `#[inline(always)]` so that they are compiled
+//! into each (a function left as a call runs its baseline build). AVX2 only, no FMA: Rust
+//! never contracts a multiply and an add, nor reorders a sum, and every vector operation
+//! used (add, multiply, divide, square root, compare, select, min/max, conversion of an
+//! in-range value) rounds as its scalar and SSE2 forms, so both builds give the same bits.
 //!
-//! Calling [`steps_avx2`] needs `unsafe` (the CPU must have AVX2), which this crate allows
+//! Calling an AVX2 build needs `unsafe` (the CPU must have AVX2), which this crate allows
 //! only in its FFI layer: `aerodeck::fmi2::lane_kernel` checks the CPU and hands out
-//! [`LaneKernel::Avx2`] with a safe wrapper.
+//! [`LaneKernel::Avx2`] with safe wrappers.
 
 use super::LaneState;
 use crate::integrate::{step_lanes, LaneRhs};
 use crate::section::{SectionModel, WindLanes};
+use crate::wind::WindSample;
 
-/// `steps(model, winds, h, n, x)`: `n` RK4 steps of `h` [s] of the [`crate::section::LANES`] QSTC-only
-/// sections of states `x` in winds `winds` (from [`SectionModel::wind_lanes`]).
+/// `steps(model, winds, h, n, x)`: `n` RK4 steps of `h` [s] of the
+/// [`crate::section::LANES`] QSTC-only sections of states `x` in winds `winds` (from
+/// [`SectionModel::wind_lanes`]).
 pub type LaneSteps = fn(&SectionModel, &WindLanes, f64, usize, &mut LaneState);
 
-/// Which code advances the lane groups of a [`super::SectionBatch`]. The results are the
+/// `rhs(model, wind, x, dx)`: [`SectionModel::rhs_slices`] of one section, dx [1/s × the
+/// state's unit] at state `x`.
+pub type SectionRhs = fn(&SectionModel, &WindSample, &[f64], &mut [f64]);
+
+/// Which build of the kernels a [`super::SectionBatch`] advances with. The results are the
 /// same bit for bit; only the speed differs.
 #[derive(Debug, Clone, Copy, Default)]
 pub enum LaneKernel {
     /// Compiled for the build's target (the x86-64 baseline: SSE2).
     #[default]
     Baseline,
-    /// The AVX2 build of the same steps, behind a wrapper that checked the CPU
-    /// (`aerodeck::fmi2::lane_kernel`).
-    Avx2(LaneSteps),
+    /// The AVX2 builds of the lane steps and of the one-section right-hand side, behind
+    /// wrappers that checked the CPU (`aerodeck::fmi2::lane_kernel`).
+    Avx2(LaneSteps, SectionRhs),
 }
 
 impl LaneKernel {
@@ -35,7 +44,7 @@ impl LaneKernel {
     pub fn name(&self) -> &'static str {
         match self {
             Self::Baseline => "baseline",
-            Self::Avx2(_) => "avx2",
+            Self::Avx2(..) => "avx2",
         }
     }
 
@@ -51,7 +60,16 @@ impl LaneKernel {
     ) {
         match self {
             Self::Baseline => steps(model, winds, h, n, x),
-            Self::Avx2(f) => f(model, winds, h, n, x),
+            Self::Avx2(f, _) => f(model, winds, h, n, x),
+        }
+    }
+
+    /// The right-hand side of one section (see [`SectionRhs`]).
+    #[inline(always)]
+    pub(crate) fn rhs(self, model: &SectionModel, wind: &WindSample, x: &[f64], dx: &mut [f64]) {
+        match self {
+            Self::Baseline => model.rhs_slices(x, wind, dx),
+            Self::Avx2(_, f) => f(model, wind, x, dx),
         }
     }
 }
@@ -69,8 +87,8 @@ impl LaneRhs<{ crate::section::QSTC_DIM }, { crate::section::LANES }> for Qstc<'
     }
 }
 
-/// The steps of [`LaneSteps`], inlined into each kernel (no closure: a closure's body is
-/// compiled once, without the caller's target features).
+/// The steps of [`LaneSteps`], inlined into each kernel (a trait, not a closure: a closure
+/// left as a call runs its baseline build).
 #[inline(always)]
 fn steps(model: &SectionModel, winds: &WindLanes, h: f64, n: usize, x: &mut LaneState) {
     let f = Qstc { model, winds };
@@ -90,4 +108,11 @@ pub(crate) fn steps_avx2(
     x: &mut LaneState,
 ) {
     steps(model, winds, h, n, x);
+}
+
+/// [`SectionRhs`] compiled with AVX2 (no FMA).
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+pub(crate) fn rhs_avx2(model: &SectionModel, wind: &WindSample, x: &[f64], dx: &mut [f64]) {
+    model.rhs_slices(x, wind, dx);
 }

@@ -20,8 +20,8 @@ mod section;
 
 pub use element::ElementBatch;
 #[cfg(target_arch = "x86_64")]
-pub(crate) use kernel::steps_avx2;
-pub use kernel::{LaneKernel, LaneSteps};
+pub(crate) use kernel::{rhs_avx2, steps_avx2};
+pub use kernel::{LaneKernel, LaneSteps, SectionRhs};
 pub use section::SectionBatch;
 
 use crate::integrate::{step_slices, substeps, Lanes};

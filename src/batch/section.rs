@@ -33,7 +33,7 @@ impl BatchSystem for Sections<'_> {
     }
     #[inline]
     fn rhs(&self, wind: &WindSample, _t: f64, x: &[f64], dx: &mut [f64]) {
-        self.model.rhs_slices(x, wind, dx);
+        self.kernel.rhs(self.model, wind, x, dx);
     }
     fn diverged(&self, x: &[f64]) -> Option<String> {
         divergence_reason(x, self.settings.divergence_angle)

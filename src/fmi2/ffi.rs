@@ -248,7 +248,7 @@ pub unsafe extern "C" fn fmi2SetDebugLogging(
 pub fn lane_kernel() -> LaneKernel {
     #[cfg(target_arch = "x86_64")]
     if std::arch::is_x86_feature_detected!("avx2") {
-        return LaneKernel::Avx2(steps_avx2);
+        return LaneKernel::Avx2(steps_avx2, rhs_avx2);
     }
     LaneKernel::Baseline
 }
@@ -265,6 +265,18 @@ fn steps_avx2(
     // SAFETY: the only requirement of the AVX2 build is a CPU with AVX2, which
     // `lane_kernel` checked before handing out this function.
     unsafe { crate::batch::steps_avx2(model, winds, h, n, x) }
+}
+
+/// [`crate::batch::SectionRhs`] of the AVX2 build; handed out only by [`lane_kernel`].
+#[cfg(target_arch = "x86_64")]
+fn rhs_avx2(
+    model: &crate::section::SectionModel,
+    wind: &crate::wind::WindSample,
+    x: &[f64],
+    dx: &mut [f64],
+) {
+    // SAFETY: as `steps_avx2`: `lane_kernel` checked that the CPU has AVX2.
+    unsafe { crate::batch::rhs_avx2(model, wind, x, dx) }
 }
 
 // ---------------------------------------------------------------------------------------

@@ -208,7 +208,7 @@ impl Kernel {
     }
 
     /// State rates dx [1/s] = (V/B)(ψ − A x) at states `x`; `to_physical` = V/B [1/s].
-    #[inline]
+    #[inline(always)]
     fn rates(&self, to_physical: f64, inputs: &[f64; 5], x: &[f64], dx: &mut [f64]) {
         let mut psi: Columns = [0.0; 8];
         for (p, input) in psi.iter_mut().zip(inputs) {
@@ -260,7 +260,7 @@ impl Kernel {
 /// The paired sums Σ wᵢxᵢ of both lanes of `w` over equal-length slices, in two
 /// independent partial sums per lane (even and odd i; one running sum would chain every
 /// addition on the previous one).
-#[inline]
+#[inline(always)]
 fn paired_dot(w: &[[f64; 2]], x: &[f64]) -> [f64; 2] {
     let (w2, x2) = (w.chunks_exact(2), x.chunks_exact(2));
     let mut tail = [0.0; 2];
@@ -279,7 +279,7 @@ fn paired_dot(w: &[[f64; 2]], x: &[f64]) -> [f64; 2] {
 /// (its lower knot) and the weight t ∈ [0, 1] of its upper knot; held at the ends (t = 0 in
 /// the first interval, t = 1 in the last). A NaN angle (a diverging state) takes the first
 /// knot: no panic, the caller detects the divergence after the step.
-#[inline]
+#[inline(always)]
 fn bracket(angles: &[f64], angle: f64) -> (usize, f64) {
     let n = angles.len();
     if n == 1 || angle.is_nan() || angle <= angles[0] {
@@ -503,7 +503,7 @@ impl RmBank {
         })
     }
 
-    #[inline]
+    #[inline(always)]
     fn dynamic_pressure_scale(&self, v: f64) -> [f64; 3] {
         let q = 0.5 * self.air_density * v * v * self.chord * self.length;
         [q, q, q * self.chord]
@@ -512,7 +512,7 @@ impl RmBank {
     /// RM forces [N, N, N m] and state rates [1/s].
     /// `v` mean wind speed [m/s] (> 0), `slow_angle` schedule angle [rad]. The ψ' feed-through
     /// uses `inputs.rotation_rate` (d/dt, converted here to d/ds = (B/V) d/dt).
-    #[inline]
+    #[inline(always)]
     pub fn forces(
         &self,
         v: f64,
@@ -532,7 +532,7 @@ impl RmBank {
     /// Non-dimensional outputs Σ f of every force row: the two knots of each table's
     /// interval that the schedule weights, summed in one pass ([`Interval`]) and blended.
     /// `to_reduced` = B/V [s].
-    #[inline]
+    #[inline(always)]
     fn outputs(&self, to_reduced: f64, slow_angle: f64, inputs: &RmInputs, x: &[f64]) -> [f64; 3] {
         let mut direct_inputs = [0.0; RATE_COLUMN + 1];
         direct_inputs[..RATE_COLUMN].copy_from_slice(&inputs.psi);
