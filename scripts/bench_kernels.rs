@@ -1,7 +1,7 @@
 //! The batch's two kernel builds timed in alternation, so both see the same load: per round
 //! one advance of the baseline batch, then one of the AVX2 batch (a single RK4 step of each
 //! of N bb3t sections in the gusts of `benches/batch.rs`), QSTC-only and the full model,
-//! N = 64 and 1024, one thread: `cargo run --release --example bench_kernels [ROUNDS]`
+//! N = 1, 64 and 1024, one thread: `cargo run --release --example bench_kernels [ROUNDS]`
 //! (default 2000). Prints per section-step [ns] the median and the minimum of each kernel
 //! over the rounds, and the median of the rounds' ratios baseline / AVX2. Needs a CPU with
 //! AVX2 (`aerodeck::fmi2::lane_kernel`).
@@ -41,7 +41,7 @@ fn main() {
         let settings = StepSettings::from_run(&cfg.run);
         let v = cfg.wind.mean_speed;
         let span = rk4_step(&model, settings.max_step, v);
-        for n in [64, 1024] {
+        for n in [1, 64, 1024] {
             let winds: Vec<WindSample> = (0..n)
                 .map(|i| WindSample {
                     mean_speed: v,
