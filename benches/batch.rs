@@ -4,56 +4,37 @@
 //! benchmark advances by exactly one RK4 step per section, so time / N is the cost of a
 //! section-step; `scripts/bench-deck` prints it with the NumPy peer's. A batch that
 //! diverges (QSTC-only flutters at 13.3 m/s) restarts from its initial snapshot.
-//! `batch_qstc_only_avx2` is QSTC-only with the lane kernel of `aerodeck::fmi2::lane_kernel`
-//! (AVX2 when the CPU has it; not run otherwise), timed in the same run as the baseline
-//! kernel's `batch_qstc_only`. The full model advances one section at a time (no lanes): its
-//! kernel does not matter.
+//! `batch_qstc_only_avx2` and `batch_full_model_avx2` run the kernels of
+//! `aerodeck::fmi2::lane_kernel` (the AVX2 builds when the CPU has AVX2; not run otherwise),
+//! timed in the same run as the baseline kernels (the full model's sections advance one at a
+//! time, on the AVX2 build of the one-section right-hand side).
 
-use aerodeck::batch::{LaneKernel, SectionBatch};
-use aerodeck::cases;
-use aerodeck::section::build_model;
-use aerodeck::simulation::{rk4_step, StepSettings};
-use aerodeck::wind::WindSample;
+#[path = "common/deck.rs"]
+mod deck;
+
+use aerodeck::batch::LaneKernel;
 use criterion::{criterion_group, criterion_main, Criterion};
+use deck::{deck, MODELS};
 
 fn batch_step(c: &mut Criterion) {
-    let qstc_only = vec![
-        "aero.rm.self_excited=false".to_string(),
-        "aero.rm.buffeting=false".to_string(),
-    ];
     let detected = aerodeck::fmi2::lane_kernel();
-    let mut runs = vec![
-        ("qstc_only", qstc_only.clone(), LaneKernel::Baseline),
-        ("full_model", vec![], LaneKernel::Baseline),
-    ];
-    if let LaneKernel::Avx2(..) = detected {
-        runs.insert(1, ("qstc_only_avx2", qstc_only, detected));
-        runs.push(("full_model_avx2", vec![], detected));
-    } else {
-        eprintln!("no AVX2 on this CPU: batch_qstc_only_avx2 not run");
+    let mut runs: Vec<(String, &[&str], LaneKernel)> = Vec::new();
+    for (label, sets) in MODELS {
+        runs.push((label.to_string(), sets, LaneKernel::Baseline));
+        if let LaneKernel::Avx2(..) = detected {
+            runs.push((format!("{label}_avx2"), sets, detected));
+        }
+    }
+    if let LaneKernel::Baseline = detected {
+        eprintln!("no AVX2 on this CPU: the _avx2 benchmarks not run");
     }
     for (label, sets, kernel) in runs {
-        let cfg = cases::get(cases::DEFAULT_CASE)
-            .unwrap()
-            .with_overrides(&sets)
-            .unwrap();
-        let model = build_model(&cfg).unwrap();
-        let settings = StepSettings::from_run(&cfg.run);
-        let v = cfg.wind.mean_speed;
-        let span = rk4_step(&model, settings.max_step, v);
         for (n, threads) in [(1, 1), (64, 1), (1024, 1), (1024, 2), (4096, 1), (4096, 2)] {
-            let winds: Vec<WindSample> = (0..n)
-                .map(|i| WindSample {
-                    mean_speed: v,
-                    u: 0.5 * (i as f64).sin(),
-                    w: 0.4 * (i as f64).cos(),
-                })
-                .collect();
-            let offsets = vec![[0.0, 0.001, 0.001]; n];
-            let mut batch =
-                SectionBatch::new(model.clone(), settings, 0.0, &winds, true, &offsets).unwrap();
-            batch.set_threads(threads);
-            batch.set_lane_kernel(kernel);
+            let deck::Deck {
+                mut batch,
+                winds,
+                span,
+            } = deck(sets, n, threads, kernel);
             let start = batch.snapshot();
             let name = format!("batch_{label}/N={n}/threads={threads}");
             c.bench_function(&name, |b| {

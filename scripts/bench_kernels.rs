@@ -6,11 +6,11 @@
 //! over the rounds, and the median of the rounds' ratios baseline / AVX2. Needs a CPU with
 //! AVX2 (`aerodeck::fmi2::lane_kernel`).
 
-use aerodeck::batch::{LaneKernel, SectionBatch};
-use aerodeck::cases;
-use aerodeck::section::build_model;
-use aerodeck::simulation::{rk4_step, StepSettings};
-use aerodeck::wind::WindSample;
+#[path = "../benches/common/deck.rs"]
+mod deck;
+
+use aerodeck::batch::LaneKernel;
+use deck::{deck, Deck, MODELS};
 use std::time::Instant;
 
 fn median(v: &mut [f64]) -> f64 {
@@ -27,39 +27,15 @@ fn main() {
         eprintln!("no AVX2 on this CPU: nothing to compare");
         return;
     }
-    let qstc_only = vec![
-        "aero.rm.self_excited=false".to_string(),
-        "aero.rm.buffeting=false".to_string(),
-    ];
     println!("per section-step [ns], {rounds} alternating rounds, one thread");
-    for (label, sets) in [("qstc_only", qstc_only), ("full_model", vec![])] {
-        let cfg = cases::get(cases::DEFAULT_CASE)
-            .unwrap()
-            .with_overrides(&sets)
-            .unwrap();
-        let model = build_model(&cfg).unwrap();
-        let settings = StepSettings::from_run(&cfg.run);
-        let v = cfg.wind.mean_speed;
-        let span = rk4_step(&model, settings.max_step, v);
+    for (label, sets) in MODELS {
         for n in [1, 64, 1024] {
-            let winds: Vec<WindSample> = (0..n)
-                .map(|i| WindSample {
-                    mean_speed: v,
-                    u: 0.5 * (i as f64).sin(),
-                    w: 0.4 * (i as f64).cos(),
-                })
-                .collect();
-            let offsets = vec![[0.0, 0.001, 0.001]; n];
-            let mut batches: Vec<SectionBatch> = [LaneKernel::Baseline, avx2]
+            let decks: Vec<Deck> = [LaneKernel::Baseline, avx2]
                 .into_iter()
-                .map(|kernel| {
-                    let mut b =
-                        SectionBatch::new(model.clone(), settings, 0.0, &winds, true, &offsets)
-                            .unwrap();
-                    b.set_lane_kernel(kernel);
-                    b
-                })
+                .map(|kernel| deck(sets, n, 1, kernel))
                 .collect();
+            let (winds, span) = (decks[0].winds.clone(), decks[0].span);
+            let mut batches: Vec<_> = decks.into_iter().map(|d| d.batch).collect();
             let start = batches[0].snapshot();
             let mut times = [Vec::new(), Vec::new()];
             let reps = (4096 / n).max(1);
