@@ -5,13 +5,13 @@
 use aerodeck::aero::Motion;
 use aerodeck::aero_state::AeroInputs;
 use aerodeck::batch::{
-    BatchError, ElementBatch, LaneKernel, LaneState, LaneSteps, SectionBatch, SectionRhs,
-    MIN_SECTIONS_PER_THREAD,
+    Avx2Kernels, BatchError, ElementBatch, LaneKernel, LaneState, LaneSteps, RmLaneSteps,
+    SectionBatch, MIN_SECTIONS_PER_THREAD,
 };
 use aerodeck::cases;
 use aerodeck::config::Config;
 use aerodeck::force_element::{ElementInputs, ForceElement};
-use aerodeck::section::{build_model, SectionModel, SectionOutputs, WindLanes};
+use aerodeck::section::{build_model, Lane, SectionModel, SectionOutputs, WindLanes};
 use aerodeck::simulation::{Simulation, StepSettings};
 use aerodeck::wind::WindSample;
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -442,9 +442,9 @@ fn diverging_in_a_later_chunk(sets: &[&str], kernel: LaneKernel) {
 
 /// The AVX2 kernels of `aerodeck::fmi2::lane_kernel`, if this CPU has AVX2 (else the AVX2
 /// tests say so and pass without running them).
-fn avx2_kernel() -> Option<(LaneSteps, SectionRhs)> {
+fn avx2_kernel() -> Option<Avx2Kernels> {
     match aerodeck::fmi2::lane_kernel() {
-        LaneKernel::Avx2(steps, rhs) => Some((steps, rhs)),
+        LaneKernel::Avx2(kernels) => Some(kernels),
         LaneKernel::Baseline => {
             eprintln!("no AVX2 on this CPU: the AVX2 kernels are not tested");
             None
@@ -462,28 +462,47 @@ fn lane_kernel_is_avx2_when_the_cpu_has_it() {
     assert!(!avx2);
 }
 
-/// Lane groups the AVX2 lane kernel advanced (through [`counted_avx2`]).
+/// Lane groups the AVX2 lane kernels advanced (through [`counted_avx2`] and
+/// [`counted_rm_avx2`]), QSTC-only and with RM states.
 static AVX2_GROUPS: AtomicUsize = AtomicUsize::new(0);
-static AVX2_STEPS: OnceLock<LaneSteps> = OnceLock::new();
+static AVX2_RM_GROUPS: AtomicUsize = AtomicUsize::new(0);
+static AVX2_STEPS: OnceLock<(LaneSteps, RmLaneSteps)> = OnceLock::new();
 
-/// The AVX2 lane kernel, counting its calls.
+/// The AVX2 QSTC-only lane kernel, counting its calls.
 fn counted_avx2(model: &SectionModel, winds: &WindLanes, h: f64, n: usize, x: &mut LaneState) {
     AVX2_GROUPS.fetch_add(1, Ordering::Relaxed);
-    AVX2_STEPS.get().expect("set before use")(model, winds, h, n, x);
+    AVX2_STEPS.get().expect("set before use").0(model, winds, h, n, x);
+}
+
+/// The AVX2 lane kernel with RM states, counting its calls.
+fn counted_rm_avx2(
+    model: &SectionModel,
+    winds: &WindLanes,
+    h: f64,
+    n: usize,
+    x: &mut [Lane],
+    scratch: &mut [Lane],
+) {
+    AVX2_RM_GROUPS.fetch_add(1, Ordering::Relaxed);
+    AVX2_STEPS.get().expect("set before use").1(model, winds, h, n, x, scratch);
 }
 
 /// The AVX2 kernels against the single runs bit for bit, as the baseline kernel above: the
 /// full model and QSTC-only on both BB3T suspensions and the IABSE plate over still air to
 /// above flutter, 11 and 3 sections (a remainder of 3 advancing one by one; 3: no full
-/// group), several RK4 steps per advance; QSTC-only in 67 sections whose every full group
+/// group), several RK4 steps per advance; both models in 67 sections whose every full group
 /// advances in lanes (counted), and on 2 threads.
 #[test]
 fn avx2_kernel_equals_single_runs_bit_for_bit() {
-    let Some((steps, rhs)) = avx2_kernel() else {
+    let Some(avx2) = avx2_kernel() else {
         return;
     };
-    AVX2_STEPS.set(steps).ok();
-    let kernel = LaneKernel::Avx2(counted_avx2, rhs);
+    AVX2_STEPS.set((avx2.steps, avx2.rm_steps)).ok();
+    let kernel = LaneKernel::Avx2(Avx2Kernels {
+        steps: counted_avx2,
+        rm_steps: counted_rm_avx2,
+        rhs: avx2.rhs,
+    });
     let speeds = [0.05, 0.1, 0.5, 3.0, 9.0, 13.3, 16.0, 20.0];
     for (case, sets) in [
         (cases::DEFAULT_CASE, &[][..]),
@@ -496,16 +515,22 @@ fn avx2_kernel_equals_single_runs_bit_for_bit() {
         compare(&cfg, &speeds, 11, 60, 1e-3, 1, kernel);
         compare(&cfg, &speeds, 3, 10, 7.3e-3, 1, kernel);
     }
-    for case in [cases::DEFAULT_CASE, "bb3t-c2-decay"] {
-        let cfg = config(case, &QSTC_ONLY);
-        let before = AVX2_GROUPS.load(Ordering::Relaxed);
+    for (case, sets, counter) in [
+        (cases::DEFAULT_CASE, &QSTC_ONLY[..], &AVX2_GROUPS),
+        ("bb3t-c2-decay", &QSTC_ONLY[..], &AVX2_GROUPS),
+        (cases::DEFAULT_CASE, &[][..], &AVX2_RM_GROUPS),
+        ("bb3t-c2-decay", &[][..], &AVX2_RM_GROUPS),
+        ("iabse-11a", &[][..], &AVX2_RM_GROUPS),
+    ] {
+        let cfg = config(case, sets);
+        let before = counter.load(Ordering::Relaxed);
         compare(&cfg, &[6.0, 9.0, 11.0, 12.5], 67, 40, 1e-3, 1, kernel);
         compare(&cfg, &[6.0, 9.0, 11.0, 12.5], 67, 5, 7.3e-3, 1, kernel);
-        let groups = AVX2_GROUPS.load(Ordering::Relaxed) - before;
+        let groups = counter.load(Ordering::Relaxed) - before;
         assert_eq!(
             groups,
             45 * 16,
-            "{case}: every full group in the AVX2 kernel"
+            "{case} {sets:?}: every full group in the AVX2 kernel"
         );
     }
     let sections = 2 * MIN_SECTIONS_PER_THREAD + 3;
@@ -519,10 +544,10 @@ fn avx2_kernel_equals_single_runs_bit_for_bit() {
 /// every section, also in a later thread's chunk, as with the baseline kernel.
 #[test]
 fn avx2_kernel_divergence_stops_the_batch_at_its_time() {
-    let Some((steps, rhs)) = avx2_kernel() else {
+    let Some(avx2) = avx2_kernel() else {
         return;
     };
-    let kernel = LaneKernel::Avx2(steps, rhs);
+    let kernel = LaneKernel::Avx2(avx2);
     for sets in [&[][..], &QSTC_ONLY[..]] {
         diverging_section_stops_at_its_time(sets, kernel);
         diverging_in_a_later_chunk(sets, kernel);

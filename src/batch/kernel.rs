@@ -1,8 +1,10 @@
 //! The kernels of a [`super::SectionBatch`]: the RK4 steps of one group of
-//! [`crate::section::LANES`] QSTC-only sections ([`LaneSteps`]) and the right-hand side of
-//! one section that advances alone ([`SectionRhs`]: the full model, the N mod 4 remainder),
-//! compiled either for the x86-64 baseline (SSE2, 2 doubles per instruction) or, in
-//! [`steps_avx2`] and [`rhs_avx2`], with AVX2 enabled (4 doubles per instruction). Both
+//! [`crate::section::LANES`] sections, QSTC-only ([`LaneSteps`]) or with RM states
+//! ([`RmLaneSteps`]), and the right-hand side of one section that advances alone
+//! ([`SectionRhs`]: the N mod 4 remainder, sections in still air or in groups of different
+//! step counts), compiled either for the x86-64 baseline (SSE2, 2 doubles per instruction)
+//! or, in [`steps_avx2`], [`rm_steps_avx2`] and [`rhs_avx2`], with AVX2 enabled (4 doubles
+//! per instruction). Both
 //! builds run the same source, its hot callees `#[inline(always)]` so that they are compiled
 //! into each (a function left as a call runs its baseline build). AVX2 only, no FMA: Rust
 //! never contracts a multiply and an add, nor reorders a sum, and every vector operation
@@ -14,8 +16,8 @@
 //! [`LaneKernel::Avx2`] with safe wrappers.
 
 use super::LaneState;
-use crate::integrate::{step_lanes, LaneRhs};
-use crate::section::{SectionModel, WindLanes};
+use crate::integrate::{step_lane_slices, step_lanes, LaneRhs, LaneSliceRhs};
+use crate::section::{Lane, SectionModel, WindLanes, LANES};
 use crate::wind::WindSample;
 
 /// `steps(model, winds, h, n, x)`: `n` RK4 steps of `h` [s] of the
@@ -23,9 +25,22 @@ use crate::wind::WindSample;
 /// [`SectionModel::wind_lanes`]).
 pub type LaneSteps = fn(&SectionModel, &WindLanes, f64, usize, &mut LaneState);
 
+/// `steps(model, winds, h, n, x, scratch)`: `n` RK4 steps of `h` [s] of the
+/// [`crate::section::LANES`] sections with RM states of states `x` (lane form, the layout's
+/// dim components) in winds `winds`, the stages in `scratch` (5 × dim lanes).
+pub type RmLaneSteps = fn(&SectionModel, &WindLanes, f64, usize, &mut [Lane], &mut [Lane]);
+
 /// `rhs(model, wind, x, dx)`: [`SectionModel::rhs_slices`] of one section, dx [1/s × the
 /// state's unit] at state `x`.
 pub type SectionRhs = fn(&SectionModel, &WindSample, &[f64], &mut [f64]);
+
+/// The AVX2 builds of the kernels, behind wrappers that checked the CPU.
+#[derive(Debug, Clone, Copy)]
+pub struct Avx2Kernels {
+    pub steps: LaneSteps,
+    pub rm_steps: RmLaneSteps,
+    pub rhs: SectionRhs,
+}
 
 /// Which build of the kernels a [`super::SectionBatch`] advances with. The results are the
 /// same bit for bit; only the speed differs.
@@ -36,7 +51,7 @@ pub enum LaneKernel {
     Baseline,
     /// The AVX2 builds of the lane steps and of the one-section right-hand side, behind
     /// wrappers that checked the CPU (`aerodeck::fmi2::lane_kernel`).
-    Avx2(LaneSteps, SectionRhs),
+    Avx2(Avx2Kernels),
 }
 
 impl LaneKernel {
@@ -60,7 +75,24 @@ impl LaneKernel {
     ) {
         match self {
             Self::Baseline => steps(model, winds, h, n, x),
-            Self::Avx2(f, _) => f(model, winds, h, n, x),
+            Self::Avx2(k) => (k.steps)(model, winds, h, n, x),
+        }
+    }
+
+    /// `n` RK4 steps of `h` [s] of lanes with RM states (see [`RmLaneSteps`]).
+    #[inline]
+    pub(crate) fn rm_steps(
+        self,
+        model: &SectionModel,
+        winds: &WindLanes,
+        h: f64,
+        n: usize,
+        x: &mut [Lane],
+        scratch: &mut [Lane],
+    ) {
+        match self {
+            Self::Baseline => rm_steps(model, winds, h, n, x, scratch),
+            Self::Avx2(k) => (k.rm_steps)(model, winds, h, n, x, scratch),
         }
     }
 
@@ -69,7 +101,7 @@ impl LaneKernel {
     pub(crate) fn rhs(self, model: &SectionModel, wind: &WindSample, x: &[f64], dx: &mut [f64]) {
         match self {
             Self::Baseline => model.rhs_slices(x, wind, dx),
-            Self::Avx2(_, f) => f(model, wind, x, dx),
+            Self::Avx2(k) => (k.rhs)(model, wind, x, dx),
         }
     }
 }
@@ -84,6 +116,46 @@ impl LaneRhs<{ crate::section::QSTC_DIM }, { crate::section::LANES }> for Qstc<'
     #[inline(always)]
     fn rhs(&self, x: &LaneState, dx: &mut LaneState) {
         self.model.rhs_lanes(self.winds, x, dx);
+    }
+}
+
+/// The right-hand side of a lane group with RM states in its winds.
+struct WithRm<'a> {
+    model: &'a SectionModel,
+    winds: &'a WindLanes,
+}
+
+impl LaneSliceRhs<LANES> for WithRm<'_> {
+    #[inline(always)]
+    fn rhs(&self, x: &[Lane], dx: &mut [Lane]) {
+        self.model.rhs_lanes_rm(self.winds, x, dx);
+    }
+}
+
+/// The steps of [`RmLaneSteps`], inlined into each kernel.
+#[inline(always)]
+fn rm_steps(
+    model: &SectionModel,
+    winds: &WindLanes,
+    h: f64,
+    n: usize,
+    x: &mut [Lane],
+    scratch: &mut [Lane],
+) {
+    let f = WithRm { model, winds };
+    let dim = x.len();
+    let (k1, rest) = scratch.split_at_mut(dim);
+    let (k2, rest) = rest.split_at_mut(dim);
+    let (k3, rest) = rest.split_at_mut(dim);
+    let (k4, rest) = rest.split_at_mut(dim);
+    let tmp = &mut rest[..dim];
+    for _ in 0..n {
+        step_lane_slices(
+            &f,
+            x,
+            h,
+            [&mut *k1, &mut *k2, &mut *k3, &mut *k4, &mut *tmp],
+        );
     }
 }
 
@@ -108,6 +180,20 @@ pub(crate) fn steps_avx2(
     x: &mut LaneState,
 ) {
     steps(model, winds, h, n, x);
+}
+
+/// [`RmLaneSteps`] compiled with AVX2 (no FMA).
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+pub(crate) fn rm_steps_avx2(
+    model: &SectionModel,
+    winds: &WindLanes,
+    h: f64,
+    n: usize,
+    x: &mut [Lane],
+    scratch: &mut [Lane],
+) {
+    rm_steps(model, winds, h, n, x, scratch);
 }
 
 /// [`SectionRhs`] compiled with AVX2 (no FMA).

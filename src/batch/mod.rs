@@ -20,12 +20,12 @@ mod section;
 
 pub use element::ElementBatch;
 #[cfg(target_arch = "x86_64")]
-pub(crate) use kernel::{rhs_avx2, steps_avx2};
-pub use kernel::{LaneKernel, LaneSteps, SectionRhs};
+pub(crate) use kernel::{rhs_avx2, rm_steps_avx2, steps_avx2};
+pub use kernel::{Avx2Kernels, LaneKernel, LaneSteps, RmLaneSteps, SectionRhs};
 pub use section::SectionBatch;
 
 use crate::integrate::{step_slices, substeps, Lanes};
-use crate::section::{WindLanes, LANES, QSTC_DIM};
+use crate::section::{Lane, WindLanes, LANES, QSTC_DIM};
 use pool::Pool;
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
@@ -80,13 +80,35 @@ pub(crate) trait BatchSystem: Sync {
     }
     /// Why state `x` after an advance counts as diverged, if it does.
     fn diverged(&self, x: &[f64]) -> Option<String>;
-    /// The winds of [`LANES`] sections in lane form when [`Self::steps_lanes`] gives their
-    /// RK4 steps of [`Self::rhs`] (the QSTC-only section); None: they advance one by one.
-    fn lanes(&self, _inputs: &[Self::Input]) -> Option<WindLanes> {
+    /// The winds of [`LANES`] sections in lane form when [`Self::steps_lanes`] (QSTC-only
+    /// sections: [`LaneForm::Qstc`]) or [`Self::steps_lanes_rm`] gives their RK4 steps of
+    /// [`Self::rhs`]; None: they advance one by one.
+    fn lanes(&self, _inputs: &[Self::Input]) -> Option<(WindLanes, LaneForm)> {
         None
     }
-    /// `n` RK4 steps of `h` [s] of [`LANES`] sections in the winds [`Self::lanes`] gave.
+    /// `n` RK4 steps of `h` [s] of [`LANES`] QSTC-only sections in the winds
+    /// [`Self::lanes`] gave.
     fn steps_lanes(&self, _winds: &WindLanes, _h: f64, _n: usize, _x: &mut LaneState) {}
+    /// As [`Self::steps_lanes`] for sections with RM states: states `x` ([`Self::dim`]
+    /// components, lane form), stages in `scratch` (5 × dim).
+    fn steps_lanes_rm(
+        &self,
+        _winds: &WindLanes,
+        _h: f64,
+        _n: usize,
+        _x: &mut [Lane],
+        _scratch: &mut [Lane],
+    ) {
+    }
+}
+
+/// Which lane steps a group of sections takes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum LaneForm {
+    /// [`BatchSystem::steps_lanes`]: [`QSTC_DIM`] states, a fixed-size array.
+    Qstc,
+    /// [`BatchSystem::steps_lanes_rm`]: the RM states too.
+    Rm,
 }
 
 /// The states of [`LANES`] QSTC-only sections, component-major: `x[j][l]` is state
@@ -95,6 +117,9 @@ pub type LaneState = Lanes<QSTC_DIM, LANES>;
 
 /// Slices per section block: state, backup, k1, k2, k3, k4, stage.
 const BUFFERS: usize = 7;
+
+/// Lane arrays per thread for a group advancing in lanes: state, k1, k2, k3, k4, stage.
+const LANE_BUFFERS: usize = 6;
 
 /// Sections per thread below which a batch does not split. Handing a chunk to the pool's
 /// worker and waiting for it costs 0.6 µs per advance with empty chunks (a scoped thread
@@ -117,6 +142,8 @@ pub(crate) struct Engine {
     /// Threads an advance may use (1: the calling thread only).
     threads: usize,
     workers: Workers,
+    /// Per thread in use, [`LANE_BUFFERS`] × dim lanes for the lane groups.
+    lane_scratch: Vec<Lane>,
 }
 
 /// The engine's worker pool, if it has one. A clone has none: it starts its own at its
@@ -153,6 +180,7 @@ impl Engine {
             diverged: None,
             threads: 1,
             workers: Workers::default(),
+            lane_scratch: vec![[0.0; LANES]; LANE_BUFFERS * dim],
         }
     }
 
@@ -191,6 +219,9 @@ impl Engine {
                 self.workers.pool = Pool::new(workers).ok();
             }
         }
+        let threads = self.workers.pool.as_ref().map_or(0, Pool::workers) + 1;
+        let scratch = LANE_BUFFERS * self.dim;
+        self.lane_scratch.resize(threads * scratch, [0.0; LANES]);
     }
 
     fn state(&self, section: usize) -> &[f64] {
@@ -241,10 +272,21 @@ impl Engine {
         if !self.workers.started {
             self.start_workers();
         }
+        let scratch = LANE_BUFFERS * dim;
         let found = match &self.workers.pool {
-            None => advance_sections(sys, t, span, inputs, &mut self.blocks, &mut self.steps, 0),
+            None => {
+                let chunk = Chunk {
+                    blocks: &mut self.blocks,
+                    steps: &mut self.steps,
+                    inputs,
+                    scratch: &mut self.lane_scratch[..scratch],
+                    first: 0,
+                };
+                advance_sections(sys, t, span, chunk)
+            }
             Some(pool) => {
-                // equal chunks of whole lane groups, one per thread
+                // equal chunks of whole lane groups, one per thread (each with its scratch:
+                // `start_workers` sized it for the threads)
                 let threads = pool.workers() + 1;
                 let per = self.sections.div_ceil(threads).next_multiple_of(LANES);
                 let chunks: Vec<_> = self
@@ -252,10 +294,18 @@ impl Engine {
                     .chunks_mut(per * BUFFERS * dim)
                     .zip(self.steps.chunks_mut(per))
                     .zip(inputs.chunks(per))
+                    .zip(self.lane_scratch.chunks_mut(scratch))
+                    .enumerate()
+                    .map(|(c, (((blocks, steps), inputs), scratch))| Chunk {
+                        blocks,
+                        steps,
+                        inputs,
+                        scratch,
+                        first: c * per,
+                    })
                     .collect();
-                let found = pool.run(chunks, |c, ((blocks, steps), inputs)| {
-                    advance_sections(sys, t, span, inputs, blocks, steps, c * per)
-                });
+                debug_assert_eq!(chunks.len(), self.sections.div_ceil(per));
+                let found = pool.run(chunks, |_, chunk| advance_sections(sys, t, span, chunk));
                 // the first diverging section in index order, as on one thread
                 found.into_iter().flatten().next()
             }
@@ -314,19 +364,34 @@ impl Engine {
     }
 }
 
-/// The RK4 advance of consecutive sections (`first` is the index of the first): each takes
-/// ⌈span / max_step⌉ equal steps, as a single run does; groups of [`LANES`] sections that
-/// [`BatchSystem::lanes`] accepts and that take the same steps advance together in lanes.
-/// Returns the first divergence.
+/// Consecutive sections of a batch, the part one thread advances.
+struct Chunk<'a, I> {
+    blocks: &'a mut [f64],
+    steps: &'a mut [u64],
+    inputs: &'a [I],
+    /// [`LANE_BUFFERS`] × dim lanes.
+    scratch: &'a mut [Lane],
+    /// Index of the first section in the batch.
+    first: usize,
+}
+
+/// The RK4 advance of a chunk of consecutive sections: each takes ⌈span / max_step⌉ equal
+/// steps, as a single run does; groups of [`LANES`] sections that [`BatchSystem::lanes`]
+/// accepts and that take the same steps advance together in lanes. Returns the first
+/// divergence.
 fn advance_sections<S: BatchSystem>(
     sys: &S,
     t: f64,
     span: f64,
-    inputs: &[S::Input],
-    blocks: &mut [f64],
-    steps: &mut [u64],
-    first: usize,
+    chunk: Chunk<S::Input>,
 ) -> Option<(usize, String)> {
+    let Chunk {
+        blocks,
+        steps,
+        inputs,
+        scratch,
+        first,
+    } = chunk;
     let block = BUFFERS * sys.dim();
     let mut found = None;
     let groups = blocks
@@ -335,7 +400,10 @@ fn advance_sections<S: BatchSystem>(
         .zip(steps.chunks_mut(LANES));
     for (g, ((blocks, inputs), steps)) in groups.enumerate() {
         match lane_plan(sys, span, inputs) {
-            Some((winds, n)) => advance_lanes(sys, &winds, span, n, blocks, steps),
+            Some((winds, LaneForm::Qstc, n)) => advance_lanes(sys, &winds, span, n, blocks, steps),
+            Some((winds, LaneForm::Rm, n)) => {
+                advance_lanes_rm(sys, &winds, span, n, blocks, steps, scratch)
+            }
             None => {
                 let sections = blocks.chunks_exact_mut(block).zip(inputs).zip(&mut *steps);
                 for ((block, input), steps) in sections {
@@ -363,16 +431,16 @@ fn lane_plan<S: BatchSystem>(
     sys: &S,
     span: f64,
     inputs: &[S::Input],
-) -> Option<(WindLanes, usize)> {
-    let winds = sys.lanes(inputs)?;
+) -> Option<(WindLanes, LaneForm, usize)> {
+    let (winds, form) = sys.lanes(inputs)?;
     let n = substeps(span, sys.max_step(&inputs[0]));
     let same = inputs
         .iter()
         .all(|i| sys.refused(i).is_none() && substeps(span, sys.max_step(i)) == n);
-    same.then_some((winds, n))
+    same.then_some((winds, form, n))
 }
 
-/// `n` RK4 steps of [`LANES`] sections together (their blocks in `blocks`).
+/// `n` RK4 steps of [`LANES`] QSTC-only sections together (their blocks in `blocks`).
 fn advance_lanes<S: BatchSystem>(
     sys: &S,
     winds: &WindLanes,
@@ -381,24 +449,58 @@ fn advance_lanes<S: BatchSystem>(
     blocks: &mut [f64],
     steps: &mut [u64],
 ) {
-    let dim = sys.dim();
     let mut x: LaneState = [[0.0; LANES]; QSTC_DIM];
-    for (l, block) in blocks.chunks_exact_mut(BUFFERS * dim).enumerate() {
-        let (state, backup) = block.split_at_mut(dim);
+    to_lanes(blocks, QSTC_DIM, &mut x);
+    sys.steps_lanes(winds, span / n as f64, n, &mut x);
+    from_lanes(&x, n, blocks, steps);
+}
+
+/// `n` RK4 steps of [`LANES`] sections with RM states together (their blocks in
+/// `blocks`), in lane form in `scratch` ([`LANE_BUFFERS`] × dim lanes).
+fn advance_lanes_rm<S: BatchSystem>(
+    sys: &S,
+    winds: &WindLanes,
+    span: f64,
+    n: usize,
+    blocks: &mut [f64],
+    steps: &mut [u64],
+    scratch: &mut [Lane],
+) {
+    let dim = sys.dim();
+    let (x, stages) = scratch.split_at_mut(dim);
+    to_lanes(blocks, dim, x);
+    sys.steps_lanes_rm(winds, span / n as f64, n, x, stages);
+    from_lanes(x, n, blocks, steps);
+}
+
+/// Each of the [`LANES`] sections' state in `blocks` (of `dim` states) backed up and copied
+/// into lane `l` of `x` (`x[j][l]`: state j of section l).
+#[inline(always)]
+fn to_lanes(blocks: &mut [f64], dim: usize, x: &mut [Lane]) {
+    let block = BUFFERS * dim;
+    for b in blocks.chunks_exact_mut(block) {
+        let (state, backup) = b.split_at_mut(dim);
         backup[..dim].copy_from_slice(state);
-        for (j, v) in state.iter().enumerate() {
-            x[j][l] = *v;
+    }
+    let blocks = &blocks[..LANES * block];
+    for (j, x) in x[..dim].iter_mut().enumerate() {
+        for (l, v) in x.iter_mut().enumerate() {
+            *v = blocks[l * block + j];
         }
     }
-    sys.steps_lanes(winds, span / n as f64, n, &mut x);
-    for (l, (block, steps)) in blocks
-        .chunks_exact_mut(BUFFERS * dim)
-        .zip(steps)
-        .enumerate()
-    {
-        for (j, v) in block[..dim].iter_mut().enumerate() {
-            *v = x[j][l];
+}
+
+/// The lanes `x` back into the [`LANES`] sections' states after `n` RK4 steps.
+#[inline(always)]
+fn from_lanes(x: &[Lane], n: usize, blocks: &mut [f64], steps: &mut [u64]) {
+    let block = BUFFERS * x.len();
+    let blocks = &mut blocks[..LANES * block];
+    for (j, x) in x.iter().enumerate() {
+        for (l, v) in x.iter().enumerate() {
+            blocks[l * block + j] = *v;
         }
+    }
+    for steps in steps {
         *steps += n as u64;
     }
 }

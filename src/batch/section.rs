@@ -1,8 +1,8 @@
 //! N deck sections with their structure, each in its own wind.
 
-use super::{BatchError, BatchSnapshot, BatchSystem, Engine, LaneKernel, LaneState};
+use super::{BatchError, BatchSnapshot, BatchSystem, Engine, LaneForm, LaneKernel, LaneState};
 use crate::config::IntegratorKind;
-use crate::section::{SectionModel, SectionOutputs, WindLanes};
+use crate::section::{Lane, SectionModel, SectionOutputs, WindLanes};
 use crate::simulation::{divergence_reason, rk4_step, StepSettings};
 use crate::wind::WindSample;
 
@@ -38,12 +38,28 @@ impl BatchSystem for Sections<'_> {
     fn diverged(&self, x: &[f64]) -> Option<String> {
         divergence_reason(x, self.settings.divergence_angle)
     }
-    fn lanes(&self, winds: &[WindSample]) -> Option<WindLanes> {
-        self.model.wind_lanes(winds)
+    fn lanes(&self, winds: &[WindSample]) -> Option<(WindLanes, LaneForm)> {
+        let form = if self.model.is_qstc_only() {
+            LaneForm::Qstc
+        } else {
+            LaneForm::Rm
+        };
+        self.model.wind_lanes(winds).map(|w| (w, form))
     }
     #[inline]
     fn steps_lanes(&self, winds: &WindLanes, h: f64, n: usize, x: &mut LaneState) {
         self.kernel.steps(self.model, winds, h, n, x);
+    }
+    #[inline]
+    fn steps_lanes_rm(
+        &self,
+        winds: &WindLanes,
+        h: f64,
+        n: usize,
+        x: &mut [Lane],
+        scratch: &mut [Lane],
+    ) {
+        self.kernel.rm_steps(self.model, winds, h, n, x, scratch);
     }
 }
 

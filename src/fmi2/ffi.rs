@@ -248,7 +248,11 @@ pub unsafe extern "C" fn fmi2SetDebugLogging(
 pub fn lane_kernel() -> LaneKernel {
     #[cfg(target_arch = "x86_64")]
     if std::arch::is_x86_feature_detected!("avx2") {
-        return LaneKernel::Avx2(steps_avx2, rhs_avx2);
+        return LaneKernel::Avx2(crate::batch::Avx2Kernels {
+            steps: steps_avx2,
+            rm_steps: rm_steps_avx2,
+            rhs: rhs_avx2,
+        });
     }
     LaneKernel::Baseline
 }
@@ -265,6 +269,20 @@ fn steps_avx2(
     // SAFETY: the only requirement of the AVX2 build is a CPU with AVX2, which
     // `lane_kernel` checked before handing out this function.
     unsafe { crate::batch::steps_avx2(model, winds, h, n, x) }
+}
+
+/// [`crate::batch::RmLaneSteps`] of the AVX2 build; handed out only by [`lane_kernel`].
+#[cfg(target_arch = "x86_64")]
+fn rm_steps_avx2(
+    model: &crate::section::SectionModel,
+    winds: &crate::section::WindLanes,
+    h: f64,
+    n: usize,
+    x: &mut [crate::section::Lane],
+    scratch: &mut [crate::section::Lane],
+) {
+    // SAFETY: as `steps_avx2`: `lane_kernel` checked that the CPU has AVX2.
+    unsafe { crate::batch::rm_steps_avx2(model, winds, h, n, x, scratch) }
 }
 
 /// [`crate::batch::SectionRhs`] of the AVX2 build; handed out only by [`lane_kernel`].

@@ -52,3 +52,46 @@ fn stage<const D: usize, const L: usize>(
         }
     }
 }
+
+/// The right-hand side f of lanes of systems whose dimension is known at run time: `x[j][l]`
+/// is component j of system l, as in [`Lanes`].
+pub trait LaneSliceRhs<const L: usize> {
+    /// `dx` = f(x) of every lane (`x` and `dx` of the same length). Implement it
+    /// `#[inline(always)]`, as [`LaneRhs::rhs`].
+    fn rhs(&self, x: &[[f64; L]], dx: &mut [[f64; L]]);
+}
+
+/// One RK4 step of every lane of `x` by `h` [s], the stages in `k1..k4` and `tmp` (each of
+/// `x`'s length): [`step_lanes`] for a run-time dimension, the same operations per lane.
+#[inline(always)]
+pub fn step_lane_slices<const L: usize>(
+    f: &impl LaneSliceRhs<L>,
+    x: &mut [[f64; L]],
+    h: f64,
+    [k1, k2, k3, k4, tmp]: [&mut [[f64; L]]; 5],
+) {
+    f.rhs(x, k1);
+    stage_slices(tmp, x, 0.5 * h, k1);
+    f.rhs(tmp, k2);
+    stage_slices(tmp, x, 0.5 * h, k2);
+    f.rhs(tmp, k3);
+    stage_slices(tmp, x, h, k3);
+    f.rhs(tmp, k4);
+    let (a, b) = (h / 6.0, h / 3.0);
+    let stages = k1.iter().zip(&*k2).zip(k3.iter().zip(&*k4));
+    for (x, ((k1, k2), (k3, k4))) in x.iter_mut().zip(stages) {
+        for l in 0..L {
+            x[l] += a * (k1[l] + k4[l]) + b * (k2[l] + k3[l]);
+        }
+    }
+}
+
+/// `stage = x + c·k` on lane slices.
+#[inline(always)]
+fn stage_slices<const L: usize>(stage: &mut [[f64; L]], x: &[[f64; L]], c: f64, k: &[[f64; L]]) {
+    for (s, (x, k)) in stage.iter_mut().zip(x.iter().zip(k)) {
+        for l in 0..L {
+            s[l] = x[l] + c * k[l];
+        }
+    }
+}

@@ -6,7 +6,7 @@ mod lanes;
 mod rk4;
 
 pub use dopri::{AdaptiveStats, Dopri5};
-pub use lanes::{step_lanes, LaneRhs, Lanes};
+pub use lanes::{step_lane_slices, step_lanes, LaneRhs, LaneSliceRhs, Lanes};
 pub use rk4::{step_slices, substeps, Rk4};
 
 use nalgebra::DVector;

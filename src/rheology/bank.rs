@@ -5,6 +5,9 @@ use super::element::{Order, Realisation};
 use super::parameters::{ParameterError, RmParameters};
 use super::RmInputs;
 
+mod lanes;
+pub use lanes::RmInputLanes;
+
 /// One element of one term at one tabulated mean angle (a knot): the catalogue entry that
 /// [`RmBank::realisations`] reports. The hot path uses [`Interval`] instead.
 #[derive(Debug, Clone, PartialEq)]
@@ -577,7 +580,7 @@ mod tests {
         AngleParameters, ForceComponent, InputComponent, TermParameters,
     };
 
-    fn term(
+    pub(super) fn term(
         force: ForceComponent,
         input: InputComponent,
         elements: Vec<Vec<Element>>,
@@ -598,7 +601,7 @@ mod tests {
         }
     }
 
-    fn one(k1: f64, r1: f64, r2: f64) -> Element {
+    pub(super) fn one(k1: f64, r1: f64, r2: f64) -> Element {
         Element {
             order: Order::One,
             k1,
@@ -610,7 +613,7 @@ mod tests {
     }
 
     /// Every mechanical parameter × `factor`: same poles, transfer function × `factor`.
-    fn scaled(e: Element, factor: f64) -> Element {
+    pub(super) fn scaled(e: Element, factor: f64) -> Element {
         Element {
             k1: factor * e.k1,
             r1: factor * e.r1,

@@ -1,5 +1,5 @@
-//! The QSTC-only right-hand side of [`LANES`] sections at once, in structure-of-arrays
-//! lanes (lane l = one section), for the batched engine: the arithmetic of
+//! The right-hand side of [`LANES`] sections at once, in structure-of-arrays lanes (lane l =
+//! one section), QSTC-only or with RM states, for the batched engine: the arithmetic of
 //! [`SectionModel::rhs_slices`] operation for operation, so a lane's derivative equals the
 //! single section's bit for bit. The lane loops are branch-free (the flow angle is
 //! [`crate::aero::atan::atan_ratio`], the table look-ups located per lane by
@@ -10,6 +10,7 @@ use crate::aero::atan::atan_ratio;
 use crate::aero::qstc::flow_angle;
 use crate::aero_state::STILL_AIR_SPEED;
 use crate::integrate::Lanes;
+use crate::rheology::bank::RmInputLanes;
 use crate::wind::WindSample;
 
 /// Sections per lane group: 4 (two SSE2 vectors of the x86-64 baseline, one AVX2 vector).
@@ -30,21 +31,27 @@ pub struct WindLanes {
 }
 
 impl SectionModel {
-    /// The lane form of `winds` if [`Self::rhs_lanes`] gives these sections'
-    /// [`Self::rhs_slices`]: a QSTC-only model (no RM state, not linearised) in moving air.
+    /// The lane form of `winds` if the lane right-hand sides give these sections'
+    /// [`Self::rhs_slices`] (a nonlinear model in moving air): [`Self::rhs_lanes`] when the
+    /// model is QSTC-only ([`Self::is_qstc_only`]), else [`Self::rhs_lanes_rm`].
     pub fn wind_lanes(&self, winds: &[WindSample]) -> Option<WindLanes> {
-        let qstc_only =
-            self.aero.rm.is_empty() && self.aero.linear.is_none() && self.layout.dim() == QSTC_DIM;
+        let nonlinear =
+            self.aero.linear.is_none() && self.layout.dim() == QSTC_DIM + self.aero.rm.n_states();
         let moving = winds.iter().all(|w| w.mean_speed > STILL_AIR_SPEED);
-        (qstc_only && moving && winds.len() == LANES).then(|| WindLanes {
+        (nonlinear && moving && winds.len() == LANES).then(|| WindLanes {
             mean_speed: std::array::from_fn(|l| winds[l].mean_speed),
             u: std::array::from_fn(|l| winds[l].u),
             w: std::array::from_fn(|l| winds[l].w),
         })
     }
 
-    /// State derivatives `dx` of [`LANES`] sections at states `x` in winds `winds` (from
-    /// [`Self::wind_lanes`]).
+    /// No RM term: the state is the motion and the slow angle ([`QSTC_DIM`]).
+    pub fn is_qstc_only(&self) -> bool {
+        self.aero.rm.is_empty()
+    }
+
+    /// State derivatives `dx` of [`LANES`] QSTC-only sections at states `x` in winds
+    /// `winds` (from [`Self::wind_lanes`]).
     #[inline(always)]
     pub fn rhs_lanes(
         &self,
@@ -52,6 +59,54 @@ impl SectionModel {
         x: &Lanes<QSTC_DIM, LANES>,
         dx: &mut Lanes<QSTC_DIM, LANES>,
     ) {
+        let (force, slow_rate, _) = self.qstc_lanes(winds, x);
+        dx[StateLayout::SLOW_ANGLE] = slow_rate;
+        self.structure_lanes(x, &force, dx);
+    }
+
+    /// State derivatives `dx` of [`LANES`] sections of a model with RM states at states `x`
+    /// in winds `winds` (from [`Self::wind_lanes`]): the QSTC and the RM bank's forces and
+    /// rates ([`crate::rheology::RmBank::forces_lanes`]). `x` and `dx` hold the layout's
+    /// [`StateLayout::dim`] components.
+    #[inline(always)]
+    pub fn rhs_lanes_rm(&self, winds: &WindLanes, x: &[Lane], dx: &mut [Lane]) {
+        let (Some((head, states)), Some((dhead, rates))) = (
+            x.split_first_chunk::<QSTC_DIM>(),
+            dx.split_first_chunk_mut::<QSTC_DIM>(),
+        ) else {
+            return;
+        };
+        let aero = &self.aero;
+        let (mut force, slow_rate, sched) = self.qstc_lanes(winds, head);
+        let WindLanes {
+            mean_speed: v,
+            u,
+            w,
+        } = winds;
+        let [_, _, theta, ydot, zdot, thetadot, _] = head;
+        let inputs = RmInputLanes {
+            psi: [
+                lanes(|l| -ydot[l] / v[l]),
+                lanes(|l| -zdot[l] / v[l]),
+                lanes(|l| theta[l] - aero.static_angle),
+                lanes(|l| u[l] / v[l]),
+                lanes(|l| w[l] / v[l]),
+            ],
+            rotation_rate: *thetadot,
+        };
+        let rm = aero.rm.forces_lanes(v, &sched, &inputs, states, rates);
+        for (f, rm) in force.iter_mut().zip(&rm) {
+            *f = lanes(|l| f[l] + rm[l]);
+        }
+        dhead[StateLayout::SLOW_ANGLE] = slow_rate;
+        self.structure_lanes(head, &force, dhead);
+    }
+
+    /// The QSTC forces [N, N, N m] of [`LANES`] sections, their slow angles' rates [rad/s]
+    /// and their schedule angles [rad]: the aerodynamics of [`crate::aero_state::AeroModel`]
+    /// before the RMs.
+    #[inline(always)]
+    fn qstc_lanes(&self, winds: &WindLanes, x: &Lanes<QSTC_DIM, LANES>) -> ([Lane; 3], Lane, Lane) {
         let aero = &self.aero;
         let qstc = &aero.qstc;
         let WindLanes { mean_speed, u, w } = winds;
@@ -90,9 +145,9 @@ impl SectionModel {
             lanes(|l| q * qstc.chord * vr2[2][l] * moment[l]),
         ];
         let filter = qstc.chord * aero.slow_angle_vstar;
-        dx[StateLayout::SLOW_ANGLE] =
+        let slow_rate =
             lanes(|l| std::f64::consts::TAU * mean_speed[l] / filter * (alpha[l] - slow_angle[l]));
-        self.structure_lanes(x, &force, dx);
+        (force, slow_rate, sched)
     }
 
     /// The structure's rows of `dx` under the aerodynamic forces `force`.
