@@ -52,7 +52,10 @@ impl RmBank {
         direct_inputs[RATE_COLUMN] = lanes(|l| to_reduced[l] * inputs.rotation_rate[l]);
         let mut f = [[0.0; L]; 3];
         for table in &self.tables {
-            let brackets: [(usize, f64); L] = lanes(|l| bracket(&table.angles, slow_angle[l]));
+            let mut brackets = [(0, 0.0); L];
+            for (b, angle) in brackets.iter_mut().zip(slow_angle) {
+                *b = bracket(&table.angles, *angle);
+            }
             // per force, per lane: [direct, states] at the lower and at the upper knot
             let (mut lower, mut upper) = ([[[0.0; 2]; L]; 3], [[[0.0; 2]; L]; 3]);
             let first = brackets.iter().map(|b| b.0).min().unwrap_or(0);
