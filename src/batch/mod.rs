@@ -4,11 +4,15 @@
 //!
 //! Storage is one flat buffer, per section a block of 7 state-length slices (state, backup,
 //! k1..k4, stage), so an advance allocates nothing (on several threads only the hand-off's
-//! few chunk slots) and a section's work stays in one run of
-//! cache lines; the right-hand side is the single section's ([`crate::section::SectionModel`],
-//! [`crate::aero_state::AeroModel`]: the RM bank's structure-of-arrays kernels), the RK4 stages
-//! [`crate::integrate::step_slices`]. Each section's arithmetic is therefore the single run's,
-//! operation for operation: a batch of N gives the N single runs' results bit for bit.
+//! few chunk slots) and a section's work stays in one run of cache lines. Groups of
+//! [`LANES`] sections in moving air that take the same RK4 steps advance together in lanes
+//! (`x[j][l]`, state j of section l): QSTC-only in a fixed-size array
+//! ([`crate::section::SectionModel::rhs_lanes`]), with RM states in a per-thread scratch
+//! allocated once ([`crate::section::SectionModel::rhs_lanes_rm`],
+//! [`crate::integrate::step_lane_slices`]); the other sections one by one with the single
+//! section's right-hand side and [`crate::integrate::step_slices`]. Each lane performs the
+//! single run's operations in the same order: a batch of N gives the N single runs' results
+//! bit for bit.
 //! Large batches split into one chunk of sections per thread on a persistent worker pool
 //! (`src/batch/pool.rs`): the calling thread advances the first chunk, each worker always
 //! the same other chunk; the results are the one thread's bit for bit.
