@@ -107,7 +107,7 @@ struct Kernel {
     /// Per state: a0 [-] of a first-order state (s + a0), a0 at x1 and a1 at x2 of a
     /// second-order pair (s² + a1 s + a0).
     coefficient: Vec<f64>,
-    /// Per state: its ψ column (as an index into [`Columns`]).
+    /// Per state: its ψ column (< 5, padded to [`COLUMNS`]).
     input: Vec<u8>,
     /// Per force row: the run of states from the first to the last that its outputs weight
     /// in some knot (its block, and any state it shares with another force's terms).
@@ -116,9 +116,9 @@ struct Kernel {
     fastest_rate: f64,
 }
 
-/// The ψ columns padded to 8, so that a state's column indexes them with a mask and no
-/// bounds check.
-type Columns = [f64; 8];
+/// The ψ columns padded to 8, so that a state's column indexes them with a mask
+/// (`COLUMNS − 1`) and no bounds check.
+const COLUMNS: usize = 8;
 
 /// One element's view for [`Kernel::layout`]: force row, ψ column, realisation.
 type Placed<'a> = (usize, usize, &'a Realisation);
@@ -210,36 +210,13 @@ impl Kernel {
         (k, slots)
     }
 
-    /// State rates dx [1/s] = (V/B)(ψ − A x) at states `x`; `to_physical` = V/B [1/s].
+    /// State rates dx [1/s] = (V/B)(ψ − A x) at states `x`; `to_physical` = V/B [1/s]: the
+    /// one-lane case of [`Self::rates_lanes`].
     #[inline(always)]
     fn rates(&self, to_physical: f64, inputs: &[f64; 5], x: &[f64], dx: &mut [f64]) {
-        let mut psi: Columns = [0.0; 8];
-        for (p, input) in psi.iter_mut().zip(inputs) {
-            *p = to_physical * input;
-        }
-        // one pass per block; ψ per state by its column (a block mixes inputs)
-        for b in &self.blocks {
-            let (first, pairs) = (
-                b.start..b.start + b.first,
-                b.start + b.first..b.start + b.first + 2 * b.pairs,
-            );
-            let columns = self.input[first.clone()]
-                .iter()
-                .zip(&self.coefficient[first.clone()]);
-            for ((dx, x), (input, a0)) in dx[first.clone()].iter_mut().zip(&x[first]).zip(columns) {
-                *dx = psi[*input as usize & 7] - to_physical * a0 * x;
-            }
-            let (x1, x2) = x[pairs.clone()].split_at(b.pairs);
-            let (dx1, dx2) = dx[pairs.clone()].split_at_mut(b.pairs);
-            let (a0, a1) = self.coefficient[pairs.clone()].split_at(b.pairs);
-            let columns = self.input[pairs].iter().zip(a0.iter().zip(a1));
-            for (((d1, d2), (x1j, x2j)), (input, (a0, a1))) in
-                dx1.iter_mut().zip(dx2).zip(x1.iter().zip(x2)).zip(columns)
-            {
-                *d1 = to_physical * x2j;
-                *d2 = psi[*input as usize & 7] - to_physical * (a0 * x1j + a1 * x2j);
-            }
-        }
+        let (x, _) = x.as_chunks::<1>();
+        let (dx, _) = dx.as_chunks_mut::<1>();
+        self.rates_lanes(&[to_physical], &inputs.map(|i| [i]), x, dx);
     }
 
     /// The run of `rows` (every knot's row of one force) from the first to the last

@@ -4,7 +4,7 @@
 //! bit. Lanes whose schedule angles fall in different intervals of a table each get their
 //! own knots' weights (one pass over the states per knot that some lane needs).
 
-use super::{bracket, Kernel, RmBank, RATE_COLUMN};
+use super::{bracket, Kernel, RmBank, COLUMNS, RATE_COLUMN};
 
 /// The RM inputs of `L` sections: per lane the fields of [`crate::rheology::RmInputs`].
 #[derive(Debug, Clone, Copy)]
@@ -101,16 +101,17 @@ impl RmBank {
 }
 
 impl Kernel {
-    /// [`Self::rates`] of `L` lanes; `to_physical` = V/B [1/s] per lane.
+    /// State rates dx [1/s] = (V/B)(ψ − A x) of `L` lanes at states `x`; `to_physical` =
+    /// V/B [1/s] per lane.
     #[inline(always)]
-    fn rates_lanes<const L: usize>(
+    pub(super) fn rates_lanes<const L: usize>(
         &self,
         to_physical: &[f64; L],
         inputs: &[[f64; L]; 5],
         x: &[[f64; L]],
         dx: &mut [[f64; L]],
     ) {
-        let mut psi = [[0.0; L]; 8];
+        let mut psi = [[0.0; L]; COLUMNS];
         for (p, input) in psi.iter_mut().zip(inputs) {
             *p = lanes(|l| to_physical[l] * input[l]);
         }
@@ -123,7 +124,7 @@ impl Kernel {
                 .iter()
                 .zip(&self.coefficient[first.clone()]);
             for ((dx, x), (input, a0)) in dx[first.clone()].iter_mut().zip(&x[first]).zip(columns) {
-                let p = &psi[*input as usize & 7];
+                let p = &psi[*input as usize & (COLUMNS - 1)];
                 *dx = lanes(|l| p[l] - to_physical[l] * a0 * x[l]);
             }
             let (x1, x2) = x[pairs.clone()].split_at(b.pairs);
@@ -133,7 +134,7 @@ impl Kernel {
             for (((d1, d2), (x1, x2)), (input, (a0, a1))) in
                 dx1.iter_mut().zip(dx2).zip(x1.iter().zip(x2)).zip(columns)
             {
-                let p = &psi[*input as usize & 7];
+                let p = &psi[*input as usize & (COLUMNS - 1)];
                 *d1 = lanes(|l| to_physical[l] * x2[l]);
                 *d2 = lanes(|l| p[l] - to_physical[l] * (a0 * x1[l] + a1 * x2[l]));
             }
