@@ -109,8 +109,8 @@ fn compare(
     assert_eq!(batch.time(), singles[0].time());
 }
 
-/// Full model (QSTC + RM states) and QSTC-only on both BB3T suspensions and the IABSE plate,
-/// speeds 0.05 m/s (still air) to 20 m/s (above configuration 2's flutter at 14.64 m/s):
+/// Full model (QSTC + RM states) and QSTC-only on both BB3T suspensions, the IABSE plate and
+/// the Great Belt section (IABSE 11c), speeds 0.05 m/s (still air) to 20 m/s (above configuration 2's flutter at 14.64 m/s):
 /// the sections' RK4 sub-step counts differ with V.
 #[test]
 fn batch_equals_single_runs_bit_for_bit() {
@@ -122,6 +122,7 @@ fn batch_equals_single_runs_bit_for_bit() {
         ("bb3t-c2-decay", &["wind.mean_speed=12.0"][..]),
         ("bb3t-c2-decay", &qstc_only[..]),
         ("iabse-11a", &[][..]),
+        ("iabse-11c", &[][..]),
     ] {
         let cfg = config(case, sets);
         compare(&cfg, &speeds, 11, 60, 1e-3, 1, LaneKernel::Baseline);
@@ -491,7 +492,8 @@ fn counted_rm_avx2(
 /// full model and QSTC-only on both BB3T suspensions and the IABSE plate over still air to
 /// above flutter, 11 and 3 sections (a remainder of 3 advancing one by one; 3: no full
 /// group), several RK4 steps per advance; both models in 67 sections whose every full group
-/// advances in lanes (counted), and on 2 threads.
+/// advances in lanes (counted; the full model also on the Great Belt section), and on 2
+/// threads.
 #[test]
 fn avx2_kernel_equals_single_runs_bit_for_bit() {
     let Some(avx2) = avx2_kernel() else {
@@ -521,6 +523,7 @@ fn avx2_kernel_equals_single_runs_bit_for_bit() {
         (cases::DEFAULT_CASE, &[][..], &AVX2_RM_GROUPS),
         ("bb3t-c2-decay", &[][..], &AVX2_RM_GROUPS),
         ("iabse-11a", &[][..], &AVX2_RM_GROUPS),
+        ("iabse-11c", &[][..], &AVX2_RM_GROUPS),
     ] {
         let cfg = config(case, sets);
         let before = counter.load(Ordering::Relaxed);
