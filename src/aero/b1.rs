@@ -37,15 +37,11 @@ impl B1Lengths {
         for a in &mut clamped {
             *a = a.clamp(lo, hi);
         }
-        let at = self.ratio.locate_lanes(&clamped);
-        // written out, not mapped: inlined into an AVX2 caller
-        let mut lengths = [
-            self.ratio.values_lanes(&at, 0),
-            self.ratio.values_lanes(&at, 1),
-            self.ratio.values_lanes(&at, 2),
-        ];
-        for r in lengths.iter_mut().flatten() {
-            *r *= self.chord;
+        let mut lengths = self.ratio.values_lanes(&clamped);
+        for ratio in &mut lengths {
+            for r in ratio {
+                *r *= self.chord;
+            }
         }
         lengths
     }

@@ -27,17 +27,27 @@ pub struct Location {
     pub outside: bool,
 }
 
+/// Most knots of a non-uniform table that [`PchipSet::values_lanes`] counts in lanes; above,
+/// each lane is searched.
+pub const COUNTED_KNOTS: usize = 32;
+
 /// `N` PCHIP curves y_k(x) on the same strictly increasing knots.
 #[derive(Debug, Clone, PartialEq)]
 pub struct PchipSet<const N: usize> {
     knots: Vec<f64>,
     /// (first knot, 1/spacing) when the knots are uniform to round-off.
     uniform: Option<(f64, f64)>,
-    /// Anchor abscissa of every row.
-    anchors: Vec<f64>,
-    /// Horner coefficients [c0, c1, c2, c3] of every curve on every row:
-    /// y = c0 + d(c1 + d(c2 + d c3)), d = x − anchor.
-    rows: Vec<[[f64; 4]; N]>,
+    /// The left extrapolation, the intervals and the right extrapolation.
+    rows: Vec<Row<N>>,
+}
+
+/// One row of a [`PchipSet`]: its anchor abscissa and each curve's cubic about it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Row<const N: usize> {
+    anchor: f64,
+    /// Horner coefficients [c0, c1, c2, c3] of every curve: y = c0 + d(c1 + d(c2 + d c3)),
+    /// d = x − anchor.
+    cubic: [[f64; 4]; N],
 }
 
 impl<const N: usize> PchipSet<N> {
@@ -50,28 +60,31 @@ impl<const N: usize> PchipSet<N> {
         );
         let n = x.len();
         let slopes = ys.each_ref().map(|y| fritsch_carlson_slopes(&x, y));
-        let mut anchors = Vec::with_capacity(n + 1);
         let mut rows = Vec::with_capacity(n + 1);
-        anchors.push(x[0]);
-        rows.push(std::array::from_fn(|k| [ys[k][0], slopes[k][0], 0.0, 0.0]));
+        rows.push(Row {
+            anchor: x[0],
+            cubic: std::array::from_fn(|k| [ys[k][0], slopes[k][0], 0.0, 0.0]),
+        });
         for i in 0..n - 1 {
             let h = x[i + 1] - x[i];
-            anchors.push(x[i]);
-            rows.push(std::array::from_fn(|k| {
-                let (y0, y1, m0, m1) = (ys[k][i], ys[k][i + 1], slopes[k][i], slopes[k][i + 1]);
-                let delta = (y1 - y0) / h;
-                [
-                    y0,
-                    m0,
-                    (3.0 * delta - 2.0 * m0 - m1) / h,
-                    (m0 + m1 - 2.0 * delta) / (h * h),
-                ]
-            }));
+            rows.push(Row {
+                anchor: x[i],
+                cubic: std::array::from_fn(|k| {
+                    let (y0, y1, m0, m1) = (ys[k][i], ys[k][i + 1], slopes[k][i], slopes[k][i + 1]);
+                    let delta = (y1 - y0) / h;
+                    [
+                        y0,
+                        m0,
+                        (3.0 * delta - 2.0 * m0 - m1) / h,
+                        (m0 + m1 - 2.0 * delta) / (h * h),
+                    ]
+                }),
+            });
         }
-        anchors.push(x[n - 1]);
-        rows.push(std::array::from_fn(|k| {
-            [ys[k][n - 1], slopes[k][n - 1], 0.0, 0.0]
-        }));
+        rows.push(Row {
+            anchor: x[n - 1],
+            cubic: std::array::from_fn(|k| [ys[k][n - 1], slopes[k][n - 1], 0.0, 0.0]),
+        });
         let spacing = (x[n - 1] - x[0]) / (n - 1) as f64;
         let is_uniform = x
             .iter()
@@ -80,7 +93,6 @@ impl<const N: usize> PchipSet<N> {
         Self {
             uniform: is_uniform.then(|| (x[0], 1.0 / spacing)),
             knots: x,
-            anchors,
             rows,
         }
     }
@@ -109,68 +121,85 @@ impl<const N: usize> PchipSet<N> {
         };
         Location {
             row,
-            offset: x - self.anchors[row],
+            offset: x - self.rows[row].anchor,
             outside,
         }
     }
 
-    /// The rows and offsets of `L` abscissae, those of [`Self::locate`]: branch-free per
-    /// lane for uniform knots (the selects of `locate`'s branches), so the lanes vectorise.
+    /// The values of every curve at `L` abscissae, `[curve][lane]`: [`Self::locate`] and
+    /// [`Self::value_at`] per lane, branch-free so the lanes vectorise. The rows come from
+    /// the selects of `locate`'s branches for uniform knots, else (up to [`COUNTED_KNOTS`]
+    /// knots) from the count of knots at or below each abscissa, which is the search's
+    /// `partition_point`; each lane's row is fetched once for all curves.
     #[inline(always)]
-    pub fn locate_lanes<const L: usize>(&self, x: &[f64; L]) -> ([usize; L], [f64; L]) {
+    pub fn values_lanes<const L: usize>(&self, x: &[f64; L]) -> [[f64; L]; N] {
+        let located = match self.uniform {
+            Some((x0, inv_h)) => self.uniform_rows(x0, inv_h, x),
+            None if self.knots.len() <= COUNTED_KNOTS => self.counted_rows(x),
+            None => x.map(|x| self.locate(x).row),
+        };
+        // rows ≤ n by construction; the clamp lets the compiler drop the bounds checks
+        let Some(last) = self.rows.len().checked_sub(1) else {
+            return [[f64::NAN; L]; N];
+        };
+        let mut offsets = [0.0; L];
+        let mut cubics = [[[0.0; 4]; L]; N];
+        for (l, &row) in located.iter().enumerate() {
+            let row = &self.rows[row.min(last)];
+            offsets[l] = x[l] - row.anchor;
+            for (cubic, c) in cubics.iter_mut().zip(&row.cubic) {
+                cubic[l] = *c;
+            }
+        }
+        let mut values = [[0.0; L]; N];
+        for (values, cubic) in values.iter_mut().zip(&cubics) {
+            for ((v, [c0, c1, c2, c3]), d) in values.iter_mut().zip(cubic).zip(&offsets) {
+                *v = c0 + d * (c1 + d * (c2 + d * c3));
+            }
+        }
+        values
+    }
+
+    /// [`Self::locate`]'s rows of uniform knots from `x0` with 1/spacing `inv_h`: the interval
+    /// clamped to the table, floored by float arithmetic (a saturating `as` conversion does
+    /// not vectorise), then the selects for the lanes outside.
+    #[inline(always)]
+    fn uniform_rows<const L: usize>(&self, x0: f64, inv_h: f64, x: &[f64; L]) -> [usize; L] {
+        // 2⁵²: a float in [0, 2⁵¹) plus it is rounded to an integer in the low mantissa bits
+        const ROUND: f64 = 4_503_599_627_370_496.0;
         let n = self.knots.len();
         let (first, last) = (self.knots[0], self.knots[n - 1]);
         let top = (n - 2) as f64;
-        // plain loops, not `array::from_fn`: they inline into an AVX2 caller
         let mut rows = [0; L];
-        match self.uniform {
-            Some((x0, inv_h)) => {
-                for (row, &x) in rows.iter_mut().zip(x) {
-                    // locate's interval, clamped before the conversion (in range, so it is
-                    // the packed one) for the lanes the selects below replace
-                    let q = ((x - x0) * inv_h).max(0.0).min(top);
-                    let inside = q as i32 as usize + 1;
-                    let r = if x >= last { n } else { inside };
-                    *row = if x.is_nan() || x < first { 0 } else { r };
-                }
-            }
-            None => {
-                for (row, &x) in rows.iter_mut().zip(x) {
-                    *row = self.locate(x).row;
-                }
-            }
+        for (row, &x) in rows.iter_mut().zip(x) {
+            // in [0, n − 2], NaN to 0: locate's quotient for the lanes inside
+            let q = ((x - x0) * inv_h).max(0.0).min(top);
+            let rounded = q + ROUND;
+            let floor = rounded.to_bits() - ROUND.to_bits() - u64::from(rounded - ROUND > q);
+            let inside = floor as usize + 1;
+            let r = if x >= last { n } else { inside };
+            *row = if x >= first { r } else { 0 };
         }
-        let mut offsets = [0.0; L];
-        for ((d, &x), &row) in offsets.iter_mut().zip(x).zip(&rows) {
-            *d = x - self.anchors[row.min(n)];
-        }
-        (rows, offsets)
+        rows
     }
 
-    /// Values of curve `curve` at `L` located abscissae ([`Self::locate_lanes`]): the
-    /// coefficients gathered, then [`Self::value_at`]'s Horner form per lane.
+    /// The number of knots at or below each of `L` abscissae (0 for NaN): the row of
+    /// strictly increasing knots, one compare per knot and lane.
     #[inline(always)]
-    pub fn values_lanes<const L: usize>(
-        &self,
-        (rows, offsets): &([usize; L], [f64; L]),
-        curve: usize,
-    ) -> [f64; L] {
-        let last = self.rows.len() - 1;
-        let mut c = [[0.0; 4]; L];
-        for (c, &row) in c.iter_mut().zip(rows) {
-            *c = self.rows[row.min(last)][curve];
+    fn counted_rows<const L: usize>(&self, x: &[f64; L]) -> [usize; L] {
+        let mut rows = [0; L];
+        for &k in &self.knots {
+            for (row, &x) in rows.iter_mut().zip(x) {
+                *row += usize::from(k <= x);
+            }
         }
-        let mut values = [0.0; L];
-        for ((v, [c0, c1, c2, c3]), d) in values.iter_mut().zip(c).zip(offsets) {
-            *v = c0 + d * (c1 + d * (c2 + d * c3));
-        }
-        values
+        rows
     }
 
     /// Value of curve `curve` at a located abscissa.
     #[inline]
     pub fn value_at(&self, at: &Location, curve: usize) -> f64 {
-        let [c0, c1, c2, c3] = self.rows[at.row][curve];
+        let [c0, c1, c2, c3] = self.rows[at.row].cubic[curve];
         let d = at.offset;
         c0 + d * (c1 + d * (c2 + d * c3))
     }
@@ -178,7 +207,7 @@ impl<const N: usize> PchipSet<N> {
     /// Value and slope of curve `curve` at `x`.
     pub fn sample(&self, x: f64, curve: usize) -> Sample {
         let at = self.locate(x);
-        let [_, c1, c2, c3] = self.rows[at.row][curve];
+        let [_, c1, c2, c3] = self.rows[at.row].cubic[curve];
         let d = at.offset;
         Sample {
             value: self.value_at(&at, curve),
@@ -284,6 +313,66 @@ mod tests {
             assert_eq!(a.outside, b.outside);
         }
         assert!(fast.locate(f64::NAN).outside);
+    }
+
+    /// Abscissae for the lane tests: a sweep past both ends of `knots`, every knot and its
+    /// neighbours one ulp away, ±∞ and NaN.
+    fn probes(knots: &[f64]) -> Vec<f64> {
+        let (lo, hi) = (knots[0], knots[knots.len() - 1]);
+        let mut x: Vec<f64> = (0..=997)
+            .map(|k| lo - 0.3 + (hi - lo + 0.6) * k as f64 / 997.0)
+            .collect();
+        for &k in knots {
+            x.extend([k.next_down(), k, k.next_up()]);
+        }
+        x.extend([f64::INFINITY, f64::NEG_INFINITY, f64::NAN, -0.0, 0.0]);
+        x
+    }
+
+    /// `values_lanes` gives `locate` and `value_at` bit for bit, every curve in every lane, on uniform
+    /// knots (one division), on few non-uniform knots (counted) and on many (searched).
+    #[test]
+    fn lanes_locate_like_one_abscissa() {
+        let uniform: Vec<f64> = (0..41)
+            .map(|i| (-10.0 + 0.5 * i as f64).to_radians())
+            .collect();
+        let few = vec![
+            0.0,
+            3.0f64.to_radians(),
+            5.0f64.to_radians(),
+            6.0f64.to_radians(),
+        ];
+        let many: Vec<f64> = (0..=COUNTED_KNOTS).map(|i| (i * i) as f64 * 1e-3).collect();
+        for (name, knots, is_uniform) in [
+            ("uniform", uniform, true),
+            ("few", few, false),
+            ("many", many, false),
+        ] {
+            let y = |f: fn(f64) -> f64| knots.iter().map(|&v| f(v)).collect::<Vec<f64>>();
+            let set = PchipSet::new(
+                knots.clone(),
+                [y(f64::sin), y(|v| v * v * v - v), y(f64::exp)],
+            );
+            assert_eq!(set.uniform.is_some(), is_uniform, "{name}");
+            let x = probes(&knots);
+            for (c, chunk) in x.chunks(4).enumerate() {
+                // each probe in every lane: rotate the chunk
+                let mut lanes = [f64::NAN; 4];
+                lanes[..chunk.len()].copy_from_slice(chunk);
+                for shift in 0..4 {
+                    lanes.rotate_left(usize::from(shift > 0));
+                    let values = set.values_lanes(&lanes);
+                    for l in 0..4 {
+                        let one = set.locate(lanes[l]);
+                        let at = format!("{name}: x = {:e} (chunk {c}, lane {l})", lanes[l]);
+                        for (k, values) in values.iter().enumerate() {
+                            let want = set.value_at(&one, k);
+                            assert_eq!(values[l].to_bits(), want.to_bits(), "{at}, curve {k}");
+                        }
+                    }
+                }
+            }
+        }
     }
 
     #[test]

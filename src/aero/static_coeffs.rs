@@ -92,11 +92,8 @@ impl StaticCoefficients {
             let c = alpha.map(|a| self.drag_lift(a));
             return [c.map(|c| c.0), c.map(|c| c.1)];
         }
-        let at = self.curves.locate_lanes(alpha);
-        [
-            self.curves.values_lanes(&at, DRAG),
-            self.curves.values_lanes(&at, LIFT),
-        ]
+        let values = self.curves.values_lanes(alpha);
+        [values[DRAG], values[LIFT]]
     }
 
     /// [`Self::moment`]'s C_M at `L` angles [rad], the look-up in lanes.
@@ -105,8 +102,7 @@ impl StaticCoefficients {
         if self.linear_about.is_some() {
             return alpha.map(|a| self.moment(a).0);
         }
-        self.curves
-            .values_lanes(&self.curves.locate_lanes(alpha), MOMENT)
+        self.curves.values_lanes(alpha)[MOMENT]
     }
 
     /// The tangents' coefficients at `alpha` [rad] when the curves are linearised.

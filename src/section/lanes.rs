@@ -3,7 +3,7 @@
 //! [`SectionModel::rhs_slices`] operation for operation, so a lane's derivative equals the
 //! single section's bit for bit. The lane loops are branch-free (the flow angle is
 //! [`crate::aero::atan::atan_ratio`], the table look-ups located per lane by
-//! [`crate::aero::pchip::PchipSet::locate_lanes`]) and vectorise.
+//! [`crate::aero::pchip::PchipSet::values_lanes`]) and vectorise.
 
 use super::{SectionModel, StateLayout};
 use crate::aero::atan::atan_ratio;
