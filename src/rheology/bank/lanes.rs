@@ -146,14 +146,15 @@ impl Kernel {
 /// the same weights `w`: per lane the same partial sums in the same order.
 #[inline(always)]
 fn paired_dot_lanes<const L: usize>(w: &[[f64; 2]], column: usize, x: &[[f64; L]]) -> [f64; L] {
-    let (w2, x2) = (w.chunks_exact(2), x.chunks_exact(2));
+    let (w2, w_tail) = w.as_chunks::<2>();
+    let (x2, x_tail) = x.as_chunks::<2>();
     let mut tail = [0.0; L];
-    for (w, x) in w2.remainder().iter().zip(x2.remainder()) {
+    for (w, x) in w_tail.iter().zip(x_tail) {
         tail = lanes(|l| tail[l] + w[column] * x[l]);
     }
     let (mut even, mut odd) = ([0.0; L], [0.0; L]);
-    for (w, x) in w2.zip(x2) {
-        let (we, wo, xe, xo) = (w[0][column], w[1][column], &x[0], &x[1]);
+    for ([we, wo], [xe, xo]) in w2.iter().zip(x2) {
+        let (we, wo) = (we[column], wo[column]);
         for l in 0..L {
             even[l] += we * xe[l];
             odd[l] += wo * xo[l];
