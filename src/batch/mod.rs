@@ -437,10 +437,12 @@ fn lane_plan<S: BatchSystem>(
     inputs: &[S::Input],
 ) -> Option<(WindLanes, LaneForm, usize)> {
     let (winds, form) = sys.lanes(inputs)?;
-    let n = substeps(span, sys.max_step(&inputs[0]));
-    let same = inputs
-        .iter()
-        .all(|i| sys.refused(i).is_none() && substeps(span, sys.max_step(i)) == n);
+    let step = sys.max_step(&inputs[0]);
+    let n = substeps(span, step);
+    let same = inputs.iter().all(|i| {
+        let other = sys.max_step(i);
+        sys.refused(i).is_none() && (other == step || substeps(span, other) == n)
+    });
     same.then_some((winds, form, n))
 }
 
