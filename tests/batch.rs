@@ -131,6 +131,56 @@ fn batch_equals_single_runs_bit_for_bit() {
     }
 }
 
+/// The outputs of a lane group flag a look-up beyond the static table as the single section
+/// does, and count it: vertical gusts up to 30 % of V (flow angles up to ±17°, the bb3t
+/// table ends at −6°), so that lanes of one group fall inside and outside the table at the
+/// same step; QSTC-only and full model.
+#[test]
+fn lane_outputs_flag_the_table_ends_like_single_sections() {
+    let qstc_only = ["aero.rm.self_excited=false", "aero.rm.buffeting=false"];
+    for sets in [&[][..], &qstc_only[..]] {
+        let cfg = config(cases::DEFAULT_CASE, sets);
+        let model = build_model(&cfg).unwrap();
+        let settings = StepSettings::from_run(&cfg.run);
+        let sections = 10;
+        let winds = |k: usize| -> Vec<WindSample> {
+            (0..sections)
+                .map(|i| WindSample {
+                    mean_speed: 13.3,
+                    u: 0.0,
+                    w: 0.3 * 13.3 * (0.4 * k as f64 + 1.3 * i as f64).sin(),
+                })
+                .collect()
+        };
+        let (w0, offsets) = (winds(0), vec![[0.0; 3]; sections]);
+        let mut batch =
+            SectionBatch::new(model.clone(), settings, 0.0, &w0, true, &offsets).unwrap();
+        let mut singles: Vec<Simulation> = (0..sections)
+            .map(|i| Simulation::new(model.clone(), settings, 0.0, &w0[i], true, offsets[i]))
+            .collect();
+        let mut out = vec![SectionOutputs::default(); sections];
+        let mut flagged = [0, 0];
+        for k in 0..6 {
+            let w = winds(k);
+            batch.advance_held(1e-3, &w).unwrap();
+            batch.outputs(&w, &mut out).unwrap();
+            for (i, s) in singles.iter_mut().enumerate() {
+                s.advance_held(1e-3, w[i]).unwrap();
+                assert_eq!(out[i], s.outputs(&w[i]), "{sets:?} section {i} step {k}");
+                flagged[usize::from(out[i].outside_table)] += 1;
+            }
+        }
+        assert!(
+            flagged[0] > 0 && flagged[1] > 0,
+            "{sets:?}: inside/outside {flagged:?}"
+        );
+        let counted = batch.snapshot().outside_table;
+        for (i, s) in singles.iter().enumerate() {
+            assert_eq!(counted[i], s.counters.outside_table, "{sets:?} section {i}");
+        }
+    }
+}
+
 /// Split over 2 threads (enough sections for the split to happen), still bit for bit.
 #[test]
 fn threaded_batch_equals_single_runs() {

@@ -105,6 +105,22 @@ impl StaticCoefficients {
         self.curves.values_lanes(alpha)[MOMENT]
     }
 
+    /// Whether each of `L` angles [rad] is outside the table: the `outside` of
+    /// [`Self::drag_lift`] and [`Self::moment`] (NaN outside for the curves, inside for their
+    /// tangents).
+    #[inline(always)]
+    pub fn outside_lanes<const L: usize>(&self, alpha: &[f64; L]) -> [bool; L] {
+        let (first, last) = self.range;
+        let linear = self.linear_about.is_some();
+        alpha.map(|a| {
+            if linear {
+                a < first || a > last
+            } else {
+                !(a >= first && a <= last)
+            }
+        })
+    }
+
     /// The tangents' coefficients at `alpha` [rad] when the curves are linearised.
     #[inline]
     fn tangent(&self, alpha: f64) -> Option<Coefficients> {

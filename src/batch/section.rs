@@ -2,7 +2,7 @@
 
 use super::{BatchError, BatchSnapshot, BatchSystem, Engine, LaneForm, LaneKernel, LaneState};
 use crate::config::IntegratorKind;
-use crate::section::{Lane, SectionModel, SectionOutputs, WindLanes};
+use crate::section::{Lane, SectionModel, SectionOutputs, WindLanes, LANES};
 use crate::simulation::{divergence_reason, rk4_step, StepSettings};
 use crate::wind::WindSample;
 
@@ -15,6 +15,8 @@ pub struct SectionBatch {
     engine: Engine,
     outside_table: Vec<u64>,
     kernel: LaneKernel,
+    /// The outputs' lane buffers and one section's derivatives, sized at the first call.
+    output_scratch: Vec<f64>,
 }
 
 struct Sections<'a> {
@@ -95,6 +97,7 @@ impl SectionBatch {
             engine,
             outside_table: vec![0; winds.len()],
             kernel: LaneKernel::Baseline,
+            output_scratch: Vec::new(),
         })
     }
 
@@ -169,9 +172,33 @@ impl SectionBatch {
         self.engine.check_count("winds", winds.len())?;
         self.engine.check_count("outputs", out.len())?;
         let model = &self.model;
-        let sections = self.engine.states_and_scratch().zip(winds).zip(out);
-        for ((((x, scratch), wind), o), outside) in sections.zip(&mut self.outside_table) {
-            *o = model.evaluate_slices(x, wind, scratch);
+        let dim = model.layout.dim();
+        // lane form of a group's states and derivatives, then one section's derivatives
+        self.output_scratch.resize(2 * dim * LANES + dim, 0.0);
+        let (lane_buffer, scratch) = self.output_scratch.split_at_mut(2 * dim * LANES);
+        let (x, dx) = lane_buffer.as_chunks_mut::<LANES>().0.split_at_mut(dim);
+        let groups = winds.chunks(LANES).zip(out.chunks_mut(LANES));
+        for (g, (winds, out)) in groups.enumerate() {
+            let first = g * LANES;
+            let lanes = model.wind_lanes(winds).and_then(|w| {
+                for l in 0..LANES {
+                    let state = self.engine.state(first + l);
+                    for (x, v) in x.iter_mut().zip(state) {
+                        x[l] = *v;
+                    }
+                }
+                model.outputs_lanes(winds, &w, x, dx)
+            });
+            match lanes {
+                Some(lanes) => out.copy_from_slice(&lanes),
+                None => {
+                    for (i, (wind, o)) in winds.iter().zip(out).enumerate() {
+                        *o = model.evaluate_slices(self.engine.state(first + i), wind, scratch);
+                    }
+                }
+            }
+        }
+        for (o, outside) in out.iter().zip(&mut self.outside_table) {
             *outside += u64::from(o.outside_table);
         }
         Ok(())

@@ -5,7 +5,7 @@
 //! [`crate::aero::atan::atan_ratio`], the table look-ups located per lane by
 //! [`crate::aero::pchip::PchipSet::values_lanes`]) and vectorise.
 
-use super::{SectionModel, StateLayout};
+use super::{SectionModel, SectionOutputs, StateLayout};
 use crate::aero::atan::atan_ratio;
 use crate::aero::qstc::flow_angle;
 use crate::aero_state::STILL_AIR_SPEED;
@@ -28,6 +28,20 @@ pub struct WindLanes {
     mean_speed: Lane,
     u: Lane,
     w: Lane,
+}
+
+/// The aerodynamics of [`LANES`] sections before the RMs ([`SectionModel::qstc_lanes`]).
+struct QstcLanes {
+    /// QSTC forces [N, N, N m], component-major.
+    force: [Lane; 3],
+    /// Rates of the slow angles [rad/s].
+    slow_rate: Lane,
+    /// Schedule angles of B1 and the RMs [rad].
+    sched: Lane,
+    /// Kinematic angles of attack [rad].
+    alpha: Lane,
+    /// Some static-coefficient look-up was outside its table.
+    outside: [bool; LANES],
 }
 
 impl SectionModel {
@@ -59,9 +73,9 @@ impl SectionModel {
         x: &Lanes<QSTC_DIM, LANES>,
         dx: &mut Lanes<QSTC_DIM, LANES>,
     ) {
-        let (force, slow_rate, _) = self.qstc_lanes(winds, x);
-        dx[StateLayout::SLOW_ANGLE] = slow_rate;
-        self.structure_lanes(x, &force, dx);
+        let qstc = self.qstc_lanes(winds, x);
+        dx[StateLayout::SLOW_ANGLE] = qstc.slow_rate;
+        self.structure_lanes(x, &qstc.force, dx);
     }
 
     /// State derivatives `dx` of [`LANES`] sections of a model with RM states at states `x`
@@ -70,43 +84,83 @@ impl SectionModel {
     /// [`StateLayout::dim`] components.
     #[inline(always)]
     pub fn rhs_lanes_rm(&self, winds: &WindLanes, x: &[Lane], dx: &mut [Lane]) {
-        let (Some((head, states)), Some((dhead, rates))) = (
-            x.split_first_chunk::<QSTC_DIM>(),
-            dx.split_first_chunk_mut::<QSTC_DIM>(),
-        ) else {
-            return;
-        };
-        let aero = &self.aero;
-        let (mut force, slow_rate, sched) = self.qstc_lanes(winds, head);
-        let WindLanes {
-            mean_speed: v,
-            u,
-            w,
-        } = winds;
-        let [_, _, theta, ydot, zdot, thetadot, _] = head;
-        let inputs = RmInputLanes {
-            psi: [
-                lanes(|l| -ydot[l] / v[l]),
-                lanes(|l| -zdot[l] / v[l]),
-                lanes(|l| theta[l] - aero.static_angle),
-                lanes(|l| u[l] / v[l]),
-                lanes(|l| w[l] / v[l]),
-            ],
-            rotation_rate: *thetadot,
-        };
-        let rm = aero.rm.forces_lanes(v, &sched, &inputs, states, rates);
-        for (f, rm) in force.iter_mut().zip(&rm) {
-            *f = lanes(|l| f[l] + rm[l]);
-        }
-        dhead[StateLayout::SLOW_ANGLE] = slow_rate;
-        self.structure_lanes(head, &force, dhead);
+        self.derivatives_lanes(winds, x, dx);
     }
 
-    /// The QSTC forces [N, N, N m] of [`LANES`] sections, their slow angles' rates [rad/s]
-    /// and their schedule angles [rad]: the aerodynamics of [`crate::aero_state::AeroModel`]
-    /// before the RMs.
+    /// [`Self::evaluate_slices`] of [`LANES`] sections, QSTC-only or with RM states: the
+    /// outputs at states `x` in winds `winds` (lane form of `samples`, from
+    /// [`Self::wind_lanes`]), their derivatives into `dx`.
+    pub fn outputs_lanes(
+        &self,
+        samples: &[WindSample],
+        winds: &WindLanes,
+        x: &[Lane],
+        dx: &mut [Lane],
+    ) -> Option<[SectionOutputs; LANES]> {
+        let qstc = self.derivatives_lanes(winds, x, dx)?;
+        let (x, dx) = (x.first_chunk::<QSTC_DIM>()?, dx.first_chunk::<QSTC_DIM>()?);
+        let sample = samples.first_chunk::<LANES>()?;
+        let component = |x: &Lanes<QSTC_DIM, LANES>, first: usize, l: usize| {
+            [x[first][l], x[first + 1][l], x[first + 2][l]]
+        };
+        Some(std::array::from_fn(|l| SectionOutputs {
+            wind: sample[l],
+            disp: component(x, StateLayout::DISP, l),
+            vel: component(x, StateLayout::VEL, l),
+            acc: component(dx, StateLayout::VEL, l),
+            force: qstc.force.map(|f| f[l]),
+            alpha: qstc.alpha[l],
+            slow_angle: x[StateLayout::SLOW_ANGLE][l],
+            outside_table: qstc.outside[l],
+        }))
+    }
+
+    /// The derivatives `dx` at `x` (the layout's components) and the aerodynamics, the RM
+    /// forces added to the QSTC's in `force`; None if `x` or `dx` is shorter than the QSTC
+    /// part.
     #[inline(always)]
-    fn qstc_lanes(&self, winds: &WindLanes, x: &Lanes<QSTC_DIM, LANES>) -> ([Lane; 3], Lane, Lane) {
+    fn derivatives_lanes(
+        &self,
+        winds: &WindLanes,
+        x: &[Lane],
+        dx: &mut [Lane],
+    ) -> Option<QstcLanes> {
+        let (head, states) = x.split_first_chunk::<QSTC_DIM>()?;
+        let (dhead, rates) = dx.split_first_chunk_mut::<QSTC_DIM>()?;
+        let aero = &self.aero;
+        let mut qstc = self.qstc_lanes(winds, head);
+        // QSTC only: no RM inputs to form and no zero forces to add (as the single section)
+        if !aero.rm.is_empty() {
+            let WindLanes {
+                mean_speed: v,
+                u,
+                w,
+            } = winds;
+            let [_, _, theta, ydot, zdot, thetadot, _] = head;
+            let inputs = RmInputLanes {
+                psi: [
+                    lanes(|l| -ydot[l] / v[l]),
+                    lanes(|l| -zdot[l] / v[l]),
+                    lanes(|l| theta[l] - aero.static_angle),
+                    lanes(|l| u[l] / v[l]),
+                    lanes(|l| w[l] / v[l]),
+                ],
+                rotation_rate: *thetadot,
+            };
+            let rm = aero.rm.forces_lanes(v, &qstc.sched, &inputs, states, rates);
+            for (f, rm) in qstc.force.iter_mut().zip(&rm) {
+                *f = lanes(|l| f[l] + rm[l]);
+            }
+        }
+        dhead[StateLayout::SLOW_ANGLE] = qstc.slow_rate;
+        self.structure_lanes(head, &qstc.force, dhead);
+        Some(qstc)
+    }
+
+    /// The QSTC part of [`crate::aero_state::AeroModel::evaluate`] for [`LANES`] sections:
+    /// the aerodynamics before the RMs.
+    #[inline(always)]
+    fn qstc_lanes(&self, winds: &WindLanes, x: &Lanes<QSTC_DIM, LANES>) -> QstcLanes {
         let aero = &self.aero;
         let qstc = &aero.qstc;
         let WindLanes { mean_speed, u, w } = winds;
@@ -147,7 +201,14 @@ impl SectionModel {
         let filter = qstc.chord * aero.slow_angle_vstar;
         let slow_rate =
             lanes(|l| std::f64::consts::TAU * mean_speed[l] / filter * (alpha[l] - slow_angle[l]));
-        (force, slow_rate, sched)
+        let outside = [0, 1, 2].map(|i| coefficients.outside_lanes(&attack[i]));
+        QstcLanes {
+            force,
+            slow_rate,
+            sched,
+            alpha,
+            outside: std::array::from_fn(|l| outside.iter().any(|o| o[l])),
+        }
     }
 
     /// The structure's rows of `dx` under the aerodynamic forces `force`.
