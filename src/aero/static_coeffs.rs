@@ -108,7 +108,6 @@ impl StaticCoefficients {
     /// Whether each of `L` angles [rad] is outside the table: the `outside` of
     /// [`Self::drag_lift`] and [`Self::moment`] (NaN outside for the curves, inside for their
     /// tangents).
-    #[inline(always)]
     pub fn outside_lanes<const L: usize>(&self, alpha: &[f64; L]) -> [bool; L] {
         let (first, last) = self.range;
         let linear = self.linear_about.is_some();

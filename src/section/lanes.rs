@@ -40,8 +40,8 @@ struct QstcLanes {
     sched: Lane,
     /// Kinematic angles of attack [rad].
     alpha: Lane,
-    /// Some static-coefficient look-up was outside its table.
-    outside: [bool; LANES],
+    /// Angles of attack [rad] of the drag and lift of F_y, of F_z and of the moment.
+    attack: [Lane; 3],
 }
 
 impl SectionModel {
@@ -100,6 +100,8 @@ impl SectionModel {
         let qstc = self.derivatives_lanes(winds, x, dx)?;
         let (x, dx) = (x.first_chunk::<QSTC_DIM>()?, dx.first_chunk::<QSTC_DIM>()?);
         let sample = samples.first_chunk::<LANES>()?;
+        let coefficients = &self.aero.qstc.coefficients;
+        let outside = qstc.attack.map(|a| coefficients.outside_lanes(&a));
         let component = |x: &Lanes<QSTC_DIM, LANES>, first: usize, l: usize| {
             [x[first][l], x[first + 1][l], x[first + 2][l]]
         };
@@ -111,7 +113,7 @@ impl SectionModel {
             force: qstc.force.map(|f| f[l]),
             alpha: qstc.alpha[l],
             slow_angle: x[StateLayout::SLOW_ANGLE][l],
-            outside_table: qstc.outside[l],
+            outside_table: outside.iter().any(|o| o[l]),
         }))
     }
 
@@ -201,13 +203,12 @@ impl SectionModel {
         let filter = qstc.chord * aero.slow_angle_vstar;
         let slow_rate =
             lanes(|l| std::f64::consts::TAU * mean_speed[l] / filter * (alpha[l] - slow_angle[l]));
-        let outside = [0, 1, 2].map(|i| coefficients.outside_lanes(&attack[i]));
         QstcLanes {
             force,
             slow_rate,
             sched,
             alpha,
-            outside: std::array::from_fn(|l| outside.iter().any(|o| o[l])),
+            attack,
         }
     }
 
