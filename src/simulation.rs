@@ -94,6 +94,30 @@ pub fn divergence_reason(state: &[f64], divergence_angle: f64) -> Option<String>
     None
 }
 
+/// Whether no lane of the section states `x` (lane form: `x[j][l]`, component j of section
+/// l) has a [`divergence_reason`]: every component finite and every |θ| ≤
+/// `divergence_angle` [rad].
+pub fn lanes_within<const L: usize>(x: &[[f64; L]], divergence_angle: f64) -> bool {
+    // 0·v is ±0 for a finite v and NaN otherwise: the sums stay 0 only if all are finite
+    // (four rows at a time, so the adds do not wait on one another)
+    let (rows, tail) = x.as_chunks::<4>();
+    let mut sums = [[0.0; L]; 4];
+    for four in rows {
+        for (sum, row) in sums.iter_mut().zip(four) {
+            for (s, v) in sum.iter_mut().zip(row) {
+                *s += 0.0 * v;
+            }
+        }
+    }
+    for row in tail {
+        for (s, v) in sums[0].iter_mut().zip(row) {
+            *s += 0.0 * v;
+        }
+    }
+    let finite = sums.iter().flatten().all(|&s| s == 0.0);
+    finite && x[2].iter().all(|theta| theta.abs() <= divergence_angle)
+}
+
 /// A section being simulated.
 #[derive(Debug, Clone)]
 pub struct Simulation {
@@ -250,5 +274,43 @@ impl Simulation {
         self.dopri.h = s.adaptive_step;
         self.diverged = s.diverged;
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A lane group is within the limits exactly when no lane has a divergence reason: one
+    /// bad component or angle in any lane (NaN, ±∞, |θ| one ulp over the limit) flips it,
+    /// |θ| at the limit does not.
+    #[test]
+    fn lanes_within_agrees_with_each_lanes_divergence_reason() {
+        let limit: f64 = 0.5;
+        let over = f64::from_bits(limit.to_bits() + 1);
+        let good: Vec<[f64; 4]> = (0..9)
+            .map(|j| std::array::from_fn(|l| 0.01 * (j * 4 + l) as f64))
+            .collect();
+        assert!(lanes_within(&good, limit));
+        let bad = [f64::NAN, f64::INFINITY, f64::NEG_INFINITY];
+        for (j, l) in [(0, 0), (2, 3), (8, 1)] {
+            for value in bad
+                .into_iter()
+                .chain(if j == 2 { vec![over, -over] } else { vec![] })
+            {
+                let mut x = good.clone();
+                x[j][l] = value;
+                let lane: Vec<f64> = x.iter().map(|c| c[l]).collect();
+                assert!(divergence_reason(&lane, limit).is_some());
+                assert!(!lanes_within(&x, limit), "component {j}, lane {l}: {value}");
+            }
+        }
+        let mut edge = good.clone();
+        edge[2] = [limit, -limit, 0.0, -0.0];
+        assert!(lanes_within(&edge, limit));
+        assert!((0..4).all(|l| {
+            let lane: Vec<f64> = edge.iter().map(|c| c[l]).collect();
+            divergence_reason(&lane, limit).is_none()
+        }));
     }
 }

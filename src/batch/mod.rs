@@ -84,11 +84,22 @@ pub(crate) trait BatchSystem: Sync {
     }
     /// Why state `x` after an advance counts as diverged, if it does.
     fn diverged(&self, x: &[f64]) -> Option<String>;
-    /// The winds of [`LANES`] sections in lane form when [`Self::steps_lanes`] (QSTC-only
-    /// sections: [`LaneForm::Qstc`]) or [`Self::steps_lanes_rm`] gives their RK4 steps of
-    /// [`Self::rhs`]; None: they advance one by one.
-    fn lanes(&self, _inputs: &[Self::Input]) -> Option<(WindLanes, LaneForm)> {
+    /// Whether no lane of the states `x` (lane form, [`Self::dim`] components) counts as
+    /// [`Self::diverged`]; false: each section is checked.
+    fn lanes_sound(&self, _x: &[Lane]) -> bool {
+        false
+    }
+    /// Which lane steps give the RK4 steps of [`Self::rhs`] of [`LANES`] sections:
+    /// [`Self::steps_lanes`] (QSTC-only sections: [`LaneForm::Qstc`]) or
+    /// [`Self::steps_lanes_rm`], their winds set in lane form in `winds`; None: they advance
+    /// one by one.
+    fn lanes(&self, _inputs: &[Self::Input], _winds: &mut WindLanes) -> Option<LaneForm> {
         None
+    }
+    /// Whether inputs `a` and `b` are known to give the same [`Self::max_step`] without
+    /// forming it (false: compare the steps).
+    fn same_step(&self, _a: &Self::Input, _b: &Self::Input) -> bool {
+        false
     }
     /// `n` RK4 steps of `h` [s] of [`LANES`] QSTC-only sections in the winds
     /// [`Self::lanes`] gave.
@@ -398,14 +409,16 @@ fn advance_sections<S: BatchSystem>(
     } = chunk;
     let block = BUFFERS * sys.dim();
     let mut found = None;
+    let mut winds = WindLanes::default();
     let groups = blocks
         .chunks_mut(LANES * block)
         .zip(inputs.chunks(LANES))
         .zip(steps.chunks_mut(LANES));
     for (g, ((blocks, inputs), steps)) in groups.enumerate() {
-        match lane_plan(sys, span, inputs) {
-            Some((winds, LaneForm::Qstc, n)) => advance_lanes(sys, &winds, span, n, blocks, steps),
-            Some((winds, LaneForm::Rm, n)) => {
+        // a lane plan has checked that no section of the group is refused
+        let sound = match lane_plan(sys, span, inputs, &mut winds) {
+            Some((LaneForm::Qstc, n)) => advance_lanes(sys, &winds, span, n, blocks, steps),
+            Some((LaneForm::Rm, n)) => {
                 advance_lanes_rm(sys, &winds, span, n, blocks, steps, scratch)
             }
             None => {
@@ -413,10 +426,11 @@ fn advance_sections<S: BatchSystem>(
                 for ((block, input), steps) in sections {
                     advance_one(sys, t, span, input, block, steps);
                 }
+                false
             }
-        }
+        };
         for (i, block) in blocks.chunks_exact(block).enumerate() {
-            if found.is_some() {
+            if found.is_some() || sound {
                 break;
             }
             let (input, x) = (&inputs[i], &block[..sys.dim()]);
@@ -429,24 +443,30 @@ fn advance_sections<S: BatchSystem>(
     found
 }
 
-/// The lane winds and the common number of RK4 steps of a group of sections, if they can
-/// advance in lanes.
+/// The lane steps and the common number of RK4 steps of a group of sections, if they can
+/// advance in lanes (their lane winds set in `winds`).
 fn lane_plan<S: BatchSystem>(
     sys: &S,
     span: f64,
     inputs: &[S::Input],
-) -> Option<(WindLanes, LaneForm, usize)> {
-    let (winds, form) = sys.lanes(inputs)?;
-    let step = sys.max_step(&inputs[0]);
+    winds: &mut WindLanes,
+) -> Option<(LaneForm, usize)> {
+    let form = sys.lanes(inputs, winds)?;
+    let first = &inputs[0];
+    let step = sys.max_step(first);
     let n = substeps(span, step);
     let same = inputs.iter().all(|i| {
-        let other = sys.max_step(i);
-        sys.refused(i).is_none() && (other == step || substeps(span, other) == n)
+        let same_step = sys.same_step(first, i) || {
+            let other = sys.max_step(i);
+            other == step || substeps(span, other) == n
+        };
+        sys.refused(i).is_none() && same_step
     });
-    same.then_some((winds, form, n))
+    same.then_some((form, n))
 }
 
-/// `n` RK4 steps of [`LANES`] QSTC-only sections together (their blocks in `blocks`).
+/// `n` RK4 steps of [`LANES`] QSTC-only sections together (their blocks in `blocks`);
+/// whether they are [`BatchSystem::lanes_sound`] after.
 fn advance_lanes<S: BatchSystem>(
     sys: &S,
     winds: &WindLanes,
@@ -454,15 +474,17 @@ fn advance_lanes<S: BatchSystem>(
     n: usize,
     blocks: &mut [f64],
     steps: &mut [u64],
-) {
+) -> bool {
     let mut x: LaneState = [[0.0; LANES]; QSTC_DIM];
     to_lanes(blocks, QSTC_DIM, &mut x);
     sys.steps_lanes(winds, span / n as f64, n, &mut x);
     from_lanes(&x, n, blocks, steps);
+    sys.lanes_sound(&x)
 }
 
 /// `n` RK4 steps of [`LANES`] sections with RM states together (their blocks in
-/// `blocks`), in lane form in `scratch` ([`LANE_BUFFERS`] × dim lanes).
+/// `blocks`), in lane form in `scratch` ([`LANE_BUFFERS`] × dim lanes); whether they are
+/// [`BatchSystem::lanes_sound`] after.
 fn advance_lanes_rm<S: BatchSystem>(
     sys: &S,
     winds: &WindLanes,
@@ -471,12 +493,13 @@ fn advance_lanes_rm<S: BatchSystem>(
     blocks: &mut [f64],
     steps: &mut [u64],
     scratch: &mut [Lane],
-) {
+) -> bool {
     let dim = sys.dim();
     let (x, stages) = scratch.split_at_mut(dim);
     to_lanes(blocks, dim, x);
     sys.steps_lanes_rm(winds, span / n as f64, n, x, stages);
     from_lanes(x, n, blocks, steps);
+    sys.lanes_sound(x)
 }
 
 /// Each of the [`LANES`] sections' state in `blocks` (of `dim` states) backed up and copied

@@ -3,7 +3,7 @@
 use super::{BatchError, BatchSnapshot, BatchSystem, Engine, LaneForm, LaneKernel, LaneState};
 use crate::config::IntegratorKind;
 use crate::section::{Lane, SectionModel, SectionOutputs, WindLanes, LANES};
-use crate::simulation::{divergence_reason, rk4_step, StepSettings};
+use crate::simulation::{divergence_reason, lanes_within, rk4_step, StepSettings};
 use crate::wind::WindSample;
 
 /// N sections of one [`SectionModel`], each advanced as a
@@ -40,13 +40,19 @@ impl BatchSystem for Sections<'_> {
     fn diverged(&self, x: &[f64]) -> Option<String> {
         divergence_reason(x, self.settings.divergence_angle)
     }
-    fn lanes(&self, winds: &[WindSample]) -> Option<(WindLanes, LaneForm)> {
+    fn lanes_sound(&self, x: &[Lane]) -> bool {
+        lanes_within(x, self.settings.divergence_angle)
+    }
+    fn lanes(&self, winds: &[WindSample], lanes: &mut WindLanes) -> Option<LaneForm> {
         let form = if self.model.is_qstc_only() {
             LaneForm::Qstc
         } else {
             LaneForm::Rm
         };
-        self.model.wind_lanes(winds).map(|w| (w, form))
+        self.model.wind_lanes(winds, lanes).then_some(form)
+    }
+    fn same_step(&self, a: &WindSample, b: &WindSample) -> bool {
+        a.mean_speed == b.mean_speed
     }
     #[inline]
     fn steps_lanes(&self, winds: &WindLanes, h: f64, n: usize, x: &mut LaneState) {
@@ -178,17 +184,19 @@ impl SectionBatch {
         let (lane_buffer, scratch) = self.output_scratch.split_at_mut(2 * dim * LANES);
         let (x, dx) = lane_buffer.as_chunks_mut::<LANES>().0.split_at_mut(dim);
         let groups = winds.chunks(LANES).zip(out.chunks_mut(LANES));
+        let mut held = WindLanes::default();
         for (g, (winds, out)) in groups.enumerate() {
             let first = g * LANES;
-            let lanes = model.wind_lanes(winds).and_then(|w| {
+            let lanes = model.wind_lanes(winds, &mut held).then(|| {
                 for l in 0..LANES {
                     let state = self.engine.state(first + l);
                     for (x, v) in x.iter_mut().zip(state) {
                         x[l] = *v;
                     }
                 }
-                model.outputs_lanes(winds, &w, x, dx)
+                model.outputs_lanes(winds, &held, x, dx)
             });
+            let lanes = lanes.flatten();
             match lanes {
                 Some(lanes) => out.copy_from_slice(&lanes),
                 None => {

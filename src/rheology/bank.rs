@@ -6,7 +6,7 @@ use super::parameters::{ParameterError, RmParameters};
 use super::RmInputs;
 
 mod lanes;
-pub use lanes::RmInputLanes;
+pub use lanes::{RmInputLanes, RmSpeedLanes};
 
 /// One element of one term at one tabulated mean angle (a knot): the catalogue entry that
 /// [`RmBank::realisations`] reports. The hot path uses [`Interval`] instead.

@@ -10,7 +10,7 @@ use crate::aero::atan::atan_ratio;
 use crate::aero::qstc::flow_angle;
 use crate::aero_state::STILL_AIR_SPEED;
 use crate::integrate::Lanes;
-use crate::rheology::bank::RmInputLanes;
+use crate::rheology::bank::{RmInputLanes, RmSpeedLanes};
 use crate::wind::WindSample;
 
 /// Sections per lane group: 4 (two SSE2 vectors of the x86-64 baseline, one AVX2 vector).
@@ -23,11 +23,34 @@ pub const QSTC_DIM: usize = StateLayout::AERO + 1;
 pub type Lane = [f64; LANES];
 
 /// The winds of [`LANES`] sections, held over an advance.
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone)]
 pub struct WindLanes {
+    /// V [m/s].
     mean_speed: Lane,
+    /// u [m/s].
     u: Lane,
+    /// w [m/s].
     w: Lane,
+    /// The slow angle's cut-off 2πV/(B V*) [1/s].
+    slow_cutoff: Lane,
+    /// u/V and w/V [-], the RM bank's gust inputs.
+    gust_ratio: [Lane; 2],
+    /// The RM bank's speed factors.
+    rm: RmSpeedLanes<LANES>,
+}
+
+impl Default for WindLanes {
+    /// Zeros, to be set by [`SectionModel::wind_lanes`].
+    fn default() -> Self {
+        Self {
+            mean_speed: [0.0; LANES],
+            u: [0.0; LANES],
+            w: [0.0; LANES],
+            slow_cutoff: [0.0; LANES],
+            gust_ratio: [[0.0; LANES]; 2],
+            rm: RmSpeedLanes::default(),
+        }
+    }
 }
 
 /// The aerodynamics of [`LANES`] sections before the RMs ([`SectionModel::qstc_lanes`]).
@@ -45,18 +68,35 @@ struct QstcLanes {
 }
 
 impl SectionModel {
-    /// The lane form of `winds` if the lane right-hand sides give these sections'
-    /// [`Self::rhs_slices`] (a nonlinear model in moving air): [`Self::rhs_lanes`] when the
-    /// model is QSTC-only ([`Self::is_qstc_only`]), else [`Self::rhs_lanes_rm`].
-    pub fn wind_lanes(&self, winds: &[WindSample]) -> Option<WindLanes> {
+    /// Whether the lane right-hand sides give these sections' [`Self::rhs_slices`] (a
+    /// nonlinear model in moving air: [`Self::rhs_lanes`] when the model is QSTC-only,
+    /// [`Self::is_qstc_only`], else [`Self::rhs_lanes_rm`]); if they do, `lanes` is set to
+    /// the lane form of `winds` (filled in place: it is held over an advance).
+    pub fn wind_lanes(&self, winds: &[WindSample], lanes: &mut WindLanes) -> bool {
         let nonlinear =
             self.aero.linear.is_none() && self.layout.dim() == QSTC_DIM + self.aero.rm.n_states();
         let moving = winds.iter().all(|w| w.mean_speed > STILL_AIR_SPEED);
-        (nonlinear && moving && winds.len() == LANES).then(|| WindLanes {
-            mean_speed: std::array::from_fn(|l| winds[l].mean_speed),
-            u: std::array::from_fn(|l| winds[l].u),
-            w: std::array::from_fn(|l| winds[l].w),
-        })
+        let fit = nonlinear && moving && winds.len() == LANES;
+        if fit {
+            self.hold_lanes(winds, lanes);
+        }
+        fit
+    }
+
+    /// `held` set to [`LANES`] winds in moving air and the factors that the wind alone
+    /// sets, formed as the single section forms them.
+    fn hold_lanes(&self, winds: &[WindSample], held: &mut WindLanes) {
+        let v = lanes(|l| winds[l].mean_speed);
+        let (u, w) = (lanes(|l| winds[l].u), lanes(|l| winds[l].w));
+        let filter = self.aero.qstc.chord * self.aero.slow_angle_vstar;
+        held.mean_speed = v;
+        held.u = u;
+        held.w = w;
+        held.slow_cutoff = lanes(|l| std::f64::consts::TAU * v[l] / filter);
+        held.gust_ratio = [lanes(|l| u[l] / v[l]), lanes(|l| w[l] / v[l])];
+        if !self.aero.rm.is_empty() {
+            held.rm = self.aero.rm.speed_lanes(&v);
+        }
     }
 
     /// No RM term: the state is the motion and the slow angle ([`QSTC_DIM`]).
@@ -133,23 +173,21 @@ impl SectionModel {
         let mut qstc = self.qstc_lanes(winds, head);
         // QSTC only: no RM inputs to form and no zero forces to add (as the single section)
         if !aero.rm.is_empty() {
-            let WindLanes {
-                mean_speed: v,
-                u,
-                w,
-            } = winds;
+            let v = &winds.mean_speed;
             let [_, _, theta, ydot, zdot, thetadot, _] = head;
             let inputs = RmInputLanes {
                 psi: [
                     lanes(|l| -ydot[l] / v[l]),
                     lanes(|l| -zdot[l] / v[l]),
                     lanes(|l| theta[l] - aero.static_angle),
-                    lanes(|l| u[l] / v[l]),
-                    lanes(|l| w[l] / v[l]),
+                    winds.gust_ratio[0],
+                    winds.gust_ratio[1],
                 ],
                 rotation_rate: *thetadot,
             };
-            let rm = aero.rm.forces_lanes(v, &qstc.sched, &inputs, states, rates);
+            let rm = aero
+                .rm
+                .forces_lanes(&winds.rm, &qstc.sched, &inputs, states, rates);
             for (f, rm) in qstc.force.iter_mut().zip(&rm) {
                 *f = lanes(|l| f[l] + rm[l]);
             }
@@ -165,7 +203,7 @@ impl SectionModel {
     fn qstc_lanes(&self, winds: &WindLanes, x: &Lanes<QSTC_DIM, LANES>) -> QstcLanes {
         let aero = &self.aero;
         let qstc = &aero.qstc;
-        let WindLanes { mean_speed, u, w } = winds;
+        let (mean_speed, u, w) = (&winds.mean_speed, &winds.u, &winds.w);
         let [_, _, theta, ydot, zdot, thetadot, slow_angle] = x;
         let sched = if aero.schedule_on_slow_angle {
             *slow_angle
@@ -200,9 +238,8 @@ impl SectionModel {
             }),
             lanes(|l| q * qstc.chord * vr2[2][l] * moment[l]),
         ];
-        let filter = qstc.chord * aero.slow_angle_vstar;
-        let slow_rate =
-            lanes(|l| std::f64::consts::TAU * mean_speed[l] / filter * (alpha[l] - slow_angle[l]));
+        let cutoff = &winds.slow_cutoff;
+        let slow_rate = lanes(|l| cutoff[l] * (alpha[l] - slow_angle[l]));
         QstcLanes {
             force,
             slow_rate,

@@ -15,14 +15,47 @@ pub struct RmInputLanes<const L: usize> {
     pub rotation_rate: [f64; L],
 }
 
+/// The factors of [`RmBank::forces`] that depend on the mean speed alone, for `L` lanes:
+/// formed once per advance, as the wind is held over it.
+#[derive(Debug, Clone, Copy)]
+pub struct RmSpeedLanes<const L: usize> {
+    /// V/B [1/s].
+    to_physical: [f64; L],
+    /// B/V [s].
+    to_reduced: [f64; L],
+    /// The dynamic pressure scales [N, N, N m] of F_y, F_z and F_θ, component-major.
+    pressure: [[f64; L]; 3],
+}
+
+impl<const L: usize> Default for RmSpeedLanes<L> {
+    /// Zeros, to be set by [`RmBank::speed_lanes`].
+    fn default() -> Self {
+        Self {
+            to_physical: [0.0; L],
+            to_reduced: [0.0; L],
+            pressure: [[0.0; L]; 3],
+        }
+    }
+}
+
 impl RmBank {
-    /// [`Self::forces`] of `L` sections: mean speeds `v` [m/s] (> 0), schedule angles
-    /// `slow_angle` [rad], inputs, states `states` and rates `rates` [1/s] (the bank's
-    /// states, lane form). Returns the forces [N, N, N m], component-major.
+    /// The speed factors of `L` lanes of mean speeds `v` [m/s] (> 0).
+    pub fn speed_lanes<const L: usize>(&self, v: &[f64; L]) -> RmSpeedLanes<L> {
+        let q: [[f64; 3]; L] = lanes(|l| self.dynamic_pressure_scale(v[l]));
+        RmSpeedLanes {
+            to_physical: lanes(|l| v[l] / self.chord),
+            to_reduced: lanes(|l| self.chord / v[l]),
+            pressure: std::array::from_fn(|i| lanes(|l| q[l][i])),
+        }
+    }
+
+    /// [`Self::forces`] of `L` sections: speed factors `speed` (from [`Self::speed_lanes`]),
+    /// schedule angles `slow_angle` [rad], inputs, states `states` and rates `rates` [1/s]
+    /// (the bank's states, lane form). Returns the forces [N, N, N m], component-major.
     #[inline(always)]
     pub fn forces_lanes<const L: usize>(
         &self,
-        v: &[f64; L],
+        speed: &RmSpeedLanes<L>,
         slow_angle: &[f64; L],
         inputs: &RmInputLanes<L>,
         states: &[[f64; L]],
@@ -30,12 +63,15 @@ impl RmBank {
     ) -> [[f64; L]; 3] {
         let n = self.kernel.n_states();
         let (x, dx) = (&states[..n], &mut rates[..n]);
-        let to_physical = lanes(|l| v[l] / self.chord);
-        self.kernel.rates_lanes(&to_physical, &inputs.psi, x, dx);
-        let to_reduced = lanes(|l| self.chord / v[l]);
-        let f = self.outputs_lanes(&to_reduced, slow_angle, inputs, x);
-        let q: [[f64; 3]; L] = lanes(|l| self.dynamic_pressure_scale(v[l]));
-        [0, 1, 2].map(|i| lanes(|l| q[l][i] * f[i][l]))
+        self.kernel
+            .rates_lanes(&speed.to_physical, &inputs.psi, x, dx);
+        let f = self.outputs_lanes(&speed.to_reduced, slow_angle, inputs, x);
+        let q = &speed.pressure;
+        [
+            lanes(|l| q[0][l] * f[0][l]),
+            lanes(|l| q[1][l] * f[1][l]),
+            lanes(|l| q[2][l] * f[2][l]),
+        ]
     }
 
     /// [`Self::outputs`] of `L` lanes.
@@ -256,7 +292,8 @@ mod tests {
                 rotation_rate: std::array::from_fn(|l| value(n + 5, l)),
             };
             let mut rates = vec![[0.0; 4]; n];
-            let forces = bank.forces_lanes(&v, angles, &inputs, &states, &mut rates);
+            let forces =
+                bank.forces_lanes(&bank.speed_lanes(&v), angles, &inputs, &states, &mut rates);
             for l in 0..4 {
                 let single = RmInputs {
                     psi: std::array::from_fn(|c| inputs.psi[c][l]),
