@@ -4,7 +4,7 @@
 //! bit. Lanes whose schedule angles fall in different intervals of a table each get their
 //! own knots' weights (one pass over the states per knot that some lane needs).
 
-use super::{bracket, Kernel, RmBank, COLUMNS, RATE_COLUMN};
+use super::{bracket, Kernel, RmBank, Table, COLUMNS, RATE_COLUMN};
 
 /// The RM inputs of `L` sections: per lane the fields of [`crate::rheology::RmInputs`].
 #[derive(Debug, Clone, Copy)]
@@ -92,47 +92,79 @@ impl RmBank {
             for (b, angle) in brackets.iter_mut().zip(slow_angle) {
                 *b = bracket(&table.angles, *angle);
             }
-            // per force, per lane: [direct, states] at the lower and at the upper knot
-            let (mut lower, mut upper) = ([[[0.0; 2]; L]; 3], [[[0.0; 2]; L]; 3]);
+            // per force, per lane: the outputs at the lower and at the upper knot
+            let (mut lower, mut upper) = ([[0.0; L]; 3], [[0.0; L]; 3]);
             let first = brackets.iter().map(|b| b.0).min().unwrap_or(0);
             let last = brackets.iter().map(|b| b.0 + 1).max().unwrap_or(0);
-            // each knot a lane needs once: a knot's outputs are the same row whether it is
-            // the lower knot of one lane's interval or the upper of another's
-            for knot in first..=last {
-                let needed = |b: &(usize, f64)| b.0 == knot || b.0 + 1 == knot;
-                if !brackets.iter().any(needed) {
-                    continue;
-                }
-                // the knot's row: the lower of its interval, or the last interval's upper
-                let (interval, column) = if knot < table.intervals.len() {
-                    (&table.intervals[knot], 0)
-                } else {
-                    (&table.intervals[knot - 1], 1)
-                };
-                for i in 0..3 {
-                    let direct = paired_dot_lanes(&interval.direct[i], column, &direct_inputs);
-                    let run = self.kernel.runs[i].clone();
-                    let states = paired_dot_lanes(&interval.states[i], column, &x[run]);
-                    for (l, b) in brackets.iter().enumerate() {
-                        if b.0 == knot {
-                            lower[i][l] = [direct[l], states[l]];
+            for start in (first..=last).step_by(KNOT_WINDOW) {
+                let at = self.knot_window_lanes(
+                    table,
+                    start..=last.min(start + KNOT_WINDOW - 1),
+                    &brackets,
+                    &direct_inputs,
+                    x,
+                );
+                for (l, b) in brackets.iter().enumerate() {
+                    let (at_lower, at_upper) =
+                        (b.0.wrapping_sub(start), (b.0 + 1).wrapping_sub(start));
+                    for i in 0..3 {
+                        if at_lower < KNOT_WINDOW {
+                            lower[i][l] = at[at_lower][i][l];
                         }
-                        if b.0 + 1 == knot {
-                            upper[i][l] = [direct[l], states[l]];
+                        if at_upper < KNOT_WINDOW {
+                            upper[i][l] = at[at_upper][i][l];
                         }
                     }
                 }
             }
-            for (i, f) in f.iter_mut().enumerate() {
+            let t: [f64; L] = lanes(|l| brackets[l].1);
+            for ((f, lower), upper) in f.iter_mut().zip(&lower).zip(&upper) {
                 for l in 0..L {
-                    let ([direct_lower, at_lower], [direct_upper, at_upper]) =
-                        (lower[i][l], upper[i][l]);
-                    let t = brackets[l].1;
-                    f[l] += (1.0 - t) * (direct_lower + at_lower) + t * (direct_upper + at_upper);
+                    f[l] += (1.0 - t[l]) * lower[l] + t[l] * upper[l];
                 }
             }
         }
         f
+    }
+}
+
+/// Knots of a table whose outputs [`RmBank::knot_window_lanes`] forms at a time.
+const KNOT_WINDOW: usize = 4;
+
+impl RmBank {
+    /// The outputs (feed-through + states, per force, per lane) at the knots `knots` of
+    /// `table` (at most [`KNOT_WINDOW`]) that some lane's bracket in `brackets` needs, in
+    /// the order of [`Self::outputs`]; knot `knots.start() + k` at entry k. Each knot's
+    /// sums are formed once for every lane, as whole lanes: a knot's outputs are the same
+    /// row whether it is the lower knot of one lane's interval or the upper of another's.
+    #[inline(always)]
+    fn knot_window_lanes<const L: usize>(
+        &self,
+        table: &Table,
+        knots: std::ops::RangeInclusive<usize>,
+        brackets: &[(usize, f64); L],
+        direct_inputs: &[[f64; L]],
+        x: &[[f64; L]],
+    ) -> [[[f64; L]; 3]; KNOT_WINDOW] {
+        let mut at = [[[0.0; L]; 3]; KNOT_WINDOW];
+        for (knot, at) in knots.zip(&mut at) {
+            if !brackets.iter().any(|b| b.0 == knot || b.0 + 1 == knot) {
+                continue;
+            }
+            // the knot's row: the lower of its interval, or the last interval's upper
+            let (interval, column) = if knot < table.intervals.len() {
+                (&table.intervals[knot], 0)
+            } else {
+                (&table.intervals[knot - 1], 1)
+            };
+            for (i, at) in at.iter_mut().enumerate() {
+                let direct = paired_dot_lanes(&interval.direct[i], column, direct_inputs);
+                let run = self.kernel.runs[i].clone();
+                let states = paired_dot_lanes(&interval.states[i], column, &x[run]);
+                *at = lanes(|l| direct[l] + states[l]);
+            }
+        }
+        at
     }
 }
 
@@ -217,9 +249,10 @@ mod tests {
     use crate::rheology::parameters::{ForceComponent, InputComponent, RmParameters};
     use crate::rheology::RmInputs;
 
-    /// Three terms at knots −2°, 2°, 6°, 10° (one table) and one at −2°, 2°, 6° (a second):
-    /// first-order states of their own per knot, second-order pairs shared across knots
-    /// with knot-dependent gains, on inputs θ (with its ψ' feed-through), w and u.
+    /// Two terms at knots −2°, 2°, 6°, 10° (one table), one at −2°, 2°, 6° (a second) and
+    /// one at −2°, 2°, …, 34° (a third, wider than [`KNOT_WINDOW`]): first-order states of
+    /// their own per knot, second-order pairs shared across knots with knot-dependent
+    /// gains, on inputs θ (with its ψ' feed-through), w and u.
     fn bank() -> RmBank {
         let two = Element {
             order: Order::Two,
@@ -256,6 +289,11 @@ mod tests {
                         vec![one(0.4, 0.0, 1.0 + 0.5 * k), scaled(no_rate, 0.5 + k)]
                     }),
                 ),
+                term(
+                    ForceComponent::Y,
+                    InputComponent::W,
+                    knots(10, &|k| vec![one(0.45 + 0.02 * k, 0.0, 1.5 - 0.1 * k)]),
+                ),
             ],
         };
         RmBank::new(&params, 1.2, 2.0, 1.0, true, true).unwrap()
@@ -267,12 +305,12 @@ mod tests {
     }
 
     /// Every lane's forces and rates equal the one-section kernel's bit for bit, with the
-    /// lanes' schedule angles in one interval, straddling knots, on a knot, beyond both ends
-    /// and NaN (a diverging state), in both tables.
+    /// lanes' schedule angles in one interval, straddling knots, on a knot, beyond both ends,
+    /// NaN (a diverging state) and spread over more knots than one window, in every table.
     #[test]
     fn lanes_equal_single_sections_bit_for_bit() {
         let bank = bank();
-        assert_eq!(bank.tables.len(), 2);
+        assert_eq!(bank.tables.len(), 3);
         let n = bank.n_states();
         let deg = f64::to_radians;
         let angle_sets = [
@@ -280,6 +318,8 @@ mod tests {
             [deg(1.0), deg(3.0), deg(7.0), deg(2.0)],
             [deg(-5.0), deg(-2.0), deg(10.0), deg(12.0)],
             [f64::NAN, deg(5.99), deg(6.0), deg(6.01)],
+            [deg(-5.0), deg(3.0), deg(19.0), deg(33.0)],
+            [deg(30.5), deg(1.0), deg(31.0), deg(40.0)],
         ];
         for (s, angles) in angle_sets.iter().enumerate() {
             let v = [4.0, 11.0, 13.3, 25.0];
