@@ -239,6 +239,11 @@ impl Engine {
         self.lane_scratch.resize(threads * scratch, [0.0; LANES]);
     }
 
+    /// The states of sections `first`..`first` + [`LANES`] in lane form into `x`.
+    fn lane_states(&self, first: usize, x: &mut [Lane]) {
+        gather_lanes(&self.blocks[first * BUFFERS * self.dim..], self.dim, x);
+    }
+
     fn state(&self, section: usize) -> &[f64] {
         let start = section * BUFFERS * self.dim;
         &self.blocks[start..start + self.dim]
@@ -511,6 +516,14 @@ fn to_lanes(blocks: &mut [f64], dim: usize, x: &mut [Lane]) {
         let (state, backup) = b.split_at_mut(dim);
         backup[..dim].copy_from_slice(state);
     }
+    gather_lanes(blocks, dim, x);
+}
+
+/// The states (`dim` each) of the [`LANES`] section blocks at the start of `blocks` into
+/// lane form: `x[j][l]` state j of section l.
+#[inline(always)]
+fn gather_lanes(blocks: &[f64], dim: usize, x: &mut [Lane]) {
+    let block = BUFFERS * dim;
     let blocks = &blocks[..LANES * block];
     for (j, x) in x[..dim].iter_mut().enumerate() {
         for (l, v) in x.iter_mut().enumerate() {

@@ -188,12 +188,7 @@ impl SectionBatch {
         for (g, (winds, out)) in groups.enumerate() {
             let first = g * LANES;
             let lanes = model.wind_lanes(winds, &mut held).then(|| {
-                for l in 0..LANES {
-                    let state = self.engine.state(first + l);
-                    for (x, v) in x.iter_mut().zip(state) {
-                        x[l] = *v;
-                    }
-                }
+                self.engine.lane_states(first, x);
                 model.outputs_lanes(winds, &held, x, dx)
             });
             let lanes = lanes.flatten();
