@@ -25,9 +25,9 @@ pub struct AeroInputs {
 pub struct AeroOutputs {
     /// Total aerodynamic force [F_y N, F_z N, F_θ N m] on length L.
     pub force: [f64; 3],
-    /// Kinematic angle of attack α = θ + atan2(w − ż, V + u − ẏ) [rad].
+    /// Kinematic angle of attack α = θ + atan2(w − ż, V + u − ẏ) \[rad\].
     pub alpha: f64,
-    /// Slow angle of attack α_s [rad] (low-pass filtered α).
+    /// Slow angle of attack α_s \[rad\] (low-pass filtered α).
     pub slow_angle: f64,
     /// Some angle was outside the static table.
     pub outside: bool,
@@ -42,7 +42,7 @@ pub struct AeroModel {
     pub slow_angle_vstar: f64,
     /// Schedule B1 and RMs on α_s; otherwise on `static_angle`.
     pub schedule_on_slow_angle: bool,
-    /// Static angle θ0 [rad] used when scheduling is frozen.
+    /// Static angle θ0 \[rad\] used when scheduling is frozen.
     pub static_angle: f64,
     /// The QSTC replaced by its tangent at the static angle and the RMs frozen there
     /// (`aero.linearized`): the section linearised about the mean wind. None: nonlinear.
@@ -58,7 +58,7 @@ impl AeroModel {
     /// Index of the slow angle in the auxiliary states.
     pub const SLOW_ANGLE: usize = 0;
 
-    /// Kinematic angle of attack [rad].
+    /// Kinematic angle of attack \[rad\].
     #[inline]
     pub fn kinematic_angle(inp: &AeroInputs) -> f64 {
         let m = &inp.motion;

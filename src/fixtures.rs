@@ -42,7 +42,7 @@ impl DampedOscillator {
 #[derive(Debug, Clone)]
 pub struct FreeDecay {
     pub config: Config,
-    /// Table 2.5 natural frequencies [Hz] of z and θ.
+    /// Table 2.5 natural frequencies \[Hz\] of z and θ.
     pub frequency: [f64; 2],
     /// Table 2.5 damping ratios [-] of z and θ.
     pub damping_ratio: [f64; 2],

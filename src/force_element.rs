@@ -31,9 +31,9 @@ pub struct ElementSnapshot {
 #[derive(Debug, Clone)]
 pub struct ForceElement {
     pub model: AeroModel,
-    /// Largest RK4 step [s].
+    /// Largest RK4 step \[s\].
     pub max_step: f64,
-    /// |θ| of the prescribed motion above which the run is declared diverging [rad].
+    /// |θ| of the prescribed motion above which the run is declared diverging \[rad\].
     pub divergence_angle: f64,
     aux: DVector<f64>,
     backup: DVector<f64>,
@@ -65,7 +65,7 @@ impl OdeSystem for Held<'_> {
     }
 }
 
-/// `inputs` with the motion moved on by `s` [s] at the accelerations `acc`
+/// `inputs` with the motion moved on by `s` \[s\] at the accelerations `acc`
 /// (vel + acc·s, disp + (vel + ½acc·s)·s); the wind held.
 #[inline]
 pub fn extrapolated(inputs: &AeroInputs, acc: [f64; 3], s: f64) -> AeroInputs {
@@ -78,8 +78,8 @@ pub fn extrapolated(inputs: &AeroInputs, acc: [f64; 3], s: f64) -> AeroInputs {
     inputs
 }
 
-/// Why the element cannot advance from the prescribed rotation `theta` [rad]: |θ| above
-/// `divergence_angle` [rad].
+/// Why the element cannot advance from the prescribed rotation `theta` \[rad\]: |θ| above
+/// `divergence_angle` \[rad\].
 pub fn motion_divergence(theta: f64, divergence_angle: f64) -> Option<String> {
     (theta.abs() > divergence_angle).then(|| {
         format!(
@@ -91,7 +91,7 @@ pub fn motion_divergence(theta: f64, divergence_angle: f64) -> Option<String> {
 }
 
 impl ForceElement {
-    /// Start at `t0` [s] with the auxiliary states in steady state for `inputs`.
+    /// Start at `t0` \[s\] with the auxiliary states in steady state for `inputs`.
     pub fn new(
         model: AeroModel,
         max_step: f64,
@@ -125,7 +125,7 @@ impl ForceElement {
         self.aux.as_slice()
     }
 
-    /// Advance by `span` [s] from the motion and wind `inputs`, in n = ⌈span / max_step⌉
+    /// Advance by `span` \[s\] from the motion and wind `inputs`, in n = ⌈span / max_step⌉
     /// equal RK4 steps (the rule of [`crate::simulation::Simulation`]). The wind and the
     /// velocities are held; the displacements move with the velocities,
     /// disp(t) = disp + vel·(t − t0), so the RM input θ and its rate θ̇ stay consistent: with

@@ -48,11 +48,11 @@ pub const RK4_STABLE_STEP: f64 = 2.0;
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct StepSettings {
     pub integrator: IntegratorKind,
-    /// Largest RK4 step [s].
+    /// Largest RK4 step \[s\].
     pub max_step: f64,
     pub rtol: f64,
     pub atol: f64,
-    /// |θ| above which the run is declared diverging [rad].
+    /// |θ| above which the run is declared diverging \[rad\].
     pub divergence_angle: f64,
 }
 
@@ -68,7 +68,7 @@ impl StepSettings {
     }
 }
 
-/// [`Simulation::rk4_step`] of `model` with the largest step `max_step` [s].
+/// [`Simulation::rk4_step`] of `model` with the largest step `max_step` \[s\].
 pub fn rk4_step(model: &SectionModel, max_step: f64, v: f64) -> f64 {
     let rate = model.aero.rm.fastest_reduced_rate() * v.abs() / model.aero.qstc.chord;
     let divisions = (max_step * rate / RK4_STABLE_STEP).ceil().max(1.0);
@@ -76,7 +76,7 @@ pub fn rk4_step(model: &SectionModel, max_step: f64, v: f64) -> f64 {
 }
 
 /// Why section state `state` counts as diverged: a non-finite component or |θ| above
-/// `divergence_angle` [rad]; `None` if it does not.
+/// `divergence_angle` \[rad\]; `None` if it does not.
 pub fn divergence_reason(state: &[f64], divergence_angle: f64) -> Option<String> {
     // one pass without an exit per component (it vectorises), the search only on failure
     if !state.iter().fold(true, |finite, v| finite & v.is_finite()) {
@@ -96,7 +96,7 @@ pub fn divergence_reason(state: &[f64], divergence_angle: f64) -> Option<String>
 
 /// Whether no lane of the section states `x` (lane form: `x[j][l]`, component j of section
 /// l) has a [`divergence_reason`]: every component finite and every |θ| ≤
-/// `divergence_angle` [rad].
+/// `divergence_angle` \[rad\].
 pub fn lanes_within<const L: usize>(x: &[[f64; L]], divergence_angle: f64) -> bool {
     // 0·v is ±0 for a finite v and NaN otherwise: the sums stay 0 only if all are finite
     // (four rows at a time, so the adds do not wait on one another)
@@ -172,7 +172,7 @@ impl Simulation {
         self.diverged
     }
 
-    /// Advance by `span` [s] with the wind given by `wind` as a function of time.
+    /// Advance by `span` \[s\] with the wind given by `wind` as a function of time.
     pub fn advance<W: WindField + ?Sized>(&mut self, span: f64, wind: &W) -> Result<(), SimError> {
         if !(span.is_finite() && span > 0.0) {
             return Err(SimError::InvalidStep(format!(
@@ -227,7 +227,7 @@ impl Simulation {
         self.advance(span, &Steady(sample))
     }
 
-    /// RK4 step [s] at mean speed `v`: `settings.max_step`, divided by the smallest integer
+    /// RK4 step \[s\] at mean speed `v`: `settings.max_step`, divided by the smallest integer
     /// that keeps the fastest RM pole inside the stability region, |hλ| ≤
     /// [`RK4_STABLE_STEP`]. An integer fraction keeps steps that are multiples of
     /// `max_step` on one uniform grid (variable communication steps give the same arithmetic).

@@ -19,7 +19,7 @@ pub struct Structure {
 }
 
 impl Structure {
-    /// From the modal parameters of a configuration and the section length L [m].
+    /// From the modal parameters of a configuration and the section length L \[m\].
     pub fn from_config(cfg: &StructureConfig, length: f64) -> Self {
         let mass = [cfg.mass * length, cfg.mass * length, cfg.inertia * length];
         let freq = cfg.frequency.as_array();
@@ -40,7 +40,7 @@ impl Structure {
         [0, 1, 2].map(|i| self.stiffness[i] * (disp[i] - self.rest[i]) + self.damping[i] * vel[i])
     }
 
-    /// Mechanical energy ½ẋᵀMẋ + ½(x − x_rest)ᵀK(x − x_rest) [J].
+    /// Mechanical energy ½ẋᵀMẋ + ½(x − x_rest)ᵀK(x − x_rest) \[J\].
     pub fn energy(&self, disp: &[f64; 3], vel: &[f64; 3]) -> f64 {
         (0..3)
             .map(|i| {

@@ -55,7 +55,7 @@ impl std::fmt::Display for Location {
     }
 }
 
-/// Largest text file read [bytes]: 16 MiB, 100 times the largest shipped dataset.
+/// Largest text file read \[bytes\]: 16 MiB, 100 times the largest shipped dataset.
 pub const MAX_TEXT_FILE_BYTES: u64 = 16 << 20;
 
 /// The UTF-8 text of the regular file `path`; `Err` says why not, without its contents.

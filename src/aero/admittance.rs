@@ -17,8 +17,8 @@ use crate::dataset::{AdmittanceModel, AdmittanceSet, Dataset, Provenance};
 use nalgebra::{Complex, DMatrix, DVector};
 use std::f64::consts::TAU;
 
-/// Davenport's function χ_D(f) [-] of a section of chord B [m] in a mean wind V [m/s] at
-/// frequency f [Hz] (A. G. Davenport, "Buffeting of a suspension bridge by storm winds",
+/// Davenport's function χ_D(f) [-] of a section of chord B \[m\] in a mean wind V [m/s] at
+/// frequency f \[Hz\] (A. G. Davenport, "Buffeting of a suspension bridge by storm winds",
 /// J. Struct. Div. ASCE 88(ST3), 1962; model-spec §7): χ_D = 2(7f̂ − 1 + e^(−7f̂)) / (7f̂)²,
 /// f̂ = fB/V. It is the admittance of the force amplitude (the force PSD carries χ_D²). It
 /// tends to 1 as f → 0 and to 2/(7f̂) for large f̂.

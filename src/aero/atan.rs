@@ -33,7 +33,7 @@ const Q: [f64; 5] = [
     194.550_657_148_261_4,
 ];
 
-/// atan(num/den) [rad] for den > 0 (the caller's condition: atan2(num, den) there), without
+/// atan(num/den) \[rad\] for den > 0 (the caller's condition: atan2(num, den) there), without
 /// forming num/den before the reduction: one division for the reduced argument, one for
 /// the rational form. NaN in num gives NaN; num = ±∞ gives ±π/2.
 #[inline(always)]
@@ -53,7 +53,7 @@ pub fn atan_ratio(num: f64, den: f64) -> f64 {
     (offset + (r + low)).copysign(num)
 }
 
-/// atan(x) [rad], the same arithmetic ([`atan_ratio`] with den = 1).
+/// atan(x) \[rad\], the same arithmetic ([`atan_ratio`] with den = 1).
 #[inline]
 pub fn atan(x: f64) -> f64 {
     atan_ratio(x, 1.0)

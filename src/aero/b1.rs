@@ -3,7 +3,7 @@
 use super::pchip::PchipSet;
 use crate::dataset::B1Table;
 
-/// B1_y, B1_z, B1_θ [m] as functions of the mean angle [rad].
+/// B1_y, B1_z, B1_θ \[m\] as functions of the mean angle \[rad\].
 #[derive(Debug, Clone, PartialEq)]
 pub struct B1Lengths {
     /// B1_y/B, B1_z/B, B1_θ/B [-] against the mean angle [rad].
@@ -20,7 +20,7 @@ impl B1Lengths {
         }
     }
 
-    /// [B1_y, B1_z, B1_θ] in metres at mean angle `angle` [rad]; held at the table ends.
+    /// [B1_y, B1_z, B1_θ] in metres at mean angle `angle` \[rad\]; held at the table ends.
     #[inline]
     pub fn at(&self, angle: f64) -> [f64; 3] {
         let k = self.ratio.knots();
@@ -28,7 +28,7 @@ impl B1Lengths {
         [0, 1, 2].map(|i| self.ratio.value_at(&at, i) * self.chord)
     }
 
-    /// [`Self::at`] at `L` mean angles [rad], the look-ups in lanes: `[component][lane]`.
+    /// [`Self::at`] at `L` mean angles \[rad\], the look-ups in lanes: `[component][lane]`.
     #[inline(always)]
     pub fn at_lanes<const L: usize>(&self, angle: &[f64; L]) -> [[f64; L]; 3] {
         let k = self.ratio.knots();

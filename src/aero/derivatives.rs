@@ -99,7 +99,7 @@ impl AngleVstarTable {
 }
 
 /// The 18 PoliMi flutter derivatives of a dataset as functions of V* [-] and the mean angle
-/// [rad].
+/// \[rad\].
 ///
 /// Interpolation: PCHIP along V* at each tabulated mean angle, values held constant outside
 /// that angle's V* range (the high-V* end is the quasi-steady plateau, the low end is the
@@ -130,19 +130,19 @@ impl FlutterDerivatives {
         })
     }
 
-    /// [p1..p6, h1..h6, a1..a6] [-] at reduced velocity `vstar` [-] and mean angle `angle` [rad].
+    /// [p1..p6, h1..h6, a1..a6] [-] at reduced velocity `vstar` [-] and mean angle `angle` \[rad\].
     pub fn at(&self, vstar: f64, angle_rad: f64) -> [f64; 18] {
         let mut d = [0.0; 18];
         self.table.at(vstar, angle_rad, &mut d);
         d
     }
 
-    /// Tabulated mean angles [deg], increasing.
+    /// Tabulated mean angles \[deg\], increasing.
     pub fn angles_deg(&self) -> Vec<f64> {
         self.table.angles_deg()
     }
 
-    /// V* range [-] tabulated at both mean angles bracketing `angle` [rad] (the range where
+    /// V* range [-] tabulated at both mean angles bracketing `angle` \[rad\] (the range where
     /// [`Self::at`] holds no value).
     pub fn vstar_range(&self, angle: f64) -> (f64, f64) {
         self.table.vstar_range(angle)
@@ -150,7 +150,7 @@ impl FlutterDerivatives {
 }
 
 /// The six complex admittances χ_yu, χ_yw, χ_zu, χ_zw, χ_θu, χ_θw [-] of a dataset as
-/// functions of V* [-] and mean angle [rad]; real and imaginary parts interpolated like
+/// functions of V* [-] and mean angle \[rad\]; real and imaginary parts interpolated like
 /// [`FlutterDerivatives`] (PCHIP along V*, held at the ends, linear between angles).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Admittances {
@@ -177,19 +177,19 @@ impl Admittances {
         })
     }
 
-    /// [χ_yu, χ_yw, χ_zu, χ_zw, χ_θu, χ_θw] [-] at `vstar` [-], mean angle `angle_rad` [rad].
+    /// [χ_yu, χ_yw, χ_zu, χ_zw, χ_θu, χ_θw] [-] at `vstar` [-], mean angle `angle_rad` \[rad\].
     pub fn at(&self, vstar: f64, angle_rad: f64) -> [Complex<f64>; 6] {
         let mut v = [0.0; 12];
         self.table.at(vstar, angle_rad, &mut v);
         std::array::from_fn(|i| Complex::new(v[2 * i], v[2 * i + 1]))
     }
 
-    /// Tabulated mean angles [deg], increasing.
+    /// Tabulated mean angles \[deg\], increasing.
     pub fn angles_deg(&self) -> Vec<f64> {
         self.table.angles_deg()
     }
 
-    /// V* range [-] tabulated at both mean angles bracketing `angle` [rad].
+    /// V* range [-] tabulated at both mean angles bracketing `angle` \[rad\].
     pub fn vstar_range(&self, angle: f64) -> (f64, f64) {
         self.table.vstar_range(angle)
     }

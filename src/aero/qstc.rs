@@ -15,9 +15,9 @@ pub struct Motion {
 /// QSTC forces on the section length L and the per-component angles of attack.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct QstcForces {
-    /// [F_y, F_z] [N] and F_θ [N m].
+    /// [F_y, F_z] \[N\] and F_θ [N m].
     pub force: [f64; 3],
-    /// Angle of attack α_i = θ + ψ_i [rad] of each component.
+    /// Angle of attack α_i = θ + ψ_i \[rad\] of each component.
     pub alpha: [f64; 3],
     /// Some α_i was outside the static-coefficient table.
     pub outside: bool,
@@ -30,11 +30,11 @@ pub struct QstcMatrices {
     pub stiffness: Matrix3<f64>,
     /// Aerodynamic damping R_aQ [N s/m …], eq. 1-43.
     pub damping: Matrix3<f64>,
-    /// Admittance A_mQ [N] per unit b = (u/V, w/V), eq. 1-45.
+    /// Admittance A_mQ \[N\] per unit b = (u/V, w/V), eq. 1-45.
     pub admittance: Matrix3x2<f64>,
 }
 
-/// Angle [rad] of the relative wind (horizontal, vertical) components [m/s]: atan2, taken
+/// Angle \[rad\] of the relative wind (horizontal, vertical) components [m/s]: atan2, taken
 /// for the forward flow of every non-diverged run as the branch-free
 /// [`super::atan::atan_ratio`] (within 2 ulp of atan2; the batched engine runs it across
 /// sections in vector lanes, so one section runs the same arithmetic as a lane).
@@ -54,16 +54,16 @@ pub struct Qstc {
     pub b1: B1Lengths,
     /// Air density ρ [kg/m³].
     pub air_density: f64,
-    /// Chord B [m].
+    /// Chord B \[m\].
     pub chord: f64,
-    /// Section length L [m].
+    /// Section length L \[m\].
     pub length: f64,
     /// Include the B1 θ̇ terms (`aero.qstc.b1_correction`).
     pub b1_correction: bool,
 }
 
 impl Qstc {
-    /// B1 lengths [m] used at slow angle `slow_angle` [rad] (zero when the correction is off).
+    /// B1 lengths \[m\] used at slow angle `slow_angle` \[rad\] (zero when the correction is off).
     #[inline]
     pub fn b1_at(&self, slow_angle: f64) -> [f64; 3] {
         if self.b1_correction {
@@ -73,7 +73,7 @@ impl Qstc {
         }
     }
 
-    /// [`Self::b1_at`] at `L` slow angles [rad]: `[component][lane]`.
+    /// [`Self::b1_at`] at `L` slow angles \[rad\]: `[component][lane]`.
     #[inline(always)]
     pub fn b1_lanes<const L: usize>(&self, slow_angle: &[f64; L]) -> [[f64; L]; 3] {
         if self.b1_correction {
@@ -109,14 +109,14 @@ impl Qstc {
         }
     }
 
-    /// Closed-form linearisation at rest at angle `theta0` [rad] in mean wind `v` [m/s],
+    /// Closed-form linearisation at rest at angle `theta0` \[rad\] in mean wind `v` [m/s],
     /// eq. 1-43..1-45 with the B1 lengths at `theta0` (and the moment row of A_m carrying B,
     /// which eq. 1-45 drops by a typo).
     pub fn linearization(&self, theta0: f64, v: f64) -> QstcMatrices {
         self.tangent(theta0).matrices(self, v)
     }
 
-    /// The tangent of the forces at rest at angle `theta0` [rad] (`aero.linearized`).
+    /// The tangent of the forces at rest at angle `theta0` \[rad\] (`aero.linearized`).
     pub fn tangent(&self, theta0: f64) -> QstcTangent {
         QstcTangent {
             angle: theta0,
@@ -156,7 +156,7 @@ impl Qstc {
 /// The QSTC at rest at one angle: the coefficients, slopes and B1 lengths there.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct QstcTangent {
-    /// Angle θ0 [rad] of the tangent (the static angle).
+    /// Angle θ0 \[rad\] of the tangent (the static angle).
     pub angle: f64,
     coefficients: Coefficients,
     /// B1 lengths [m] at θ0 (zero when the correction is off).

@@ -24,7 +24,7 @@ const DRAG: usize = 0;
 const LIFT: usize = 1;
 const MOMENT: usize = 2;
 
-/// Static coefficient curves against the angle of attack [rad].
+/// Static coefficient curves against the angle of attack \[rad\].
 #[derive(Debug, Clone, PartialEq)]
 pub struct StaticCoefficients {
     /// C_D, C_L, C_M on the table's angles.
@@ -45,12 +45,12 @@ impl StaticCoefficients {
         }
     }
 
-    /// Table range [rad].
+    /// Table range \[rad\].
     pub fn range(&self) -> (f64, f64) {
         self.range
     }
 
-    /// Replace the curves by their tangents at `angle` [rad].
+    /// Replace the curves by their tangents at `angle` \[rad\].
     pub fn linearize_about(&mut self, angle: f64) {
         self.linear_about = None;
         self.linear_about = Some((angle, self.at(angle)));
@@ -60,7 +60,7 @@ impl StaticCoefficients {
         self.linear_about.is_some()
     }
 
-    /// (C_D, C_L, outside the table) at `alpha` [rad]: the force components' share of
+    /// (C_D, C_L, outside the table) at `alpha` \[rad\]: the force components' share of
     /// [`Self::at`], two curve look-ups instead of three.
     #[inline]
     pub fn drag_lift(&self, alpha: f64) -> (f64, f64, bool) {
@@ -75,7 +75,7 @@ impl StaticCoefficients {
         )
     }
 
-    /// (C_M, outside the table) at `alpha` [rad]: one curve look-up.
+    /// (C_M, outside the table) at `alpha` \[rad\]: one curve look-up.
     #[inline]
     pub fn moment(&self, alpha: f64) -> (f64, bool) {
         if let Some(c) = self.tangent(alpha) {
@@ -85,7 +85,7 @@ impl StaticCoefficients {
         (self.curves.value_at(&at, MOMENT), at.outside)
     }
 
-    /// [`Self::drag_lift`]'s (C_D, C_L) at `L` angles [rad], the look-ups in lanes.
+    /// [`Self::drag_lift`]'s (C_D, C_L) at `L` angles \[rad\], the look-ups in lanes.
     #[inline(always)]
     pub fn drag_lift_lanes<const L: usize>(&self, alpha: &[f64; L]) -> [[f64; L]; 2] {
         if self.linear_about.is_some() {
@@ -96,7 +96,7 @@ impl StaticCoefficients {
         [values[DRAG], values[LIFT]]
     }
 
-    /// [`Self::moment`]'s C_M at `L` angles [rad], the look-up in lanes.
+    /// [`Self::moment`]'s C_M at `L` angles \[rad\], the look-up in lanes.
     #[inline(always)]
     pub fn moment_lanes<const L: usize>(&self, alpha: &[f64; L]) -> [f64; L] {
         if self.linear_about.is_some() {
@@ -105,7 +105,7 @@ impl StaticCoefficients {
         self.curves.values_lanes(alpha)[MOMENT]
     }
 
-    /// Whether each of `L` angles [rad] is outside the table: the `outside` of
+    /// Whether each of `L` angles \[rad\] is outside the table: the `outside` of
     /// [`Self::drag_lift`] and [`Self::moment`] (NaN outside for the curves, inside for their
     /// tangents).
     pub fn outside_lanes<const L: usize>(&self, alpha: &[f64; L]) -> [bool; L] {
@@ -135,7 +135,7 @@ impl StaticCoefficients {
         })
     }
 
-    /// Coefficients at angle of attack `alpha` [rad].
+    /// Coefficients at angle of attack `alpha` \[rad\].
     #[inline]
     pub fn at(&self, alpha: f64) -> Coefficients {
         if let Some(c) = self.tangent(alpha) {

@@ -188,13 +188,13 @@ pub fn sears(k: f64) -> Complex<f64> {
 }
 
 /// Complex amplitudes of the flat-plate lift L_up [N/m] (up +) and pitching moment M
-/// [N m/m] (nose-up +, about mid-chord) for the harmonic motion z = ẑ e^{iωt} [m],
-/// θ = θ̂ e^{iωt} [rad], straight from the Theodorsen expressions of model-spec §4:
+/// [N m/m] (nose-up +, about mid-chord) for the harmonic motion z = ẑ e^{iωt} \[m\],
+/// θ = θ̂ e^{iωt} \[rad\], straight from the Theodorsen expressions of model-spec §4:
 ///
 /// L_up = 2πρUb C(k) [−ż + Uθ + (b/2)θ̇] + πρb² (−z̈ + Uθ̇),
 /// M    = −πρb³ [−½ z̈ + Uθ̇ + (b/8) θ̈] + (b/2) L_up.
 ///
-/// `rho` air density [kg/m³], `u` wind speed [m/s], `b` half-chord [m], `omega` [rad/s].
+/// `rho` air density [kg/m³], `u` wind speed [m/s], `b` half-chord \[m\], `omega` [rad/s].
 pub fn theodorsen_forces(
     rho: f64,
     u: f64,

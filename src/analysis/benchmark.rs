@@ -26,7 +26,7 @@ use crate::wind::{WindError, WindField};
 use serde::Serialize;
 use std::time::Instant;
 
-/// The wind of a configuration over a duration [s] (the CLI passes the crate's generator).
+/// The wind of a configuration over a duration \[s\] (the CLI passes the crate's generator).
 pub type WindSource<'a> = &'a dyn Fn(&Config, f64) -> Result<Box<dyn WindField>, WindError>;
 
 /// Benchmark settings.
@@ -36,7 +36,7 @@ pub struct Settings {
     pub speeds: Vec<f64>,
     /// Target relative standard error of the time-domain σ̂ [-]; sets the record length.
     pub target_error: f64,
-    /// Longest analysed record [s] (the achieved error is reported).
+    /// Longest analysed record \[s\] (the achieved error is reported).
     pub max_duration: f64,
     /// Also run the nonlinear section in the same wind (`*_td_nonlinear`).
     pub nonlinear: bool,
@@ -61,30 +61,30 @@ pub struct Row {
     pub v: f64,
     /// `stable`, or `unstable: above the flutter speed …` (statistics then absent).
     pub status: String,
-    /// Heave natural frequency [Hz] and damping ratio [-] (absent when overdamped).
+    /// Heave natural frequency \[Hz\] and damping ratio [-] (absent when overdamped).
     pub f_heave: Option<f64>,
     pub zeta_heave: Option<f64>,
-    /// Torsion natural frequency [Hz] and damping ratio [-].
+    /// Torsion natural frequency \[Hz\] and damping ratio [-].
     pub f_torsion: Option<f64>,
     pub zeta_torsion: Option<f64>,
-    /// σ_z [m] time domain (the linearised section) and frequency domain (with the
+    /// σ_z \[m\] time domain (the linearised section) and frequency domain (with the
     /// Davenport admittance).
     pub std_z_td: Option<f64>,
     pub std_z_fd: Option<f64>,
-    /// σ_θ·B/2 [m] time domain (the linearised section) and frequency domain (with the
+    /// σ_θ·B/2 \[m\] time domain (the linearised section) and frequency domain (with the
     /// Davenport admittance).
     pub std_theta_half_b_td: Option<f64>,
     pub std_theta_half_b_fd: Option<f64>,
-    /// Frequency-domain σ_z [m] and σ_θ·B/2 [m] of the model as simulated (no admittance
+    /// Frequency-domain σ_z \[m\] and σ_θ·B/2 \[m\] of the model as simulated (no admittance
     /// beyond the model's own): the reference of the time-domain numbers.
     pub std_z_fd_model: Option<f64>,
     pub std_theta_half_b_fd_model: Option<f64>,
     /// Relative standard error [-] of the time-domain σ̂_z and σ̂_θ, from B_e and T.
     pub td_standard_error_z: Option<f64>,
     pub td_standard_error_theta: Option<f64>,
-    /// Analysed time-domain record length [s] (after the transient).
+    /// Analysed time-domain record length \[s\] (after the transient).
     pub td_duration: Option<f64>,
-    /// σ_z [m] and σ_θ·B/2 [m] of the nonlinear section in the same wind (when asked).
+    /// σ_z \[m\] and σ_θ·B/2 \[m\] of the nonlinear section in the same wind (when asked).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub std_z_td_nonlinear: Option<f64>,
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -96,17 +96,17 @@ pub struct Row {
 pub enum Record {
     /// Sized for a relative standard error `error` [-] of σ̂ on the free DOF of narrowest
     /// statistical bandwidth B_e: T = 1/(4 ε² B_e) (Bendat & Piersol §8.2), within
-    /// [[`MIN_RECORD`], `max_duration`] [s].
+    /// [[`MIN_RECORD`], `max_duration`] \[s\].
     TargetError { error: f64, max_duration: f64 },
-    /// A fixed record [s].
+    /// A fixed record \[s\].
     Duration(f64),
 }
 
-/// Shortest record sized by a target error [s] (ten periods of the slowest 11a/11c mode).
+/// Shortest record sized by a target error \[s\] (ten periods of the slowest 11a/11c mode).
 pub const MIN_RECORD: f64 = 600.0;
 
 impl Record {
-    /// Record length [s] for the response statistics `stats` of the free DOFs `dofs`.
+    /// Record length \[s\] for the response statistics `stats` of the free DOFs `dofs`.
     pub fn duration(&self, stats: &SpectralStats, dofs: &[usize]) -> f64 {
         match *self {
             Record::Duration(t) => t,
@@ -135,10 +135,10 @@ pub struct TimeDomain {
     /// Relative standard error of each σ̂ [-], from the linearised model's B_e and the
     /// record length (0 on restrained DOFs).
     pub standard_error: [f64; 3],
-    /// Analysed record [s] and the transient before it [s].
+    /// Analysed record \[s\] and the transient before it \[s\].
     pub duration: f64,
     pub transient: f64,
-    /// Wall time of the run [s] (wind generation and integration).
+    /// Wall time of the run \[s\] (wind generation and integration).
     pub wall_time: f64,
 }
 
@@ -244,7 +244,7 @@ fn input_psd(turb: &TurbulenceConfig, v: f64) -> impl Fn(f64) -> [f64; 2] + '_ {
 /// The benchmark result.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Benchmark {
-    /// Flutter speed [m/s] and frequency [Hz] of the configured model.
+    /// Flutter speed [m/s] and frequency \[Hz\] of the configured model.
     pub flutter_speed: f64,
     pub flutter_frequency: f64,
     pub flutter_mode: Dof,
@@ -412,7 +412,7 @@ pub mod step_11c {
     pub const RESPONSE_SPEEDS: [f64; 4] = [15.0, 30.0, 45.0, 60.0];
     /// Continuation step of the p-k mode tracking [m/s].
     const TRACK_STEP: f64 = 0.5;
-    /// Default time-domain record [s] (issue 15: 60 000 s runs at 15–60 m/s).
+    /// Default time-domain record \[s\] (issue 15: 60 000 s runs at 15–60 m/s).
     pub const RECORD: f64 = 60_000.0;
 
     /// Torsional mode at one speed.
@@ -421,13 +421,13 @@ pub mod step_11c {
         /// Mean wind speed [m/s].
         #[serde(rename = "V")]
         pub v: f64,
-        /// |Im λ|/2π [Hz].
+        /// |Im λ|/2π \[Hz\].
         pub frequency: f64,
         /// −Re λ/|λ| [-] (negative above flutter).
         pub damping_ratio: f64,
     }
 
-    /// Standard deviations at one speed: σ_y [m], σ_z [m], σ_θ·B/2 [m]. `*_fd` from the
+    /// Standard deviations at one speed: σ_y \[m\], σ_z \[m\], σ_θ·B/2 \[m\]. `*_fd` from the
     /// flutter derivatives; `*_fd_model` of the RM section's linearisation as simulated
     /// (the reference of the time domain); `*_td` the time domain of that linearised section,
     /// `*_td_nonlinear` of the nonlinear section in the same wind. The RM and time-domain
@@ -461,15 +461,15 @@ pub mod step_11c {
         pub td_standard_error_z: Option<f64>,
         #[serde(skip_serializing_if = "Option::is_none")]
         pub td_standard_error_theta: Option<f64>,
-        /// Analysed record [s] (after the transient) and the transient before it [s].
+        /// Analysed record \[s\] (after the transient) and the transient before it \[s\].
         #[serde(skip_serializing_if = "Option::is_none")]
         pub td_duration: Option<f64>,
         #[serde(skip_serializing_if = "Option::is_none")]
         pub td_transient: Option<f64>,
-        /// Wall time of the time-domain run on this machine [s].
+        /// Wall time of the time-domain run on this machine \[s\].
         #[serde(skip_serializing_if = "Option::is_none")]
         pub td_wall_time: Option<f64>,
-        /// σ_y, σ_z, σ_θ·B/2 [m] of the nonlinear section in the same wind and record (when
+        /// σ_y, σ_z, σ_θ·B/2 \[m\] of the nonlinear section in the same wind and record (when
         /// asked; their standard errors are those of `*_td`).
         #[serde(skip_serializing_if = "Option::is_none")]
         pub std_y_td_nonlinear: Option<f64>,
@@ -481,7 +481,7 @@ pub mod step_11c {
 
     #[derive(Debug, Clone, PartialEq, Serialize)]
     pub struct Benchmark {
-        /// p-k flutter speed [m/s] and frequency [Hz].
+        /// p-k flutter speed [m/s] and frequency \[Hz\].
         pub flutter_speed: f64,
         pub flutter_frequency: f64,
         /// Flutter speed of the RM section [m/s] (every eigenvalue), with the time domain.

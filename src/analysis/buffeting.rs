@@ -26,12 +26,12 @@ pub use crate::wind::turbulence::{von_karman_u, von_karman_w};
 pub struct SpectralStats {
     /// Standard deviations [m, m, rad].
     pub sigma: [f64; 3],
-    /// Statistical bandwidths B_e [Hz].
+    /// Statistical bandwidths B_e \[Hz\].
     pub bandwidth: [f64; 3],
 }
 
 impl SpectralStats {
-    /// Relative standard error of σ̂ of `dof` from a record of `duration` [s] [-].
+    /// Relative standard error of σ̂ of `dof` from a record of `duration` \[s\] [-].
     pub fn sigma_error(&self, dof: usize, duration: f64) -> f64 {
         0.5 / (self.bandwidth[dof] * duration).sqrt()
     }
@@ -116,7 +116,7 @@ impl HessenbergForm {
 }
 
 /// σ and B_e of the response of `lin` to the input PSD `s_b(f)` [1/Hz], integrated over
-/// (0, `f_max`] [Hz] by adaptive Simpson with break points around every lightly damped
+/// (0, `f_max`] \[Hz\] by adaptive Simpson with break points around every lightly damped
 /// pole (relative accuracy ≈ 1e-8).
 pub fn spectral_response(
     lin: &LinearModel,
@@ -135,8 +135,8 @@ pub fn spectral_response(
 }
 
 /// σ and B_e of the one-sided response PSD `g(f)` of (y, z, θ) [unit²/Hz], integrated over
-/// (0, `f_max`] [Hz] by adaptive Simpson with break points around every lightly damped pole
-/// (`poles`: natural frequency [Hz], damping ratio [-]; relative accuracy ≈ 1e-8).
+/// (0, `f_max`] \[Hz\] by adaptive Simpson with break points around every lightly damped pole
+/// (`poles`: natural frequency \[Hz\], damping ratio [-]; relative accuracy ≈ 1e-8).
 pub fn integrate_response(
     g: &dyn Fn(f64) -> [f64; 3],
     poles: &[(f64, f64)],
@@ -228,15 +228,15 @@ fn adaptive(
 pub struct RecordStats {
     /// Standard deviations of y, z, θ [m, m, rad] after the transient.
     pub sigma: [f64; 3],
-    /// Analysed duration [s] (after the transient).
+    /// Analysed duration \[s\] (after the transient).
     pub duration: f64,
 }
 
 /// Steps between two progress reports of [`simulate_std_reporting`].
 pub const PROGRESS_STEPS: usize = 4096;
 
-/// Simulate `model` from its static equilibrium in `wind` for `transient + duration` [s]
-/// with the step settings of `run`, and return σ of y, z, θ over the last `duration` [s].
+/// Simulate `model` from its static equilibrium in `wind` for `transient + duration` \[s\]
+/// with the step settings of `run`, and return σ of y, z, θ over the last `duration` \[s\].
 pub fn simulate_std(
     model: SectionModel,
     run: &RunConfig,

@@ -24,7 +24,7 @@ pub struct Buffeting {
 }
 
 impl FlutterSection {
-    /// One-sided PSD [m²/Hz, m²/Hz, rad²/Hz] of (y, z, θ) at `f` [Hz] and mean speed `v`
+    /// One-sided PSD [m²/Hz, m²/Hz, rad²/Hz] of (y, z, θ) at `f` \[Hz\] and mean speed `v`
     /// [m/s] for the input PSDs `s_b` = (S_u/V², S_w/V²) [1/Hz]; zero on restrained DOFs.
     pub fn buffeting_psd(
         &self,
@@ -76,7 +76,7 @@ impl FlutterSection {
     }
 
     /// σ and B_e of the buffeting response at speed `v` [m/s], integrated over (0, `f_max`]
-    /// [Hz] with break points at the p-k modes of `modes` (eigenvalues [1/s]).
+    /// \[Hz\] with break points at the p-k modes of `modes` (eigenvalues [1/s]).
     pub fn buffeting_response(
         &self,
         t: Transfer,

@@ -33,7 +33,7 @@ pub struct UnstableInterval {
 pub struct Flutter {
     /// Flutter speed [m/s]: onset of the first unstable interval.
     pub flutter_speed: f64,
-    /// Natural frequency |λ|/2π of the unstable eigenvalue at the onset [Hz].
+    /// Natural frequency |λ|/2π of the unstable eigenvalue at the onset \[Hz\].
     pub flutter_frequency: f64,
     /// Its label: the DOF of its largest structural energy share.
     pub mode: Dof,

@@ -42,9 +42,9 @@ pub struct Mode {
     /// Eigenvalue λ [1/s] (upper half plane).
     #[serde(skip)]
     pub eigenvalue: Complex<f64>,
-    /// Natural frequency |λ|/2π [Hz].
+    /// Natural frequency |λ|/2π \[Hz\].
     pub frequency: f64,
-    /// Damped frequency |Im λ|/2π [Hz].
+    /// Damped frequency |Im λ|/2π \[Hz\].
     pub damped_frequency: f64,
     /// Damping ratio −Re λ/|λ| [-].
     pub damping_ratio: f64,
@@ -213,7 +213,7 @@ pub struct Eigenvalue {
     pub real_part: f64,
     /// |Im λ| [1/s].
     pub imag_part: f64,
-    /// Natural frequency |λ|/2π [Hz].
+    /// Natural frequency |λ|/2π \[Hz\].
     pub frequency: f64,
     /// Damping ratio −Re λ/|λ| [-].
     pub damping_ratio: f64,
@@ -269,7 +269,7 @@ pub fn all_eigenvalues(
 pub struct ModalPoint {
     /// Mean wind speed [m/s].
     pub speed: f64,
-    /// Static angle θ0 [rad].
+    /// Static angle θ0 \[rad\].
     pub static_angle: f64,
     pub modes: Vec<Mode>,
     /// Largest real part of any eigenvalue of A [1/s] (> 0: unstable, whatever the mode).

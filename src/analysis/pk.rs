@@ -29,11 +29,11 @@ pub type Transfer<'a> = &'a dyn Fn(f64) -> [[Complex<f64>; 3]; 3];
 #[derive(Debug, Clone, PartialEq)]
 pub struct FlutterSection {
     pub structure: Structure,
-    /// Chord B [m].
+    /// Chord B \[m\].
     pub chord: f64,
     /// Air density ρ [kg/m³].
     pub air_density: f64,
-    /// Section length L [m].
+    /// Section length L \[m\].
     pub length: f64,
 }
 
@@ -42,7 +42,7 @@ pub struct FlutterSection {
 pub struct FrequencyDomainFlutter {
     /// Flutter speed [m/s].
     pub speed: f64,
-    /// Flutter frequency ω/2π [Hz].
+    /// Flutter frequency ω/2π \[Hz\].
     pub frequency: f64,
     /// Reduced velocity V* = V/(fB) at flutter [-].
     pub vstar: f64,
@@ -288,7 +288,7 @@ impl FlutterSection {
 
 /// Selberg's empirical flutter formula for a flat plate (as in Dyrbye & Hansen, *Wind
 /// Loads on Structures*): V_f = 0.44·B·ω_θ·√[(1 − (ω_z/ω_θ)²)·√ν/μ], ν = 8(r/B)²,
-/// μ = πρB²/(2m), r the radius of gyration [m]. Known to be accurate to about 5–10 %.
+/// μ = πρB²/(2m), r the radius of gyration \[m\]. Known to be accurate to about 5–10 %.
 pub fn selberg(
     chord: f64,
     mass: f64,

@@ -10,9 +10,9 @@ use crate::force_element::{extrapolated, motion_divergence, ElementInputs};
 #[derive(Debug, Clone)]
 pub struct ElementBatch {
     pub model: AeroModel,
-    /// Largest RK4 step [s].
+    /// Largest RK4 step \[s\].
     pub max_step: f64,
-    /// |θ| of the prescribed motion above which the batch is declared diverging [rad].
+    /// |θ| of the prescribed motion above which the batch is declared diverging \[rad\].
     pub divergence_angle: f64,
     engine: Engine,
 }
@@ -49,7 +49,7 @@ impl BatchSystem for Elements<'_> {
 }
 
 impl ElementBatch {
-    /// One element per entry of `inputs` (its motion and wind at `t0` [s]), the auxiliary
+    /// One element per entry of `inputs` (its motion and wind at `t0` \[s\]), the auxiliary
     /// states in steady state as [`crate::force_element::ForceElement::new`].
     pub fn new(
         model: AeroModel,
@@ -106,7 +106,7 @@ impl ElementBatch {
         self.engine.diverged
     }
 
-    /// Advance by `span` [s], element i driven by `inputs[i]`.
+    /// Advance by `span` \[s\], element i driven by `inputs[i]`.
     pub fn advance_extrapolated(
         &mut self,
         span: f64,

@@ -20,12 +20,12 @@ use crate::integrate::{step_lane_slices, step_lanes, LaneRhs, LaneSliceRhs};
 use crate::section::{Lane, SectionModel, WindLanes, LANES};
 use crate::wind::WindSample;
 
-/// `steps(model, winds, h, n, x)`: `n` RK4 steps of `h` [s] of the
+/// `steps(model, winds, h, n, x)`: `n` RK4 steps of `h` \[s\] of the
 /// [`crate::section::LANES`] QSTC-only sections of states `x` in winds `winds` (from
 /// [`SectionModel::wind_lanes`]).
 pub type LaneSteps = fn(&SectionModel, &WindLanes, f64, usize, &mut LaneState);
 
-/// `steps(model, winds, h, n, x, scratch)`: `n` RK4 steps of `h` [s] of the
+/// `steps(model, winds, h, n, x, scratch)`: `n` RK4 steps of `h` \[s\] of the
 /// [`crate::section::LANES`] sections with RM states of states `x` (lane form, the layout's
 /// dim components) in winds `winds`, the stages in `scratch` (5 × dim lanes).
 pub type RmLaneSteps = fn(&SectionModel, &WindLanes, f64, usize, &mut [Lane], &mut [Lane]);

@@ -72,7 +72,7 @@ impl BatchSystem for Sections<'_> {
 }
 
 impl SectionBatch {
-    /// One section per entry of `winds` (the wind at `t0` [s]) and `offsets` (initial
+    /// One section per entry of `winds` (the wind at `t0` \[s\]) and `offsets` (initial
     /// displacement offsets [m, m, rad]), started as [`crate::simulation::Simulation::new`].
     pub fn new(
         model: SectionModel,
@@ -159,7 +159,7 @@ impl SectionBatch {
         self.engine.diverged
     }
 
-    /// Advance by `span` [s], section i in wind `winds[i]` held over the span.
+    /// Advance by `span` \[s\], section i in wind `winds[i]` held over the span.
     pub fn advance_held(&mut self, span: f64, winds: &[WindSample]) -> Result<(), BatchError> {
         let sys = Sections {
             model: &self.model,

@@ -37,7 +37,7 @@ pub struct BranchPoint {
     /// Mean speed [m/s].
     #[serde(rename = "V")]
     pub speed: f64,
-    /// In-wind frequency Im p/2π [Hz].
+    /// In-wind frequency Im p/2π \[Hz\].
     pub frequency: f64,
     /// Damping ratio −Re p/|p| [-].
     pub damping_ratio: f64,
@@ -48,7 +48,7 @@ pub struct BranchPoint {
 pub struct BridgeFlutter {
     /// Flutter speed [m/s].
     pub speed: f64,
-    /// Flutter frequency [Hz].
+    /// Flutter frequency \[Hz\].
     pub frequency: f64,
     /// The still-air mode (1-based, in the model's order) whose branch loses its damping.
     pub mode: usize,
@@ -107,7 +107,7 @@ impl<'a> Aeroelastic<'a> {
         q
     }
 
-    /// Diagonal modal mass [kg], damping [N s/m] and stiffness [N/m] (C = 2ξ√(km)).
+    /// Diagonal modal mass \[kg\], damping [N s/m] and stiffness [N/m] (C = 2ξ√(km)).
     pub fn structure(&self) -> [Vec<f64>; 3] {
         let modes = &self.model.modes;
         let m: Vec<f64> = modes.iter().map(|x| x.mass).collect();
@@ -213,7 +213,7 @@ impl<'a> Aeroelastic<'a> {
     }
 
     /// Frequency and damping of every branch at each of the increasing `speeds` [m/s];
-    /// result[speed][mode].
+    /// `result[speed][mode]`.
     pub fn sweep(&self, speeds: &[f64]) -> Result<Vec<Vec<BranchPoint>>, BridgeError> {
         self.sweep_from(0.0, speeds)
     }

@@ -6,7 +6,7 @@
 //! K_L + C_D; 2C_M, K_M) and χ Davenport's function on the force AMPLITUDE (so the force
 //! PSD scales with χ²). Lumped on the nodes (strip L_j) and projected: the modal force
 //! cross-spectrum is S_Q(f) = (½ρVBχ)² Σ_c S_c(f) P_c Coh_c(f) P_cᵀ, with
-//! P_c[m][j] = L_j Σ_r φ^m_jr s_r b_rc and Coh_c Davenport's coherence between the nodes.
+//! `P_c[m][j]` = L_j Σ_r φ^m_jr s_r b_rc and Coh_c Davenport's coherence between the nodes.
 //! Modal response S_q = H S_Q Hᴴ, H(ω) = (K − ω²M + iωC − Q(ω, V))⁻¹, nodal DOF r:
 //! S_x = φ_rᵀ S_q φ_r. σ² = ∫ S_x df by the trapezoid rule on a grid of spacing
 //! ≤ 1/8 of the narrowest half-power bandwidth 2ζf of the in-wind modes.
@@ -27,7 +27,7 @@ use std::f64::consts::TAU;
 /// Options of the buffeting integration.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct BuffetingOptions {
-    /// Frequency band [Hz] (the benchmark: 0.0001–4 rad/s).
+    /// Frequency band \[Hz\] (the benchmark: 0.0001–4 rad/s).
     pub band: (f64, f64),
     /// Apply Davenport's admittance (false: quasi-steady, χ = 1).
     pub admittance: bool,
@@ -50,14 +50,14 @@ impl Default for BuffetingOptions {
 pub struct NodeStats {
     /// Node number (1-based).
     pub node: usize,
-    /// σ of y [m], z [m] and θ·B/2 [m].
+    /// σ of y \[m\], z \[m\] and θ·B/2 \[m\].
     pub sigma: [f64; 3],
-    /// Statistical bandwidths B_e of y, z, θ [Hz].
+    /// Statistical bandwidths B_e of y, z, θ \[Hz\].
     pub bandwidth: [f64; 3],
 }
 
 impl NodeStats {
-    /// Relative standard error of a time-domain σ̂ of `dof` over `duration` [s] [-].
+    /// Relative standard error of a time-domain σ̂ of `dof` over `duration` \[s\] [-].
     pub fn sigma_error(&self, dof: usize, duration: f64) -> f64 {
         0.5 / (self.bandwidth[dof] * duration).sqrt()
     }
@@ -131,7 +131,7 @@ impl<'a> Buffeting<'a> {
     }
 
     /// Cross-spectrum S_Q(f) [N²/Hz for shapes in m] of the generalised buffeting forces
-    /// Q_m = Σ_j φ^m_j·F_j at `f` [Hz] (> 0).
+    /// Q_m = Σ_j φ^m_j·F_j at `f` \[Hz\] (> 0).
     pub fn modal_force_psd(&self, f: f64) -> DMatrix<Complex<f64>> {
         let (model, v) = (self.ae.model, self.v);
         let t = &model.turbulence;
@@ -169,7 +169,7 @@ impl<'a> Buffeting<'a> {
         sq
     }
 
-    /// Modal response cross-spectrum S_q(f) [unit²/Hz] at `f` [Hz] (> 0).
+    /// Modal response cross-spectrum S_q(f) [unit²/Hz] at `f` \[Hz\] (> 0).
     pub fn modal_psd(&self, f: f64) -> DMatrix<Complex<f64>> {
         let (n, v) = (self.ae.dim(), self.v);
         let sq = self.modal_force_psd(f);
@@ -203,7 +203,7 @@ impl<'a> Buffeting<'a> {
         })
     }
 
-    /// σ and B_e at the nodes numbered `nodes` (1-based). `narrowest` [Hz] is the
+    /// σ and B_e at the nodes numbered `nodes` (1-based). `narrowest` \[Hz\] is the
     /// smallest half-power bandwidth 2ζf of the in-wind modes, which sets the grid.
     pub fn node_stats(
         &self,

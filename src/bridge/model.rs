@@ -40,31 +40,31 @@ pub const IABSE_2A: PackageFiles<'static> = PackageFiles {
 pub struct Node {
     /// Node number as in the data (1-based).
     pub id: usize,
-    /// Position along the span [m].
+    /// Position along the span \[m\].
     pub x: f64,
-    /// Height [m].
+    /// Height \[m\].
     pub z: f64,
 }
 
 /// One still-air mode.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Mode {
-    /// Natural frequency [Hz].
+    /// Natural frequency \[Hz\].
     pub frequency: f64,
-    /// Generalised mass φᵀMφ [kg] (or kg m² per the shape's normalisation).
+    /// Generalised mass φᵀMφ \[kg\] (or kg m² per the shape's normalisation).
     pub mass: f64,
     /// Structural damping ratio [-].
     pub damping_ratio: f64,
     /// The data's description, e.g. "vertical".
     pub character: String,
-    /// (φ_y [m], φ_z [m], φ_θ [rad]) per node, in node order.
+    /// (φ_y \[m\], φ_z \[m\], φ_θ \[rad\]) per node, in node order.
     pub shape: Vec<[f64; 3]>,
 }
 
 /// The deck section.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Section {
-    /// Chord B [m].
+    /// Chord B \[m\].
     pub chord: f64,
     /// Air density ρ [kg/m³].
     pub air_density: f64,
@@ -77,7 +77,7 @@ pub struct Section {
 pub struct Turbulence {
     /// I_u, I_w [-].
     pub intensity: [f64; 2],
-    /// L_u, L_w [m].
+    /// L_u, L_w \[m\].
     pub length_scale: [f64; 2],
     /// Coherence decay of u and w.
     pub decay: [Decay; 2],
@@ -87,7 +87,7 @@ pub struct Turbulence {
 #[derive(Debug, Clone, PartialEq)]
 pub struct BridgeModel {
     pub nodes: Vec<Node>,
-    /// Lumped strip length per node [m]: half of each adjoining element (README §4).
+    /// Lumped strip length per node \[m\]: half of each adjoining element (README §4).
     pub strip: Vec<f64>,
     pub modes: Vec<Mode>,
     pub section: Section,

@@ -25,7 +25,7 @@ const REL_STEP: f64 = 1e-6;
 pub struct LinearisedSection {
     /// Speed of the linearisation [m/s].
     pub speed: f64,
-    /// Chord B [m].
+    /// Chord B \[m\].
     pub chord: f64,
     /// ½ρV²BL [N] at `speed`.
     q: f64,
@@ -56,7 +56,7 @@ fn evaluate(model: &AeroModel, v: f64, aux: &[f64], z: &[f64; 8]) -> ([f64; 3], 
 }
 
 impl LinearisedSection {
-    /// Linearise `model` at mean speed `v` [m/s] with the deck at rest at `angle` [rad] and
+    /// Linearise `model` at mean speed `v` [m/s] with the deck at rest at `angle` \[rad\] and
     /// the auxiliary states in steady state.
     pub fn new(model: &AeroModel, v: f64, angle: f64) -> Result<Self, BridgeError> {
         if !(v.is_finite() && v > crate::aero_state::STILL_AIR_SPEED) {

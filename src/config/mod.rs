@@ -37,11 +37,11 @@ fn default_name() -> String {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct SectionConfig {
-    /// Deck chord B [m]. Default: the dataset's chord (bb3t: 1.17 m, read from Table 2.6
+    /// Deck chord B \[m\]. Default: the dataset's chord (bb3t: 1.17 m, read from Table 2.6
     /// through V* = V/(f B)).
     #[serde(default)]
     pub chord: Option<f64>,
-    /// Section length L [m] over which forces and masses are integrated. Default 1 m
+    /// Section length L \[m\] over which forces and masses are integrated. Default 1 m
     /// (forces per metre).
     #[serde(default = "one")]
     pub length: f64,
@@ -65,7 +65,7 @@ pub struct StructureConfig {
     pub mass: f64,
     /// Mass moment of inertia per unit length I_θ [kg m²/m] (Table 2.5: 2.59).
     pub inertia: f64,
-    /// Natural frequencies [Hz] of y, z, θ at V = 0.
+    /// Natural frequencies \[Hz\] of y, z, θ at V = 0.
     pub frequency: Dofs,
     /// Structural damping ratios [-] (as ratios, 0.0037 = 0.37 %) of y, z, θ.
     pub damping_ratio: Dofs,
@@ -76,7 +76,7 @@ pub struct StructureConfig {
     /// Initial offset [m, m, rad] added to the starting position (used by free-decay cases).
     #[serde(default)]
     pub initial_offset: Dofs,
-    /// Rotation of the deck at rest in still air [deg] (the springs' neutral position).
+    /// Rotation of the deck at rest in still air \[deg\] (the springs' neutral position).
     /// Default 0; the BB3T tests mount the deck at 3°, where C_M = 0 (thesis §2.4.3).
     #[serde(default)]
     pub mounting_angle_deg: f64,
@@ -212,9 +212,9 @@ impl Default for RmConfig {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct RunConfig {
-    /// Simulated duration [s]. Default 60 s.
+    /// Simulated duration \[s\]. Default 60 s.
     pub duration: f64,
-    /// Output sample interval [s]. Default 0.005 s (200 Hz).
+    /// Output sample interval \[s\]. Default 0.005 s (200 Hz).
     pub dt: f64,
     /// RK4 sub-steps per output interval. Default 1.
     pub substeps: usize,
@@ -226,7 +226,7 @@ pub struct RunConfig {
     pub atol: f64,
     /// Start from the static equilibrium (Newton). Default true.
     pub start_at_equilibrium: bool,
-    /// A run is declared diverging when |θ| exceeds this [rad]. Default 0.5 rad.
+    /// A run is declared diverging when |θ| exceeds this \[rad\]. Default 0.5 rad.
     pub divergence_angle: f64,
     /// Hold the wind over each output interval `run.dt` at its value at the interval start
     /// (zero-order hold, as an FMI master sets inputs once per communication step). With

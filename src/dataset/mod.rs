@@ -35,7 +35,7 @@ pub struct Dataset {
     pub name: String,
     /// Free text: where the data come from.
     pub source: String,
-    /// Reference chord B [m].
+    /// Reference chord B \[m\].
     pub chord: f64,
     /// Static coefficients against the angle of attack.
     pub static_coefficients: StaticTable,
@@ -48,7 +48,7 @@ pub struct Dataset {
     /// Complex admittances against V* at each mean angle; empty when none.
     #[serde(default)]
     pub admittances: Vec<AdmittanceSet>,
-    /// Depth D [m] of the section; needed when `drag_reference = "depth"`.
+    /// Depth D \[m\] of the section; needed when `drag_reference = "depth"`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub depth: Option<f64>,
     /// Length the drag column (and its slope) is referenced to: `chord` (B, the default) or
@@ -117,7 +117,7 @@ pub enum VelocityBasis {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ScanlanSet {
-    /// Mean angle of attack [deg].
+    /// Mean angle of attack \[deg\].
     pub angle_deg: f64,
     /// Reduced velocities [-], strictly increasing, on `reduced_velocity_basis`.
     pub reduced_velocity: Vec<f64>,
@@ -128,7 +128,7 @@ pub struct ScanlanSet {
     pub provenance: Provenance,
 }
 
-/// Static coefficients C_D, C_L, C_M [-] at angles [deg], referenced to ½ρV²B (moment
+/// Static coefficients C_D, C_L, C_M [-] at angles \[deg\], referenced to ½ρV²B (moment
 /// ½ρV²B²). Angles strictly increasing.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -141,7 +141,7 @@ pub struct StaticTable {
     pub provenance: Vec<Provenance>,
 }
 
-/// B1 lengths as ratios B1/B [-] of y, z, θ at mean angles [deg] (strictly increasing).
+/// B1 lengths as ratios B1/B [-] of y, z, θ at mean angles \[deg\] (strictly increasing).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct B1Table {
@@ -156,7 +156,7 @@ pub struct B1Table {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct DerivativeSet {
-    /// Mean angle of attack [deg].
+    /// Mean angle of attack \[deg\].
     pub angle_deg: f64,
     /// Reduced velocities V* = V/(fB) [-], strictly increasing.
     pub reduced_velocity: Vec<f64>,

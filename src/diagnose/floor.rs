@@ -31,11 +31,11 @@ use serde::Serialize;
 /// aliases: fitted near the Nyquist frequency it reads the corner high and σ low.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct NoiseModel {
-    /// Noise variance σ² = ∫₀^{f_N} D df [unit²].
+    /// Noise variance σ² = ∫₀^{f_N} D df \[unit²\].
     pub variance: f64,
     /// AR(1) pole a [-] (0: white).
     pub pole: f64,
-    /// Sample interval Δt [s].
+    /// Sample interval Δt \[s\].
     pub dt: f64,
     /// Standard error of ln σ² [-]: the least-squares error of the level (the groups'
     /// χ²₂ scatter) and the spread of ln σ² over the poles whose loss is within 1 of the
@@ -62,7 +62,7 @@ impl NoiseModel {
         n as f64 * self.density(f) / (2.0 * self.dt)
     }
 
-    /// Corner frequency f_c = −ln a/(2πΔt) of the first-order noise [Hz] (None: white).
+    /// Corner frequency f_c = −ln a/(2πΔt) of the first-order noise \[Hz\] (None: white).
     pub fn corner_hz(&self) -> Option<f64> {
         (self.pole > 0.0).then(|| -self.pole.ln() / (std::f64::consts::TAU * self.dt))
     }

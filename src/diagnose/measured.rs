@@ -9,7 +9,7 @@ use crate::table::{Location, Table};
 use crate::wind::WindRecord;
 use std::path::Path;
 
-/// Shortest record the statistics accept [s]: warm-up, training and held-out blocks must
+/// Shortest record the statistics accept \[s\]: warm-up, training and held-out blocks must
 /// each hold many periods of the slowest structural mode and several of the low band.
 pub const MIN_DURATION: f64 = 60.0;
 /// Fewest samples accepted (the spectra of the blocks need a few hundred bins).
@@ -31,7 +31,7 @@ pub fn response_channels() -> Vec<&'static str> {
 pub struct MeasuredRecord {
     /// Where it came from (file name), for messages and reports.
     pub origin: String,
-    /// Sample interval [s].
+    /// Sample interval \[s\].
     pub dt: f64,
     /// Wind at the section [m/s], time from 0 s.
     pub wind: WindRecord,
@@ -49,7 +49,7 @@ impl MeasuredRecord {
         self.len() == 0
     }
 
-    /// Duration [s].
+    /// Duration \[s\].
     pub fn duration(&self) -> f64 {
         self.dt * (self.len() - 1) as f64
     }

@@ -95,7 +95,7 @@ pub struct Trial {
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Divergence {
     pub record: String,
-    /// Time of the divergence [s] from the record's start.
+    /// Time of the divergence \[s\] from the record's start.
     pub time_s: f64,
     /// What diverged (the state component or the angle θ against `run.divergence_angle`).
     pub reason: String,

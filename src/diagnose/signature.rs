@@ -158,7 +158,7 @@ pub struct Evidence {
     /// Per-test level after Bonferroni's correction [-].
     pub alpha_per_test: f64,
     pub significant: bool,
-    /// Training-block window [s] holding the most band-limited residual energy, and the
+    /// Training-block window \[s\] holding the most band-limited residual energy, and the
     /// fraction of that energy in it (10 equal windows: 0.1 = spread evenly).
     pub gap_window_s: [f64; 2],
     pub gap_energy_fraction_in_window: f64,

@@ -10,7 +10,7 @@ use std::f64::consts::TAU;
 pub struct Spectrum {
     /// Complex DFT, all n bins.
     pub bins: Vec<Complex<f64>>,
-    /// Sample interval [s].
+    /// Sample interval \[s\].
     pub dt: f64,
 }
 
@@ -33,12 +33,12 @@ impl Spectrum {
         self.bins.is_empty()
     }
 
-    /// Frequency of positive bin k [Hz].
+    /// Frequency of positive bin k \[Hz\].
     pub fn freq(&self, k: usize) -> f64 {
         k as f64 / (self.len() as f64 * self.dt)
     }
 
-    /// Positive-frequency bins with f_lo ≤ f < f_hi [Hz] (DC and Nyquist excluded).
+    /// Positive-frequency bins with f_lo ≤ f < f_hi \[Hz\] (DC and Nyquist excluded).
     pub fn band(&self, f_lo: f64, f_hi: f64) -> std::ops::Range<usize> {
         let df = 1.0 / (self.len() as f64 * self.dt);
         let lo = ((f_lo / df).ceil() as usize).max(1);
@@ -66,14 +66,14 @@ impl Spectrum {
     }
 }
 
-/// Zero-phase band-pass of `x` to f_lo ≤ f < f_hi [Hz] (mean removed).
+/// Zero-phase band-pass of `x` to f_lo ≤ f < f_hi \[Hz\] (mean removed).
 pub fn band_pass(x: &[f64], dt: f64, f_lo: f64, f_hi: f64) -> Vec<f64> {
     let s = Spectrum::of(x, dt);
     let b = s.band(f_lo, f_hi);
     s.synthesize(b, false).iter().map(|c| c.re).collect()
 }
 
-/// Envelope |x + i H[x]| of `x` band-passed to [f_lo, f_hi) [Hz].
+/// Envelope `|x + i H[x]|` of `x` band-passed to [f_lo, f_hi) \[Hz\].
 pub fn envelope(x: &[f64], dt: f64, f_lo: f64, f_hi: f64) -> Vec<f64> {
     let s = Spectrum::of(x, dt);
     let b = s.band(f_lo, f_hi);

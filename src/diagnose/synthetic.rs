@@ -19,23 +19,23 @@ pub struct TruthSpec {
     /// The truth model (its `wind.mean_speed` and `wind.harmonics` are used; its `run`
     /// settings are replaced).
     pub truth: Config,
-    /// Record length [s].
+    /// Record length \[s\].
     pub duration: f64,
-    /// Record sample interval [s] (the workflow's time step).
+    /// Record sample interval \[s\] (the workflow's time step).
     pub dt: f64,
     /// Truth integration steps per record sample (≥ 2 gives a finer step than the workflow).
     pub oversample: usize,
-    /// Turbulence intensities I_u, I_w [-] and integral length scale [m].
+    /// Turbulence intensities I_u, I_w [-] and integral length scale \[m\].
     pub intensity_u: f64,
     pub intensity_w: f64,
     pub length_scale: f64,
-    /// Highest turbulence frequency [Hz].
+    /// Highest turbulence frequency \[Hz\].
     pub turbulence_max_frequency: f64,
     /// Sensor noise standard deviation as a fraction of each channel's standard deviation [-].
     pub noise_fraction: f64,
-    /// Correlation time of the AR(1) sensor noise [s] (coloured noise).
+    /// Correlation time of the AR(1) sensor noise \[s\] (coloured noise).
     pub noise_correlation_time: f64,
-    /// Sensor time lag [s] on the response channels (0 = none).
+    /// Sensor time lag \[s\] on the response channels (0 = none).
     pub sensor_lag: f64,
     /// Response channels written.
     pub channels: Vec<String>,

@@ -1,4 +1,4 @@
-//! One FMU instance in safe Rust: parameters, inputs, the model (an [`FmuModel`] behind
+//! One FMU instance in safe Rust: parameters, inputs, the model (an [`FmuModel`](super::engine::FmuModel) behind
 //! [`Engine`]), time, status, logging and FMU state snapshots. The `ffi` layer only converts
 //! C arguments and calls these methods.
 

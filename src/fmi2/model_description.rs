@@ -9,7 +9,7 @@ use crate::config::Config;
 use quick_xml::events::{BytesDecl, BytesEnd, BytesStart, Event};
 use quick_xml::Writer;
 
-/// DefaultExperiment: (startTime, stopTime, stepSize) [s].
+/// DefaultExperiment: (startTime, stopTime, stepSize) \[s\].
 pub const DEFAULT_EXPERIMENT: (f64, f64, f64) = (0.0, 10.0, 0.01);
 
 /// A unit: name, SI base-unit exponents (kg, m, s, rad), display unit (name, factor).

@@ -299,7 +299,7 @@ impl Out {
 pub enum Param {
     /// A configuration key (`Config::with_overrides` syntax).
     Config(&'static str),
-    /// Largest RK4 step inside a communication step [s] (FMU only).
+    /// Largest RK4 step inside a communication step \[s\] (FMU only).
     InternalStep,
     /// The configuration TOML, relative to `resources/` or absolute (FMU only).
     ConfigFile,

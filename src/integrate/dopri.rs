@@ -73,7 +73,7 @@ pub struct Dopri5 {
     pub rtol: f64,
     /// Absolute tolerance [state units].
     pub atol: f64,
-    /// Last accepted step size [s] (reused as the next first guess).
+    /// Last accepted step size \[s\] (reused as the next first guess).
     pub h: f64,
 }
 

@@ -14,7 +14,7 @@ pub trait LaneRhs<const D: usize, const L: usize> {
     fn rhs(&self, x: &Lanes<D, L>, dx: &mut Lanes<D, L>);
 }
 
-/// One RK4 step of every lane of `x` by `h` [s].
+/// One RK4 step of every lane of `x` by `h` \[s\].
 #[inline(always)]
 pub fn step_lanes<const D: usize, const L: usize>(
     f: &impl LaneRhs<D, L>,
@@ -61,7 +61,7 @@ pub trait LaneSliceRhs<const L: usize> {
     fn rhs(&self, x: &[[f64; L]], dx: &mut [[f64; L]]);
 }
 
-/// One RK4 step of every lane of `x` by `h` [s], the stages in `k1..k4` and `tmp` (each of
+/// One RK4 step of every lane of `x` by `h` \[s\], the stages in `k1..k4` and `tmp` (each of
 /// `x`'s length): [`step_lanes`] for a run-time dimension, the same operations per lane.
 #[inline(always)]
 pub fn step_lane_slices<const L: usize>(

@@ -68,7 +68,7 @@ impl Rk4 {
     }
 }
 
-/// Number of equal sub-steps of at most `step` [s] that cover `span` [s] (at least one; a
+/// Number of equal sub-steps of at most `step` \[s\] that cover `span` \[s\] (at least one; a
 /// span a rounding error above a multiple of `step` takes no extra sub-step).
 pub fn substeps(span: f64, step: f64) -> usize {
     (span / step - 1e-9).ceil().max(1.0) as usize

@@ -4,7 +4,7 @@
 use plotters::prelude::*;
 use std::path::Path;
 
-/// A grid z[i][j] at x[j] (columns) and y[i] (rows), cell centres, equally spaced.
+/// A grid `z[i][j]` at `x[j]` (columns) and `y[i]` (rows), cell centres, equally spaced.
 pub struct Grid<'a> {
     pub x: &'a [f64],
     pub y: &'a [f64],

@@ -324,7 +324,7 @@ impl RmBank {
     }
 
     /// Bank of the terms of `params`: motion-induced terms if `self_excited`, turbulence
-    /// terms if `buffeting`. `air_density` ρ [kg/m³], `chord` B [m], `length` L [m].
+    /// terms if `buffeting`. `air_density` ρ [kg/m³], `chord` B \[m\], `length` L \[m\].
     pub fn new(
         params: &RmParameters,
         air_density: f64,
@@ -457,7 +457,7 @@ impl RmBank {
         self.kernel.fastest_rate
     }
 
-    /// Every element at `angle` [rad] as (force row, input column, realisation with its
+    /// Every element at `angle` \[rad\] as (force row, input column, realisation with its
     /// output gains scaled by the knot's weight): their transfer functions sum to the
     /// bank's at that angle.
     pub fn realisations(
@@ -490,7 +490,7 @@ impl RmBank {
     }
 
     /// RM forces [N, N, N m] and state rates [1/s].
-    /// `v` mean wind speed [m/s] (> 0), `slow_angle` schedule angle [rad]. The ψ' feed-through
+    /// `v` mean wind speed [m/s] (> 0), `slow_angle` schedule angle \[rad\]. The ψ' feed-through
     /// uses `inputs.rotation_rate` (d/dt, converted here to d/ds = (B/V) d/dt).
     #[inline(always)]
     pub fn forces(

@@ -102,7 +102,7 @@ impl InputComponent {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct AngleParameters {
-    /// Mean angle of attack [deg] of the transfer function that was fitted.
+    /// Mean angle of attack \[deg\] of the transfer function that was fitted.
     pub angle_deg: f64,
     /// Fit error of eq. 4-34 normalised by the mean modulus of the full transfer function
     /// [-] (informative; not used by the model).

@@ -17,7 +17,7 @@ pub struct Equilibrium {
     pub disp: [f64; 3],
     /// Static aerodynamic forces [N, N, N m].
     pub force: [f64; 3],
-    /// Static angle of attack [rad] (= θ0).
+    /// Static angle of attack \[rad\] (= θ0).
     pub angle: f64,
     /// Newton iterations used.
     pub iterations: usize,

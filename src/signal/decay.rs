@@ -5,16 +5,16 @@
 /// Result of [`free_decay`].
 #[derive(Debug, Clone, PartialEq)]
 pub struct DecayFit {
-    /// Damped natural frequency f_d = ω_d/2π [Hz], from the spacing of the extrema.
+    /// Damped natural frequency f_d = ω_d/2π \[Hz\], from the spacing of the extrema.
     pub frequency_hz: f64,
     /// Damping ratio ξ [-] (negative for a growing oscillation).
     pub damping_ratio: f64,
-    /// The extrema used, alternating maxima and minima: (time [s], value [unit of x]),
+    /// The extrema used, alternating maxima and minima: (time \[s\], value [unit of x]),
     /// refined between samples by a parabola through the three samples around each.
     pub peaks: Vec<(f64, f64)>,
 }
 
-/// Fit a damped sinusoid to the free decay `x` sampled at times `t` [s].
+/// Fit a damped sinusoid to the free decay `x` sampled at times `t` \[s\].
 ///
 /// Method: the half-cycles are delimited by the crossings of the record mean; in each the
 /// extremum is located and refined by a parabola. Consecutive extrema give the

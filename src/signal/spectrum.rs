@@ -12,23 +12,23 @@ use std::f64::consts::TAU;
 /// One-sided power spectral density of a real series.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Psd {
-    /// Bin frequencies k·fs/segment_len, k = 0..=segment_len/2 [Hz].
+    /// Bin frequencies k·fs/segment_len, k = 0..=segment_len/2 \[Hz\].
     pub freq: Vec<f64>,
     /// One-sided density [unit²/Hz]: Σ density·Δf over all bins equals the mean variance
     /// of the (mean-removed) segments.
     pub density: Vec<f64>,
     /// Number of averaged segments K.
     pub segments: usize,
-    /// Segment length N [samples].
+    /// Segment length N \[samples\].
     pub segment_len: usize,
-    /// Shift between segment starts D [samples].
+    /// Shift between segment starts D \[samples\].
     pub step: usize,
 }
 
 /// Average of a PSD over a frequency band.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct BandAverage {
-    /// Mean of the bin frequencies in the band [Hz].
+    /// Mean of the bin frequencies in the band \[Hz\].
     pub frequency: f64,
     /// Mean density over the band [unit²/Hz].
     pub density: f64,
@@ -45,7 +45,7 @@ fn hann(n: usize) -> Vec<f64> {
         .collect()
 }
 
-/// Welch PSD of `x` sampled at `fs` [Hz]: periodic-Hann-windowed segments of `segment_len`
+/// Welch PSD of `x` sampled at `fs` \[Hz\]: periodic-Hann-windowed segments of `segment_len`
 /// samples overlapping by the fraction `overlap` (0 ≤ overlap < 1; 0.5 is the usual choice),
 /// each with its mean removed; periodograms averaged, one-sided density scaling
 /// (DC and Nyquist bins are not doubled).
@@ -105,12 +105,12 @@ pub fn welch(x: &[f64], fs: f64, segment_len: usize, overlap: f64) -> Psd {
 }
 
 impl Psd {
-    /// Frequency resolution Δf = fs/N [Hz].
+    /// Frequency resolution Δf = fs/N \[Hz\].
     pub fn resolution(&self) -> f64 {
         self.freq[1] - self.freq[0]
     }
 
-    /// Σ density·Δf: the variance the estimate holds [unit²].
+    /// Σ density·Δf: the variance the estimate holds \[unit²\].
     pub fn variance(&self) -> f64 {
         self.density.iter().sum::<f64>() * self.resolution()
     }
@@ -159,7 +159,7 @@ impl Psd {
         1.0 / self.effective_averages().sqrt()
     }
 
-    /// Mean density over the bins with f_lo ≤ f < f_hi [Hz], excluding DC and Nyquist; None
+    /// Mean density over the bins with f_lo ≤ f < f_hi \[Hz\], excluding DC and Nyquist; None
     /// if the band holds no such bin. Its relative standard error accounts for the
     /// correlation of neighbouring bins (Hann leakage) and of overlapping segments:
     /// var/S² = (1/(K m)²) Σ_{a,b segments} Σ_{k,l bins} ρ(|a−b|, |k−l|).
@@ -215,8 +215,8 @@ impl Psd {
     }
 }
 
-/// Effective number of independent samples in a record of `duration` [s] of a Gaussian
-/// process with one-sided spectrum `density` sampled every `df` [Hz]:
+/// Effective number of independent samples in a record of `duration` \[s\] of a Gaussian
+/// process with one-sided spectrum `density` sampled every `df` \[Hz\]:
 /// N_eff = 2·B_s·T, with the statistical bandwidth B_s = (∫S df)² / ∫S² df (Bendat &
 /// Piersol §8.2.1). The variance estimate then has relative variance 2/N_eff, and the
 /// standard deviation estimate a relative standard error sqrt(1/(2·N_eff)).

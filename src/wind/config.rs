@@ -27,11 +27,11 @@ pub struct WindConfig {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct HarmonicConfig {
-    /// Frequency f [Hz].
+    /// Frequency f \[Hz\].
     pub frequency: f64,
     /// Amplitude of w [m/s] (not the generator's stroke of Tables 2.6–2.7).
     pub amplitude: f64,
-    /// Phase [deg]. Default 0.
+    /// Phase \[deg\]. Default 0.
     #[serde(default)]
     pub phase_deg: f64,
 }
@@ -44,13 +44,13 @@ pub struct TurbulenceConfig {
     pub intensity_u: f64,
     /// Turbulence intensity of w, I_w = σ_w/V [-]. Default 0.
     pub intensity_w: f64,
-    /// Integral length scale of u, L_u [m]. Default 20 m.
+    /// Integral length scale of u, L_u \[m\]. Default 20 m.
     pub length_scale_u: f64,
-    /// Integral length scale of w, L_w [m]. Default 20 m (IABSE 11a).
+    /// Integral length scale of w, L_w \[m\]. Default 20 m (IABSE 11a).
     pub length_scale_w: f64,
     /// Random seed of the phases. Default 1.
     pub seed: u64,
-    /// Highest frequency represented [Hz]. Default: half the output sample rate.
+    /// Highest frequency represented \[Hz\]. Default: half the output sample rate.
     pub max_frequency: Option<f64>,
     /// Number of frequency lines. Default 4096.
     pub frequency_lines: usize,

@@ -45,24 +45,24 @@ pub struct FieldSpec {
     pub decay_u: Decay,
     /// Coherence decay of w.
     pub decay_w: Decay,
-    /// Point positions (x along the span, z vertical) [m].
+    /// Point positions (x along the span, z vertical) \[m\].
     pub points: Vec<[f64; 2]>,
 }
 
 /// The generated field: time and u, w per point.
 #[derive(Debug, Clone, PartialEq)]
 pub struct CoherentField {
-    /// Sample times t_j = j·dt [s].
+    /// Sample times t_j = j·dt \[s\].
     pub time: Vec<f64>,
-    /// u[point][sample] [m/s].
+    /// `u[point][sample]` [m/s].
     pub u: Vec<Vec<f64>>,
-    /// w[point][sample] [m/s].
+    /// `w[point][sample]` [m/s].
     pub w: Vec<Vec<f64>>,
     /// The frequency grid used.
     pub grid: SpectralGrid,
 }
 
-/// The scaled separation √((C_x Δx)² + (C_z Δz)²) [m] of points `a`, `b` ((x, z) [m]):
+/// The scaled separation √((C_x Δx)² + (C_z Δz)²) \[m\] of points `a`, `b` ((x, z) \[m\]):
 /// Davenport's coherence is exp(−f·separation/V).
 pub fn scaled_separation(decay: Decay, a: [f64; 2], b: [f64; 2]) -> f64 {
     let (dx, dz) = (decay.span * (a[0] - b[0]), decay.vertical * (a[1] - b[1]));
@@ -70,7 +70,7 @@ pub fn scaled_separation(decay: Decay, a: [f64; 2], b: [f64; 2]) -> f64 {
 }
 
 /// Davenport's coherence exp(−f √((C_x Δx)² + (C_z Δz)²)/V) [-] between points `a`, `b`
-/// ((x, z) [m]) at frequency `f` [Hz] and mean speed `v` [m/s].
+/// ((x, z) \[m\]) at frequency `f` \[Hz\] and mean speed `v` [m/s].
 pub fn coherence(decay: Decay, a: [f64; 2], b: [f64; 2], f: f64, v: f64) -> f64 {
     (-f * scaled_separation(decay, a, b) / v).exp()
 }
@@ -186,7 +186,7 @@ fn coefficients(
     Ok(c)
 }
 
-/// Generate u, w at every point of `spec` over [0, duration] [s] at step `dt` [s] for the
+/// Generate u, w at every point of `spec` over [0, duration] \[s\] at step `dt` \[s\] for the
 /// uniform mean speed `mean_speed` [m/s].
 pub fn generate(
     spec: &FieldSpec,
@@ -254,11 +254,11 @@ impl CoherentField {
 /// A coherent field read back from the CSV of [`CoherentField::to_csv`].
 #[derive(Debug, Clone, PartialEq)]
 pub struct FieldRecord {
-    /// Sample times [s], strictly increasing.
+    /// Sample times \[s\], strictly increasing.
     pub time: Vec<f64>,
-    /// u[point][sample] [m/s].
+    /// `u[point][sample]` [m/s].
     pub u: Vec<Vec<f64>>,
-    /// w[point][sample] [m/s].
+    /// `w[point][sample]` [m/s].
     pub w: Vec<Vec<f64>>,
 }
 

@@ -28,7 +28,7 @@ pub struct WindSample {
     pub w: f64,
 }
 
-/// Anything that gives the wind at time t [s].
+/// Anything that gives the wind at time t \[s\].
 pub trait WindField: Send + Sync {
     fn at(&self, t: f64) -> WindSample;
 }
@@ -56,7 +56,7 @@ pub enum Wind {
 }
 
 impl Wind {
-    /// Build the wind of `cfg` covering `duration` [s]; turbulence is generated at `dt` [s].
+    /// Build the wind of `cfg` covering `duration` \[s\]; turbulence is generated at `dt` \[s\].
     pub fn from_config(cfg: &WindConfig, duration: f64, dt: f64) -> Result<Self, WindError> {
         if let Some(path) = &cfg.csv {
             return Ok(Wind::Recorded(WindRecord::from_csv(

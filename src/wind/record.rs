@@ -23,7 +23,7 @@ const HOLD_TOLERANCE: f64 = 1e-6;
 /// A sampled wind series.
 #[derive(Debug, Clone, PartialEq)]
 pub struct WindRecord {
-    /// Sample times [s], strictly increasing.
+    /// Sample times \[s\], strictly increasing.
     pub time: Vec<f64>,
     /// Mean wind speed V at each sample [m/s].
     pub mean_speed: Vec<f64>,
@@ -122,7 +122,7 @@ impl WindRecord {
         })
     }
 
-    /// Build a record from sample vectors (time [s], V, u, w [m/s]), with the same checks as
+    /// Build a record from sample vectors (time \[s\], V, u, w [m/s]), with the same checks as
     /// the CSV reader; the "line" of an error is the 1-based sample number.
     pub fn from_samples(
         time: Vec<f64>,
@@ -215,7 +215,7 @@ fn table_error(e: TableError) -> WindError {
 }
 
 impl WindField for WindRecord {
-    /// The wind at `t` [s]: linear interpolation or zero-order hold between samples (binary
+    /// The wind at `t` \[s\]: linear interpolation or zero-order hold between samples (binary
     /// search, O(log n)); before the first and after the last sample the end value is held.
     ///
     /// Hold returns the sample at or before `t`; a `t` that falls short of the next sample

@@ -1,7 +1,7 @@
 //! von Kármán turbulence (model-spec §7): target spectra, the Davenport admittance and
 //! time series by the spectral representation method.
 //!
-//! Spectra, with the reduced frequency f̂ = f·L/V (f [Hz], L integral length scale [m],
+//! Spectra, with the reduced frequency f̂ = f·L/V (f \[Hz\], L integral length scale \[m\],
 //! V mean speed [m/s]); von Kármán (Proc. Natl Acad. Sci. 34, 1948) in the form of
 //! ESDU 74031 / model-spec §7:
 //! - f·S_u/σ_u² = 4f̂ / (1 + 70.8 f̂²)^(5/6),
@@ -33,7 +33,7 @@ const STREAM_U: u64 = 1;
 const STREAM_W: u64 = 2;
 
 /// One-sided von Kármán PSD of the along-wind fluctuation u, S_u(f) [m²/s²/Hz], for f ≥ 0
-/// [Hz], σ_u [m/s], integral length scale L [m], mean speed V [m/s]. ∫₀^∞ S_u df = σ_u²
+/// \[Hz\], σ_u [m/s], integral length scale L \[m\], mean speed V [m/s]. ∫₀^∞ S_u df = σ_u²
 /// (to the 0.02 % of the rounded constant 70.8).
 pub fn von_karman_u(f: f64, sigma: f64, l: f64, v: f64) -> f64 {
     let fr = f * l / v;
@@ -41,7 +41,7 @@ pub fn von_karman_u(f: f64, sigma: f64, l: f64, v: f64) -> f64 {
 }
 
 /// One-sided von Kármán PSD of the vertical fluctuation w, S_w(f) [m²/s²/Hz], for f ≥ 0
-/// [Hz], σ_w [m/s], integral length scale L [m], mean speed V [m/s]. ∫₀^∞ S_w df = σ_w².
+/// \[Hz\], σ_w [m/s], integral length scale L \[m\], mean speed V [m/s]. ∫₀^∞ S_w df = σ_w².
 pub fn von_karman_w(f: f64, sigma: f64, l: f64, v: f64) -> f64 {
     let fr = f * l / v;
     let f2 = fr * fr;
@@ -62,14 +62,14 @@ pub struct SpectralGrid {
     pub intervals: usize,
     /// FFT length M (= period / dt).
     pub fft_len: usize,
-    /// Line spacing Δf = 1/(M dt) [Hz].
+    /// Line spacing Δf = 1/(M dt) \[Hz\].
     pub df: f64,
     /// Number of lines N.
     pub lines: usize,
 }
 
 impl SpectralGrid {
-    /// The grid for `cfg` over `duration` [s] at `dt` [s]; checks the inputs.
+    /// The grid for `cfg` over `duration` \[s\] at `dt` \[s\]; checks the inputs.
     pub fn new(cfg: &TurbulenceConfig, duration: f64, dt: f64) -> Result<Self, WindError> {
         let bad = |m: String| Err(WindError::Turbulence(m));
         if !(dt.is_finite() && dt > 0.0) {
@@ -113,13 +113,13 @@ impl SpectralGrid {
         })
     }
 
-    /// Line frequencies f_k = kΔf, k = 1..=lines [Hz].
+    /// Line frequencies f_k = kΔf, k = 1..=lines \[Hz\].
     pub fn frequencies(&self) -> impl Iterator<Item = f64> + '_ {
         (1..=self.lines).map(move |k| k as f64 * self.df)
     }
 }
 
-/// Generate u and w turbulence over [0, duration] [s] at step `dt` [s] for mean speed
+/// Generate u and w turbulence over [0, duration] \[s\] at step `dt` \[s\] for mean speed
 /// `mean_speed` V [m/s]: σ_u = I_u V, σ_w = I_w V, von Kármán spectra with L_u, L_w, on the
 /// grid of [`SpectralGrid`], phases from `ChaCha8Rng::seed_from_u64(cfg.seed)` on stream 1
 /// (u) and stream 2 (w). The record has linear interpolation and a constant V column.

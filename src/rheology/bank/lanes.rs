@@ -50,7 +50,7 @@ impl RmBank {
     }
 
     /// [`Self::forces`] of `L` sections: speed factors `speed` (from [`Self::speed_lanes`]),
-    /// schedule angles `slow_angle` [rad], inputs, states `states` and rates `rates` [1/s]
+    /// schedule angles `slow_angle` \[rad\], inputs, states `states` and rates `rates` [1/s]
     /// (the bank's states, lane form). Returns the forces [N, N, N m], component-major.
     #[inline(always)]
     pub fn forces_lanes<const L: usize>(

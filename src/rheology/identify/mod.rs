@@ -18,7 +18,7 @@
 //! ζ onto [1/√2, 20], no pole decaying slower than the lower bound (poles comparable with the
 //! measured band, thesis §4.3). The cost
 //! Σ|H − D|² is minimised by Levenberg–Marquardt; structures are tried from the smallest
-//! ([1], [1,1], [2], …) until every angle meets the error target; angles are fitted by
+//! (\[1\], \[1,1\], \[2\], …) until every angle meets the error target; angles are fitted by
 //! continuation from the angle nearest 0°, each starting from its neighbour's parameters.
 //! With several angles, a joint fit then shares the poles across the angles (only the gains
 //! change with the angle), starting from those continuation fits: the bank runs one set of
@@ -440,7 +440,7 @@ impl<'a> Term<'a> {
 pub struct TermTargets {
     pub force: ForceComponent,
     pub input: InputComponent,
-    /// Mean angles [deg], strictly increasing.
+    /// Mean angles \[deg\], strictly increasing.
     pub angles_deg: Vec<f64>,
     pub targets: Vec<FitTarget>,
 }
