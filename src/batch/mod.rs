@@ -434,8 +434,11 @@ fn advance_sections<S: BatchSystem>(
                 false
             }
         };
+        if sound {
+            continue;
+        }
         for (i, block) in blocks.chunks_exact(block).enumerate() {
-            if found.is_some() || sound {
+            if found.is_some() {
                 break;
             }
             let (input, x) = (&inputs[i], &block[..sys.dim()]);

@@ -191,8 +191,7 @@ impl SectionBatch {
                 self.engine.lane_states(first, x);
                 model.outputs_lanes(winds, &held, x, dx)
             });
-            let lanes = lanes.flatten();
-            match lanes {
+            match lanes.flatten() {
                 Some(lanes) => out.copy_from_slice(&lanes),
                 None => {
                     for (i, (wind, o)) in winds.iter().zip(out).enumerate() {
