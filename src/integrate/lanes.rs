@@ -78,20 +78,22 @@ pub fn step_lane_slices<const L: usize>(
     stage_slices(tmp, x, h, k3);
     f.rhs(tmp, k4);
     let (a, b) = (h / 6.0, h / 3.0);
-    let stages = k1.iter().zip(&*k2).zip(k3.iter().zip(&*k4));
-    for (x, ((k1, k2), (k3, k4))) in x.iter_mut().zip(stages) {
-        for l in 0..L {
-            x[l] += a * (k1[l] + k4[l]) + b * (k2[l] + k3[l]);
-        }
+    // element-wise over the flat slices: a loop over components with the lanes unrolled
+    // inside is vectorised across components, with a shuffle per element
+    let (k1, k2) = (k1.as_flattened(), k2.as_flattened());
+    let (k3, k4) = (k3.as_flattened(), k4.as_flattened());
+    let stages = k1.iter().zip(k2).zip(k3.iter().zip(k4));
+    for (x, ((k1, k2), (k3, k4))) in x.as_flattened_mut().iter_mut().zip(stages) {
+        *x += a * (k1 + k4) + b * (k2 + k3);
     }
 }
 
-/// `stage = x + c·k` on lane slices.
+/// `stage = x + c·k` on lane slices, element-wise over the flat slices (as the last stage
+/// of [`step_lane_slices`]).
 #[inline(always)]
 fn stage_slices<const L: usize>(stage: &mut [[f64; L]], x: &[[f64; L]], c: f64, k: &[[f64; L]]) {
-    for (s, (x, k)) in stage.iter_mut().zip(x.iter().zip(k)) {
-        for l in 0..L {
-            s[l] = x[l] + c * k[l];
-        }
+    let (x, k) = (x.as_flattened(), k.as_flattened());
+    for (s, (x, k)) in stage.as_flattened_mut().iter_mut().zip(x.iter().zip(k)) {
+        *s = x + c * k;
     }
 }
