@@ -11,7 +11,7 @@ use aerodeck::batch::{
 use aerodeck::cases;
 use aerodeck::config::Config;
 use aerodeck::force_element::{ElementInputs, ForceElement};
-use aerodeck::section::{build_model, Lane, SectionModel, SectionOutputs, WindLanes};
+use aerodeck::section::{build_model, Lane, SectionModel, SectionOutputs, WindLanes, LANES};
 use aerodeck::simulation::{Simulation, StepSettings};
 use aerodeck::wind::WindSample;
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -435,7 +435,7 @@ fn diverging_in_a_later_chunk(sets: &[&str], kernel: LaneKernel) {
         let model = build_model(&cfg).unwrap();
         let settings = StepSettings::from_run(&cfg.run);
         let sections = 3 * MIN_SECTIONS_PER_THREAD + 5;
-        // chunks of 388 sections on 2 threads, 260 on 3 (whole groups of 4 lanes)
+        // chunks of 392 sections on 2 threads, 264 on 3 (whole groups of 8 lanes)
         let above = [450, 451, 700];
         let winds: Vec<WindSample> = (0..sections)
             .map(|i| WindSample {
@@ -582,7 +582,7 @@ fn avx2_kernel_equals_single_runs_bit_for_bit() {
         let groups = counter.load(Ordering::Relaxed) - before;
         assert_eq!(
             groups,
-            45 * 16,
+            45 * (67 / LANES),
             "{case} {sets:?}: every full group in the AVX2 kernel"
         );
     }

@@ -1,15 +1,16 @@
 //! The kernels of a [`super::SectionBatch`]: the RK4 steps of one group of
 //! [`crate::section::LANES`] sections, QSTC-only ([`LaneSteps`]) or with RM states
 //! ([`RmLaneSteps`]), and the right-hand side of one section that advances alone
-//! ([`SectionRhs`]: the N mod 4 remainder, sections in still air or in groups of different
-//! step counts), compiled either for the x86-64 baseline (SSE2, 2 doubles per instruction)
-//! or, in [`steps_avx2`], [`rm_steps_avx2`] and [`rhs_avx2`], with AVX2 enabled (4 doubles
-//! per instruction). Both
-//! builds run the same source, its hot callees `#[inline(always)]` so that they are compiled
+//! ([`SectionRhs`]: the N mod [`LANES`] remainder, sections in still air or in groups of
+//! different step counts), compiled either for the x86-64 baseline (SSE2, 2 doubles per
+//! instruction) or, in [`steps_avx2`], [`rm_steps_avx2`] and [`rhs_avx2`], with AVX2 enabled
+//! (4 doubles per instruction). Both builds run the same source, its hot callees `#[inline(always)]` so that they are compiled
 //! into each (a function left as a call runs its baseline build). AVX2 only, no FMA: Rust
 //! never contracts a multiply and an add, nor reorders a sum, and every vector operation
 //! used (add, multiply, divide, square root, compare, select, min/max, conversion of an
 //! in-range value) rounds as its scalar and SSE2 forms, so both builds give the same bits.
+//! Not AVX-512: the same source built with `avx512f,avx512vl` ran slower on this project's
+//! Zen 4 host (`bench_kernels`, 8 lanes: QSTC-only +10 %, full model +11 %).
 //!
 //! Calling an AVX2 build needs `unsafe` (the CPU must have AVX2), which this crate allows
 //! only in its FFI layer: `aerodeck::fmi2::lane_kernel` checks the CPU and hands out

@@ -13,8 +13,14 @@ use crate::integrate::Lanes;
 use crate::rheology::bank::{RmInputLanes, RmSpeedLanes};
 use crate::wind::WindSample;
 
-/// Sections per lane group: 4 (two SSE2 vectors of the x86-64 baseline, one AVX2 vector).
-pub const LANES: usize = 4;
+/// Sections per lane group: 8, two AVX2 vectors (four SSE2 vectors of the x86-64 baseline)
+/// per operation. The RK4 stages of a group are a chain of dependent arithmetic (flow angle,
+/// look-ups, forces, the next stage); with 8 lanes each step of it is two or four independent
+/// vector operations, which the out-of-order core overlaps, and each constant broadcast or
+/// loop test serves twice the sections. Against 4 lanes (`cargo run --release --example
+/// bench_kernels`, alternating runs, 2-vCPU EPYC): AVX2 QSTC-only −10 %, full model −12 %;
+/// SSE2 −35 % and −14 %. 16 lanes spill the 16 AVX2 registers: QSTC-only slower again.
+pub const LANES: usize = 8;
 
 /// State dimension of a QSTC-only section: the motion and the slow angle.
 pub const QSTC_DIM: usize = StateLayout::AERO + 1;
