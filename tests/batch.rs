@@ -134,11 +134,15 @@ fn batch_equals_single_runs_bit_for_bit() {
 /// The outputs of a lane group flag a look-up beyond the static table as the single section
 /// does, and count it: vertical gusts up to 30 % of V (flow angles up to ±17°, the bb3t
 /// table ends at −6°), so that lanes of one group fall inside and outside the table at the
-/// same step; QSTC-only and full model.
+/// same step; QSTC-only and full model, with the baseline kernel and the CPU's fastest.
 #[test]
 fn lane_outputs_flag_the_table_ends_like_single_sections() {
     let qstc_only = ["aero.rm.self_excited=false", "aero.rm.buffeting=false"];
-    for sets in [&[][..], &qstc_only[..]] {
+    let kernels = [LaneKernel::Baseline, aerodeck::fmi2::lane_kernel()];
+    for (sets, kernel) in [&[][..], &qstc_only[..]]
+        .into_iter()
+        .flat_map(|s| kernels.map(|k| (s, k)))
+    {
         let cfg = config(cases::DEFAULT_CASE, sets);
         let model = build_model(&cfg).unwrap();
         let settings = StepSettings::from_run(&cfg.run);
@@ -155,6 +159,7 @@ fn lane_outputs_flag_the_table_ends_like_single_sections() {
         let (w0, offsets) = (winds(0), vec![[0.0; 3]; sections]);
         let mut batch =
             SectionBatch::new(model.clone(), settings, 0.0, &w0, true, &offsets).unwrap();
+        batch.set_lane_kernel(kernel);
         let mut singles: Vec<Simulation> = (0..sections)
             .map(|i| Simulation::new(model.clone(), settings, 0.0, &w0[i], true, offsets[i]))
             .collect();
@@ -166,13 +171,19 @@ fn lane_outputs_flag_the_table_ends_like_single_sections() {
             batch.outputs(&w, &mut out).unwrap();
             for (i, s) in singles.iter_mut().enumerate() {
                 s.advance_held(1e-3, w[i]).unwrap();
-                assert_eq!(out[i], s.outputs(&w[i]), "{sets:?} section {i} step {k}");
+                assert_eq!(
+                    out[i],
+                    s.outputs(&w[i]),
+                    "{sets:?} {} section {i} step {k}",
+                    kernel.name()
+                );
                 flagged[usize::from(out[i].outside_table)] += 1;
             }
         }
         assert!(
             flagged[0] > 0 && flagged[1] > 0,
-            "{sets:?}: inside/outside {flagged:?}"
+            "{sets:?} {}: inside/outside {flagged:?}",
+            kernel.name()
         );
         let counted = batch.snapshot().outside_table;
         for (i, s) in singles.iter().enumerate() {
@@ -554,6 +565,7 @@ fn avx2_kernel_equals_single_runs_bit_for_bit() {
         steps: counted_avx2,
         rm_steps: counted_rm_avx2,
         rhs: avx2.rhs,
+        outputs: avx2.outputs,
     });
     let speeds = [0.05, 0.1, 0.5, 3.0, 9.0, 13.3, 16.0, 20.0];
     for (case, sets) in [

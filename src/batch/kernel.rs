@@ -18,7 +18,7 @@
 
 use super::LaneState;
 use crate::integrate::{step_lane_slices, step_lanes, LaneRhs, LaneSliceRhs};
-use crate::section::{Lane, SectionModel, WindLanes, LANES};
+use crate::section::{Lane, SectionModel, SectionOutputs, WindLanes, LANES};
 use crate::wind::WindSample;
 
 /// `steps(model, winds, h, n, x)`: `n` RK4 steps of `h` \[s\] of the
@@ -35,12 +35,24 @@ pub type RmLaneSteps = fn(&SectionModel, &WindLanes, f64, usize, &mut [Lane], &m
 /// state's unit] at state `x`.
 pub type SectionRhs = fn(&SectionModel, &WindSample, &[f64], &mut [f64]);
 
+/// `outputs(model, samples, winds, x, dx)`: [`SectionModel::outputs_lanes`] of the
+/// [`LANES`] sections of states `x` (lane form) in winds `samples` (lane form `winds`), their
+/// derivatives into `dx`.
+pub type LaneOutputs = fn(
+    &SectionModel,
+    &[WindSample],
+    &WindLanes,
+    &[Lane],
+    &mut [Lane],
+) -> Option<[SectionOutputs; LANES]>;
+
 /// The AVX2 builds of the kernels, behind wrappers that checked the CPU.
 #[derive(Debug, Clone, Copy)]
 pub struct Avx2Kernels {
     pub steps: LaneSteps,
     pub rm_steps: RmLaneSteps,
     pub rhs: SectionRhs,
+    pub outputs: LaneOutputs,
 }
 
 /// Which build of the kernels a [`super::SectionBatch`] advances with. The results are the
@@ -94,6 +106,22 @@ impl LaneKernel {
         match self {
             Self::Baseline => rm_steps(model, winds, h, n, x, scratch),
             Self::Avx2(k) => (k.rm_steps)(model, winds, h, n, x, scratch),
+        }
+    }
+
+    /// The outputs of a lane group (see [`LaneOutputs`]).
+    #[inline]
+    pub(crate) fn outputs(
+        self,
+        model: &SectionModel,
+        samples: &[WindSample],
+        winds: &WindLanes,
+        x: &[Lane],
+        dx: &mut [Lane],
+    ) -> Option<[SectionOutputs; LANES]> {
+        match self {
+            Self::Baseline => model.outputs_lanes(samples, winds, x, dx),
+            Self::Avx2(k) => (k.outputs)(model, samples, winds, x, dx),
         }
     }
 
@@ -202,4 +230,17 @@ pub(crate) fn rm_steps_avx2(
 #[target_feature(enable = "avx2")]
 pub(crate) fn rhs_avx2(model: &SectionModel, wind: &WindSample, x: &[f64], dx: &mut [f64]) {
     model.rhs_slices(x, wind, dx);
+}
+
+/// [`LaneOutputs`] compiled with AVX2 (no FMA).
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+pub(crate) fn outputs_avx2(
+    model: &SectionModel,
+    samples: &[WindSample],
+    winds: &WindLanes,
+    x: &[Lane],
+    dx: &mut [Lane],
+) -> Option<[SectionOutputs; LANES]> {
+    model.outputs_lanes(samples, winds, x, dx)
 }

@@ -24,8 +24,8 @@ mod section;
 
 pub use element::ElementBatch;
 #[cfg(target_arch = "x86_64")]
-pub(crate) use kernel::{rhs_avx2, rm_steps_avx2, steps_avx2};
-pub use kernel::{Avx2Kernels, LaneKernel, LaneSteps, RmLaneSteps, SectionRhs};
+pub(crate) use kernel::{outputs_avx2, rhs_avx2, rm_steps_avx2, steps_avx2};
+pub use kernel::{Avx2Kernels, LaneKernel, LaneOutputs, LaneSteps, RmLaneSteps, SectionRhs};
 pub use section::SectionBatch;
 
 use crate::integrate::{step_slices, substeps, Lanes};

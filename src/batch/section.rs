@@ -189,7 +189,7 @@ impl SectionBatch {
             let first = g * LANES;
             let lanes = model.wind_lanes(winds, &mut held).then(|| {
                 self.engine.lane_states(first, x);
-                model.outputs_lanes(winds, &held, x, dx)
+                self.kernel.outputs(model, winds, &held, x, dx)
             });
             match lanes.flatten() {
                 Some(lanes) => out.copy_from_slice(&lanes),

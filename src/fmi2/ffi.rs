@@ -252,6 +252,7 @@ pub fn lane_kernel() -> LaneKernel {
             steps: steps_avx2,
             rm_steps: rm_steps_avx2,
             rhs: rhs_avx2,
+            outputs: outputs_avx2,
         });
     }
     LaneKernel::Baseline
@@ -295,6 +296,19 @@ fn rhs_avx2(
 ) {
     // SAFETY: as `steps_avx2`: `lane_kernel` checked that the CPU has AVX2.
     unsafe { crate::batch::rhs_avx2(model, wind, x, dx) }
+}
+
+/// [`crate::batch::LaneOutputs`] of the AVX2 build; handed out only by [`lane_kernel`].
+#[cfg(target_arch = "x86_64")]
+fn outputs_avx2(
+    model: &crate::section::SectionModel,
+    samples: &[crate::wind::WindSample],
+    winds: &crate::section::WindLanes,
+    x: &[crate::section::Lane],
+    dx: &mut [crate::section::Lane],
+) -> Option<[crate::section::SectionOutputs; crate::section::LANES]> {
+    // SAFETY: as `steps_avx2`: `lane_kernel` checked that the CPU has AVX2.
+    unsafe { crate::batch::outputs_avx2(model, samples, winds, x, dx) }
 }
 
 // ---------------------------------------------------------------------------------------

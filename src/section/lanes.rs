@@ -136,6 +136,7 @@ impl SectionModel {
     /// [`Self::evaluate_slices`] of [`LANES`] sections, QSTC-only or with RM states: the
     /// outputs at states `x` in winds `winds` (lane form of `samples`, from
     /// [`Self::wind_lanes`]), their derivatives into `dx`.
+    #[inline(always)]
     pub fn outputs_lanes(
         &self,
         samples: &[WindSample],
