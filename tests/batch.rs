@@ -242,7 +242,7 @@ fn element_batch_equals_single_elements() {
 /// Above flutter one section grows to the divergence angle: the batch names it, keeps every
 /// section at the time before the step (as a single run keeps its state), refuses further
 /// steps, and a snapshot from before the divergence brings it back. Full model (sections one
-/// by one) and QSTC-only (a group of 4 structure-of-arrays lanes).
+/// by one) and QSTC-only (a group of 8 structure-of-arrays lanes).
 #[test]
 fn diverging_section_stops_the_batch_at_its_time() {
     diverging_section_stops_at_its_time(&[], LaneKernel::Baseline);
@@ -255,26 +255,27 @@ fn diverging_section_stops_at_its_time(sets: &[&str], kernel: LaneKernel) {
     let cfg = config("bb3t-c2-decay", sets);
     let model = build_model(&cfg).unwrap();
     let settings = StepSettings::from_run(&cfg.run);
-    // section 2 well above configuration 2's flutter speed (14.64 m/s), the others below
-    let speeds = [8.0, 10.0, 17.0, 12.0];
-    let winds: Vec<WindSample> = speeds
-        .iter()
-        .map(|&v| WindSample {
-            mean_speed: v,
+    // one full lane group: section 2 well above configuration 2's flutter speed
+    // (14.64 m/s), the others below
+    let speeds = [8.0, 10.0, 17.0, 12.0, 9.0, 11.0, 7.0, 13.0];
+    let winds: Vec<WindSample> = (0..LANES)
+        .map(|i| WindSample {
+            mean_speed: speeds[i % speeds.len()],
             u: 0.0,
             w: 0.0,
         })
         .collect();
-    let offsets = vec![[0.0, 0.01, 0.01]; 4];
+    let n = winds.len();
+    let offsets = vec![[0.0, 0.01, 0.01]; n];
     let mut batch = SectionBatch::new(model, settings, 0.0, &winds, true, &offsets).unwrap();
     batch.set_lane_kernel(kernel);
     // 0.04 rad (2.3°) of growth beyond the largest initial rotation counts as diverged
-    let theta0 = (0..4).map(|i| batch.state(i)[2].abs()).fold(0.0, f64::max);
+    let theta0 = (0..n).map(|i| batch.state(i)[2].abs()).fold(0.0, f64::max);
     batch.settings.divergence_angle = theta0 + 0.04;
     let start = batch.snapshot();
     let mut diverged = None;
     for _ in 0..60_000 {
-        let before: Vec<Vec<f64>> = (0..4).map(|i| batch.state(i).to_vec()).collect();
+        let before: Vec<Vec<f64>> = (0..n).map(|i| batch.state(i).to_vec()).collect();
         let t = batch.time();
         match batch.advance_held(1e-3, &winds) {
             Ok(()) => {}

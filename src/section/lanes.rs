@@ -18,8 +18,9 @@ use crate::wind::WindSample;
 /// look-ups, forces, the next stage); with 8 lanes each step of it is two or four independent
 /// vector operations, which the out-of-order core overlaps, and each constant broadcast or
 /// loop test serves twice the sections. Against 4 lanes (`cargo run --release --example
-/// bench_kernels`, alternating runs, 2-vCPU EPYC): AVX2 QSTC-only −10 %, full model −12 %;
-/// SSE2 −35 % and −14 %. 16 lanes spill the 16 AVX2 registers: QSTC-only slower again.
+/// bench_kernels`, the two builds in alternation, 2-vCPU EPYC, N = 64): AVX2 QSTC-only
+/// −10 %, full model −20 %; SSE2 −10 % and −13 %. 16 lanes spill the 16 AVX2 registers:
+/// QSTC-only slower again.
 pub const LANES: usize = 8;
 
 /// State dimension of a QSTC-only section: the motion and the slow angle.
