@@ -11,7 +11,7 @@ use aerodeck::batch::{
 use aerodeck::cases;
 use aerodeck::config::Config;
 use aerodeck::force_element::{ElementInputs, ForceElement};
-use aerodeck::section::{build_model, Lane, SectionModel, SectionOutputs, WindLanes};
+use aerodeck::section::{build_model, Lane, SectionModel, SectionOutputs, WindLanes, LANES};
 use aerodeck::simulation::{Simulation, StepSettings};
 use aerodeck::wind::WindSample;
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -134,11 +134,15 @@ fn batch_equals_single_runs_bit_for_bit() {
 /// The outputs of a lane group flag a look-up beyond the static table as the single section
 /// does, and count it: vertical gusts up to 30 % of V (flow angles up to ±17°, the bb3t
 /// table ends at −6°), so that lanes of one group fall inside and outside the table at the
-/// same step; QSTC-only and full model.
+/// same step; QSTC-only and full model, with the baseline kernel and the CPU's fastest.
 #[test]
 fn lane_outputs_flag_the_table_ends_like_single_sections() {
     let qstc_only = ["aero.rm.self_excited=false", "aero.rm.buffeting=false"];
-    for sets in [&[][..], &qstc_only[..]] {
+    let kernels = [LaneKernel::Baseline, aerodeck::fmi2::lane_kernel()];
+    for (sets, kernel) in [&[][..], &qstc_only[..]]
+        .into_iter()
+        .flat_map(|s| kernels.map(|k| (s, k)))
+    {
         let cfg = config(cases::DEFAULT_CASE, sets);
         let model = build_model(&cfg).unwrap();
         let settings = StepSettings::from_run(&cfg.run);
@@ -155,6 +159,7 @@ fn lane_outputs_flag_the_table_ends_like_single_sections() {
         let (w0, offsets) = (winds(0), vec![[0.0; 3]; sections]);
         let mut batch =
             SectionBatch::new(model.clone(), settings, 0.0, &w0, true, &offsets).unwrap();
+        batch.set_lane_kernel(kernel);
         let mut singles: Vec<Simulation> = (0..sections)
             .map(|i| Simulation::new(model.clone(), settings, 0.0, &w0[i], true, offsets[i]))
             .collect();
@@ -166,13 +171,19 @@ fn lane_outputs_flag_the_table_ends_like_single_sections() {
             batch.outputs(&w, &mut out).unwrap();
             for (i, s) in singles.iter_mut().enumerate() {
                 s.advance_held(1e-3, w[i]).unwrap();
-                assert_eq!(out[i], s.outputs(&w[i]), "{sets:?} section {i} step {k}");
+                assert_eq!(
+                    out[i],
+                    s.outputs(&w[i]),
+                    "{sets:?} {} section {i} step {k}",
+                    kernel.name()
+                );
                 flagged[usize::from(out[i].outside_table)] += 1;
             }
         }
         assert!(
             flagged[0] > 0 && flagged[1] > 0,
-            "{sets:?}: inside/outside {flagged:?}"
+            "{sets:?} {}: inside/outside {flagged:?}",
+            kernel.name()
         );
         let counted = batch.snapshot().outside_table;
         for (i, s) in singles.iter().enumerate() {
@@ -231,7 +242,7 @@ fn element_batch_equals_single_elements() {
 /// Above flutter one section grows to the divergence angle: the batch names it, keeps every
 /// section at the time before the step (as a single run keeps its state), refuses further
 /// steps, and a snapshot from before the divergence brings it back. Full model (sections one
-/// by one) and QSTC-only (a group of 4 structure-of-arrays lanes).
+/// by one) and QSTC-only (a group of 8 structure-of-arrays lanes).
 #[test]
 fn diverging_section_stops_the_batch_at_its_time() {
     diverging_section_stops_at_its_time(&[], LaneKernel::Baseline);
@@ -244,26 +255,27 @@ fn diverging_section_stops_at_its_time(sets: &[&str], kernel: LaneKernel) {
     let cfg = config("bb3t-c2-decay", sets);
     let model = build_model(&cfg).unwrap();
     let settings = StepSettings::from_run(&cfg.run);
-    // section 2 well above configuration 2's flutter speed (14.64 m/s), the others below
-    let speeds = [8.0, 10.0, 17.0, 12.0];
-    let winds: Vec<WindSample> = speeds
-        .iter()
-        .map(|&v| WindSample {
-            mean_speed: v,
+    // one full lane group: section 2 well above configuration 2's flutter speed
+    // (14.64 m/s), the others below
+    let speeds = [8.0, 10.0, 17.0, 12.0, 9.0, 11.0, 7.0, 13.0];
+    let winds: Vec<WindSample> = (0..LANES)
+        .map(|i| WindSample {
+            mean_speed: speeds[i % speeds.len()],
             u: 0.0,
             w: 0.0,
         })
         .collect();
-    let offsets = vec![[0.0, 0.01, 0.01]; 4];
+    let n = winds.len();
+    let offsets = vec![[0.0, 0.01, 0.01]; n];
     let mut batch = SectionBatch::new(model, settings, 0.0, &winds, true, &offsets).unwrap();
     batch.set_lane_kernel(kernel);
     // 0.04 rad (2.3°) of growth beyond the largest initial rotation counts as diverged
-    let theta0 = (0..4).map(|i| batch.state(i)[2].abs()).fold(0.0, f64::max);
+    let theta0 = (0..n).map(|i| batch.state(i)[2].abs()).fold(0.0, f64::max);
     batch.settings.divergence_angle = theta0 + 0.04;
     let start = batch.snapshot();
     let mut diverged = None;
     for _ in 0..60_000 {
-        let before: Vec<Vec<f64>> = (0..4).map(|i| batch.state(i).to_vec()).collect();
+        let before: Vec<Vec<f64>> = (0..n).map(|i| batch.state(i).to_vec()).collect();
         let t = batch.time();
         match batch.advance_held(1e-3, &winds) {
             Ok(()) => {}
@@ -435,7 +447,7 @@ fn diverging_in_a_later_chunk(sets: &[&str], kernel: LaneKernel) {
         let model = build_model(&cfg).unwrap();
         let settings = StepSettings::from_run(&cfg.run);
         let sections = 3 * MIN_SECTIONS_PER_THREAD + 5;
-        // chunks of 388 sections on 2 threads, 260 on 3 (whole groups of 4 lanes)
+        // chunks of 392 sections on 2 threads, 264 on 3 (whole groups of 8 lanes)
         let above = [450, 451, 700];
         let winds: Vec<WindSample> = (0..sections)
             .map(|i| WindSample {
@@ -554,6 +566,7 @@ fn avx2_kernel_equals_single_runs_bit_for_bit() {
         steps: counted_avx2,
         rm_steps: counted_rm_avx2,
         rhs: avx2.rhs,
+        outputs: avx2.outputs,
     });
     let speeds = [0.05, 0.1, 0.5, 3.0, 9.0, 13.3, 16.0, 20.0];
     for (case, sets) in [
@@ -582,7 +595,7 @@ fn avx2_kernel_equals_single_runs_bit_for_bit() {
         let groups = counter.load(Ordering::Relaxed) - before;
         assert_eq!(
             groups,
-            45 * 16,
+            45 * (67 / LANES),
             "{case} {sets:?}: every full group in the AVX2 kernel"
         );
     }

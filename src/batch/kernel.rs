@@ -1,15 +1,16 @@
 //! The kernels of a [`super::SectionBatch`]: the RK4 steps of one group of
 //! [`crate::section::LANES`] sections, QSTC-only ([`LaneSteps`]) or with RM states
 //! ([`RmLaneSteps`]), and the right-hand side of one section that advances alone
-//! ([`SectionRhs`]: the N mod 4 remainder, sections in still air or in groups of different
-//! step counts), compiled either for the x86-64 baseline (SSE2, 2 doubles per instruction)
-//! or, in [`steps_avx2`], [`rm_steps_avx2`] and [`rhs_avx2`], with AVX2 enabled (4 doubles
-//! per instruction). Both
-//! builds run the same source, its hot callees `#[inline(always)]` so that they are compiled
+//! ([`SectionRhs`]: the N mod [`LANES`] remainder, sections in still air or in groups of
+//! different step counts), compiled either for the x86-64 baseline (SSE2, 2 doubles per
+//! instruction) or, in [`steps_avx2`], [`rm_steps_avx2`] and [`rhs_avx2`], with AVX2 enabled
+//! (4 doubles per instruction). Both builds run the same source, its hot callees `#[inline(always)]` so that they are compiled
 //! into each (a function left as a call runs its baseline build). AVX2 only, no FMA: Rust
 //! never contracts a multiply and an add, nor reorders a sum, and every vector operation
 //! used (add, multiply, divide, square root, compare, select, min/max, conversion of an
 //! in-range value) rounds as its scalar and SSE2 forms, so both builds give the same bits.
+//! Not AVX-512: the same source built with `avx512f,avx512vl` ran slower on this project's
+//! Zen 4 host (`bench_kernels`, 8 lanes: QSTC-only +10 %, full model +11 %).
 //!
 //! Calling an AVX2 build needs `unsafe` (the CPU must have AVX2), which this crate allows
 //! only in its FFI layer: `aerodeck::fmi2::lane_kernel` checks the CPU and hands out
@@ -17,7 +18,7 @@
 
 use super::LaneState;
 use crate::integrate::{step_lane_slices, step_lanes, LaneRhs, LaneSliceRhs};
-use crate::section::{Lane, SectionModel, WindLanes, LANES};
+use crate::section::{Lane, SectionModel, SectionOutputs, WindLanes, LANES};
 use crate::wind::WindSample;
 
 /// `steps(model, winds, h, n, x)`: `n` RK4 steps of `h` \[s\] of the
@@ -34,12 +35,24 @@ pub type RmLaneSteps = fn(&SectionModel, &WindLanes, f64, usize, &mut [Lane], &m
 /// state's unit] at state `x`.
 pub type SectionRhs = fn(&SectionModel, &WindSample, &[f64], &mut [f64]);
 
+/// `outputs(model, samples, winds, x, dx)`: [`SectionModel::outputs_lanes`] of the
+/// [`LANES`] sections of states `x` (lane form) in winds `samples` (lane form `winds`), their
+/// derivatives into `dx`.
+pub type LaneOutputs = fn(
+    &SectionModel,
+    &[WindSample],
+    &WindLanes,
+    &[Lane],
+    &mut [Lane],
+) -> Option<[SectionOutputs; LANES]>;
+
 /// The AVX2 builds of the kernels, behind wrappers that checked the CPU.
 #[derive(Debug, Clone, Copy)]
 pub struct Avx2Kernels {
     pub steps: LaneSteps,
     pub rm_steps: RmLaneSteps,
     pub rhs: SectionRhs,
+    pub outputs: LaneOutputs,
 }
 
 /// Which build of the kernels a [`super::SectionBatch`] advances with. The results are the
@@ -93,6 +106,22 @@ impl LaneKernel {
         match self {
             Self::Baseline => rm_steps(model, winds, h, n, x, scratch),
             Self::Avx2(k) => (k.rm_steps)(model, winds, h, n, x, scratch),
+        }
+    }
+
+    /// The outputs of a lane group (see [`LaneOutputs`]).
+    #[inline]
+    pub(crate) fn outputs(
+        self,
+        model: &SectionModel,
+        samples: &[WindSample],
+        winds: &WindLanes,
+        x: &[Lane],
+        dx: &mut [Lane],
+    ) -> Option<[SectionOutputs; LANES]> {
+        match self {
+            Self::Baseline => model.outputs_lanes(samples, winds, x, dx),
+            Self::Avx2(k) => (k.outputs)(model, samples, winds, x, dx),
         }
     }
 
@@ -201,4 +230,17 @@ pub(crate) fn rm_steps_avx2(
 #[target_feature(enable = "avx2")]
 pub(crate) fn rhs_avx2(model: &SectionModel, wind: &WindSample, x: &[f64], dx: &mut [f64]) {
     model.rhs_slices(x, wind, dx);
+}
+
+/// [`LaneOutputs`] compiled with AVX2 (no FMA).
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+pub(crate) fn outputs_avx2(
+    model: &SectionModel,
+    samples: &[WindSample],
+    winds: &WindLanes,
+    x: &[Lane],
+    dx: &mut [Lane],
+) -> Option<[SectionOutputs; LANES]> {
+    model.outputs_lanes(samples, winds, x, dx)
 }
