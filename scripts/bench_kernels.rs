@@ -6,17 +6,14 @@
 //! over the rounds, and the median of the rounds' ratios baseline / AVX2. Needs a CPU with
 //! AVX2 (`aerodeck::fmi2::lane_kernel`).
 
+#[path = "../benches/common/alternate.rs"]
+mod alternate;
 #[path = "../benches/common/deck.rs"]
 mod deck;
 
 use aerodeck::batch::LaneKernel;
-use deck::{deck, Deck, MODELS};
-use std::time::Instant;
-
-fn median(v: &mut [f64]) -> f64 {
-    v.sort_by(f64::total_cmp);
-    v[v.len() / 2]
-}
+use alternate::alternate;
+use deck::{deck, MODELS};
 
 fn main() {
     let rounds: usize = std::env::args()
@@ -30,34 +27,12 @@ fn main() {
     println!("per section-step [ns], {rounds} alternating rounds, one thread");
     for (label, sets) in MODELS {
         for n in [1, 64, 1024] {
-            let decks: Vec<Deck> = [LaneKernel::Baseline, avx2]
-                .into_iter()
-                .map(|kernel| deck(sets, n, 1, kernel))
-                .collect();
-            let (winds, span) = (decks[0].winds.clone(), decks[0].span);
-            let mut batches: Vec<_> = decks.into_iter().map(|d| d.batch).collect();
-            let start = batches[0].snapshot();
-            let mut times = [Vec::new(), Vec::new()];
-            let reps = (4096 / n).max(1);
-            for _ in 0..rounds {
-                for (b, t) in batches.iter_mut().zip(&mut times) {
-                    let clock = Instant::now();
-                    for _ in 0..reps {
-                        // QSTC-only flutters at this speed within ~15 s of model time
-                        if b.advance_held(span, &winds).is_err() {
-                            b.restore(&start).unwrap();
-                        }
-                    }
-                    t.push(clock.elapsed().as_secs_f64() * 1e9 / (reps * n) as f64);
-                }
-            }
-            let mut ratios: Vec<f64> = times[0].iter().zip(&times[1]).map(|(a, b)| a / b).collect();
-            let min = |t: &[f64]| t.iter().copied().fold(f64::INFINITY, f64::min);
-            let (min0, min1) = (min(&times[0]), min(&times[1]));
-            let [m0, m1] = times.each_mut().map(|t| median(t));
+            let decks = [LaneKernel::Baseline, avx2].map(|kernel| deck(sets, n, 1, kernel));
+            let t = alternate(decks, rounds, (4096 / n).max(1));
+            let ([m0, m1], [min0, min1]) = (t.median, t.min);
             println!(
                 "{label:<11} N={n:<5} baseline median {m0:6.1} min {min0:6.1} | avx2 median {m1:6.1} min {min1:6.1} | baseline/avx2 median {:.2}x, of minima {:.2}x",
-                median(&mut ratios),
+                t.ratio,
                 min0 / min1
             );
         }

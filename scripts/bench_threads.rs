@@ -8,16 +8,14 @@
 //! the host's own ceiling for the speed-up: independent chains of multiplies, which keep a
 //! core's floating-point multipliers busy and touch no memory, on one thread and on two.
 
+#[path = "../benches/common/alternate.rs"]
+mod alternate;
 #[path = "../benches/common/deck.rs"]
 mod deck;
 
-use deck::{deck, Deck, MODELS};
+use alternate::{alternate, median};
+use deck::{deck, MODELS};
 use std::time::Instant;
-
-fn median(v: &mut [f64]) -> f64 {
-    v.sort_by(f64::total_cmp);
-    v[v.len() / 2]
-}
 
 /// `rounds` × 16 independent chains of multiplies (8 SSE2 multiplies a round): no memory
 /// traffic, no dependence that the core waits on (8 vectors outrun the multiplier's latency).
@@ -63,31 +61,12 @@ fn main() {
     );
     for (label, sets) in MODELS {
         for n in [256, 1024, 4096] {
-            let decks: Vec<Deck> = [1, 2].map(|threads| deck(sets, n, threads, kernel)).into();
-            let (winds, span) = (decks[0].winds.clone(), decks[0].span);
-            let mut batches: Vec<_> = decks.into_iter().map(|d| d.batch).collect();
-            let start = batches[0].snapshot();
-            let mut times = [Vec::new(), Vec::new()];
-            let reps = (16384 / n).max(1);
-            for _ in 0..rounds {
-                for (b, t) in batches.iter_mut().zip(&mut times) {
-                    let clock = Instant::now();
-                    for _ in 0..reps {
-                        // QSTC-only flutters at this speed within ~15 s of model time
-                        if b.advance_held(span, &winds).is_err() {
-                            b.restore(&start).unwrap();
-                        }
-                    }
-                    t.push(clock.elapsed().as_secs_f64() * 1e9 / (reps * n) as f64);
-                }
-            }
-            let mut ratios: Vec<f64> = times[0].iter().zip(&times[1]).map(|(a, b)| a / b).collect();
-            let min = |t: &[f64]| t.iter().copied().fold(f64::INFINITY, f64::min);
-            let (min1, min2) = (min(&times[0]), min(&times[1]));
-            let [m1, m2] = times.each_mut().map(|t| median(t));
+            let decks = [1, 2].map(|threads| deck(sets, n, threads, kernel));
+            let t = alternate(decks, rounds, (16384 / n).max(1));
+            let ([m1, m2], [min1, min2]) = (t.median, t.min);
             println!(
                 "{label:<11} N={n:<5} 1 thread median {m1:6.1} min {min1:6.1} | 2 threads median {m2:6.1} min {min2:6.1} | speed-up median {:.2}x, of minima {:.2}x",
-                median(&mut ratios),
+                t.ratio,
                 min1 / min2
             );
         }
