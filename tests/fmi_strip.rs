@@ -98,10 +98,11 @@ fn set_strip_gusts(inst: &mut InstanceCS, f: Fmu, t: f64) {
 /// (`aerodeck::batch`), so with the same inputs its outputs equal those of an
 /// `AeroDeckSection` instance bit for bit: tolerance 0. Swept over V from 0.2 m/s to the
 /// default 13.3 m/s, the full model and QSTC only, per-section gusts and variable
-/// communication steps; every output, status included, after every step.
+/// communication steps; every output, status included, after every step. One lane group
+/// and a remainder of 3 sections that advance one by one.
 #[test]
 fn strip_equals_single_sections_bit_for_bit() {
-    let n = 4;
+    let n = aerodeck::section::LANES + 3;
     let strip = Fmu::strip(n).unwrap();
     let (strip_import, single_import) = (import(strip), import(Fmu::Section));
     let steps = [0.01, 0.004, 0.013];
@@ -538,9 +539,9 @@ fn strip_threads_out_of_range_or_after_initialisation_is_an_error() {
 
 /// A strip instance advances its sections with the lane kernel of
 /// `aerodeck::fmi2::lane_kernel` (AVX2 when the CPU has it, as fmi2Instantiate sets it) and
-/// gives the baseline kernel's outputs bit for bit: 7 sections (a lane group and a remainder
-/// of 3) and 64, QSTC-only and the full model, per-section gusts, every output after every
-/// step.
+/// gives the baseline kernel's outputs bit for bit: one lane group and a remainder of 3
+/// sections, and 64, QSTC-only and the full model, per-section gusts, every output after
+/// every step.
 #[test]
 fn strip_lane_kernels_give_the_same_bits() {
     let detected = aerodeck::fmi2::lane_kernel();
@@ -548,7 +549,7 @@ fn strip_lane_kernels_give_the_same_bits() {
         eprintln!("no AVX2 on this CPU: only the baseline kernel runs, nothing to compare");
         return;
     }
-    for n in [7, 64] {
+    for n in [aerodeck::section::LANES + 3, 64] {
         let strip = Fmu::strip(n).unwrap();
         let import = import(strip);
         for rm in [false, true] {
