@@ -1,8 +1,9 @@
 //! The batch on one thread and on two timed in alternation, so both see the same load: per
-//! round one advance of the one-thread batch, then one of the two-thread batch (a single RK4
-//! step of each of N bb3t sections in the gusts of `benches/batch.rs`), the fastest kernel
+//! round 65 536 / N advances of the one-thread batch, then as many of the two-thread batch
+//! (each a single RK4 step of each of N bb3t sections in the gusts of `benches/batch.rs`;
+//! back to back, so the worker's wake-up at a round's start is spread thin), the fastest kernel
 //! this CPU runs (`aerodeck::fmi2::lane_kernel`), QSTC-only and the full model, N = 256, 1024
-//! and 4096: `cargo run --release --example bench_threads [ROUNDS]` (default 1000). Prints
+//! and 4096: `cargo run --release --example bench_threads [ROUNDS]` (default 100). Prints
 //! per section-step [ns] the median and the minimum on each thread count over the rounds, and
 //! the median of the rounds' ratios one thread / two threads (the speed-up). First it prints
 //! the host's own ceiling for the speed-up: independent chains of multiplies, which keep a
@@ -49,7 +50,7 @@ fn multiply_ceiling() -> f64 {
 fn main() {
     let rounds: usize = std::env::args()
         .nth(1)
-        .map_or(1000, |a| a.parse().expect("ROUNDS: a count"));
+        .map_or(100, |a| a.parse().expect("ROUNDS: a count"));
     let kernel = aerodeck::fmi2::lane_kernel();
     println!(
         "per section-step [ns], {rounds} alternating rounds, {} kernel",
@@ -62,7 +63,7 @@ fn main() {
     for (label, sets) in MODELS {
         for n in [256, 1024, 4096] {
             let decks = [1, 2].map(|threads| deck(sets, n, threads, kernel));
-            let t = alternate(decks, rounds, (16384 / n).max(1));
+            let t = alternate(decks, rounds, (65536 / n).max(1));
             let ([m1, m2], [min1, min2]) = (t.median, t.min);
             println!(
                 "{label:<11} N={n:<5} 1 thread median {m1:6.1} min {min1:6.1} | 2 threads median {m2:6.1} min {min2:6.1} | speed-up median {:.2}x, of minima {:.2}x",

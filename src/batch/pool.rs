@@ -23,13 +23,16 @@
 //!
 //! Hand-off: the calling thread, its own chunk done, yields its core until the workers are
 //! done (the chunks hold equal work) for at most [`SPIN`], then waits in rayon's blocking
-//! wait; a worker idles in rayon's loop (about 32 yields) before it sleeps on a condition
-//! variable. One hand-off and wait costs 0.6 µs with empty chunks, against 25–27 µs for a
-//! scoped thread spawned and joined per advance (`cargo run --release --example
-//! bench_handoff`, this 2-core host, quiet); see [`super::MIN_SECTIONS_PER_THREAD`].
+//! wait. A worker, its chunk done, stays awake for up to [`KEEP_AWAKE`] until the next run
+//! starts (a broadcast job that spins on the run count), then idles in rayon's loop (about
+//! 32 yields) before it sleeps on a condition variable. One hand-off and wait costs 1 µs with
+//! empty chunks back to back and 3 µs after a 0.2 ms pause, against 32–37 µs after that
+//! pause with a worker gone to sleep and 46–60 µs for a scoped thread spawned and joined per
+//! advance (`cargo run --release --example bench_handoff`, this 2-vCPU host, 2026-12-25);
+//! see [`super::MIN_SECTIONS_PER_THREAD`].
 
 use rayon_core::{ThreadPool, ThreadPoolBuildError, ThreadPoolBuilder};
-use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::atomic::{AtomicU64, AtomicUsize, Ordering};
 use std::sync::{Arc, Mutex, MutexGuard, PoisonError};
 use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
@@ -38,6 +41,14 @@ use std::time::{Duration, Instant};
 /// [s]: longer than the imbalance of equal chunks plus a sleeping worker's wake-up, far
 /// shorter than a chunk of a large batch (~80 µs for 512 QSTC-only sections).
 pub(crate) const SPIN: Duration = Duration::from_micros(100);
+
+/// How long a worker stays awake after its chunk, waiting for the next advance [s]. A
+/// worker that has gone to sleep takes 40–50 µs to wake on this 2-vCPU host (`cargo run
+/// --release --example bench_handoff`), as long as a chunk of ~500 QSTC-only sections; an
+/// FMU master's own work between two steps (its set and get calls) takes tens of µs. Like
+/// an OpenMP runtime's spin before it blocks (GNU libgomp's default is 300 000 spins), at
+/// the price of a core busy for up to this long after each advance.
+pub(crate) const KEEP_AWAKE: Duration = Duration::from_micros(1000);
 
 /// Worker threads besides the calling one.
 #[derive(Debug)]
@@ -49,6 +60,8 @@ pub struct Pool {
     /// (read by the tests).
     #[cfg_attr(not(test), allow(dead_code))]
     alive: Arc<()>,
+    /// Counts the runs: a worker kept awake after one run stops waiting when the next starts.
+    runs: Arc<AtomicU64>,
 }
 
 impl Pool {
@@ -77,6 +90,7 @@ impl Pool {
                 pool: Some(pool),
                 handles,
                 alive,
+                runs: Arc::new(AtomicU64::new(0)),
             }),
             Err(e) => {
                 // rayon has told the threads it did start to stop: wait for them
@@ -113,6 +127,8 @@ impl Pool {
             .expect("a pool has its threads until dropped");
         let workers = self.workers();
         assert!(items.len() <= workers + 1, "more chunks than threads");
+        // the workers kept awake after the last run stop waiting and take this one's jobs
+        let run = self.runs.fetch_add(1, Ordering::AcqRel) + 1;
         let mut items = items.into_iter();
         let first = items.next();
         let rest: Vec<Mutex<Option<T>>> = items.map(|i| Mutex::new(Some(i))).collect();
@@ -136,6 +152,9 @@ impl Pool {
             }
             here
         });
+        if !rest.is_empty() {
+            self.keep_awake(run);
+        }
         here.into_iter()
             .chain(results.into_iter().map(|r| {
                 r.into_inner()
@@ -143,6 +162,22 @@ impl Pool {
                     .expect("the scope ended after every job")
             }))
             .collect()
+    }
+}
+
+impl Pool {
+    /// Each worker waits awake, for at most [`KEEP_AWAKE`], until a run after `run` starts.
+    fn keep_awake(&self, run: u64) {
+        let Some(pool) = &self.pool else { return };
+        let runs = Arc::clone(&self.runs);
+        pool.spawn_broadcast(move |_| {
+            let start = Instant::now();
+            while runs.load(Ordering::Acquire) == run && start.elapsed() < KEEP_AWAKE {
+                for _ in 0..64 {
+                    std::hint::spin_loop();
+                }
+            }
+        });
     }
 }
 
