@@ -4,8 +4,9 @@
 //! ([`SectionRhs`]: the N mod [`LANES`] remainder, sections in still air or in groups of
 //! different step counts), compiled either for the x86-64 baseline (SSE2, 2 doubles per
 //! instruction) or, in [`steps_avx2`], [`rm_steps_avx2`] and [`rhs_avx2`], with AVX2 enabled
-//! (4 doubles per instruction). Both builds run the same source, its hot callees `#[inline(always)]` so that they are compiled
-//! into each (a function left as a call runs its baseline build). AVX2 only, no FMA: Rust
+//! (4 doubles per instruction). Both builds run the same source, its hot callees
+//! `#[inline(always)]` so that they are compiled into each (a function left as a call runs
+//! its baseline build). AVX2 only, no FMA: Rust
 //! never contracts a multiply and an add, nor reorders a sum, and every vector operation
 //! used (add, multiply, divide, square root, compare, select, min/max, conversion of an
 //! in-range value) rounds as its scalar and SSE2 forms, so both builds give the same bits.

@@ -43,8 +43,8 @@ use std::time::{Duration, Instant};
 pub(crate) const SPIN: Duration = Duration::from_micros(100);
 
 /// How long a worker stays awake after its chunk, waiting for the next advance [s]. A
-/// worker that has gone to sleep takes 40–50 µs to wake on this 2-vCPU host (`cargo run
-/// --release --example bench_handoff`), as long as a chunk of ~500 QSTC-only sections; an
+/// worker that has gone to sleep takes 32–37 µs to wake on this 2-vCPU host (`cargo run
+/// --release --example bench_handoff`), as long as a chunk of ~400 QSTC-only sections; an
 /// FMU master's own work between two steps (its set and get calls) takes tens of µs. Like
 /// an OpenMP runtime's spin before it blocks (GNU libgomp's default is 300 000 spins), at
 /// the price of a core busy for up to this long after each advance.
