@@ -110,8 +110,8 @@ fn compare(
 }
 
 /// Full model (QSTC + RM states) and QSTC-only on both BB3T suspensions, the IABSE plate and
-/// the Great Belt section (IABSE 11c), speeds 0.05 m/s (still air) to 20 m/s (above configuration 2's flutter at 14.64 m/s):
-/// the sections' RK4 sub-step counts differ with V.
+/// the Great Belt section (IABSE 11c), speeds 0.05 m/s (still air) to 20 m/s (above
+/// configuration 2's flutter at 14.64 m/s): the sections' RK4 sub-step counts differ with V.
 #[test]
 fn batch_equals_single_runs_bit_for_bit() {
     let speeds = [0.05, 0.1, 0.5, 3.0, 9.0, 13.3, 16.0, 20.0];
