@@ -90,7 +90,7 @@ fn compare(
         batch.outputs(&w, &mut out).unwrap();
         for (i, s) in singles.iter_mut().enumerate() {
             assert_eq!(
-                batch.state(i),
+                batch.state(i).to_vec(),
                 s.state().as_slice(),
                 "{} section {i} step {k}",
                 cfg.name
@@ -232,7 +232,7 @@ fn element_batch_equals_single_elements() {
             }
             batch.outputs(&inp, &mut out).unwrap();
             for (i, s) in singles.iter_mut().enumerate() {
-                assert_eq!(batch.aux(i), s.aux(), "element {i} step {k}");
+                assert_eq!(batch.aux(i).to_vec(), s.aux(), "element {i} step {k}");
                 assert_eq!(out[i], s.outputs(&inp[i]), "element {i} step {k}");
             }
         }
@@ -282,7 +282,7 @@ fn diverging_section_stops_at_its_time(sets: &[&str], kernel: LaneKernel) {
             Err(BatchError::Diverged { time, section, .. }) => {
                 assert_eq!(time, t);
                 for (i, b) in before.iter().enumerate() {
-                    assert_eq!(batch.state(i), &b[..], "section {i} kept");
+                    assert_eq!(batch.state(i).to_vec(), &b[..], "section {i} kept");
                 }
                 diverged = Some(section);
                 break;
@@ -391,7 +391,11 @@ fn thread_counts_give_the_same_bits_over_many_advances() {
             }
             for (b, o) in batches[1..].iter().zip(&out[1..]) {
                 for i in 0..sections {
-                    assert_eq!(b.state(i), batches[0].state(i), "section {i} step {k}");
+                    assert_eq!(
+                        b.state(i).to_vec(),
+                        batches[0].state(i).to_vec(),
+                        "section {i} step {k}"
+                    );
                     assert_eq!(b.steps(i), batches[0].steps(i), "section {i} step {k}");
                     assert_eq!(o[i], out[0][i], "section {i} step {k}");
                 }
@@ -424,7 +428,11 @@ fn threaded_element_batch_equals_one_thread() {
         }
         for b in &batches[1..] {
             for i in 0..n {
-                assert_eq!(b.aux(i), batches[0].aux(i), "element {i} step {k}");
+                assert_eq!(
+                    b.aux(i).to_vec(),
+                    batches[0].aux(i).to_vec(),
+                    "element {i} step {k}"
+                );
             }
         }
     }

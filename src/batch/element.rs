@@ -1,6 +1,6 @@
 //! N force elements: each section's aerodynamic states driven by its own prescribed motion.
 
-use super::{BatchError, BatchSnapshot, BatchSystem, Engine};
+use super::{gather, BatchError, BatchSnapshot, BatchSystem, Engine, StateView, LANES};
 use crate::aero_state::{AeroModel, AeroOutputs};
 use crate::force_element::{extrapolated, motion_divergence, ElementInputs};
 
@@ -15,6 +15,8 @@ pub struct ElementBatch {
     /// |θ| of the prescribed motion above which the batch is declared diverging \[rad\].
     pub divergence_angle: f64,
     engine: Engine,
+    /// One section's state and derivatives, sized at the first outputs.
+    output_scratch: Vec<f64>,
 }
 
 struct Elements<'a> {
@@ -70,6 +72,7 @@ impl ElementBatch {
             max_step,
             divergence_angle,
             engine,
+            output_scratch: Vec::new(),
         }
     }
 
@@ -97,7 +100,7 @@ impl ElementBatch {
     }
 
     /// Auxiliary states `[α_s, rm…]` of section `section`.
-    pub fn aux(&self, section: usize) -> &[f64] {
+    pub fn aux(&self, section: usize) -> StateView<'_> {
         self.engine.state(section)
     }
 
@@ -129,9 +132,12 @@ impl ElementBatch {
     ) -> Result<(), BatchError> {
         self.engine.check_count("inputs", inputs.len())?;
         self.engine.check_count("outputs", out.len())?;
-        let model = &self.model;
-        for (((x, scratch), input), o) in self.engine.states_and_scratch().zip(inputs).zip(out) {
-            *o = model.evaluate(&input.aero, x, scratch);
+        let (model, dim) = (&self.model, self.engine.dim);
+        self.output_scratch.resize(2 * dim, 0.0);
+        let (x, dx) = self.output_scratch.split_at_mut(dim);
+        for (s, (input, o)) in inputs.iter().zip(out).enumerate() {
+            gather(self.engine.group(s / LANES), s % LANES, x);
+            *o = model.evaluate(&input.aero, x, dx);
         }
         Ok(())
     }

@@ -2,13 +2,14 @@
 //! with its own inputs (the wind for [`SectionBatch`], the wind and the prescribed motion for
 //! [`ElementBatch`]). Plain physics: the strip FMU is one user.
 //!
-//! Storage is one flat buffer, per section a block of 7 state-length slices (state, backup,
-//! k1..k4, stage), so an advance allocates nothing (on several threads only the hand-off's
-//! few chunk slots) and a section's work stays in one run of cache lines. Groups of
-//! [`LANES`] sections in moving air that take the same RK4 steps advance together in lanes
-//! (`x[j][l]`, state j of section l): QSTC-only in a fixed-size array
-//! ([`crate::section::SectionModel::rhs_lanes`]), with RM states in a per-thread scratch
-//! allocated once ([`crate::section::SectionModel::rhs_lanes_rm`],
+//! Storage is lane form, group after group of [`LANES`] sections (`x[j][l]`, state j of
+//! section l), twice: an advance reads one copy and writes the other, which becomes the
+//! state when no section diverged, so an advance allocates nothing (on several threads only
+//! the hand-off's few chunk slots), copies no backup and transposes nothing. Groups in
+//! moving air that take the same RK4 steps advance together in lanes, in place in the
+//! written copy: QSTC-only as a fixed-size array
+//! ([`crate::section::SectionModel::rhs_lanes`]), with RM states their stages in a
+//! per-thread scratch allocated once ([`crate::section::SectionModel::rhs_lanes_rm`],
 //! [`crate::integrate::step_lane_slices`]); the other sections one by one with the single
 //! section's right-hand side and [`crate::integrate::step_slices`]. Each lane performs the
 //! single run's operations in the same order: a batch of N gives the N single runs' results
@@ -130,11 +131,10 @@ pub(crate) enum LaneForm {
 /// component j of lane l.
 pub type LaneState = Lanes<QSTC_DIM, LANES>;
 
-/// Slices per section block: state, backup, k1, k2, k3, k4, stage.
-const BUFFERS: usize = 7;
-
-/// Lane arrays per thread for a group advancing in lanes: state, k1, k2, k3, k4, stage.
-const LANE_BUFFERS: usize = 6;
+/// Lane arrays per thread: the RK4 stages of a lane group (k1, k2, k3, k4, stage), which
+/// also hold one section's state and stages when it advances alone (6 × dim values).
+const LANE_BUFFERS: usize = 5;
+const _: () = assert!(LANE_BUFFERS * LANES >= 6);
 
 /// Sections per thread below which a batch does not split. Handing a chunk to the pool's
 /// worker and waiting for it costs 0.6 µs per advance with empty chunks (a scoped thread
@@ -151,13 +151,18 @@ pub(crate) struct Engine {
     dim: usize,
     sections: usize,
     time: f64,
-    blocks: Vec<f64>,
+    /// Every section's state in lane form, group after group of [`LANES`] sections: state
+    /// j of section `g·LANES + l` in `states[g·dim + j][l]` (the last group padded).
+    states: Vec<Lane>,
+    /// The states an advance writes, swapped with `states` when it succeeds: a diverging
+    /// advance leaves `states` as they were, with no copy to restore.
+    next: Vec<Lane>,
     steps: Vec<u64>,
     diverged: Option<f64>,
     /// Threads an advance may use (1: the calling thread only).
     threads: usize,
     workers: Workers,
-    /// Per thread in use, [`LANE_BUFFERS`] × dim lanes for the lane groups.
+    /// Per thread in use, [`LANE_BUFFERS`] × dim lanes.
     lane_scratch: Vec<Lane>,
 }
 
@@ -178,19 +183,54 @@ impl Clone for Workers {
     }
 }
 
+/// One section's state in a batch's lane storage: component j is `view[j]`.
+#[derive(Debug, Clone, Copy)]
+pub struct StateView<'a> {
+    group: &'a [Lane],
+    lane: usize,
+}
+
+impl StateView<'_> {
+    /// Number of state components.
+    pub fn len(&self) -> usize {
+        self.group.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.group.is_empty()
+    }
+
+    /// The components in order.
+    pub fn iter(&self) -> impl ExactSizeIterator<Item = f64> + '_ {
+        self.group.iter().map(|c| c[self.lane])
+    }
+
+    pub fn to_vec(&self) -> Vec<f64> {
+        self.iter().collect()
+    }
+}
+
+impl std::ops::Index<usize> for StateView<'_> {
+    type Output = f64;
+    fn index(&self, j: usize) -> &f64 {
+        &self.group[j][self.lane]
+    }
+}
+
 impl Engine {
     /// `states` gives each section's initial state (length `dim` each).
     fn new(dim: usize, t0: f64, states: impl ExactSizeIterator<Item = Vec<f64>>) -> Self {
         let sections = states.len();
-        let mut blocks = vec![0.0; sections * BUFFERS * dim];
-        for (block, x) in blocks.chunks_exact_mut(BUFFERS * dim).zip(states) {
-            block[..dim].copy_from_slice(&x);
+        let mut lanes = vec![[0.0; LANES]; sections.div_ceil(LANES) * dim];
+        for (s, x) in states.enumerate() {
+            scatter(&x, s % LANES, group_mut(&mut lanes, dim, s / LANES));
         }
         Self {
             dim,
             sections,
             time: t0,
-            blocks,
+            next: lanes.clone(),
+            states: lanes,
             steps: vec![0; sections],
             diverged: None,
             threads: 1,
@@ -239,23 +279,16 @@ impl Engine {
         self.lane_scratch.resize(threads * scratch, [0.0; LANES]);
     }
 
-    /// The states of sections `first`..`first` + [`LANES`] in lane form into `x`.
-    fn lane_states(&self, first: usize, x: &mut [Lane]) {
-        gather_lanes(&self.blocks[first * BUFFERS * self.dim..], self.dim, x);
+    /// The states of lane group `g` (sections `g·LANES`.., padded), component-major.
+    fn group(&self, g: usize) -> &[Lane] {
+        &self.states[g * self.dim..(g + 1) * self.dim]
     }
 
-    fn state(&self, section: usize) -> &[f64] {
-        let start = section * BUFFERS * self.dim;
-        &self.blocks[start..start + self.dim]
-    }
-
-    /// Each section's state and a scratch slice of the same length.
-    fn states_and_scratch(&mut self) -> impl Iterator<Item = (&[f64], &mut [f64])> {
-        let dim = self.dim;
-        self.blocks.chunks_exact_mut(BUFFERS * dim).map(move |b| {
-            let (x, rest) = b.split_at_mut(dim);
-            (&*x, &mut rest[..dim])
-        })
+    fn state(&self, section: usize) -> StateView<'_> {
+        StateView {
+            group: self.group(section / LANES),
+            lane: section % LANES,
+        }
     }
 
     fn check_count(&self, what: &'static str, got: usize) -> Result<(), BatchError> {
@@ -271,8 +304,8 @@ impl Engine {
     }
 
     /// Advance every section by `span` [s] with its input held. If a section diverges every
-    /// section returns to its state before the advance and the batch stops there (an FMU
-    /// then discards the step), the first diverging section named.
+    /// section keeps its state before the advance and the batch stops there (an FMU then
+    /// discards the step), the first diverging section named.
     fn advance<S: BatchSystem>(
         &mut self,
         sys: &S,
@@ -296,7 +329,8 @@ impl Engine {
         let found = match &self.workers.pool {
             None => {
                 let chunk = Chunk {
-                    blocks: &mut self.blocks,
+                    states: &self.states,
+                    next: &mut self.next,
                     steps: &mut self.steps,
                     inputs,
                     scratch: &mut self.lane_scratch[..scratch],
@@ -309,15 +343,18 @@ impl Engine {
                 // `start_workers` sized it for the threads)
                 let threads = pool.workers() + 1;
                 let per = self.sections.div_ceil(threads).next_multiple_of(LANES);
+                let lanes = per / LANES * dim;
                 let chunks: Vec<_> = self
-                    .blocks
-                    .chunks_mut(per * BUFFERS * dim)
+                    .states
+                    .chunks(lanes)
+                    .zip(self.next.chunks_mut(lanes))
                     .zip(self.steps.chunks_mut(per))
                     .zip(inputs.chunks(per))
                     .zip(self.lane_scratch.chunks_mut(scratch))
                     .enumerate()
-                    .map(|(c, (((blocks, steps), inputs), scratch))| Chunk {
-                        blocks,
+                    .map(|(c, ((((states, next), steps), inputs), scratch))| Chunk {
+                        states,
+                        next,
                         steps,
                         inputs,
                         scratch,
@@ -331,10 +368,6 @@ impl Engine {
             }
         };
         if let Some((section, reason)) = found {
-            for block in self.blocks.chunks_exact_mut(BUFFERS * dim) {
-                let (x, rest) = block.split_at_mut(dim);
-                x.copy_from_slice(&rest[..dim]);
-            }
             self.diverged = Some(t);
             return Err(BatchError::Diverged {
                 time: t,
@@ -342,6 +375,7 @@ impl Engine {
                 reason,
             });
         }
+        std::mem::swap(&mut self.states, &mut self.next);
         self.time += span;
         Ok(())
     }
@@ -350,7 +384,7 @@ impl Engine {
         BatchSnapshot {
             time: self.time,
             states: (0..self.sections)
-                .flat_map(|s| self.state(s).iter().copied())
+                .flat_map(|s| self.state(s).to_vec())
                 .collect(),
             steps: self.steps.clone(),
             outside_table: outside_table.to_vec(),
@@ -370,12 +404,12 @@ impl Engine {
             )));
         }
         let dim = self.dim;
-        for (block, x) in self
-            .blocks
-            .chunks_exact_mut(BUFFERS * dim)
-            .zip(s.states.chunks_exact(dim))
-        {
-            block[..dim].copy_from_slice(x);
+        for (section, x) in s.states.chunks_exact(dim).enumerate() {
+            scatter(
+                x,
+                section % LANES,
+                group_mut(&mut self.states, dim, section / LANES),
+            );
         }
         self.steps.copy_from_slice(&s.steps);
         self.time = s.time;
@@ -384,9 +418,33 @@ impl Engine {
     }
 }
 
-/// Consecutive sections of a batch, the part one thread advances.
+/// Lane group `g` of lane storage of `dim` components.
+fn group_mut(lanes: &mut [Lane], dim: usize, g: usize) -> &mut [Lane] {
+    &mut lanes[g * dim..(g + 1) * dim]
+}
+
+/// Lane `l` of a group's states (lane form) into `x`.
+#[inline(always)]
+fn gather(group: &[Lane], l: usize, x: &mut [f64]) {
+    for (v, c) in x.iter_mut().zip(group) {
+        *v = c[l];
+    }
+}
+
+/// `x` into lane `l` of a group's states (lane form).
+#[inline(always)]
+fn scatter(x: &[f64], l: usize, group: &mut [Lane]) {
+    for (v, c) in x.iter().zip(group) {
+        c[l] = *v;
+    }
+}
+
+/// Consecutive lane groups of a batch, the part one thread advances.
 struct Chunk<'a, I> {
-    blocks: &'a mut [f64],
+    /// The groups' states before the advance.
+    states: &'a [Lane],
+    /// Their states after it.
+    next: &'a mut [Lane],
     steps: &'a mut [u64],
     inputs: &'a [I],
     /// [`LANE_BUFFERS`] × dim lanes.
@@ -406,46 +464,105 @@ fn advance_sections<S: BatchSystem>(
     chunk: Chunk<S::Input>,
 ) -> Option<(usize, String)> {
     let Chunk {
-        blocks,
+        states,
+        next,
         steps,
         inputs,
         scratch,
         first,
     } = chunk;
-    let block = BUFFERS * sys.dim();
+    let dim = sys.dim();
     let mut found = None;
     let mut winds = WindLanes::default();
-    let groups = blocks
-        .chunks_mut(LANES * block)
+    let groups = states
+        .chunks(dim)
+        .zip(next.chunks_mut(dim))
         .zip(inputs.chunks(LANES))
         .zip(steps.chunks_mut(LANES));
-    for (g, ((blocks, inputs), steps)) in groups.enumerate() {
-        // a lane plan has checked that no section of the group is refused
-        let sound = match lane_plan(sys, span, inputs, &mut winds) {
-            Some((LaneForm::Qstc, n)) => advance_lanes(sys, &winds, span, n, blocks, steps),
-            Some((LaneForm::Rm, n)) => {
-                advance_lanes_rm(sys, &winds, span, n, blocks, steps, scratch)
-            }
-            None => {
-                let sections = blocks.chunks_exact_mut(block).zip(inputs).zip(&mut *steps);
-                for ((block, input), steps) in sections {
-                    advance_one(sys, t, span, input, block, steps);
+    for (g, (((before, x), inputs), steps)) in groups.enumerate() {
+        let reason = match lane_plan(sys, span, inputs, &mut winds) {
+            Some(plan) => {
+                x.copy_from_slice(before);
+                advance_lanes(sys, &winds, span, plan, x, scratch, steps);
+                // a lane plan has checked that no section of the group is refused
+                if sys.lanes_sound(x) {
+                    None
+                } else {
+                    first_unsound(sys, inputs, x, scratch)
                 }
-                false
             }
+            None => advance_each(sys, t, span, inputs, (before, x), scratch, steps),
         };
-        if sound {
-            continue;
+        if found.is_none() {
+            found = reason.map(|(l, r)| (first + g * LANES + l, r));
         }
-        for (i, block) in blocks.chunks_exact(block).enumerate() {
-            if found.is_some() {
-                break;
-            }
-            let (input, x) = (&inputs[i], &block[..sys.dim()]);
-            found = sys
-                .refused(input)
-                .or_else(|| sys.diverged(x))
-                .map(|r| (first + g * LANES + i, r));
+    }
+    found
+}
+
+/// `n` RK4 steps of a lane group together, in place in `x` (lane form), the stages of
+/// sections with RM states in `scratch`.
+fn advance_lanes<S: BatchSystem>(
+    sys: &S,
+    winds: &WindLanes,
+    span: f64,
+    (form, n): (LaneForm, usize),
+    x: &mut [Lane],
+    scratch: &mut [Lane],
+    steps: &mut [u64],
+) {
+    let h = span / n as f64;
+    match form {
+        LaneForm::Qstc => {
+            let x = <&mut LaneState>::try_from(x).expect("a QSTC-only group has QSTC_DIM states");
+            sys.steps_lanes(winds, h, n, x);
+        }
+        LaneForm::Rm => sys.steps_lanes_rm(winds, h, n, x, scratch),
+    }
+    for steps in steps {
+        *steps += n as u64;
+    }
+}
+
+/// The first lane of a group's states `x` (lane form) that is refused or diverged, and why.
+fn first_unsound<S: BatchSystem>(
+    sys: &S,
+    inputs: &[S::Input],
+    x: &[Lane],
+    scratch: &mut [Lane],
+) -> Option<(usize, String)> {
+    let state = &mut scratch.as_flattened_mut()[..sys.dim()];
+    inputs.iter().enumerate().find_map(|(l, input)| {
+        gather(x, l, state);
+        let reason = sys.refused(input).or_else(|| sys.diverged(state));
+        reason.map(|r| (l, r))
+    })
+}
+
+/// The sections of a group one by one from the states `before` into `after` (lane form);
+/// the first that is refused or diverged, and why.
+fn advance_each<S: BatchSystem>(
+    sys: &S,
+    t: f64,
+    span: f64,
+    inputs: &[S::Input],
+    (before, after): (&[Lane], &mut [Lane]),
+    scratch: &mut [Lane],
+    steps: &mut [u64],
+) -> Option<(usize, String)> {
+    let mut found = None;
+    for (l, (input, steps)) in inputs.iter().zip(steps).enumerate() {
+        let reason = advance_one(
+            sys,
+            t,
+            span,
+            input,
+            (before, &mut *after, l),
+            scratch,
+            steps,
+        );
+        if found.is_none() {
+            found = reason.map(|r| (l, r));
         }
     }
     found
@@ -473,103 +590,30 @@ fn lane_plan<S: BatchSystem>(
     same.then_some((form, n))
 }
 
-/// `n` RK4 steps of [`LANES`] QSTC-only sections together (their blocks in `blocks`);
-/// whether they are [`BatchSystem::lanes_sound`] after.
-fn advance_lanes<S: BatchSystem>(
-    sys: &S,
-    winds: &WindLanes,
-    span: f64,
-    n: usize,
-    blocks: &mut [f64],
-    steps: &mut [u64],
-) -> bool {
-    let mut x: LaneState = [[0.0; LANES]; QSTC_DIM];
-    to_lanes(blocks, QSTC_DIM, &mut x);
-    sys.steps_lanes(winds, span / n as f64, n, &mut x);
-    from_lanes(&x, n, blocks, steps);
-    sys.lanes_sound(&x)
-}
-
-/// `n` RK4 steps of [`LANES`] sections with RM states together (their blocks in
-/// `blocks`), in lane form in `scratch` ([`LANE_BUFFERS`] × dim lanes); whether they are
-/// [`BatchSystem::lanes_sound`] after.
-fn advance_lanes_rm<S: BatchSystem>(
-    sys: &S,
-    winds: &WindLanes,
-    span: f64,
-    n: usize,
-    blocks: &mut [f64],
-    steps: &mut [u64],
-    scratch: &mut [Lane],
-) -> bool {
-    let dim = sys.dim();
-    let (x, stages) = scratch.split_at_mut(dim);
-    to_lanes(blocks, dim, x);
-    sys.steps_lanes_rm(winds, span / n as f64, n, x, stages);
-    from_lanes(x, n, blocks, steps);
-    sys.lanes_sound(x)
-}
-
-/// Each of the [`LANES`] sections' state in `blocks` (of `dim` states) backed up and copied
-/// into lane `l` of `x` (`x[j][l]`: state j of section l).
-#[inline(always)]
-fn to_lanes(blocks: &mut [f64], dim: usize, x: &mut [Lane]) {
-    let block = BUFFERS * dim;
-    for b in blocks.chunks_exact_mut(block) {
-        let (state, backup) = b.split_at_mut(dim);
-        backup[..dim].copy_from_slice(state);
-    }
-    gather_lanes(blocks, dim, x);
-}
-
-/// The states (`dim` each) of the [`LANES`] section blocks at the start of `blocks` into
-/// lane form: `x[j][l]` state j of section l.
-#[inline(always)]
-fn gather_lanes(blocks: &[f64], dim: usize, x: &mut [Lane]) {
-    let block = BUFFERS * dim;
-    let blocks = &blocks[..LANES * block];
-    for (j, x) in x[..dim].iter_mut().enumerate() {
-        for (l, v) in x.iter_mut().enumerate() {
-            *v = blocks[l * block + j];
-        }
-    }
-}
-
-/// The lanes `x` back into the [`LANES`] sections' states after `n` RK4 steps.
-#[inline(always)]
-fn from_lanes(x: &[Lane], n: usize, blocks: &mut [f64], steps: &mut [u64]) {
-    let block = BUFFERS * x.len();
-    let blocks = &mut blocks[..LANES * block];
-    for (j, x) in x.iter().enumerate() {
-        for (l, v) in x.iter().enumerate() {
-            blocks[l * block + j] = *v;
-        }
-    }
-    for steps in steps {
-        *steps += n as u64;
-    }
-}
-
-/// One section's RK4 advance, its state backed up first; a refused section stays.
+/// One section's RK4 advance from lane `l` of the group states `before` into lane `l` of
+/// `after` (lane form), its state and stages in `scratch`; a refused section stays. Returns
+/// why the section is refused or diverged, if it is.
 fn advance_one<S: BatchSystem>(
     sys: &S,
     t: f64,
     span: f64,
     input: &S::Input,
-    block: &mut [f64],
+    (before, after, l): (&[Lane], &mut [Lane], usize),
+    scratch: &mut [Lane],
     steps: &mut u64,
-) {
+) -> Option<String> {
     let dim = sys.dim();
-    let (x, rest) = block.split_at_mut(dim);
-    let (backup, rest) = rest.split_at_mut(dim);
-    backup.copy_from_slice(x);
-    if sys.refused(input).is_some() {
-        return;
-    }
+    let (x, rest) = scratch.as_flattened_mut().split_at_mut(dim);
     let (k1, rest) = rest.split_at_mut(dim);
     let (k2, rest) = rest.split_at_mut(dim);
     let (k3, rest) = rest.split_at_mut(dim);
-    let (k4, tmp) = rest.split_at_mut(dim);
+    let (k4, rest) = rest.split_at_mut(dim);
+    let tmp = &mut rest[..dim];
+    gather(before, l, x);
+    if let Some(reason) = sys.refused(input) {
+        scatter(x, l, after);
+        return Some(reason);
+    }
     let n = substeps(span, sys.max_step(input));
     let h = span / n as f64;
     for k in 0..n {
@@ -582,5 +626,7 @@ fn advance_one<S: BatchSystem>(
             [&mut *k1, &mut *k2, &mut *k3, &mut *k4, &mut *tmp],
         );
     }
+    scatter(x, l, after);
     *steps += n as u64;
+    sys.diverged(x)
 }

@@ -1,6 +1,9 @@
 //! N deck sections with their structure, each in its own wind.
 
-use super::{BatchError, BatchSnapshot, BatchSystem, Engine, LaneForm, LaneKernel, LaneState};
+use super::{
+    gather, BatchError, BatchSnapshot, BatchSystem, Engine, LaneForm, LaneKernel, LaneState,
+    StateView,
+};
 use crate::config::IntegratorKind;
 use crate::section::{Lane, SectionModel, SectionOutputs, WindLanes, LANES};
 use crate::simulation::{divergence_reason, lanes_within, rk4_step, StepSettings};
@@ -15,7 +18,8 @@ pub struct SectionBatch {
     engine: Engine,
     outside_table: Vec<u64>,
     kernel: LaneKernel,
-    /// The outputs' lane buffers and one section's derivatives, sized at the first call.
+    /// A lane group's derivatives, then one section's state and derivatives, sized at the
+    /// first outputs.
     output_scratch: Vec<f64>,
 }
 
@@ -145,7 +149,7 @@ impl SectionBatch {
     }
 
     /// State of section `section` (the [`crate::section::StateLayout`]).
-    pub fn state(&self, section: usize) -> &[f64] {
+    pub fn state(&self, section: usize) -> StateView<'_> {
         self.engine.state(section)
     }
 
@@ -178,24 +182,24 @@ impl SectionBatch {
         self.engine.check_count("winds", winds.len())?;
         self.engine.check_count("outputs", out.len())?;
         let model = &self.model;
+        let engine = &self.engine;
         let dim = model.layout.dim();
-        // lane form of a group's states and derivatives, then one section's derivatives
-        self.output_scratch.resize(2 * dim * LANES + dim, 0.0);
-        let (lane_buffer, scratch) = self.output_scratch.split_at_mut(2 * dim * LANES);
-        let (x, dx) = lane_buffer.as_chunks_mut::<LANES>().0.split_at_mut(dim);
+        self.output_scratch.resize(dim * LANES + 2 * dim, 0.0);
+        let (dx, one) = self.output_scratch.split_at_mut(dim * LANES);
+        let (dx, (x, dx_one)) = (dx.as_chunks_mut::<LANES>().0, one.split_at_mut(dim));
         let groups = winds.chunks(LANES).zip(out.chunks_mut(LANES));
         let mut held = WindLanes::default();
         for (g, (winds, out)) in groups.enumerate() {
-            let first = g * LANES;
-            let lanes = model.wind_lanes(winds, &mut held).then(|| {
-                self.engine.lane_states(first, x);
-                self.kernel.outputs(model, winds, &held, x, dx)
-            });
+            let states = engine.group(g);
+            let lanes = model
+                .wind_lanes(winds, &mut held)
+                .then(|| self.kernel.outputs(model, winds, &held, states, dx));
             match lanes.flatten() {
                 Some(lanes) => out.copy_from_slice(&lanes),
                 None => {
-                    for (i, (wind, o)) in winds.iter().zip(out).enumerate() {
-                        *o = model.evaluate_slices(self.engine.state(first + i), wind, scratch);
+                    for (l, (wind, o)) in winds.iter().zip(out).enumerate() {
+                        gather(states, l, x);
+                        *o = model.evaluate_slices(x, wind, dx_one);
                     }
                 }
             }
