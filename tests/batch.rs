@@ -3,7 +3,7 @@
 //! flutter, per-section gusts, thread counts; and its divergence and input errors.
 
 use aerodeck::aero::Motion;
-use aerodeck::aero_state::AeroInputs;
+use aerodeck::aero_state::{AeroInputs, AeroOutputs};
 use aerodeck::batch::{
     Avx2Kernels, BatchError, ElementBatch, LaneKernel, LaneState, LaneSteps, RmLaneSteps,
     SectionBatch, MIN_SECTIONS_PER_THREAD,
@@ -405,7 +405,8 @@ fn thread_counts_give_the_same_bits_over_many_advances() {
     }
 }
 
-/// The force-element batch on 1, 2 and 3 threads: the same auxiliary states bit for bit.
+/// The force-element batch on 1, 2 and 3 threads: the same auxiliary states and outputs bit
+/// for bit.
 #[test]
 fn threaded_element_batch_equals_one_thread() {
     let cfg = config(cases::DEFAULT_CASE, &[]);
@@ -421,18 +422,21 @@ fn threaded_element_batch_equals_one_thread() {
             b
         })
         .collect();
+    let mut out = vec![vec![AeroOutputs::default(); n]; 3];
     for k in 0..20 {
         let inp = inputs(k);
-        for b in &mut batches {
+        for (b, out) in batches.iter_mut().zip(&mut out) {
             b.advance_extrapolated(1e-3, &inp).unwrap();
+            b.outputs(&inp, out).unwrap();
         }
-        for b in &batches[1..] {
+        for (b, o) in batches[1..].iter().zip(&out[1..]) {
             for i in 0..n {
                 assert_eq!(
                     b.aux(i).to_vec(),
                     batches[0].aux(i).to_vec(),
                     "element {i} step {k}"
                 );
+                assert_eq!(o[i], out[0][i], "element {i} step {k}");
             }
         }
     }

@@ -15,7 +15,7 @@ pub struct ElementBatch {
     /// |θ| of the prescribed motion above which the batch is declared diverging \[rad\].
     pub divergence_angle: f64,
     engine: Engine,
-    /// One section's state and derivatives, sized at the first outputs.
+    /// Per thread one section's state and derivatives, sized at the first outputs.
     output_scratch: Vec<f64>,
 }
 
@@ -124,7 +124,8 @@ impl ElementBatch {
         self.engine.advance(&sys, span, inputs)
     }
 
-    /// Forces, angle of attack and slow angle of every element now, into `out`.
+    /// Forces, angle of attack and slow angle of every element now, into `out`; on the
+    /// threads an advance uses, the same values on any.
     pub fn outputs(
         &mut self,
         inputs: &[ElementInputs],
@@ -132,13 +133,24 @@ impl ElementBatch {
     ) -> Result<(), BatchError> {
         self.engine.check_count("inputs", inputs.len())?;
         self.engine.check_count("outputs", out.len())?;
-        let (model, dim) = (&self.model, self.engine.dim);
-        self.output_scratch.resize(2 * dim, 0.0);
-        let (x, dx) = self.output_scratch.split_at_mut(dim);
-        for (s, (input, o)) in inputs.iter().zip(out).enumerate() {
-            gather(self.engine.group(s / LANES), s % LANES, x);
-            *o = model.evaluate(&input.aero, x, dx);
-        }
+        let (model, engine) = (&self.model, &self.engine);
+        let (dim, per) = (engine.dim, engine.chunk_sections());
+        // per thread one section's state and derivatives
+        let threads = self.len().div_ceil(per).max(1);
+        self.output_scratch.resize(threads * 2 * dim, 0.0);
+        let chunks: Vec<_> = inputs
+            .chunks(per)
+            .zip(out.chunks_mut(per))
+            .zip(self.output_scratch.chunks_mut(2 * dim))
+            .collect();
+        engine.run_chunks(chunks, |c, ((inputs, out), scratch)| {
+            let (x, dx) = scratch.split_at_mut(dim);
+            for (i, (input, o)) in inputs.iter().zip(out).enumerate() {
+                let s = c * per + i;
+                gather(engine.group(s / LANES), s % LANES, x);
+                *o = model.evaluate(&input.aero, x, dx);
+            }
+        });
         Ok(())
     }
 

@@ -279,6 +279,33 @@ impl Engine {
         self.lane_scratch.resize(threads * scratch, [0.0; LANES]);
     }
 
+    /// Sections per chunk when the batch splits over its threads: equal chunks of whole
+    /// lane groups, one per thread in use.
+    fn chunk_sections(&self) -> usize {
+        let threads = self.workers.pool.as_ref().map_or(1, |p| p.workers() + 1);
+        self.sections
+            .div_ceil(threads)
+            .next_multiple_of(LANES)
+            .max(LANES)
+    }
+
+    /// `job(chunk, item)` for each item (at most one per thread in use): item 0 on the
+    /// calling thread, the others on the pool's workers; the results in item order.
+    fn run_chunks<T: Send, R: Send>(
+        &self,
+        items: Vec<T>,
+        job: impl Fn(usize, T) -> R + Sync,
+    ) -> Vec<R> {
+        match &self.workers.pool {
+            Some(pool) => pool.run(items, job),
+            None => items
+                .into_iter()
+                .enumerate()
+                .map(|(c, i)| job(c, i))
+                .collect(),
+        }
+    }
+
     /// The states of lane group `g` (sections `g·LANES`.., padded), component-major.
     fn group(&self, g: usize) -> &[Lane] {
         &self.states[g * self.dim..(g + 1) * self.dim]
@@ -339,10 +366,8 @@ impl Engine {
                 advance_sections(sys, t, span, chunk)
             }
             Some(pool) => {
-                // equal chunks of whole lane groups, one per thread (each with its scratch:
-                // `start_workers` sized it for the threads)
-                let threads = pool.workers() + 1;
-                let per = self.sections.div_ceil(threads).next_multiple_of(LANES);
+                // one chunk per thread, each with its scratch (`start_workers` sized it)
+                let per = self.chunk_sections();
                 let lanes = per / LANES * dim;
                 let chunks: Vec<_> = self
                     .states

@@ -18,8 +18,7 @@ pub struct SectionBatch {
     engine: Engine,
     outside_table: Vec<u64>,
     kernel: LaneKernel,
-    /// A lane group's derivatives, then one section's state and derivatives, sized at the
-    /// first outputs.
+    /// Per thread an [`OutputScratch`], sized at the first outputs.
     output_scratch: Vec<f64>,
 }
 
@@ -173,7 +172,8 @@ impl SectionBatch {
         self.engine.advance(&sys, span, winds)
     }
 
-    /// Outputs of every section now, section i in wind `winds[i]`, into `out`.
+    /// Outputs of every section now, section i in wind `winds[i]`, into `out`; on the
+    /// threads an advance uses, the same values on any.
     pub fn outputs(
         &mut self,
         winds: &[WindSample],
@@ -181,29 +181,22 @@ impl SectionBatch {
     ) -> Result<(), BatchError> {
         self.engine.check_count("winds", winds.len())?;
         self.engine.check_count("outputs", out.len())?;
-        let model = &self.model;
-        let engine = &self.engine;
-        let dim = model.layout.dim();
-        self.output_scratch.resize(dim * LANES + 2 * dim, 0.0);
-        let (dx, one) = self.output_scratch.split_at_mut(dim * LANES);
-        let (dx, (x, dx_one)) = (dx.as_chunks_mut::<LANES>().0, one.split_at_mut(dim));
-        let groups = winds.chunks(LANES).zip(out.chunks_mut(LANES));
-        let mut held = WindLanes::default();
-        for (g, (winds, out)) in groups.enumerate() {
-            let states = engine.group(g);
-            let lanes = model
-                .wind_lanes(winds, &mut held)
-                .then(|| self.kernel.outputs(model, winds, &held, states, dx));
-            match lanes.flatten() {
-                Some(lanes) => out.copy_from_slice(&lanes),
-                None => {
-                    for (l, (wind, o)) in winds.iter().zip(out).enumerate() {
-                        gather(states, l, x);
-                        *o = model.evaluate_slices(x, wind, dx_one);
-                    }
-                }
-            }
-        }
+        let (model, kernel, engine) = (&self.model, self.kernel, &self.engine);
+        let per = engine.chunk_sections();
+        // per thread: a lane group's derivatives, one section's state and derivatives
+        let scratch = OutputScratch::len(model.layout.dim());
+        let threads = self.len().div_ceil(per).max(1);
+        self.output_scratch.resize(threads * scratch, 0.0);
+        let chunks: Vec<_> = winds
+            .chunks(per)
+            .zip(out.chunks_mut(per))
+            .zip(self.output_scratch.chunks_mut(scratch))
+            .collect();
+        engine.run_chunks(chunks, |c, ((winds, out), scratch)| {
+            let first_group = c * per / LANES;
+            let scratch = OutputScratch::new(scratch, model.layout.dim());
+            chunk_outputs(model, kernel, engine, first_group, winds, out, scratch);
+        });
         for (o, outside) in out.iter().zip(&mut self.outside_table) {
             *outside += u64::from(o.outside_table);
         }
@@ -219,5 +212,62 @@ impl SectionBatch {
         self.engine.restore(s)?;
         self.outside_table.copy_from_slice(&s.outside_table);
         Ok(())
+    }
+}
+
+/// One thread's buffers for [`SectionBatch::outputs`].
+struct OutputScratch<'a> {
+    /// A lane group's derivatives.
+    dx: &'a mut [Lane],
+    /// One section's state.
+    x: &'a mut [f64],
+    /// Its derivatives.
+    dx_one: &'a mut [f64],
+}
+
+impl<'a> OutputScratch<'a> {
+    /// Values it takes for states of `dim` components.
+    fn len(dim: usize) -> usize {
+        dim * LANES + 2 * dim
+    }
+
+    fn new(buffer: &'a mut [f64], dim: usize) -> Self {
+        let (dx, one) = buffer.split_at_mut(dim * LANES);
+        let (x, dx_one) = one.split_at_mut(dim);
+        Self {
+            dx: dx.as_chunks_mut::<LANES>().0,
+            x,
+            dx_one: &mut dx_one[..dim],
+        }
+    }
+}
+
+/// The outputs of consecutive sections from lane group `first_group` on, in winds `winds`,
+/// into `out`: a lane group's through the lane kernel when the lanes fit, else one by one.
+fn chunk_outputs(
+    model: &SectionModel,
+    kernel: LaneKernel,
+    engine: &Engine,
+    first_group: usize,
+    winds: &[WindSample],
+    out: &mut [SectionOutputs],
+    scratch: OutputScratch,
+) {
+    let OutputScratch { dx, x, dx_one } = scratch;
+    let mut held = WindLanes::default();
+    for (g, (winds, out)) in winds.chunks(LANES).zip(out.chunks_mut(LANES)).enumerate() {
+        let states = engine.group(first_group + g);
+        let lanes = model
+            .wind_lanes(winds, &mut held)
+            .then(|| kernel.outputs(model, winds, &held, states, dx));
+        match lanes.flatten() {
+            Some(lanes) => out.copy_from_slice(&lanes),
+            None => {
+                for (l, (wind, o)) in winds.iter().zip(out).enumerate() {
+                    gather(states, l, x);
+                    *o = model.evaluate_slices(x, wind, dx_one);
+                }
+            }
+        }
     }
 }
