@@ -305,6 +305,65 @@ fn diverging_section_stops_at_its_time(sets: &[&str], kernel: LaneKernel) {
     batch.advance_held(1e-3, &winds).unwrap();
 }
 
+/// A snapshot restored into a batch that has run elsewhere continues as the original, bit
+/// for bit: two full lane groups and a remainder of 3, full model and QSTC-only, per-section
+/// gusts, the states, step counts and outputs after each of 20 further advances.
+#[test]
+fn restored_snapshot_continues_bit_for_bit() {
+    for sets in [&[][..], &QSTC_ONLY[..]] {
+        let cfg = config(cases::DEFAULT_CASE, sets);
+        let model = build_model(&cfg).unwrap();
+        let settings = StepSettings::from_run(&cfg.run);
+        let n = 2 * LANES + 3;
+        let speeds = [9.0, 11.0, 13.3];
+        let winds = |k: usize| -> Vec<WindSample> { (0..n).map(|i| wind(&speeds, i, k)).collect() };
+        let offsets: Vec<[f64; 3]> = (0..n).map(|i| [0.0, 1e-3 * i as f64, 1e-4]).collect();
+        let new_batch = |offsets: &[[f64; 3]]| {
+            SectionBatch::new(model.clone(), settings, 0.0, &winds(0), true, offsets).unwrap()
+        };
+        let mut original = new_batch(&offsets);
+        for k in 0..20 {
+            original.advance_held(1e-3, &winds(k)).unwrap();
+        }
+        let snapshot = original.snapshot();
+        // another start, advanced elsewhere: nothing of its own state may survive the restore
+        let mut restored = new_batch(&vec![[0.0, -0.01, -0.01]; n]);
+        for k in 0..7 {
+            restored.advance_held(1e-3, &winds(k)).unwrap();
+        }
+        restored.restore(&snapshot).unwrap();
+        assert_eq!(restored.snapshot(), snapshot);
+        let (mut a, mut b) = (
+            vec![SectionOutputs::default(); n],
+            vec![SectionOutputs::default(); n],
+        );
+        for k in 20..40 {
+            for (batch, out) in [(&mut original, &mut a), (&mut restored, &mut b)] {
+                batch.advance_held(1e-3, &winds(k)).unwrap();
+                batch.outputs(&winds(k), out).unwrap();
+            }
+            for i in 0..n {
+                let bits =
+                    |b: &SectionBatch| b.state(i).iter().map(f64::to_bits).collect::<Vec<_>>();
+                assert_eq!(
+                    bits(&restored),
+                    bits(&original),
+                    "{sets:?} section {i} step {k}"
+                );
+                assert_eq!(restored.steps(i), original.steps(i));
+                assert_eq!(b[i], a[i], "{sets:?} section {i} step {k}");
+            }
+        }
+        let swing = (0..n).map(|i| {
+            (original.state(i)[2] - snapshot.states[i * original.state(0).len() + 2]).abs()
+        });
+        assert!(
+            swing.fold(0.0, f64::max) > 0.0,
+            "the sections move after the snapshot"
+        );
+    }
+}
+
 /// Wrong input counts, bad steps and a non-RK4 integrator are refused with a clear error.
 #[test]
 fn bad_batch_input_is_refused() {

@@ -263,11 +263,17 @@ fn strip_section_divergence_discards_like_the_single_section() {
 }
 
 /// A serialised strip state restores in a fresh instance and continues identically
-/// (tolerance 0); a single section's state is refused by the strip and a strip of another N
-/// refuses this one's.
+/// (tolerance 0), for a strip of the remainder only (5) and of a lane group and a remainder
+/// of 3; a strip of another N refuses it.
 #[test]
 fn strip_state_serialises_into_fresh_instance() {
-    let strip = Fmu::strip(5).unwrap();
+    for n in [5, aerodeck::section::LANES + 3] {
+        strip_state_serialises(n);
+    }
+}
+
+fn strip_state_serialises(n: usize) {
+    let strip = Fmu::strip(n).unwrap();
     let import_a = import(strip);
     let mut a = import_a.instantiate_cs("a", false, false).unwrap();
     set(&mut a, strip, &["zeta_theta"], &[0.01]).unwrap();
@@ -294,7 +300,7 @@ fn strip_state_serialises_into_fresh_instance() {
     assert_eq!(get(&mut b, strip, &["zeta_theta"]), vec![0.01]);
     assert_eq!(continue_run(&mut b, 40), expected);
 
-    let other = Fmu::strip(6).unwrap();
+    let other = Fmu::strip(n + 1).unwrap();
     let import_c = import(other);
     let mut c = import_c.instantiate_cs("c", false, false).unwrap();
     assert!(c.deserialize_fmu_state(&bytes).is_err(), "another N");
