@@ -163,9 +163,7 @@ impl Pool {
             }))
             .collect()
     }
-}
 
-impl Pool {
     /// Each worker waits awake, for at most [`KEEP_AWAKE`], until a run after `run` starts.
     fn keep_awake(&self, run: u64) {
         let Some(pool) = &self.pool else { return };
