@@ -1,6 +1,6 @@
 //! N force elements: each section's aerodynamic states driven by its own prescribed motion.
 
-use super::{gather, BatchError, BatchSnapshot, BatchSystem, Engine, StateView, LANES};
+use super::{BatchError, BatchSnapshot, BatchSystem, Engine, StateView};
 use crate::aero_state::{AeroModel, AeroOutputs};
 use crate::force_element::{extrapolated, motion_divergence, ElementInputs};
 
@@ -147,7 +147,7 @@ impl ElementBatch {
             let (x, dx) = scratch.split_at_mut(dim);
             for (i, (input, o)) in inputs.iter().zip(out).enumerate() {
                 let s = c * per + i;
-                gather(engine.group(s / LANES), s % LANES, x);
+                engine.gather_state(s, x);
                 *o = model.evaluate(&input.aero, x, dx);
             }
         });

@@ -97,6 +97,11 @@ pub(crate) trait BatchSystem: Sync {
     fn lanes(&self, _inputs: &[Self::Input], _winds: &mut WindLanes) -> Option<LaneForm> {
         None
     }
+    /// The key by which sections are grouped into lanes (sections of close keys share a
+    /// group), from a section's input and state; None: they stay in index order.
+    fn group_key(&self, _input: &Self::Input, _x: StateView) -> Option<GroupKey> {
+        None
+    }
     /// Whether inputs `a` and `b` are known to give the same [`Self::max_step`] without
     /// forming it (false: compare the steps).
     fn same_step(&self, _a: &Self::Input, _b: &Self::Input) -> bool {
@@ -136,6 +141,14 @@ pub type LaneState = Lanes<QSTC_DIM, LANES>;
 const LANE_BUFFERS: usize = 5;
 const _: () = assert!(LANE_BUFFERS * LANES >= 6);
 
+/// Advances between two groupings of the sections by [`BatchSystem::group_key`]: the key
+/// (the slow angle) changes over many steps, and a grouping moves every state once (at
+/// N = 1024 under 1 % of 64 advances).
+const REGROUP_EVERY: usize = 64;
+
+/// A section's lane-grouping key, compared in order (see [`BatchSystem::group_key`]).
+pub(crate) type GroupKey = [f64; 2];
+
 /// Sections per thread below which a batch does not split. Handing a chunk to the pool's
 /// worker and waiting for it costs 0.6 µs per advance with empty chunks (a scoped thread
 /// spawned and joined per advance 25–27 µs; `cargo run --release --example bench_handoff`,
@@ -151,13 +164,22 @@ pub(crate) struct Engine {
     dim: usize,
     sections: usize,
     time: f64,
-    /// Every section's state in lane form, group after group of [`LANES`] sections: state
-    /// j of section `g·LANES + l` in `states[g·dim + j][l]` (the last group padded).
+    /// Every section's state in lane form, group after group of [`LANES`] slots: state j of
+    /// the section at slot `g·LANES + l` in `states[g·dim + j][l]` (the last group padded).
     states: Vec<Lane>,
     /// The states an advance writes, swapped with `states` when it succeeds: a diverging
     /// advance leaves `states` as they were, with no copy to restore.
     next: Vec<Lane>,
+    /// RK4 steps taken, per slot.
     steps: Vec<u64>,
+    /// The slot of each section; sections `0..N` fill slots `0..N`.
+    slot_of: Vec<usize>,
+    /// The section at each slot (the inverse of `slot_of`).
+    section_at: Vec<usize>,
+    /// Advances until the lane groups are formed again by [`BatchSystem::group_key`].
+    regroup_in: usize,
+    /// The keys of the last grouping and a copy of the step counts, kept between groupings.
+    regroup_scratch: (Vec<(GroupKey, usize)>, Vec<u64>),
     diverged: Option<f64>,
     /// Threads an advance may use (1: the calling thread only).
     threads: usize,
@@ -232,6 +254,10 @@ impl Engine {
             next: lanes.clone(),
             states: lanes,
             steps: vec![0; sections],
+            slot_of: (0..sections).collect(),
+            section_at: (0..sections).collect(),
+            regroup_in: 0,
+            regroup_scratch: (Vec::new(), Vec::new()),
             diverged: None,
             threads: 1,
             workers: Workers::default(),
@@ -312,10 +338,79 @@ impl Engine {
     }
 
     fn state(&self, section: usize) -> StateView<'_> {
+        let slot = self.slot_of[section];
         StateView {
-            group: self.group(section / LANES),
-            lane: section % LANES,
+            group: self.group(slot / LANES),
+            lane: slot % LANES,
         }
+    }
+
+    /// Section `section`'s state into `x`.
+    fn gather_state(&self, section: usize, x: &mut [f64]) {
+        let slot = self.slot_of[section];
+        gather(self.group(slot / LANES), slot % LANES, x);
+    }
+
+    /// The section at each slot.
+    fn sections_at(&self) -> &[usize] {
+        &self.section_at
+    }
+
+    /// RK4 steps taken by section `section`.
+    fn steps(&self, section: usize) -> u64 {
+        self.steps[self.slot_of[section]]
+    }
+
+    /// The sections at the slots of lane group `g`.
+    pub(crate) fn group_sections(&self, g: usize) -> &[usize] {
+        let end = ((g + 1) * LANES).min(self.sections);
+        &self.section_at[(g * LANES).min(end)..end]
+    }
+
+    /// The lane groups formed again, if due: the sections sorted by
+    /// [`BatchSystem::group_key`] (ties in index order) and moved to their new slots. The
+    /// results do not depend on the grouping, bit for bit: each lane is its section's run.
+    fn regroup<S: BatchSystem>(&mut self, sys: &S, inputs: &[S::Input]) {
+        if self.regroup_in > 0 {
+            self.regroup_in -= 1;
+            return;
+        }
+        self.regroup_in = REGROUP_EVERY - 1;
+        let (mut keys, mut steps) = std::mem::take(&mut self.regroup_scratch);
+        keys.clear();
+        for (s, input) in inputs.iter().enumerate() {
+            match sys.group_key(input, self.state(s)) {
+                Some(key) => keys.push((key, s)),
+                None => {
+                    self.regroup_scratch = (keys, steps);
+                    return;
+                }
+            }
+        }
+        keys.sort_unstable_by(|(a, s), (b, t)| {
+            let key = a[0].total_cmp(&b[0]).then(a[1].total_cmp(&b[1]));
+            key.then(s.cmp(t))
+        });
+        steps.resize(self.sections, 0);
+        let dim = self.dim;
+        for (slot, &(_, s)) in keys.iter().enumerate() {
+            let old = self.slot_of[s];
+            let (from, to) = (
+                &self.states[old / LANES * dim..],
+                &mut self.next[slot / LANES * dim..],
+            );
+            for (to, from) in to[..dim].iter_mut().zip(&from[..dim]) {
+                to[slot % LANES] = from[old % LANES];
+            }
+            steps[slot] = self.steps[old];
+            self.section_at[slot] = s;
+        }
+        for (slot, &s) in self.section_at.iter().enumerate() {
+            self.slot_of[s] = slot;
+        }
+        std::mem::swap(&mut self.states, &mut self.next);
+        std::mem::swap(&mut self.steps, &mut steps);
+        self.regroup_scratch = (keys, steps);
     }
 
     fn check_count(&self, what: &'static str, got: usize) -> Result<(), BatchError> {
@@ -348,10 +443,11 @@ impl Engine {
         if let Some(time) = self.diverged {
             return Err(BatchError::AlreadyDiverged { time });
         }
-        let (t, dim) = (self.time, self.dim);
         if !self.workers.started {
             self.start_workers();
         }
+        self.regroup(sys, inputs);
+        let (t, dim) = (self.time, self.dim);
         let scratch = LANE_BUFFERS * dim;
         let found = match &self.workers.pool {
             None => {
@@ -359,9 +455,9 @@ impl Engine {
                     states: &self.states,
                     next: &mut self.next,
                     steps: &mut self.steps,
+                    sections: &self.section_at,
                     inputs,
                     scratch: &mut self.lane_scratch[..scratch],
-                    first: 0,
                 };
                 advance_sections(sys, t, span, chunk)
             }
@@ -374,22 +470,24 @@ impl Engine {
                     .chunks(lanes)
                     .zip(self.next.chunks_mut(lanes))
                     .zip(self.steps.chunks_mut(per))
-                    .zip(inputs.chunks(per))
+                    .zip(self.section_at.chunks(per))
                     .zip(self.lane_scratch.chunks_mut(scratch))
-                    .enumerate()
-                    .map(|(c, ((((states, next), steps), inputs), scratch))| Chunk {
+                    .map(|((((states, next), steps), sections), scratch)| Chunk {
                         states,
                         next,
                         steps,
+                        sections,
                         inputs,
                         scratch,
-                        first: c * per,
                     })
                     .collect();
                 debug_assert_eq!(chunks.len(), self.sections.div_ceil(per));
                 let found = pool.run(chunks, |_, chunk| advance_sections(sys, t, span, chunk));
                 // the first diverging section in index order, as on one thread
-                found.into_iter().flatten().next()
+                found
+                    .into_iter()
+                    .flatten()
+                    .min_by_key(|(section, _)| *section)
             }
         };
         if let Some((section, reason)) = found {
@@ -411,7 +509,7 @@ impl Engine {
             states: (0..self.sections)
                 .flat_map(|s| self.state(s).to_vec())
                 .collect(),
-            steps: self.steps.clone(),
+            steps: (0..self.sections).map(|s| self.steps(s)).collect(),
             outside_table: outside_table.to_vec(),
             diverged: self.diverged,
         }
@@ -430,13 +528,14 @@ impl Engine {
         }
         let dim = self.dim;
         for (section, x) in s.states.chunks_exact(dim).enumerate() {
+            let slot = self.slot_of[section];
             scatter(
                 x,
-                section % LANES,
-                group_mut(&mut self.states, dim, section / LANES),
+                slot % LANES,
+                group_mut(&mut self.states, dim, slot / LANES),
             );
+            self.steps[slot] = s.steps[section];
         }
-        self.steps.copy_from_slice(&s.steps);
         self.time = s.time;
         self.diverged = s.diverged;
         Ok(())
@@ -470,12 +569,14 @@ struct Chunk<'a, I> {
     states: &'a [Lane],
     /// Their states after it.
     next: &'a mut [Lane],
+    /// Their step counts, per slot.
     steps: &'a mut [u64],
+    /// The section at each of their slots.
+    sections: &'a [usize],
+    /// Every section's input, by section.
     inputs: &'a [I],
     /// [`LANE_BUFFERS`] × dim lanes.
     scratch: &'a mut [Lane],
-    /// Index of the first section in the batch.
-    first: usize,
 }
 
 /// The RK4 advance of a chunk of consecutive sections: each takes ⌈span / max_step⌉ equal
@@ -492,9 +593,9 @@ fn advance_sections<S: BatchSystem>(
         states,
         next,
         steps,
+        sections,
         inputs,
         scratch,
-        first,
     } = chunk;
     let dim = sys.dim();
     let mut found = None;
@@ -502,9 +603,11 @@ fn advance_sections<S: BatchSystem>(
     let groups = states
         .chunks(dim)
         .zip(next.chunks_mut(dim))
-        .zip(inputs.chunks(LANES))
+        .zip(sections.chunks(LANES))
         .zip(steps.chunks_mut(LANES));
-    for (g, (((before, x), inputs), steps)) in groups.enumerate() {
+    for (((before, x), ids), steps) in groups {
+        let mut group = None;
+        let inputs = group_inputs(inputs, ids, &mut group);
         let reason = match lane_plan(sys, span, inputs, &mut winds) {
             Some(plan) => {
                 x.copy_from_slice(before);
@@ -513,16 +616,38 @@ fn advance_sections<S: BatchSystem>(
                 if sys.lanes_sound(x) {
                     None
                 } else {
-                    first_unsound(sys, inputs, x, scratch)
+                    first_unsound(sys, inputs, ids, x, scratch)
                 }
             }
-            None => advance_each(sys, t, span, inputs, (before, x), scratch, steps),
+            None => advance_each(sys, t, span, (inputs, ids), (before, x), scratch, steps),
         };
-        if found.is_none() {
-            found = reason.map(|(l, r)| (first + g * LANES + l, r));
-        }
+        found = earliest(found, reason);
     }
     found
+}
+
+/// The inputs of the sections `ids` (at most [`LANES`], at least one): a slice of `inputs`
+/// if they are consecutive, else gathered into `group`.
+#[inline(always)]
+pub(crate) fn group_inputs<'a, I: Copy>(
+    inputs: &'a [I],
+    ids: &[usize],
+    group: &'a mut Option<[I; LANES]>,
+) -> &'a [I] {
+    let (first, len) = (ids[0], ids.len());
+    if ids.iter().enumerate().all(|(l, &s)| s == first + l) {
+        return &inputs[first..first + len];
+    }
+    let gathered = group.insert(std::array::from_fn(|l| inputs[ids[l.min(len - 1)]]));
+    &gathered[..len]
+}
+
+/// Of two divergences (section, reason), the one of the lower section index.
+fn earliest(a: Option<(usize, String)>, b: Option<(usize, String)>) -> Option<(usize, String)> {
+    match (a, b) {
+        (Some(a), Some(b)) => Some(if b.0 < a.0 { b } else { a }),
+        (a, b) => a.or(b),
+    }
 }
 
 /// `n` RK4 steps of a lane group together, in place in `x` (lane form), the stages of
@@ -549,34 +674,38 @@ fn advance_lanes<S: BatchSystem>(
     }
 }
 
-/// The first lane of a group's states `x` (lane form) that is refused or diverged, and why.
+/// Of the sections `ids` of a group (states `x`, lane form), the lowest that is refused or
+/// diverged, and why.
 fn first_unsound<S: BatchSystem>(
     sys: &S,
     inputs: &[S::Input],
+    ids: &[usize],
     x: &[Lane],
     scratch: &mut [Lane],
 ) -> Option<(usize, String)> {
     let state = &mut scratch.as_flattened_mut()[..sys.dim()];
-    inputs.iter().enumerate().find_map(|(l, input)| {
+    let mut found = None;
+    for (l, (input, &s)) in inputs.iter().zip(ids).enumerate() {
         gather(x, l, state);
         let reason = sys.refused(input).or_else(|| sys.diverged(state));
-        reason.map(|r| (l, r))
-    })
+        found = earliest(found, reason.map(|r| (s, r)));
+    }
+    found
 }
 
-/// The sections of a group one by one from the states `before` into `after` (lane form);
-/// the first that is refused or diverged, and why.
+/// The sections `ids` of a group one by one from the states `before` into `after` (lane
+/// form); the lowest that is refused or diverged, and why.
 fn advance_each<S: BatchSystem>(
     sys: &S,
     t: f64,
     span: f64,
-    inputs: &[S::Input],
+    (inputs, ids): (&[S::Input], &[usize]),
     (before, after): (&[Lane], &mut [Lane]),
     scratch: &mut [Lane],
     steps: &mut [u64],
 ) -> Option<(usize, String)> {
     let mut found = None;
-    for (l, (input, steps)) in inputs.iter().zip(steps).enumerate() {
+    for (l, ((input, &s), steps)) in inputs.iter().zip(ids).zip(steps).enumerate() {
         let reason = advance_one(
             sys,
             t,
@@ -586,9 +715,7 @@ fn advance_each<S: BatchSystem>(
             scratch,
             steps,
         );
-        if found.is_none() {
-            found = reason.map(|r| (l, r));
-        }
+        found = earliest(found, reason.map(|r| (s, r)));
     }
     found
 }

@@ -1,11 +1,11 @@
 //! N deck sections with their structure, each in its own wind.
 
 use super::{
-    gather, BatchError, BatchSnapshot, BatchSystem, Engine, LaneForm, LaneKernel, LaneState,
-    StateView,
+    gather, group_inputs, BatchError, BatchSnapshot, BatchSystem, Engine, GroupKey, LaneForm,
+    LaneKernel, LaneState, StateView,
 };
 use crate::config::IntegratorKind;
-use crate::section::{Lane, SectionModel, SectionOutputs, WindLanes, LANES};
+use crate::section::{Lane, SectionModel, SectionOutputs, StateLayout, WindLanes, LANES};
 use crate::simulation::{divergence_reason, lanes_within, rk4_step, StepSettings};
 use crate::wind::WindSample;
 
@@ -20,6 +20,8 @@ pub struct SectionBatch {
     kernel: LaneKernel,
     /// Per thread an [`OutputScratch`], sized at the first outputs.
     output_scratch: Vec<f64>,
+    /// The outputs slot by slot, before they go to their sections.
+    slot_outputs: Vec<SectionOutputs>,
 }
 
 struct Sections<'a> {
@@ -53,6 +55,13 @@ impl BatchSystem for Sections<'_> {
             LaneForm::Rm
         };
         self.model.wind_lanes(winds, lanes).then_some(form)
+    }
+    /// The mean speed (a group takes one step count), then the slow angle, by which the RM
+    /// bank brackets its tables: lanes of close slow angles share knots, and a group forms
+    /// the output sums once per knot that some lane needs.
+    fn group_key(&self, wind: &WindSample, x: StateView) -> Option<GroupKey> {
+        let scheduled = self.model.aero.schedule_on_slow_angle && !self.model.is_qstc_only();
+        scheduled.then(|| [wind.mean_speed, x[StateLayout::SLOW_ANGLE]])
     }
     fn same_step(&self, a: &WindSample, b: &WindSample) -> bool {
         a.mean_speed == b.mean_speed
@@ -107,6 +116,7 @@ impl SectionBatch {
             outside_table: vec![0; winds.len()],
             kernel: LaneKernel::Baseline,
             output_scratch: Vec::new(),
+            slot_outputs: Vec::new(),
         })
     }
 
@@ -154,7 +164,7 @@ impl SectionBatch {
 
     /// RK4 steps taken by section `section`.
     pub fn steps(&self, section: usize) -> u64 {
-        self.engine.steps[section]
+        self.engine.steps(section)
     }
 
     /// Time at which the batch diverged, if it did.
@@ -187,16 +197,21 @@ impl SectionBatch {
         let scratch = OutputScratch::len(model.layout.dim());
         let threads = self.len().div_ceil(per).max(1);
         self.output_scratch.resize(threads * scratch, 0.0);
-        let chunks: Vec<_> = winds
-            .chunks(per)
-            .zip(out.chunks_mut(per))
+        self.slot_outputs
+            .resize(self.len(), SectionOutputs::default());
+        let chunks: Vec<_> = self
+            .slot_outputs
+            .chunks_mut(per)
             .zip(self.output_scratch.chunks_mut(scratch))
             .collect();
-        engine.run_chunks(chunks, |c, ((winds, out), scratch)| {
+        engine.run_chunks(chunks, |c, (out, scratch)| {
             let first_group = c * per / LANES;
             let scratch = OutputScratch::new(scratch, model.layout.dim());
             chunk_outputs(model, kernel, engine, first_group, winds, out, scratch);
         });
+        for (o, &section) in self.slot_outputs.iter().zip(engine.sections_at()) {
+            out[section] = *o;
+        }
         for (o, outside) in out.iter().zip(&mut self.outside_table) {
             *outside += u64::from(o.outside_table);
         }
@@ -242,8 +257,9 @@ impl<'a> OutputScratch<'a> {
     }
 }
 
-/// The outputs of consecutive sections from lane group `first_group` on, in winds `winds`,
-/// into `out`: a lane group's through the lane kernel when the lanes fit, else one by one.
+/// The outputs of the slots of lane group `first_group` on into `out` (slot by slot), the
+/// sections in winds `winds` (by section): a lane group's through the lane kernel when the
+/// lanes fit, else one by one.
 fn chunk_outputs(
     model: &SectionModel,
     kernel: LaneKernel,
@@ -255,8 +271,13 @@ fn chunk_outputs(
 ) {
     let OutputScratch { dx, x, dx_one } = scratch;
     let mut held = WindLanes::default();
-    for (g, (winds, out)) in winds.chunks(LANES).zip(out.chunks_mut(LANES)).enumerate() {
-        let states = engine.group(first_group + g);
+    for (g, out) in out.chunks_mut(LANES).enumerate() {
+        let (states, ids) = (
+            engine.group(first_group + g),
+            engine.group_sections(first_group + g),
+        );
+        let mut group = None;
+        let winds = group_inputs(winds, ids, &mut group);
         let lanes = model
             .wind_lanes(winds, &mut held)
             .then(|| kernel.outputs(model, winds, &held, states, dx));
@@ -269,5 +290,70 @@ fn chunk_outputs(
                 }
             }
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::section::build_model;
+
+    /// A batch of the default case with `sets`, per-section gusts and offsets, advanced
+    /// [`super::super::REGROUP_EVERY`] times, its winds, and each section's (mean speed,
+    /// slow angle) before one more advance, which groups the lanes again.
+    fn regrouped(sets: &[&str], n: usize) -> (SectionBatch, Vec<(f64, f64)>) {
+        let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
+        let cfg = crate::cases::get(crate::cases::DEFAULT_CASE)
+            .unwrap()
+            .with_overrides(&sets)
+            .unwrap();
+        let model = build_model(&cfg).unwrap();
+        let settings = StepSettings::from_run(&cfg.run);
+        let winds: Vec<WindSample> = (0..n)
+            .map(|i| WindSample {
+                mean_speed: [cfg.wind.mean_speed, 9.0][i % 5 / 4],
+                u: 0.5 * (i as f64).sin(),
+                w: 1.5 * (2.0 * i as f64).cos(),
+            })
+            .collect();
+        let offsets: Vec<[f64; 3]> = (0..n).map(|i| [0.0, 0.0, 0.01 * (i % 7) as f64]).collect();
+        let mut batch = SectionBatch::new(model, settings, 0.0, &winds, true, &offsets).unwrap();
+        for _ in 0..super::super::REGROUP_EVERY {
+            batch.advance_held(1e-3, &winds).unwrap();
+        }
+        let keys = (0..n)
+            .map(|s| (winds[s].mean_speed, batch.state(s)[StateLayout::SLOW_ANGLE]))
+            .collect();
+        batch.advance_held(1e-3, &winds).unwrap();
+        (batch, keys)
+    }
+
+    /// With the full model the sections are grouped by mean speed, then slow angle: the
+    /// slots hold a permutation of the sections in that order. QSTC-only sections stay in
+    /// index order.
+    #[test]
+    fn full_model_groups_lanes_by_speed_then_slow_angle() {
+        let n = 4 * LANES + 3;
+        let (batch, keys) = regrouped(&[], n);
+        let engine = &batch.engine;
+        let mut seen = engine.sections_at().to_vec();
+        seen.sort_unstable();
+        assert_eq!(seen, (0..n).collect::<Vec<_>>(), "a permutation");
+        assert_ne!(engine.sections_at(), &seen[..], "not index order");
+        let in_slots: Vec<(f64, f64)> = engine.sections_at().iter().map(|&s| keys[s]).collect();
+        assert!(in_slots.windows(2).all(|k| k[0] <= k[1]), "{in_slots:?}");
+        for s in 0..n {
+            assert_eq!(engine.sections_at()[engine.slot_of[s]], s);
+        }
+        let spread = |k: &[(f64, f64)]| {
+            k.iter().map(|k| k.1).fold(f64::NAN, f64::max)
+                - k.iter().map(|k| k.1).fold(f64::NAN, f64::min)
+        };
+        assert!(spread(&keys) > 0.0, "the slow angles differ: {keys:?}");
+        let (qstc, _) = regrouped(
+            &["aero.rm.self_excited=false", "aero.rm.buffeting=false"],
+            n,
+        );
+        assert_eq!(qstc.engine.sections_at(), &seen[..]);
     }
 }
