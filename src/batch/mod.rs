@@ -13,7 +13,10 @@
 //! [`crate::integrate::step_lane_slices`]); the other sections one by one with the single
 //! section's right-hand side and [`crate::integrate::step_slices`]. Each lane performs the
 //! single run's operations in the same order: a batch of N gives the N single runs' results
-//! bit for bit.
+//! bit for bit, whichever sections share a group. Every [`REGROUP_EVERY`] advances the
+//! sections are sorted into the groups by [`BatchSystem::group_key`] (for RM states
+//! scheduled on the slow angle: mean speed, then slow angle), so that a group's lanes
+//! bracket the same RM table knots.
 //! Large batches split into one chunk of sections per thread on a persistent worker pool
 //! (`src/batch/pool.rs`): the calling thread advances the first chunk, each worker always
 //! the same other chunk; the results are the one thread's bit for bit.
