@@ -138,11 +138,10 @@ impl ElementBatch {
         // per thread one section's state and derivatives
         let threads = self.len().div_ceil(per).max(1);
         self.output_scratch.resize(threads * 2 * dim, 0.0);
-        let chunks: Vec<_> = inputs
+        let chunks = inputs
             .chunks(per)
             .zip(out.chunks_mut(per))
-            .zip(self.output_scratch.chunks_mut(2 * dim))
-            .collect();
+            .zip(self.output_scratch.chunks_mut(2 * dim));
         engine.run_chunks(chunks, |c, ((inputs, out), scratch)| {
             let (x, dx) = scratch.split_at_mut(dim);
             for (i, (input, o)) in inputs.iter().zip(out).enumerate() {

@@ -319,19 +319,14 @@ impl Engine {
     }
 
     /// `job(chunk, item)` for each item (at most one per thread in use): item 0 on the
-    /// calling thread, the others on the pool's workers; the results in item order.
-    fn run_chunks<T: Send, R: Send>(
-        &self,
-        items: Vec<T>,
-        job: impl Fn(usize, T) -> R + Sync,
-    ) -> Vec<R> {
+    /// calling thread, the others on the pool's workers. Without a pool the items are not
+    /// collected (no allocation).
+    fn run_chunks<T: Send>(&self, items: impl Iterator<Item = T>, job: impl Fn(usize, T) + Sync) {
         match &self.workers.pool {
-            Some(pool) => pool.run(items, job),
-            None => items
-                .into_iter()
-                .enumerate()
-                .map(|(c, i)| job(c, i))
-                .collect(),
+            Some(pool) => {
+                pool.run(items.collect(), job);
+            }
+            None => items.enumerate().for_each(|(c, i)| job(c, i)),
         }
     }
 

@@ -199,11 +199,10 @@ impl SectionBatch {
         self.output_scratch.resize(threads * scratch, 0.0);
         self.slot_outputs
             .resize(self.len(), SectionOutputs::default());
-        let chunks: Vec<_> = self
+        let chunks = self
             .slot_outputs
             .chunks_mut(per)
-            .zip(self.output_scratch.chunks_mut(scratch))
-            .collect();
+            .zip(self.output_scratch.chunks_mut(scratch));
         engine.run_chunks(chunks, |c, (out, scratch)| {
             let first_group = c * per / LANES;
             let scratch = OutputScratch::new(scratch, model.layout.dim());
