@@ -3,8 +3,9 @@
 //! the caller is told, so runs can count excursions.
 //!
 //! [`PchipSet`] holds several curves on shared knots (C_D, C_L, C_M; the three B1 ratios):
-//! one interval search serves them all, and each interval stores its cubic in Horner form
-//! about its left knot, so a value costs three multiply–adds. The two extrapolation lines
+//! one interval search serves them all, and each interval stores its cubics in Horner form
+//! about its left knot, so a value costs three multiply–adds (and, in lanes, the three of
+//! every curve at once). The two extrapolation lines
 //! are stored as two more "intervals" (cubic and quadratic terms zero), so evaluation has no
 //! branch on the side. Uniform knots (every static table of the datasets) are located by
 //! one division instead of a binary search.
@@ -38,16 +39,54 @@ pub struct PchipSet<const N: usize> {
     /// (first knot, 1/spacing) when the knots are uniform to round-off.
     uniform: Option<(f64, f64)>,
     /// The left extrapolation, the intervals and the right extrapolation.
-    rows: Vec<Row<N>>,
+    rows: Vec<Row>,
+    /// Each row's anchor abscissa.
+    anchors: Vec<f64>,
 }
 
-/// One row of a [`PchipSet`]: its anchor abscissa and each curve's cubic about it.
+/// Most curves of a [`PchipSet`]: a row holds each Horner coefficient of every curve as one
+/// vector of 4 doubles (an AVX2 register), zero-padded.
+pub const MAX_CURVES: usize = 4;
+
+/// One row of a [`PchipSet`]: each curve's cubic about the row's anchor abscissa,
+/// coefficient-major, so that [`PchipSet::values_lanes`] evaluates every curve of a lane
+/// with whole-vector loads (aligned, 128 bytes: a row's address is a shift of its index).
 #[derive(Debug, Clone, Copy, PartialEq)]
-struct Row<const N: usize> {
-    anchor: f64,
-    /// Horner coefficients [c0, c1, c2, c3] of every curve: y = c0 + d(c1 + d(c2 + d c3)),
-    /// d = x − anchor.
-    cubic: [[f64; 4]; N],
+#[repr(C, align(32))]
+struct Row {
+    /// Horner coefficients: y_k = c0[k] + d(c1[k] + d(c2[k] + d c3[k])), d = x − anchor,
+    /// for curve k (zero past the set's curves).
+    coef: [[f64; MAX_CURVES]; 4],
+}
+
+impl Row {
+    /// The row of the cubics `cubic[k]` = [c0, c1, c2, c3] of the curves k.
+    fn new<const N: usize>(cubic: [[f64; 4]; N]) -> Self {
+        let mut coef = [[0.0; MAX_CURVES]; 4];
+        for (k, c) in cubic.iter().enumerate() {
+            for (j, &cj) in c.iter().enumerate() {
+                coef[j][k] = cj;
+            }
+        }
+        Self { coef }
+    }
+
+    /// Every curve's value at offset `d` from the anchor.
+    #[inline(always)]
+    fn curves_at(&self, d: f64) -> [f64; MAX_CURVES] {
+        let [c0, c1, c2, c3] = &self.coef;
+        let mut v = [0.0; MAX_CURVES];
+        for k in 0..MAX_CURVES {
+            v[k] = c0[k] + d * (c1[k] + d * (c2[k] + d * c3[k]));
+        }
+        v
+    }
+
+    /// [c0, c1, c2, c3] of curve `k`.
+    #[inline(always)]
+    fn cubic(&self, k: usize) -> [f64; 4] {
+        self.coef.map(|c| c[k])
+    }
 }
 
 impl<const N: usize> PchipSet<N> {
@@ -58,33 +97,38 @@ impl<const N: usize> PchipSet<N> {
             x.len() >= 2 && ys.iter().all(|y| y.len() == x.len()),
             "PCHIP needs matching knots and values, at least 2"
         );
+        const {
+            assert!(
+                N <= MAX_CURVES,
+                "a PCHIP set holds at most MAX_CURVES curves"
+            )
+        };
         let n = x.len();
         let slopes = ys.each_ref().map(|y| fritsch_carlson_slopes(&x, y));
         let mut rows = Vec::with_capacity(n + 1);
-        rows.push(Row {
-            anchor: x[0],
-            cubic: std::array::from_fn(|k| [ys[k][0], slopes[k][0], 0.0, 0.0]),
-        });
+        let mut anchors = Vec::with_capacity(n + 1);
+        anchors.push(x[0]);
+        rows.push(Row::new::<N>(std::array::from_fn(|k| {
+            [ys[k][0], slopes[k][0], 0.0, 0.0]
+        })));
         for i in 0..n - 1 {
             let h = x[i + 1] - x[i];
-            rows.push(Row {
-                anchor: x[i],
-                cubic: std::array::from_fn(|k| {
-                    let (y0, y1, m0, m1) = (ys[k][i], ys[k][i + 1], slopes[k][i], slopes[k][i + 1]);
-                    let delta = (y1 - y0) / h;
-                    [
-                        y0,
-                        m0,
-                        (3.0 * delta - 2.0 * m0 - m1) / h,
-                        (m0 + m1 - 2.0 * delta) / (h * h),
-                    ]
-                }),
-            });
+            anchors.push(x[i]);
+            rows.push(Row::new::<N>(std::array::from_fn(|k| {
+                let (y0, y1, m0, m1) = (ys[k][i], ys[k][i + 1], slopes[k][i], slopes[k][i + 1]);
+                let delta = (y1 - y0) / h;
+                [
+                    y0,
+                    m0,
+                    (3.0 * delta - 2.0 * m0 - m1) / h,
+                    (m0 + m1 - 2.0 * delta) / (h * h),
+                ]
+            })));
         }
-        rows.push(Row {
-            anchor: x[n - 1],
-            cubic: std::array::from_fn(|k| [ys[k][n - 1], slopes[k][n - 1], 0.0, 0.0]),
-        });
+        anchors.push(x[n - 1]);
+        rows.push(Row::new::<N>(std::array::from_fn(|k| {
+            [ys[k][n - 1], slopes[k][n - 1], 0.0, 0.0]
+        })));
         let spacing = (x[n - 1] - x[0]) / (n - 1) as f64;
         let is_uniform = x
             .iter()
@@ -94,6 +138,7 @@ impl<const N: usize> PchipSet<N> {
             uniform: is_uniform.then(|| (x[0], 1.0 / spacing)),
             knots: x,
             rows,
+            anchors,
         }
     }
 
@@ -121,7 +166,7 @@ impl<const N: usize> PchipSet<N> {
         };
         Location {
             row,
-            offset: x - self.rows[row].anchor,
+            offset: x - self.anchors[row],
             outside,
         }
     }
@@ -130,7 +175,10 @@ impl<const N: usize> PchipSet<N> {
     /// [`Self::value_at`] per lane, branch-free so the lanes vectorise. The rows come from
     /// the selects of `locate`'s branches for uniform knots, else (up to [`COUNTED_KNOTS`]
     /// knots) from the count of knots at or below each abscissa, which is the search's
-    /// `partition_point`; each lane's row is fetched once for all curves.
+    /// `partition_point`. Each lane then evaluates every curve of its row at once, the
+    /// row's coefficients loaded as whole vectors: fewer instructions than gathering each
+    /// coefficient across the lanes (`scripts/callgrind-batch`: 960 against 1 005 per
+    /// QSTC-only section-step, AVX2).
     #[inline(always)]
     pub fn values_lanes<const L: usize>(&self, x: &[f64; L]) -> [[f64; L]; N] {
         let located = match self.uniform {
@@ -142,19 +190,30 @@ impl<const N: usize> PchipSet<N> {
         let Some(last) = self.rows.len().checked_sub(1) else {
             return [[f64::NAN; L]; N];
         };
-        let mut offsets = [0.0; L];
-        let mut cubics = [[[0.0; 4]; L]; N];
-        for (l, &row) in located.iter().enumerate() {
-            let row = &self.rows[row.min(last)];
-            offsets[l] = x[l] - row.anchor;
-            for (cubic, c) in cubics.iter_mut().zip(&row.cubic) {
-                cubic[l] = *c;
-            }
+        // per lane, every curve at once: Horner on the row's coefficient vectors, the lanes
+        // written out four at a time (a loop over lanes is vectorised across them instead,
+        // gathering each coefficient)
+        let mut per_lane = [[0.0; MAX_CURVES]; L];
+        // (a closure, left as a call, would run its baseline build: see `batch::kernel`)
+        let (rows, anchors) = (&self.rows[..=last], &self.anchors[..=last]);
+        let (quads, rest) = per_lane.as_chunks_mut::<4>();
+        for (q, v) in quads.iter_mut().enumerate() {
+            let l = 4 * q;
+            *v = [
+                lane_curves(rows, anchors, located[l], x[l]),
+                lane_curves(rows, anchors, located[l + 1], x[l + 1]),
+                lane_curves(rows, anchors, located[l + 2], x[l + 2]),
+                lane_curves(rows, anchors, located[l + 3], x[l + 3]),
+            ];
+        }
+        for (i, v) in rest.iter_mut().enumerate() {
+            let l = 4 * quads.len() + i;
+            *v = lane_curves(rows, anchors, located[l], x[l]);
         }
         let mut values = [[0.0; L]; N];
-        for (values, cubic) in values.iter_mut().zip(&cubics) {
-            for ((v, [c0, c1, c2, c3]), d) in values.iter_mut().zip(cubic).zip(&offsets) {
-                *v = c0 + d * (c1 + d * (c2 + d * c3));
+        for (k, values) in values.iter_mut().enumerate() {
+            for (v, lane) in values.iter_mut().zip(&per_lane) {
+                *v = lane[k];
             }
         }
         values
@@ -199,7 +258,7 @@ impl<const N: usize> PchipSet<N> {
     /// Value of curve `curve` at a located abscissa.
     #[inline]
     pub fn value_at(&self, at: &Location, curve: usize) -> f64 {
-        let [c0, c1, c2, c3] = self.rows[at.row].cubic[curve];
+        let [c0, c1, c2, c3] = self.rows[at.row].cubic(curve);
         let d = at.offset;
         c0 + d * (c1 + d * (c2 + d * c3))
     }
@@ -207,7 +266,7 @@ impl<const N: usize> PchipSet<N> {
     /// Value and slope of curve `curve` at `x`.
     pub fn sample(&self, x: f64, curve: usize) -> Sample {
         let at = self.locate(x);
-        let [_, c1, c2, c3] = self.rows[at.row].cubic[curve];
+        let [_, c1, c2, c3] = self.rows[at.row].cubic(curve);
         let d = at.offset;
         Sample {
             value: self.value_at(&at, curve),
@@ -237,6 +296,14 @@ impl Pchip {
     pub fn sample(&self, xq: f64) -> Sample {
         self.0.sample(xq, 0)
     }
+}
+
+/// Every curve's value at `x` in row `row` (clamped to the rows) of `rows`, anchored at
+/// `anchors` (of the same length, not empty).
+#[inline(always)]
+fn lane_curves(rows: &[Row], anchors: &[f64], row: usize, x: f64) -> [f64; MAX_CURVES] {
+    let row = row.min(rows.len() - 1);
+    rows[row].curves_at(x - anchors[row])
 }
 
 /// Fritsch–Carlson knot slopes (weighted harmonic mean, zero at a local extremum) with

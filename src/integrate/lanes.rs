@@ -21,21 +21,30 @@ pub fn step_lanes<const D: usize, const L: usize>(
     x: &mut Lanes<D, L>,
     h: f64,
 ) {
-    let zero = [[0.0; L]; D];
-    let (mut k1, mut k2, mut k3, mut k4, mut tmp) = (zero, zero, zero, zero, zero);
-    f.rhs(x, &mut k1);
-    stage(&mut tmp, x, 0.5 * h, &k1);
-    f.rhs(&tmp, &mut k2);
-    stage(&mut tmp, x, 0.5 * h, &k2);
-    f.rhs(&tmp, &mut k3);
-    stage(&mut tmp, x, h, &k3);
-    f.rhs(&tmp, &mut k4);
+    let mut k = [[[0.0; L]; D]; 4];
+    let mut at = *x;
+    let shift = stage_shifts(h);
+    // the stages as a loop: one call site, so the right-hand side is compiled once, not
+    // four times (its inlined code would outgrow the instruction cache)
+    for (s, k_s) in k.iter_mut().enumerate() {
+        f.rhs(&at, k_s);
+        if let Some(&c) = shift.get(s) {
+            stage(&mut at, x, c, k_s);
+        }
+    }
+    let [k1, k2, k3, k4] = &k;
     let (a, b) = (h / 6.0, h / 3.0);
     for j in 0..D {
         for l in 0..L {
             x[j][l] += a * (k1[j][l] + k4[j][l]) + b * (k2[j][l] + k3[j][l]);
         }
     }
+}
+
+/// RK4's stage shifts: stage s + 1 is evaluated at x + c_s·k_s, c = (h/2, h/2, h).
+#[inline(always)]
+fn stage_shifts(h: f64) -> [f64; 3] {
+    [0.5 * h, 0.5 * h, h]
 }
 
 /// `stage = x + c·k`.
@@ -70,13 +79,18 @@ pub fn step_lane_slices<const L: usize>(
     h: f64,
     [k1, k2, k3, k4, tmp]: [&mut [[f64; L]]; 5],
 ) {
-    f.rhs(x, k1);
-    stage_slices(tmp, x, 0.5 * h, k1);
-    f.rhs(tmp, k2);
-    stage_slices(tmp, x, 0.5 * h, k2);
-    f.rhs(tmp, k3);
-    stage_slices(tmp, x, h, k3);
-    f.rhs(tmp, k4);
+    // one call site of the right-hand side, as in [`step_lanes`]
+    let shift = stage_shifts(h);
+    tmp.copy_from_slice(x);
+    for (s, k_s) in [&mut *k1, &mut *k2, &mut *k3, &mut *k4]
+        .into_iter()
+        .enumerate()
+    {
+        f.rhs(tmp, k_s);
+        if let Some(&c) = shift.get(s) {
+            stage_slices(tmp, x, c, k_s);
+        }
+    }
     let (a, b) = (h / 6.0, h / 3.0);
     // element-wise over the flat slices: a loop over components with the lanes unrolled
     // inside is vectorised across components, with a shuffle per element
