@@ -422,20 +422,28 @@ mod tests {
             );
             assert_eq!(set.uniform.is_some(), is_uniform, "{name}");
             let x = probes(&knots);
-            for (c, chunk) in x.chunks(4).enumerate() {
-                // each probe in every lane: rotate the chunk
-                let mut lanes = [f64::NAN; 4];
-                lanes[..chunk.len()].copy_from_slice(chunk);
-                for shift in 0..4 {
-                    lanes.rotate_left(usize::from(shift > 0));
-                    let values = set.values_lanes(&lanes);
-                    for l in 0..4 {
-                        let one = set.locate(lanes[l]);
-                        let at = format!("{name}: x = {:e} (chunk {c}, lane {l})", lanes[l]);
-                        for (k, values) in values.iter().enumerate() {
-                            let want = set.value_at(&one, k);
-                            assert_eq!(values[l].to_bits(), want.to_bits(), "{at}, curve {k}");
-                        }
+            // whole quads of lanes, and quads plus a remainder
+            lanes_agree::<4, 3>(name, &set, &x);
+            lanes_agree::<6, 3>(name, &set, &x);
+        }
+    }
+
+    /// `set.values_lanes` in `L` lanes against `locate` and `value_at`, each probe of `x` in
+    /// every lane.
+    fn lanes_agree<const L: usize, const N: usize>(name: &str, set: &PchipSet<N>, x: &[f64]) {
+        for (c, chunk) in x.chunks(L).enumerate() {
+            // each probe in every lane: rotate the chunk
+            let mut lanes = [f64::NAN; L];
+            lanes[..chunk.len()].copy_from_slice(chunk);
+            for shift in 0..L {
+                lanes.rotate_left(usize::from(shift > 0));
+                let values = set.values_lanes(&lanes);
+                for l in 0..L {
+                    let one = set.locate(lanes[l]);
+                    let at = format!("{name}: x = {:e} (chunk {c}, lane {l} of {L})", lanes[l]);
+                    for (k, values) in values.iter().enumerate() {
+                        let want = set.value_at(&one, k);
+                        assert_eq!(values[l].to_bits(), want.to_bits(), "{at}, curve {k}");
                     }
                 }
             }
