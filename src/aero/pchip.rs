@@ -192,9 +192,9 @@ impl<const N: usize> PchipSet<N> {
         };
         // per lane, every curve at once: Horner on the row's coefficient vectors, the lanes
         // written out four at a time (a loop over lanes is vectorised across them instead,
-        // gathering each coefficient)
+        // gathering each coefficient), by a function (a closure, left as a call, would run
+        // its baseline build: see `batch::kernel`)
         let mut per_lane = [[0.0; MAX_CURVES]; L];
-        // (a closure, left as a call, would run its baseline build: see `batch::kernel`)
         let (rows, anchors) = (&self.rows[..=last], &self.anchors[..=last]);
         let (quads, rest) = per_lane.as_chunks_mut::<4>();
         for (q, v) in quads.iter_mut().enumerate() {

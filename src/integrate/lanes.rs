@@ -79,14 +79,13 @@ pub fn step_lane_slices<const L: usize>(
     h: f64,
     [k1, k2, k3, k4, tmp]: [&mut [[f64; L]]; 5],
 ) {
-    // one call site of the right-hand side, as in [`step_lanes`]
+    // one call site of the right-hand side, as in [`step_lanes`]; the first stage reads `x`
     let shift = stage_shifts(h);
-    tmp.copy_from_slice(x);
     for (s, k_s) in [&mut *k1, &mut *k2, &mut *k3, &mut *k4]
         .into_iter()
         .enumerate()
     {
-        f.rhs(tmp, k_s);
+        f.rhs(if s == 0 { x } else { tmp }, k_s);
         if let Some(&c) = shift.get(s) {
             stage_slices(tmp, x, c, k_s);
         }
