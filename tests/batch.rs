@@ -5,8 +5,8 @@
 use aerodeck::aero::Motion;
 use aerodeck::aero_state::{AeroInputs, AeroOutputs};
 use aerodeck::batch::{
-    Avx2Kernels, BatchError, ElementBatch, LaneKernel, LaneState, LaneSteps, RmLaneSteps,
-    SectionBatch, MIN_SECTIONS_PER_THREAD,
+    Avx2Kernels, BatchError, ElementBatch, LaneKernel, LaneStages, LaneState, LaneSteps,
+    RmLaneSteps, SectionBatch, MIN_SECTIONS_PER_THREAD,
 };
 use aerodeck::cases;
 use aerodeck::config::Config;
@@ -603,9 +603,16 @@ static AVX2_RM_GROUPS: AtomicUsize = AtomicUsize::new(0);
 static AVX2_STEPS: OnceLock<(LaneSteps, RmLaneSteps)> = OnceLock::new();
 
 /// The AVX2 QSTC-only lane kernel, counting its calls.
-fn counted_avx2(model: &SectionModel, winds: &WindLanes, h: f64, n: usize, x: &mut LaneState) {
+fn counted_avx2(
+    model: &SectionModel,
+    winds: &WindLanes,
+    h: f64,
+    n: usize,
+    x: &mut LaneState,
+    stages: &mut LaneStages,
+) {
     AVX2_GROUPS.fetch_add(1, Ordering::Relaxed);
-    AVX2_STEPS.get().expect("set before use").0(model, winds, h, n, x);
+    AVX2_STEPS.get().expect("set before use").0(model, winds, h, n, x, stages);
 }
 
 /// The AVX2 lane kernel with RM states, counting its calls.

@@ -45,12 +45,42 @@ pub fn atan_ratio(num: f64, den: f64) -> f64 {
     let d = select(big, a, select(mid, a + den, den));
     let offset = select(big, FRAC_PI_2, select(mid, FRAC_PI_4, 0.0));
     let low = offset * LOW_PER_OFFSET;
-    let x = n / d;
+    (offset + (reduced(n / d) + low)).copysign(num)
+}
+
+/// [`atan_ratio`] of `L` lanes, bit for bit: when no lane needs the reduction (every
+/// |num| ≤ 0.66 den, flow angles within ±33°: any wind on a deck but the stillest), the
+/// rational form alone (one division instead of two, no selects); else [`atan_ratio`] in
+/// each lane.
+#[inline(always)]
+pub fn atan_ratio_lanes<const L: usize>(num: &[f64; L], den: &[f64; L]) -> [f64; L] {
+    let a = num.map(f64::abs);
+    // NaN lanes stay unreduced in atan_ratio too
+    let some_reduced = a
+        .iter()
+        .zip(den)
+        .fold(false, |any, (&a, &den)| any | (a > NO_REDUCTION * den));
+    let mut angle = [0.0; L];
+    if !some_reduced {
+        // atan_ratio with offset and low part 0: (0 + (r + 0)) is r for r ≥ +0
+        for ((angle, &a), (&num, &den)) in angle.iter_mut().zip(&a).zip(num.iter().zip(den)) {
+            *angle = reduced(a / den).copysign(num);
+        }
+    } else {
+        for (angle, (&num, &den)) in angle.iter_mut().zip(num.iter().zip(den)) {
+            *angle = atan_ratio(num, den);
+        }
+    }
+    angle
+}
+
+/// atan(x) \[rad\] for |x| ≤ 0.66 (the reduced argument): x + x³ P(x²)/Q(x²).
+#[inline(always)]
+fn reduced(x: f64) -> f64 {
     let z = x * x;
     let p = (((P[0] * z + P[1]) * z + P[2]) * z + P[3]) * z + P[4];
     let q = ((((z + Q[0]) * z + Q[1]) * z + Q[2]) * z + Q[3]) * z + Q[4];
-    let r = x * (z * p / q) + x;
-    (offset + (r + low)).copysign(num)
+    x * (z * p / q) + x
 }
 
 /// atan(x) \[rad\], the same arithmetic ([`atan_ratio`] with den = 1).
@@ -137,5 +167,43 @@ mod tests {
         assert_eq!(atan_ratio(f64::INFINITY, 3.0), FRAC_PI_2);
         assert_eq!(atan_ratio(-0.0, 3.0).to_bits(), (-0.0f64).to_bits());
         assert!(atan_ratio(f64::NAN, 1.0).is_nan());
+    }
+
+    /// The lanes give `atan_ratio` bit for bit, through the unreduced form (every lane
+    /// within |num| ≤ 0.66 den: ratios to the bound and one ulp past it, ±0, denormals,
+    /// NaN) and through the full one (one lane past the bound, ±∞).
+    #[test]
+    fn lanes_give_atan_ratio_bit_for_bit() {
+        let bound = NO_REDUCTION;
+        let mut ratios: Vec<f64> = (0..=20_000)
+            .map(|k| bound * (k as f64 / 10_000.0 - 1.0))
+            .collect();
+        ratios.extend([
+            0.0,
+            -0.0,
+            1e-310,
+            -1e-310,
+            bound.next_up(),
+            -bound.next_up(),
+        ]);
+        ratios.extend([f64::NAN, 1.0, -5.0, 1e300]);
+        let mut checked = [0_usize; 2];
+        for den in [1e-3, 0.7, 1.0, 13.3, 2e5] {
+            let num: Vec<f64> = ratios.iter().map(|r| r * den).collect();
+            for lanes in num.chunks_exact(4) {
+                let lanes: &[f64; 4] = lanes.try_into().unwrap();
+                let got = atan_ratio_lanes(lanes, &[den; 4]);
+                let unreduced = !lanes.iter().any(|n| n.abs() > bound * den);
+                checked[usize::from(unreduced)] += 1;
+                for (g, &n) in got.iter().zip(lanes) {
+                    let want = atan_ratio(n, den);
+                    assert_eq!(g.to_bits(), want.to_bits(), "atan({n:e} / {den:e})");
+                }
+            }
+        }
+        assert!(
+            checked.iter().all(|&c| c > 0),
+            "both forms exercised: {checked:?}"
+        );
     }
 }

@@ -38,11 +38,15 @@ pub struct PchipSet<const N: usize> {
     knots: Vec<f64>,
     /// (first knot, 1/spacing) when the knots are uniform to round-off.
     uniform: Option<(f64, f64)>,
-    /// The left extrapolation, the intervals and the right extrapolation.
+    /// The left extrapolation, the intervals and the right extrapolation, padded by copies
+    /// of the last to a power of two.
     rows: Vec<Row>,
     /// Each row's anchor abscissa.
     anchors: Vec<f64>,
 }
+
+/// 2⁵²: a float in [0, 2⁵¹) plus it is rounded to an integer in the low mantissa bits.
+const ROUND: f64 = 4_503_599_627_370_496.0;
 
 /// Most curves of a [`PchipSet`]: a row holds each Horner coefficient of every curve as one
 /// vector of 4 doubles (an AVX2 register), zero-padded.
@@ -129,6 +133,10 @@ impl<const N: usize> PchipSet<N> {
         rows.push(Row::new::<N>(std::array::from_fn(|k| {
             [ys[k][n - 1], slopes[k][n - 1], 0.0, 0.0]
         })));
+        // a power of two of rows: a row index is masked into them, one instruction per lane
+        let padded = rows.len().next_power_of_two();
+        rows.resize(padded, rows[n]);
+        anchors.resize(padded, x[n - 1]);
         let spacing = (x[n - 1] - x[0]) / (n - 1) as f64;
         let is_uniform = x
             .iter()
@@ -186,7 +194,7 @@ impl<const N: usize> PchipSet<N> {
             None if self.knots.len() <= COUNTED_KNOTS => self.counted_rows(x),
             None => x.map(|x| self.locate(x).row),
         };
-        // rows ≤ n by construction; the clamp lets the compiler drop the bounds checks
+        // rows ≤ n by construction; the mask lets the compiler drop the bounds checks
         let Some(last) = self.rows.len().checked_sub(1) else {
             return [[f64::NAN; L]; N];
         };
@@ -224,8 +232,6 @@ impl<const N: usize> PchipSet<N> {
     /// not vectorise), then the selects for the lanes outside.
     #[inline(always)]
     fn uniform_rows<const L: usize>(&self, x0: f64, inv_h: f64, x: &[f64; L]) -> [usize; L] {
-        // 2⁵²: a float in [0, 2⁵¹) plus it is rounded to an integer in the low mantissa bits
-        const ROUND: f64 = 4_503_599_627_370_496.0;
         let n = self.knots.len();
         let (first, last) = (self.knots[0], self.knots[n - 1]);
         let top = (n - 2) as f64;
@@ -246,13 +252,16 @@ impl<const N: usize> PchipSet<N> {
     /// strictly increasing knots, one compare per knot and lane.
     #[inline(always)]
     fn counted_rows<const L: usize>(&self, x: &[f64; L]) -> [usize; L] {
-        let mut rows = [0; L];
+        // counted in floats, whose sums the compiler keeps in order: vectorised across the
+        // lanes (an integer count was vectorised across the knots, then summed per lane)
+        let mut count = [0.0; L];
         for &k in &self.knots {
-            for (row, &x) in rows.iter_mut().zip(x) {
-                *row += usize::from(k <= x);
+            for (c, &x) in count.iter_mut().zip(x) {
+                *c += if k <= x { 1.0 } else { 0.0 };
             }
         }
-        rows
+        // an integer below 2⁵¹ plus 2⁵² is itself in the low mantissa bits
+        count.map(|c| ((c + ROUND).to_bits() - ROUND.to_bits()) as usize)
     }
 
     /// Value of curve `curve` at a located abscissa.
@@ -298,11 +307,11 @@ impl Pchip {
     }
 }
 
-/// Every curve's value at `x` in row `row` (clamped to the rows) of `rows`, anchored at
-/// `anchors` (of the same length, not empty).
+/// Every curve's value at `x` in row `row` of `rows`, anchored at `anchors` (both of the
+/// same power-of-two length, which masks `row`).
 #[inline(always)]
 fn lane_curves(rows: &[Row], anchors: &[f64], row: usize, x: f64) -> [f64; MAX_CURVES] {
-    let row = row.min(rows.len() - 1);
+    let row = row & (rows.len() - 1);
     rows[row].curves_at(x - anchors[row])
 }
 
@@ -421,6 +430,9 @@ mod tests {
                 [y(f64::sin), y(|v| v * v * v - v), y(f64::exp)],
             );
             assert_eq!(set.uniform.is_some(), is_uniform, "{name}");
+            // the lanes mask row indices into the rows
+            assert!(set.rows.len().is_power_of_two() && set.rows.len() > knots.len());
+            assert_eq!(set.rows.len(), set.anchors.len());
             let x = probes(&knots);
             // whole quads of lanes, and quads plus a remainder
             lanes_agree::<4, 3>(name, &set, &x);

@@ -17,15 +17,15 @@
 //! only in its FFI layer: `aerodeck::fmi2::lane_kernel` checks the CPU and hands out
 //! [`LaneKernel::Avx2`] with safe wrappers.
 
-use super::LaneState;
+use super::{LaneStages, LaneState};
 use crate::integrate::{step_lane_slices, step_lanes, LaneRhs, LaneSliceRhs};
 use crate::section::{Lane, SectionModel, SectionOutputs, WindLanes, LANES};
 use crate::wind::WindSample;
 
-/// `steps(model, winds, h, n, x)`: `n` RK4 steps of `h` \[s\] of the
+/// `steps(model, winds, h, n, x, stages)`: `n` RK4 steps of `h` \[s\] of the
 /// [`crate::section::LANES`] QSTC-only sections of states `x` in winds `winds` (from
-/// [`SectionModel::wind_lanes`]).
-pub type LaneSteps = fn(&SectionModel, &WindLanes, f64, usize, &mut LaneState);
+/// [`SectionModel::wind_lanes`]), the stages in `stages`.
+pub type LaneSteps = fn(&SectionModel, &WindLanes, f64, usize, &mut LaneState, &mut LaneStages);
 
 /// `steps(model, winds, h, n, x, scratch)`: `n` RK4 steps of `h` \[s\] of the
 /// [`crate::section::LANES`] sections with RM states of states `x` (lane form, the layout's
@@ -77,7 +77,7 @@ impl LaneKernel {
         }
     }
 
-    /// `n` RK4 steps of `h` [s] of the lanes `x` (see [`LaneSteps`]).
+    /// `n` RK4 steps of `h` [s] of the lanes `x`, the stages in `stages` (see [`LaneSteps`]).
     #[inline]
     pub(crate) fn steps(
         self,
@@ -86,10 +86,11 @@ impl LaneKernel {
         h: f64,
         n: usize,
         x: &mut LaneState,
+        stages: &mut LaneStages,
     ) {
         match self {
-            Self::Baseline => steps(model, winds, h, n, x),
-            Self::Avx2(k) => (k.steps)(model, winds, h, n, x),
+            Self::Baseline => steps(model, winds, h, n, x, stages),
+            Self::Avx2(k) => (k.steps)(model, winds, h, n, x, stages),
         }
     }
 
@@ -192,10 +193,17 @@ fn rm_steps(
 /// The steps of [`LaneSteps`], inlined into each kernel (a trait, not a closure: a closure
 /// left as a call runs its baseline build).
 #[inline(always)]
-fn steps(model: &SectionModel, winds: &WindLanes, h: f64, n: usize, x: &mut LaneState) {
+fn steps(
+    model: &SectionModel,
+    winds: &WindLanes,
+    h: f64,
+    n: usize,
+    x: &mut LaneState,
+    stages: &mut LaneStages,
+) {
     let f = Qstc { model, winds };
     for _ in 0..n {
-        step_lanes(&f, x, h);
+        step_lanes(&f, x, h, stages);
     }
 }
 
@@ -208,8 +216,9 @@ pub(crate) fn steps_avx2(
     h: f64,
     n: usize,
     x: &mut LaneState,
+    stages: &mut LaneStages,
 ) {
-    steps(model, winds, h, n, x);
+    steps(model, winds, h, n, x, stages);
 }
 
 /// [`RmLaneSteps`] compiled with AVX2 (no FMA).

@@ -111,8 +111,16 @@ pub(crate) trait BatchSystem: Sync {
         false
     }
     /// `n` RK4 steps of `h` [s] of [`LANES`] QSTC-only sections in the winds
-    /// [`Self::lanes`] gave.
-    fn steps_lanes(&self, _winds: &WindLanes, _h: f64, _n: usize, _x: &mut LaneState) {}
+    /// [`Self::lanes`] gave, the stages in `stages`.
+    fn steps_lanes(
+        &self,
+        _winds: &WindLanes,
+        _h: f64,
+        _n: usize,
+        _x: &mut LaneState,
+        _stages: &mut LaneStages,
+    ) {
+    }
     /// As [`Self::steps_lanes`] for sections with RM states: states `x` ([`Self::dim`]
     /// components, lane form), stages in `scratch` (5 × dim).
     fn steps_lanes_rm(
@@ -138,6 +146,10 @@ pub(crate) enum LaneForm {
 /// The states of [`LANES`] QSTC-only sections, component-major: `x[j][l]` is state
 /// component j of lane l.
 pub type LaneState = Lanes<QSTC_DIM, LANES>;
+
+/// The four RK4 stages' derivatives of a QSTC-only lane group: scratch, its values on entry
+/// unused.
+pub type LaneStages = [LaneState; 4];
 
 /// Lane arrays per thread: the RK4 stages of a lane group (k1, k2, k3, k4, stage), which
 /// also hold one section's state and stages when it advances alone (6 × dim values).
@@ -663,7 +675,11 @@ fn advance_lanes<S: BatchSystem>(
     match form {
         LaneForm::Qstc => {
             let x = <&mut LaneState>::try_from(x).expect("a QSTC-only group has QSTC_DIM states");
-            sys.steps_lanes(winds, h, n, x);
+            let (stages, _) = scratch.as_chunks_mut::<QSTC_DIM>();
+            let stages = stages
+                .first_chunk_mut::<4>()
+                .expect("the scratch holds 5 states of a group");
+            sys.steps_lanes(winds, h, n, x, stages);
         }
         LaneForm::Rm => sys.steps_lanes_rm(winds, h, n, x, scratch),
     }

@@ -2,7 +2,7 @@
 
 use super::{
     gather, group_inputs, BatchError, BatchSnapshot, BatchSystem, Engine, GroupKey, LaneForm,
-    LaneKernel, LaneState, StateView,
+    LaneKernel, LaneStages, LaneState, StateView,
 };
 use crate::config::IntegratorKind;
 use crate::section::{Lane, SectionModel, SectionOutputs, StateLayout, WindLanes, LANES};
@@ -67,8 +67,15 @@ impl BatchSystem for Sections<'_> {
         a.mean_speed == b.mean_speed
     }
     #[inline]
-    fn steps_lanes(&self, winds: &WindLanes, h: f64, n: usize, x: &mut LaneState) {
-        self.kernel.steps(self.model, winds, h, n, x);
+    fn steps_lanes(
+        &self,
+        winds: &WindLanes,
+        h: f64,
+        n: usize,
+        x: &mut LaneState,
+        stages: &mut LaneStages,
+    ) {
+        self.kernel.steps(self.model, winds, h, n, x, stages);
     }
     #[inline]
     fn steps_lanes_rm(

@@ -266,10 +266,11 @@ fn steps_avx2(
     h: f64,
     n: usize,
     x: &mut crate::batch::LaneState,
+    stages: &mut crate::batch::LaneStages,
 ) {
     // SAFETY: the only requirement of the AVX2 build is a CPU with AVX2, which
     // `lane_kernel` checked before handing out this function.
-    unsafe { crate::batch::steps_avx2(model, winds, h, n, x) }
+    unsafe { crate::batch::steps_avx2(model, winds, h, n, x, stages) }
 }
 
 /// [`crate::batch::RmLaneSteps`] of the AVX2 build; handed out only by [`lane_kernel`].

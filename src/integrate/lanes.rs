@@ -14,14 +14,15 @@ pub trait LaneRhs<const D: usize, const L: usize> {
     fn rhs(&self, x: &Lanes<D, L>, dx: &mut Lanes<D, L>);
 }
 
-/// One RK4 step of every lane of `x` by `h` \[s\].
+/// One RK4 step of every lane of `x` by `h` \[s\], the stages' derivatives in `k` (its
+/// values on entry unused: the caller's buffer, so a step does not clear 4 × D × L doubles).
 #[inline(always)]
 pub fn step_lanes<const D: usize, const L: usize>(
     f: &impl LaneRhs<D, L>,
     x: &mut Lanes<D, L>,
     h: f64,
+    k: &mut [Lanes<D, L>; 4],
 ) {
-    let mut k = [[[0.0; L]; D]; 4];
     let mut at = *x;
     let shift = stage_shifts(h);
     // the stages as a loop: one call site, so the right-hand side is compiled once, not
@@ -32,7 +33,7 @@ pub fn step_lanes<const D: usize, const L: usize>(
             stage(&mut at, x, c, k_s);
         }
     }
-    let [k1, k2, k3, k4] = &k;
+    let [k1, k2, k3, k4] = &*k;
     let (a, b) = (h / 6.0, h / 3.0);
     for j in 0..D {
         for l in 0..L {

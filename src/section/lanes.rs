@@ -1,12 +1,12 @@
 //! The right-hand side of [`LANES`] sections at once, in structure-of-arrays lanes (lane l =
 //! one section), QSTC-only or with RM states, for the batched engine: the arithmetic of
 //! [`SectionModel::rhs_slices`] operation for operation, so a lane's derivative equals the
-//! single section's bit for bit. The lane loops are branch-free (the flow angle is
-//! [`crate::aero::atan::atan_ratio`], the table look-ups located per lane by
+//! single section's bit for bit. The lane loops are branch-free (the flow angles are
+//! [`crate::aero::atan::atan_ratio_lanes`], the table look-ups located per lane by
 //! [`crate::aero::pchip::PchipSet::values_lanes`]) and vectorise.
 
 use super::{SectionModel, SectionOutputs, StateLayout};
-use crate::aero::atan::atan_ratio;
+use crate::aero::atan::atan_ratio_lanes;
 use crate::aero::qstc::flow_angle;
 use crate::aero_state::STILL_AIR_SPEED;
 use crate::integrate::Lanes;
@@ -282,16 +282,14 @@ impl SectionModel {
     }
 }
 
-/// θ + the flow angle of (vertical, horizontal) per lane: [`flow_angle`], branch-free when
-/// every lane's horizontal flow is `forward` (every non-diverged run).
+/// θ + the flow angle of (vertical, horizontal) per lane: [`flow_angle`], branch-free in
+/// the lanes when every lane's horizontal flow is `forward` (every non-diverged run).
 #[allow(clippy::needless_range_loop)] // l indexes three lane arrays
 #[inline(always)]
 fn flow_angles(forward: bool, vertical: &Lane, horizontal: &Lane, theta: &Lane) -> Lane {
     let mut psi = [0.0; LANES];
     if forward {
-        for l in 0..LANES {
-            psi[l] = atan_ratio(vertical[l], horizontal[l]);
-        }
+        psi = atan_ratio_lanes(vertical, horizontal);
     } else {
         for l in 0..LANES {
             psi[l] = flow_angle(vertical[l], horizontal[l]);
